@@ -1,0 +1,55 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ldMedium.h"
+
+#include "ldTransferFunction.h"
+
+#include <cmath>
+
+namespace ld
+{
+
+void Medium::EdgeStopping(const double* s, const int dims[3], const double spacing[3], double d0,
+  double kappa, std::vector<float>& d)
+{
+  const int nx = dims[0], ny = dims[1], nz = dims[2];
+  const std::int64_t stride[3] = { 1, nx, static_cast<std::int64_t>(nx) * ny };
+  d.resize(static_cast<std::size_t>(stride[2] * nz));
+  const double inv2k2 = 1.0 / (kappa * kappa);
+  for (int k = 0; k < nz; ++k)
+  {
+    for (int j = 0; j < ny; ++j)
+    {
+      for (int i = 0; i < nx; ++i)
+      {
+        const int idx[3] = { i, j, k };
+        const std::int64_t p = i + j * stride[1] + k * stride[2];
+        double g2 = 0.0;
+        for (int a = 0; a < 3; ++a)
+        {
+          if (dims[a] < 2)
+          {
+            continue;
+          }
+          const std::int64_t lo = idx[a] > 0 ? p - stride[a] : p;
+          const std::int64_t hi = idx[a] < dims[a] - 1 ? p + stride[a] : p;
+          const double h = spacing[a] * static_cast<double>((hi - lo) / stride[a]);
+          const double g = (s[hi] - s[lo]) / h;
+          g2 += g * g;
+        }
+        d[p] = static_cast<float>(d0 / (1.0 + g2 * inv2k2));
+      }
+    }
+  }
+}
+
+void Medium::Map(
+  const double* s, std::int64_t n, const TransferFunction& tf, std::vector<float>& out)
+{
+  out.resize(static_cast<std::size_t>(n));
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    out[i] = static_cast<float>(tf.Evaluate(s[i]));
+  }
+}
+
+} // namespace ld

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   ld::Medium
+ * @brief   Maps a scalar field to optical coefficients (the paper's section 4.2).
+ */
+#ifndef ldMedium_h
+#define ldMedium_h
+
+#include "LightDiffusionFiltersModule.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace ld
+{
+
+class TransferFunction;
+
+class LIGHTDIFFUSIONFILTERS_EXPORT Medium
+{
+public:
+  /**
+   * Edge-stopping diffusion: D = D0 / (1 + (|grad s| / kappa)^2), with |grad s| from central
+   * differences in physical units (one-sided on the grid's faces; axes with one point skipped).
+   * Light then spreads freely through homogeneous structures and is held back at their edges.
+   */
+  static void EdgeStopping(const double* scalars, const int dims[3], const double spacing[3],
+    double d0, double kappa, std::vector<float>& d);
+
+  /// out[i] = tf(scalars[i]).
+  static void Map(
+    const double* scalars, std::int64_t n, const TransferFunction& tf, std::vector<float>& out);
+};
+
+} // namespace ld
+
+#endif

@@ -1,0 +1,567 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ldOpenCLSolver.h"
+
+#define CL_TARGET_OPENCL_VERSION 120
+#ifdef __APPLE__
+#include <OpenCL/cl.h>
+#else
+#include <CL/cl.h>
+#endif
+
+#include <algorithm>
+#include <sstream>
+#include <vector>
+
+namespace ld
+{
+
+namespace
+{
+std::size_t RoundUp(std::size_t v, std::size_t m)
+{
+  return (v + m - 1) / m * m;
+}
+
+// x is the fastest axis: a long x run per work-group lets PoCL vectorise along it.
+void LocalSize(const int box[3], std::size_t local[3])
+{
+  std::size_t lx = 1;
+  while (lx < static_cast<std::size_t>(box[0]) && lx < 64)
+  {
+    lx *= 2;
+  }
+  local[0] = lx;
+  local[1] = box[1] > 1 ? std::min<std::size_t>(4, 256 / lx) : 1;
+  local[2] = 1;
+}
+}
+
+OpenCLSolver::OpenCLSolver()
+  : CL(new OpenCLContext)
+{
+}
+
+OpenCLSolver::~OpenCLSolver()
+{
+  for (cl_kernel k : { this->StepKernel, this->SourceKernel, this->ChangeKernel,
+         this->IrradianceKernel })
+  {
+    if (k)
+    {
+      clReleaseKernel(k);
+    }
+  }
+  for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
+         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch })
+  {
+    this->ReleaseBuffer(*b);
+  }
+}
+
+bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precision)
+{
+  this->Error.clear();
+  const cl_device_id before = this->CL->IsReady() ? this->CL->GetDevice().Device : nullptr;
+  if (!this->CL->Select(deviceRequest, this->Error))
+  {
+    return false;
+  }
+  if (this->CL->GetDevice().Device != before)
+  {
+    // Kernels and buffers belong to the old context.
+    for (cl_kernel* k : { &this->StepKernel, &this->SourceKernel, &this->ChangeKernel,
+           &this->IrradianceKernel })
+    {
+      if (*k)
+      {
+        clReleaseKernel(*k);
+        *k = nullptr;
+      }
+    }
+    for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
+           &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch })
+    {
+      this->ReleaseBuffer(*b);
+    }
+    this->ProgramOptions.clear();
+  }
+  if (precision == Precision::Double && !this->CL->GetDevice().HasDouble)
+  {
+    this->Error = "double precision was requested but " + this->CL->GetDevice().Describe() +
+      " does not support cl_khr_fp64; choose single precision";
+    return false;
+  }
+  this->Real = precision;
+  this->RealSize = precision == Precision::Double ? sizeof(double) : sizeof(float);
+  return true;
+}
+
+std::string OpenCLSolver::GetDeviceName() const
+{
+  return this->CL->IsReady() ? this->CL->GetDevice().Describe() : std::string("(none)");
+}
+
+std::int64_t OpenCLSolver::GetStateBytes() const
+{
+  std::int64_t total = 0;
+  for (const Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
+         &this->SourceIndex, &this->SourceValue, &this->Partial })
+  {
+    total += static_cast<std::int64_t>(b->Bytes);
+  }
+  return total;
+}
+
+bool OpenCLSolver::Check(int err, const char* what)
+{
+  if (err == CL_SUCCESS)
+  {
+    return true;
+  }
+  this->Error = std::string(what) + " failed on " + this->GetDeviceName() + ": " +
+    OpenCLContext::ErrorName(err);
+  return false;
+}
+
+void OpenCLSolver::ReleaseBuffer(Buffer& b)
+{
+  if (b.Mem)
+  {
+    clReleaseMemObject(b.Mem);
+  }
+  b = Buffer();
+}
+
+bool OpenCLSolver::EnsureBuffer(Buffer& b, std::size_t bytes)
+{
+  bytes = std::max<std::size_t>(bytes, 16);
+  if (b.Mem && b.Bytes == bytes)
+  {
+    return true;
+  }
+  this->ReleaseBuffer(b);
+  if (bytes > this->CL->GetDevice().MaxAllocation)
+  {
+    std::ostringstream os;
+    os << "a buffer of " << bytes << " bytes exceeds the largest allocation of "
+       << this->GetDeviceName() << " (" << this->CL->GetDevice().MaxAllocation << " bytes)";
+    this->Error = os.str();
+    return false;
+  }
+  cl_int err = CL_SUCCESS;
+  b.Mem = clCreateBuffer(this->CL->GetContext(), CL_MEM_READ_WRITE, bytes, nullptr, &err);
+  if (err != CL_SUCCESS)
+  {
+    b.Mem = nullptr;
+    return this->Check(err, "clCreateBuffer");
+  }
+  b.Bytes = bytes;
+  return true;
+}
+
+bool OpenCLSolver::Upload(Buffer& b, const void* data, std::size_t bytes)
+{
+  return this->EnsureBuffer(b, bytes) &&
+    this->Check(clEnqueueWriteBuffer(
+                  this->CL->GetQueue(), b.Mem, CL_TRUE, 0, bytes, data, 0, nullptr, nullptr),
+      "clEnqueueWriteBuffer");
+}
+
+bool OpenCLSolver::Initialize()
+{
+  if (!this->CL->IsReady())
+  {
+    this->Error = "the OpenCL backend was not configured with a device";
+    return false;
+  }
+  const Problem& p = this->GetProblem();
+  const bool dfield = p.HasDField();
+  int kaMode = 0;
+  if (p.HasAbsorption())
+  {
+    kaMode = p.AbsorptionKind == Absorption::Field ? 3
+                                                   : (p.AbsorptionKind == Absorption::FromAlbedo && dfield ? 2 : 1);
+  }
+  std::ostringstream opts;
+  opts << "-DLD_DOUBLE=" << (this->Real == Precision::Double ? 1 : 0)
+       << " -DLD_D_FIELD=" << (dfield ? 1 : 0) << " -DLD_KA_MODE=" << kaMode
+       << " -DLD_VACUUM=" << (p.BoundaryKind == Boundary::Vacuum ? 1 : 0);
+  if (opts.str() != this->ProgramOptions || !this->StepKernel)
+  {
+    cl_program program = this->CL->GetProgram(opts.str(), this->Error);
+    if (!program)
+    {
+      return false;
+    }
+    cl_kernel* kernels[] = { &this->StepKernel, &this->SourceKernel, &this->ChangeKernel,
+      &this->IrradianceKernel };
+    const char* names[] = { "ld_step", "ld_add_sources", "ld_change_rows", "ld_irradiance" };
+    for (int i = 0; i < 4; ++i)
+    {
+      if (*kernels[i])
+      {
+        clReleaseKernel(*kernels[i]);
+      }
+      cl_int err = CL_SUCCESS;
+      *kernels[i] = clCreateKernel(program, names[i], &err);
+      if (err != CL_SUCCESS)
+      {
+        *kernels[i] = nullptr;
+        return this->Check(err, names[i]);
+      }
+    }
+    this->ProgramOptions = opts.str();
+  }
+
+  const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
+  cl_command_queue q = this->CL->GetQueue();
+  const double zero = 0.0;
+  for (Buffer& b : this->Phi)
+  {
+    if (!this->EnsureBuffer(b, n * this->RealSize) ||
+      !this->Check(clEnqueueFillBuffer(
+                     q, b.Mem, &zero, this->RealSize, 0, n * this->RealSize, 0, nullptr, nullptr),
+        "clEnqueueFillBuffer"))
+    {
+      return false;
+    }
+  }
+  this->Current = 0;
+
+  // Converts a host field to the device's real type and uploads it.
+  auto uploadField = [&](Buffer& b, const std::vector<float>& v) {
+    if (this->Real == Precision::Single)
+    {
+      return this->Upload(b, v.data(), v.size() * sizeof(float));
+    }
+    const std::vector<double> d(v.begin(), v.end());
+    return this->Upload(b, d.data(), d.size() * sizeof(double));
+  };
+  if (dfield)
+  {
+    if (!uploadField(this->DBuffer, p.DField))
+    {
+      return false;
+    }
+  }
+  else
+  {
+    this->ReleaseBuffer(this->DBuffer);
+  }
+  if (kaMode == 3)
+  {
+    if (!uploadField(this->KaBuffer, p.KaField))
+    {
+      return false;
+    }
+  }
+  else
+  {
+    this->ReleaseBuffer(this->KaBuffer);
+  }
+
+  const std::size_t ns = p.Sources.size();
+  if (ns > 0)
+  {
+    std::vector<cl_long> idx(ns);
+    std::vector<double> value(ns);
+    const bool impulse = p.EmissionKind == Emission::Impulse;
+    for (std::size_t s = 0; s < ns; ++s)
+    {
+      idx[s] = p.Sources[s].Index;
+      value[s] = impulse ? p.Sources[s].Rate : this->GetSourceIncrements()[s];
+    }
+    bool ok = this->Upload(this->SourceIndex, idx.data(), ns * sizeof(cl_long));
+    if (this->Real == Precision::Single)
+    {
+      const std::vector<float> f(value.begin(), value.end());
+      ok = ok && this->Upload(this->SourceValue, f.data(), ns * sizeof(float));
+    }
+    else
+    {
+      ok = ok && this->Upload(this->SourceValue, value.data(), ns * sizeof(double));
+    }
+    if (!ok)
+    {
+      return false;
+    }
+    if (impulse)
+    {
+      // The initial fluence is the impulse: the source kernel adds it to the zeroed state.
+      const cl_int count = static_cast<cl_int>(ns);
+      const std::size_t global = RoundUp(ns, 64);
+      cl_kernel k = this->SourceKernel;
+      if (!this->Check(clSetKernelArg(k, 0, sizeof(cl_mem), &this->Phi[0].Mem) |
+              clSetKernelArg(k, 1, sizeof(cl_mem), &this->SourceIndex.Mem) |
+              clSetKernelArg(k, 2, sizeof(cl_mem), &this->SourceValue.Mem) |
+              clSetKernelArg(k, 3, sizeof(cl_int), &count),
+            "clSetKernelArg(ld_add_sources)") ||
+        !this->Check(clEnqueueNDRangeKernel(q, k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr),
+          "clEnqueueNDRangeKernel(ld_add_sources)"))
+      {
+        return false;
+      }
+    }
+  }
+  else
+  {
+    this->ReleaseBuffer(this->SourceIndex);
+    this->ReleaseBuffer(this->SourceValue);
+  }
+  return this->SetCommonKernels() && this->Check(clFinish(q), "clFinish");
+}
+
+bool OpenCLSolver::SetCommonKernels()
+{
+  // Arguments that stay the same for every step of this problem.
+  const Problem& p = this->GetProblem();
+  const double dt = this->GetTimeStep();
+  // A constant Ka (given, or from the albedo with a constant D) is folded into kinv.
+  const bool constantKa = p.HasAbsorption() &&
+    (p.AbsorptionKind == Absorption::Constant ||
+      (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()));
+  const double ka = constantKa ? p.Ka(0) : 0.0;
+  const double scalars[7] = { p.DConstant, 1.0 / (1.0 + dt * ka),
+    p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 : 0.0, dt,
+    dt * p.InverseSpacingSquared(0), dt * p.InverseSpacingSquared(1),
+    dt * p.InverseSpacingSquared(2) };
+  cl_kernel k = this->StepKernel;
+  cl_int err = clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
+  err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
+  for (int i = 0; i < 7; ++i)
+  {
+    if (this->Real == Precision::Single)
+    {
+      const float f = static_cast<float>(scalars[i]);
+      err |= clSetKernelArg(k, 4 + i, sizeof(float), &f);
+    }
+    else
+    {
+      err |= clSetKernelArg(k, 4 + i, sizeof(double), &scalars[i]);
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    const cl_int d = p.Dims[a];
+    err |= clSetKernelArg(k, 11 + a, sizeof(cl_int), &d);
+  }
+  return this->Check(err, "clSetKernelArg(ld_step)");
+}
+
+bool OpenCLSolver::Iterate(int n)
+{
+  const Problem& p = this->GetProblem();
+  cl_command_queue q = this->CL->GetQueue();
+  const bool continuous = p.EmissionKind == Emission::Continuous && !p.Sources.empty();
+  const cl_int count = static_cast<cl_int>(p.Sources.size());
+  const std::size_t sourceGlobal = RoundUp(p.Sources.size(), 64);
+  for (int s = 1; s <= n; ++s)
+  {
+    int lo[3], hi[3];
+    this->ActiveBox(this->IterationsDone + s, lo, hi);
+    const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+    cl_mem in = this->Phi[this->Current].Mem;
+    cl_mem out = this->Phi[1 - this->Current].Mem;
+    if (box[0] > 0 && box[1] > 0 && box[2] > 0)
+    {
+      cl_kernel k = this->StepKernel;
+      cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in);
+      err |= clSetKernelArg(k, 1, sizeof(cl_mem), &out);
+      for (int a = 0; a < 3; ++a)
+      {
+        const cl_int o = lo[a], b = box[a];
+        err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &o);
+        err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &b);
+      }
+      std::size_t local[3], global[3];
+      LocalSize(box, local);
+      for (int a = 0; a < 3; ++a)
+      {
+        global[a] = RoundUp(static_cast<std::size_t>(box[a]), local[a]);
+      }
+      if (!this->Check(err, "clSetKernelArg(ld_step)") ||
+        !this->Check(clEnqueueNDRangeKernel(q, k, 3, nullptr, global, local, 0, nullptr, nullptr),
+          "clEnqueueNDRangeKernel(ld_step)"))
+      {
+        return false;
+      }
+    }
+    if (continuous)
+    {
+      cl_kernel k = this->SourceKernel;
+      cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &out);
+      err |= clSetKernelArg(k, 1, sizeof(cl_mem), &this->SourceIndex.Mem);
+      err |= clSetKernelArg(k, 2, sizeof(cl_mem), &this->SourceValue.Mem);
+      err |= clSetKernelArg(k, 3, sizeof(cl_int), &count);
+      if (!this->Check(err, "clSetKernelArg(ld_add_sources)") ||
+        !this->Check(
+          clEnqueueNDRangeKernel(q, k, 1, nullptr, &sourceGlobal, nullptr, 0, nullptr, nullptr),
+          "clEnqueueNDRangeKernel(ld_add_sources)"))
+      {
+        return false;
+      }
+    }
+    this->Current = 1 - this->Current;
+  }
+  return this->Check(clFinish(q), "clFinish");
+}
+
+bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
+{
+  change2 = norm2 = 0.0;
+  int lo[3], hi[3];
+  this->ActiveBox(this->IterationsDone, lo, hi);
+  const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+  if (box[0] <= 0 || box[1] <= 0 || box[2] <= 0)
+  {
+    return true;
+  }
+  const std::size_t rows = static_cast<std::size_t>(box[1]) * box[2];
+  if (!this->EnsureBuffer(this->Partial, 2 * rows * this->RealSize))
+  {
+    return false;
+  }
+  const Problem& p = this->GetProblem();
+  cl_kernel k = this->ChangeKernel;
+  cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &this->Phi[1 - this->Current].Mem);
+  err |= clSetKernelArg(k, 1, sizeof(cl_mem), &this->Phi[this->Current].Mem);
+  err |= clSetKernelArg(k, 2, sizeof(cl_mem), &this->Partial.Mem);
+  const cl_int ints[8] = { p.Dims[0], p.Dims[1], lo[0], lo[1], lo[2], box[0], box[1], box[2] };
+  for (int i = 0; i < 8; ++i)
+  {
+    err |= clSetKernelArg(k, 3 + i, sizeof(cl_int), &ints[i]);
+  }
+  const std::size_t global[2] = { static_cast<std::size_t>(box[1]),
+    static_cast<std::size_t>(box[2]) };
+  if (!this->Check(err, "clSetKernelArg(ld_change_rows)") ||
+    !this->Check(clEnqueueNDRangeKernel(
+                   this->CL->GetQueue(), k, 2, nullptr, global, nullptr, 0, nullptr, nullptr),
+      "clEnqueueNDRangeKernel(ld_change_rows)"))
+  {
+    return false;
+  }
+  std::vector<double> sums(2 * rows);
+  if (this->Real == Precision::Single)
+  {
+    std::vector<float> f(2 * rows);
+    if (!this->Check(clEnqueueReadBuffer(this->CL->GetQueue(), this->Partial.Mem, CL_TRUE, 0,
+                       f.size() * sizeof(float), f.data(), 0, nullptr, nullptr),
+          "clEnqueueReadBuffer"))
+    {
+      return false;
+    }
+    std::copy(f.begin(), f.end(), sums.begin());
+  }
+  else if (!this->Check(clEnqueueReadBuffer(this->CL->GetQueue(), this->Partial.Mem, CL_TRUE, 0,
+                          sums.size() * sizeof(double), sums.data(), 0, nullptr, nullptr),
+             "clEnqueueReadBuffer"))
+  {
+    return false;
+  }
+  for (std::size_t r = 0; r < rows; ++r)
+  {
+    change2 += sums[2 * r];
+    norm2 += sums[2 * r + 1];
+  }
+  return true;
+}
+
+bool OpenCLSolver::ReadFluence(float* out, double scale)
+{
+  const std::size_t n = static_cast<std::size_t>(this->GetProblem().NumberOfPoints());
+  cl_command_queue q = this->CL->GetQueue();
+  cl_mem phi = this->Phi[this->Current].Mem;
+  if (this->Real == Precision::Single)
+  {
+    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, 0, n * sizeof(float), out, 0, nullptr,
+                       nullptr),
+          "clEnqueueReadBuffer(fluence)"))
+    {
+      return false;
+    }
+    if (scale != 1.0)
+    {
+      for (std::size_t i = 0; i < n; ++i)
+      {
+        out[i] = static_cast<float>(scale * out[i]);
+      }
+    }
+    return true;
+  }
+  // Double state: read in slices so the host never holds a second full-size copy.
+  const std::size_t slice = std::size_t(1) << 20;
+  std::vector<double> tmp(std::min(n, slice));
+  for (std::size_t first = 0; first < n; first += slice)
+  {
+    const std::size_t count = std::min(slice, n - first);
+    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, first * sizeof(double),
+                       count * sizeof(double), tmp.data(), 0, nullptr, nullptr),
+          "clEnqueueReadBuffer(fluence)"))
+    {
+      return false;
+    }
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      out[first + i] = static_cast<float>(scale * tmp[i]);
+    }
+  }
+  return true;
+}
+
+bool OpenCLSolver::ReadIrradiance(float* out, double scale)
+{
+  const Problem& p = this->GetProblem();
+  const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
+  // Transient: 12 bytes per point for the time of one kernel and one read.
+  if (!this->EnsureBuffer(this->Scratch, 3 * n * sizeof(float)))
+  {
+    return false;
+  }
+  cl_kernel k = this->IrradianceKernel;
+  cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &this->Phi[this->Current].Mem);
+  err |= clSetKernelArg(k, 1, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
+  err |= clSetKernelArg(k, 2, sizeof(cl_mem), &this->Scratch.Mem);
+  for (int a = 0; a < 4; ++a)
+  {
+    const double v = a == 0 ? p.DConstant : (p.Dims[a - 1] > 1 ? 1.0 / p.Spacing[a - 1] : 0.0);
+    if (this->Real == Precision::Single)
+    {
+      const float f = static_cast<float>(v);
+      err |= clSetKernelArg(k, 3 + a, sizeof(float), &f);
+    }
+    else
+    {
+      err |= clSetKernelArg(k, 3 + a, sizeof(double), &v);
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    const cl_int d = p.Dims[a];
+    err |= clSetKernelArg(k, 7 + a, sizeof(cl_int), &d);
+  }
+  const int dims[3] = { p.Dims[0], p.Dims[1], p.Dims[2] };
+  std::size_t local[3], global[3];
+  LocalSize(dims, local);
+  for (int a = 0; a < 3; ++a)
+  {
+    global[a] = RoundUp(static_cast<std::size_t>(dims[a]), local[a]);
+  }
+  cl_command_queue q = this->CL->GetQueue();
+  bool ok = this->Check(err, "clSetKernelArg(ld_irradiance)") &&
+    this->Check(clEnqueueNDRangeKernel(q, k, 3, nullptr, global, local, 0, nullptr, nullptr),
+      "clEnqueueNDRangeKernel(ld_irradiance)") &&
+    this->Check(clEnqueueReadBuffer(q, this->Scratch.Mem, CL_TRUE, 0, 3 * n * sizeof(float), out, 0,
+                  nullptr, nullptr),
+      "clEnqueueReadBuffer(irradiance)");
+  this->ReleaseBuffer(this->Scratch);
+  if (ok && scale != 1.0)
+  {
+    for (std::size_t i = 0; i < 3 * n; ++i)
+    {
+      out[i] = static_cast<float>(scale * out[i]);
+    }
+  }
+  return ok;
+}
+
+} // namespace ld

@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   ld::OpenCLSolver
+ * @brief   The OpenCL backend (PoCL on the CPU, or any OpenCL GPU).
+ *
+ * Device memory holds exactly what the scene needs: two fluence buffers (ping-pong), a D
+ * buffer only when D varies, a Ka buffer only when Ka is a per-point field (Ka from the albedo
+ * is computed from D in the kernel), and a few bytes per source voxel. Buffers, kernels and
+ * programs are kept across SetProblem calls while the grid and the scene's shape do not change.
+ * Nothing crosses to the host per iteration: the medium is uploaded once, the fluence is read
+ * once, and convergence checks read one pair of sums per row of the active box.
+ */
+#ifndef ldOpenCLSolver_h
+#define ldOpenCLSolver_h
+
+#include "ldOpenCLContext.h"
+#include "ldSolver.h"
+
+#include <memory>
+
+typedef struct _cl_mem* cl_mem;
+typedef struct _cl_kernel* cl_kernel;
+
+namespace ld
+{
+
+class LIGHTDIFFUSIONFILTERS_EXPORT OpenCLSolver : public Solver
+{
+public:
+  enum class Precision : int
+  {
+    Single = 0,
+    Double = 1
+  };
+
+  OpenCLSolver();
+  ~OpenCLSolver() override;
+
+  /// Selects the device (see OpenCLContext::Select) and the arithmetic precision.
+  bool Configure(const std::string& deviceRequest, Precision precision);
+
+  const char* GetBackendName() const override { return "OpenCL"; }
+  std::string GetDeviceName() const override;
+  std::int64_t GetStateBytes() const override;
+  const OpenCLContext& GetContext() const { return *this->CL; }
+
+protected:
+  bool Initialize() override;
+  bool Iterate(int n) override;
+  bool MeasureLastStep(double& change2, double& norm2) override;
+  bool ReadFluence(float* out, double scale) override;
+  bool ReadIrradiance(float* out, double scale) override;
+
+private:
+  struct Buffer
+  {
+    cl_mem Mem = nullptr;
+    std::size_t Bytes = 0;
+  };
+  bool Check(int err, const char* what);
+  bool EnsureBuffer(Buffer& b, std::size_t bytes);
+  void ReleaseBuffer(Buffer& b);
+  bool Upload(Buffer& b, const void* data, std::size_t bytes);
+  bool SetCommonKernels();
+
+  std::unique_ptr<OpenCLContext> CL;
+  Precision Real = Precision::Single;
+  std::size_t RealSize = 4;
+  std::string ProgramOptions;
+  cl_kernel StepKernel = nullptr;
+  cl_kernel SourceKernel = nullptr;
+  cl_kernel ChangeKernel = nullptr;
+  cl_kernel IrradianceKernel = nullptr;
+  Buffer Phi[2];
+  Buffer DBuffer, KaBuffer, SourceIndex, SourceValue, Partial, Scratch;
+  int Current = 0;
+};
+
+} // namespace ld
+
+#endif

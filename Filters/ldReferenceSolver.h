@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   ld::ReferenceSolver
+ * @brief   Plain C++ backend in double precision: the test oracle and the fallback.
+ *
+ * Written for clarity rather than speed: it updates the whole grid every step (no active box),
+ * so it also checks that the OpenCL backend's active-box bookkeeping changes nothing.
+ */
+#ifndef ldReferenceSolver_h
+#define ldReferenceSolver_h
+
+#include "ldSolver.h"
+
+#include <vector>
+
+namespace ld
+{
+
+class LIGHTDIFFUSIONFILTERS_EXPORT ReferenceSolver : public Solver
+{
+public:
+  ReferenceSolver() = default;
+  const char* GetBackendName() const override { return "C++ reference"; }
+  std::string GetDeviceName() const override { return "host CPU (double precision)"; }
+  std::int64_t GetStateBytes() const override;
+
+protected:
+  bool Initialize() override;
+  bool Iterate(int n) override;
+  bool MeasureLastStep(double& change2, double& norm2) override;
+  bool ReadFluence(float* out, double scale) override;
+  bool ReadIrradiance(float* out, double scale) override;
+
+private:
+  void Step();
+  std::vector<double> Phi;
+  std::vector<double> Next;
+};
+
+} // namespace ld
+
+#endif

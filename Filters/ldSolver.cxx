@@ -1,0 +1,135 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ldSolver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace ld
+{
+
+Solver::~Solver() = default;
+
+bool Solver::SetProblem(Problem problem, double timeStep)
+{
+  this->Error.clear();
+  this->IterationsDone = 0;
+  this->Scaled = std::move(problem);
+  this->TimeStep = timeStep;
+
+  double maxRate = 0.0;
+  for (const SourceVoxel& s : this->Scaled.Sources)
+  {
+    maxRate = std::max(maxRate, s.Rate);
+  }
+  this->Scale = maxRate > 0.0 ? maxRate : 1.0;
+  for (SourceVoxel& s : this->Scaled.Sources)
+  {
+    s.Rate /= this->Scale;
+  }
+
+  const int* n = this->Scaled.Dims;
+  const std::int64_t sy = n[0], sz = static_cast<std::int64_t>(n[0]) * n[1];
+  this->SourceBox[0] = n[0];
+  this->SourceBox[2] = n[1];
+  this->SourceBox[4] = n[2];
+  this->SourceBox[1] = this->SourceBox[3] = this->SourceBox[5] = -1;
+  this->SourceIncrements.clear();
+  for (const SourceVoxel& s : this->Scaled.Sources)
+  {
+    const int idx[3] = { static_cast<int>(s.Index % sy), static_cast<int>((s.Index / sy) % n[1]),
+      static_cast<int>(s.Index / sz) };
+    for (int a = 0; a < 3; ++a)
+    {
+      this->SourceBox[2 * a] = std::min(this->SourceBox[2 * a], idx[a]);
+      this->SourceBox[2 * a + 1] = std::max(this->SourceBox[2 * a + 1], idx[a]);
+    }
+    const double ka = this->Scaled.Ka(s.Index);
+    this->SourceIncrements.push_back(
+      std::isinf(ka) ? 0.0 : timeStep * s.Rate / (1.0 + timeStep * ka));
+  }
+  return this->Initialize();
+}
+
+void Solver::ActiveBox(int step, int lo[3], int hi[3]) const
+{
+  const int* n = this->Scaled.Dims;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (this->SourceBox[2 * a + 1] < 0)
+    {
+      lo[a] = hi[a] = 0;
+      continue;
+    }
+    // 64-bit: step can be large, and the box saturates at the grid.
+    const std::int64_t l = static_cast<std::int64_t>(this->SourceBox[2 * a]) - step;
+    const std::int64_t h = static_cast<std::int64_t>(this->SourceBox[2 * a + 1]) + step + 1;
+    lo[a] = static_cast<int>(std::max<std::int64_t>(0, l));
+    hi[a] = static_cast<int>(std::min<std::int64_t>(n[a], h));
+  }
+}
+
+std::int64_t Solver::ActiveBoxSize(int step) const
+{
+  int lo[3], hi[3];
+  this->ActiveBox(step, lo, hi);
+  return static_cast<std::int64_t>(hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+}
+
+bool Solver::Advance(const RunOptions& options, RunResult& result)
+{
+  result = RunResult();
+  this->Error.clear();
+  const int total = std::max(0, options.Iterations);
+  const int interval = std::max(1, options.CheckInterval);
+  const bool measure = options.Tolerance > 0.0;
+  int done = 0;
+  while (done < total)
+  {
+    const int chunk = std::min(interval, total - done);
+    for (int s = 1; s <= chunk; ++s)
+    {
+      result.PointUpdates += this->ActiveBoxSize(this->IterationsDone + s);
+    }
+    if (!this->Iterate(chunk))
+    {
+      return false;
+    }
+    this->IterationsDone += chunk;
+    done += chunk;
+    result.Iterations = done;
+    if (measure)
+    {
+      double change2 = 0.0, norm2 = 0.0;
+      if (!this->MeasureLastStep(change2, norm2))
+      {
+        return false;
+      }
+      result.RelativeChange = norm2 > 0.0 ? std::sqrt(change2 / norm2) : 0.0;
+      // With nothing lit yet (a source behind a wall, say) there is nothing to converge.
+      if (norm2 > 0.0 && result.RelativeChange < options.Tolerance)
+      {
+        result.Converged = true;
+        break;
+      }
+    }
+    if (options.Progress && options.Progress(done))
+    {
+      result.Aborted = true;
+      break;
+    }
+  }
+  return true;
+}
+
+bool Solver::GetFluence(float* out)
+{
+  return this->ReadFluence(out, this->Scale);
+}
+
+bool Solver::GetIrradiance(float* out)
+{
+  return this->ReadIrradiance(out, this->Scale);
+}
+
+} // namespace ld

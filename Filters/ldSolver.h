@@ -1,0 +1,125 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   ld::Solver
+ * @brief   Explicit (FTCS) time stepping of an ld::Problem; backends derive from it.
+ *
+ * One step, for every point i:
+ *
+ *   phi'_i = (phi_i + dt * sum_faces D_f (phi_nb - phi_i) / h^2) / (1 + dt Ka_i) + dt q_i / (1 + dt Ka_i)
+ *
+ * Diffusion is explicit; absorption is linearly implicit, so a stiff absorber (Ka dt >> 1,
+ * e.g. albedo 0 where D is small) neither limits the step nor drives the fluence negative,
+ * and the steady state is still that of -div(D grad phi) + Ka phi = q. The discrete energy
+ * balance per step is sum(phi') - sum(phi) = dt (sum q - sum Ka phi') - outflow.
+ *
+ * The equation is linear in the sources, so the backends solve with sources scaled to a unit
+ * maximum and the results are scaled back in double precision: strengths from 1e-30 to 1e30
+ * neither overflow nor underflow single precision.
+ *
+ * Light moves at most one point per step, so the backends only update the box that the
+ * sources can have reached (the active box); everything outside it is exactly zero, which is
+ * also what a dense update would produce there.
+ */
+#ifndef ldSolver_h
+#define ldSolver_h
+
+#include "LightDiffusionFiltersModule.h"
+#include "ldProblem.h"
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace ld
+{
+
+struct RunOptions
+{
+  /// Iterations to run in this call (the solver continues from its current state).
+  int Iterations = 0;
+  /// Stop once the relative change ||phi' - phi|| / ||phi'|| of one step falls below this (0: never).
+  double Tolerance = 0.0;
+  /// How often (in iterations) the change is measured and progress reported.
+  int CheckInterval = 20;
+  /// Called with the number of iterations done in this call; returning true aborts.
+  std::function<bool(int)> Progress;
+};
+
+struct RunResult
+{
+  int Iterations = 0;
+  /// Relative change of the last measured step, or -1 when none was measured.
+  double RelativeChange = -1.0;
+  bool Converged = false;
+  bool Aborted = false;
+  /// Point updates actually computed (the active boxes), for cost accounting.
+  std::int64_t PointUpdates = 0;
+};
+
+class LIGHTDIFFUSIONFILTERS_EXPORT Solver
+{
+public:
+  virtual ~Solver();
+
+  /// "C++ reference" or "OpenCL".
+  virtual const char* GetBackendName() const = 0;
+  virtual std::string GetDeviceName() const = 0;
+  /// Bytes of memory held for the state and the medium (device memory for OpenCL).
+  virtual std::int64_t GetStateBytes() const = 0;
+
+  /**
+   * Takes a validated problem and a time step, and resets the state to tau = 0.
+   * Returns false (see GetError()) when the backend cannot hold or compile it.
+   */
+  bool SetProblem(Problem problem, double timeStep);
+
+  /// Advances the state. Returns false on a backend failure (see GetError()).
+  bool Advance(const RunOptions& options, RunResult& result);
+
+  /// Iterations done since SetProblem.
+  int GetIterationsDone() const { return this->IterationsDone; }
+
+  /// Fluence at every point, in the caller's units (scaled back in double precision).
+  bool GetFluence(float* out);
+  /// Irradiance E = -D grad(phi) at every point, 3 components, averaged from the two faces.
+  bool GetIrradiance(float* out);
+
+  const std::string& GetError() const { return this->Error; }
+
+protected:
+  Solver() = default;
+
+  /// Backend set-up with sources already scaled (Problem().Sources rates in [0, 1]).
+  virtual bool Initialize() = 0;
+  /// Runs n steps. Each step k (from IterationsDone + 1 on) updates ActiveBox(k).
+  virtual bool Iterate(int n) = 0;
+  /// Sums over the last step: sum (phi' - phi)^2 and sum phi'^2.
+  virtual bool MeasureLastStep(double& change2, double& norm2) = 0;
+  /// Writes scale * phi at every point.
+  virtual bool ReadFluence(float* out, double scale) = 0;
+  /// Writes scale * E at every point (3 components).
+  virtual bool ReadIrradiance(float* out, double scale) = 0;
+
+  /// Box [lo, hi) of points that may be non-zero after step number `step` (1-based).
+  void ActiveBox(int step, int lo[3], int hi[3]) const;
+  std::int64_t ActiveBoxSize(int step) const;
+
+  const Problem& GetProblem() const { return this->Scaled; }
+  double GetTimeStep() const { return this->TimeStep; }
+  /// dt q_i / (1 + dt Ka_i) per source voxel, aligned with GetProblem().Sources.
+  const std::vector<double>& GetSourceIncrements() const { return this->SourceIncrements; }
+
+  std::string Error;
+  int IterationsDone = 0;
+
+private:
+  Problem Scaled;
+  double TimeStep = 0.0;
+  double Scale = 1.0;
+  int SourceBox[6] = { 0, 0, 0, 0, 0, 0 };
+  std::vector<double> SourceIncrements;
+};
+
+} // namespace ld
+
+#endif

@@ -1,0 +1,730 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkLightDiffusion.h"
+
+#include "ldMedium.h"
+#include "ldOpenCLSolver.h"
+#include "ldProblem.h"
+#include "ldReferenceSolver.h"
+#include "ldTransferFunction.h"
+
+#include "vtkCellData.h"
+#include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkIdTypeArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkObjectFactory.h"
+#include "vtkPointData.h"
+#include "vtkPointSet.h"
+#include "vtkPoints.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkStringArray.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+#include <vector>
+
+vtkStandardNewMacro(vtkLightDiffusion);
+
+struct vtkLightDiffusion::Internals
+{
+  ld::TransferFunction DiffusionTF;
+  ld::TransferFunction AbsorptionTF;
+  // Kept across executions: the OpenCL context, compiled programs and buffers are reused
+  // while the grid does not change.
+  std::unique_ptr<ld::OpenCLSolver> OpenCL;
+  std::unique_ptr<ld::ReferenceSolver> Reference;
+};
+
+namespace
+{
+bool IsFiniteNonNegative(double v)
+{
+  return std::isfinite(v) && v >= 0.0;
+}
+
+template <typename T>
+void AddFieldValue(vtkFieldData* fd, const char* name, T value)
+{
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->InsertNextValue(static_cast<double>(value));
+  fd->AddArray(a);
+}
+
+void AddFieldString(vtkFieldData* fd, const char* name, const std::string& value)
+{
+  vtkNew<vtkStringArray> a;
+  a->SetName(name);
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+}
+
+vtkLightDiffusion::vtkLightDiffusion()
+  : Internal(new Internals)
+{
+  this->SetNumberOfInputPorts(2);
+  this->SetInputArrayToProcess(
+    0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+}
+
+vtkLightDiffusion::~vtkLightDiffusion() = default;
+
+void vtkLightDiffusion::SetSourceConnection(vtkAlgorithmOutput* output)
+{
+  this->SetInputConnection(1, output);
+}
+
+void vtkLightDiffusion::SetSourceData(vtkDataObject* seeds)
+{
+  this->SetInputData(1, seeds);
+}
+
+void vtkLightDiffusion::AddDiffusionPoint(double scalar, double d)
+{
+  this->Internal->DiffusionTF.AddPoint(scalar, d);
+  this->Modified();
+}
+
+void vtkLightDiffusion::RemoveAllDiffusionPoints()
+{
+  if (this->Internal->DiffusionTF.GetNumberOfPoints() > 0)
+  {
+    this->Internal->DiffusionTF.Clear();
+    this->Modified();
+  }
+}
+
+int vtkLightDiffusion::GetNumberOfDiffusionPoints() const
+{
+  return static_cast<int>(this->Internal->DiffusionTF.GetNumberOfPoints());
+}
+
+void vtkLightDiffusion::AddAbsorptionPoint(double scalar, double ka)
+{
+  this->Internal->AbsorptionTF.AddPoint(scalar, ka);
+  this->Modified();
+}
+
+void vtkLightDiffusion::RemoveAllAbsorptionPoints()
+{
+  if (this->Internal->AbsorptionTF.GetNumberOfPoints() > 0)
+  {
+    this->Internal->AbsorptionTF.Clear();
+    this->Modified();
+  }
+}
+
+int vtkLightDiffusion::GetNumberOfAbsorptionPoints() const
+{
+  return static_cast<int>(this->Internal->AbsorptionTF.GetNumberOfPoints());
+}
+
+int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
+{
+  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), port == 0 ? "vtkImageData" : "vtkPointSet");
+  return 1;
+}
+
+int vtkLightDiffusion::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+{
+  // The stencil couples every point to its neighbours, so the whole grid is needed; all seeds
+  // are needed wherever they are.
+  vtkInformation* imageInfo = inputVector[0]->GetInformationObject(0);
+  int whole[6];
+  imageInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+  imageInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), whole, 6);
+  if (vtkInformation* seedInfo = inputVector[1]->GetInformationObject(0))
+  {
+    seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
+    seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
+    seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+  }
+  return 1;
+}
+
+namespace
+{
+// Copies a single-component point array to doubles; returns the count of non-finite values.
+vtkIdType CopyToDouble(vtkDataArray* array, std::vector<double>& out)
+{
+  const vtkIdType n = array->GetNumberOfTuples();
+  out.resize(static_cast<std::size_t>(n));
+  vtkIdType bad = 0;
+  for (vtkIdType i = 0; i < n; ++i)
+  {
+    out[i] = array->GetComponent(i, 0);
+    bad += std::isfinite(out[i]) ? 0 : 1;
+  }
+  return bad;
+}
+}
+
+int vtkLightDiffusion::RequestData(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  const auto start = std::chrono::steady_clock::now();
+  vtkImageData* input = vtkImageData::GetData(inputVector[0]);
+  vtkPointSet* seeds = vtkPointSet::GetData(inputVector[1]);
+  vtkImageData* output = vtkImageData::GetData(outputVector);
+  this->LastIterations = 0;
+  this->LastRelativeChange = -1.0;
+  if (!input || !output)
+  {
+    vtkErrorMacro("The input on port 0 must be a vtkImageData.");
+    return 0;
+  }
+  if (!seeds)
+  {
+    vtkErrorMacro("No seed points: connect a vtkPointSet (for example a Point Cloud) to port 1.");
+    return 0;
+  }
+
+  int extent[6];
+  input->GetExtent(extent);
+  ld::Problem problem;
+  for (int a = 0; a < 3; ++a)
+  {
+    problem.Dims[a] = extent[2 * a + 1] - extent[2 * a] + 1;
+  }
+  if (problem.Dims[0] < 1 || problem.Dims[1] < 1 || problem.Dims[2] < 1 ||
+    input->GetNumberOfPoints() == 0)
+  {
+    vtkErrorMacro("The input image is empty: there are no points to diffuse light through.");
+    return 0;
+  }
+  input->GetSpacing(problem.Spacing);
+  for (int a = 0; a < 3; ++a)
+  {
+    if (!(std::isfinite(problem.Spacing[a]) && problem.Spacing[a] > 0.0))
+    {
+      vtkErrorMacro("The input spacing along axis " << a << " is " << problem.Spacing[a]
+                                                    << "; it must be finite and positive.");
+      return 0;
+    }
+  }
+  const vtkIdType numPoints = input->GetNumberOfPoints();
+  problem.BoundaryKind =
+    this->BoundaryCondition == BOUNDARY_REFLECTIVE ? ld::Boundary::Reflective : ld::Boundary::Vacuum;
+
+  // --- The medium -------------------------------------------------------------------------
+  const bool needScalars = this->DiffusionMode == DIFFUSION_GRADIENT ||
+    this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
+    this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION;
+  std::vector<double> scalars;
+  if (needScalars)
+  {
+    vtkDataArray* array = this->GetInputArrayToProcess(0, inputVector);
+    if (!array)
+    {
+      // ParaView sends an empty array name until the input has been updated once.
+      array = input->GetPointData()->GetScalars();
+    }
+    if (!array)
+    {
+      vtkErrorMacro("No input scalar array: select a point array of the image as Scalars "
+                    "(the diffusion and absorption modes chosen map the scalars to the medium).");
+      return 0;
+    }
+    const char* name = array->GetName() ? array->GetName() : "(unnamed)";
+    if (array->GetNumberOfComponents() != 1)
+    {
+      vtkErrorMacro("The scalar array \"" << name << "\" has " << array->GetNumberOfComponents()
+                                          << " components; select a single-component array "
+                                             "(or extract one component first).");
+      return 0;
+    }
+    if (array->GetNumberOfTuples() != numPoints)
+    {
+      vtkErrorMacro("The scalar array \"" << name << "\" is not a point array of the image.");
+      return 0;
+    }
+    if (const vtkIdType bad = CopyToDouble(array, scalars))
+    {
+      vtkErrorMacro("The scalar array \"" << name << "\" holds " << bad
+                                          << " NaN or infinite values; replace them before "
+                                             "diffusing (for example with the Calculator).");
+      return 0;
+    }
+  }
+
+  // A D or Ka given as a point array (input array indices 1 and 2).
+  auto fieldFromArray = [&](int index, const char* what, std::vector<float>& out) -> bool {
+    vtkDataArray* array = this->GetInputArrayToProcess(index, inputVector);
+    if (!array)
+    {
+      vtkErrorMacro("No point array selected for " << what << " (input array " << index << ").");
+      return false;
+    }
+    const char* name = array->GetName() ? array->GetName() : "(unnamed)";
+    if (array->GetNumberOfComponents() != 1 || array->GetNumberOfTuples() != numPoints)
+    {
+      vtkErrorMacro("The " << what << " array \"" << name
+                           << "\" must be a single-component point array of the image.");
+      return false;
+    }
+    out.resize(static_cast<std::size_t>(numPoints));
+    vtkIdType bad = 0;
+    for (vtkIdType i = 0; i < numPoints; ++i)
+    {
+      const double v = array->GetComponent(i, 0);
+      bad += IsFiniteNonNegative(v) ? 0 : 1;
+      out[i] = static_cast<float>(v);
+    }
+    if (bad)
+    {
+      vtkErrorMacro("The " << what << " array \"" << name << "\" has " << bad
+                           << " negative or non-finite values.");
+      return false;
+    }
+    return true;
+  };
+
+  if (this->DiffusionMode != DIFFUSION_TRANSFER_FUNCTION && this->DiffusionMode != DIFFUSION_ARRAY &&
+    !IsFiniteNonNegative(this->DiffusionCoefficient))
+  {
+    vtkErrorMacro("DiffusionCoefficient is " << this->DiffusionCoefficient
+                                             << "; it must be finite and >= 0.");
+    return 0;
+  }
+  switch (this->DiffusionMode)
+  {
+    case DIFFUSION_CONSTANT:
+      problem.DConstant = this->DiffusionCoefficient;
+      break;
+    case DIFFUSION_GRADIENT:
+      if (!(std::isfinite(this->GradientContrast) && this->GradientContrast > 0.0))
+      {
+        vtkErrorMacro("GradientContrast is " << this->GradientContrast
+                                             << "; it must be finite and > 0.");
+        return 0;
+      }
+      ld::Medium::EdgeStopping(scalars.data(), problem.Dims, problem.Spacing,
+        this->DiffusionCoefficient, this->GradientContrast, problem.DField);
+      break;
+    case DIFFUSION_TRANSFER_FUNCTION:
+    {
+      const std::string msg = this->Internal->DiffusionTF.Prepare("diffusion");
+      if (!msg.empty())
+      {
+        vtkErrorMacro("Cannot map the scalars to D: " << msg << ".");
+        return 0;
+      }
+      ld::Medium::Map(scalars.data(), numPoints, this->Internal->DiffusionTF, problem.DField);
+      break;
+    }
+    case DIFFUSION_ARRAY:
+      if (!fieldFromArray(1, "diffusion coefficient", problem.DField))
+      {
+        return 0;
+      }
+      break;
+    default:
+      vtkErrorMacro("Unknown DiffusionMode " << this->DiffusionMode << ".");
+      return 0;
+  }
+
+  switch (this->AbsorptionMode)
+  {
+    case ABSORPTION_ALBEDO:
+      if (!(this->Albedo >= 0.0 && this->Albedo <= 1.0))
+      {
+        vtkErrorMacro("Albedo is " << this->Albedo << "; it must lie in [0, 1].");
+        return 0;
+      }
+      problem.AbsorptionKind = ld::Absorption::FromAlbedo;
+      problem.Albedo = this->Albedo;
+      break;
+    case ABSORPTION_CONSTANT:
+      if (!IsFiniteNonNegative(this->AbsorptionCoefficient))
+      {
+        vtkErrorMacro("AbsorptionCoefficient is " << this->AbsorptionCoefficient
+                                                  << "; it must be finite and >= 0.");
+        return 0;
+      }
+      problem.AbsorptionKind = ld::Absorption::Constant;
+      problem.KaConstant = this->AbsorptionCoefficient;
+      break;
+    case ABSORPTION_TRANSFER_FUNCTION:
+    {
+      const std::string msg = this->Internal->AbsorptionTF.Prepare("absorption");
+      if (!msg.empty())
+      {
+        vtkErrorMacro("Cannot map the scalars to Ka: " << msg << ".");
+        return 0;
+      }
+      problem.AbsorptionKind = ld::Absorption::Field;
+      ld::Medium::Map(scalars.data(), numPoints, this->Internal->AbsorptionTF, problem.KaField);
+      break;
+    }
+    case ABSORPTION_ARRAY:
+      problem.AbsorptionKind = ld::Absorption::Field;
+      if (!fieldFromArray(2, "absorption coefficient", problem.KaField))
+      {
+        return 0;
+      }
+      break;
+    default:
+      vtkErrorMacro("Unknown AbsorptionMode " << this->AbsorptionMode << ".");
+      return 0;
+  }
+  scalars.clear();
+  scalars.shrink_to_fit();
+
+  // --- Sources ----------------------------------------------------------------------------
+  if (!(std::isfinite(this->SourceStrength) && this->SourceStrength > 0.0))
+  {
+    vtkErrorMacro("SourceStrength is " << this->SourceStrength << "; it must be finite and > 0.");
+    return 0;
+  }
+  if (!IsFiniteNonNegative(this->SourceRadius))
+  {
+    vtkErrorMacro("SourceRadius is " << this->SourceRadius << "; it must be finite and >= 0.");
+    return 0;
+  }
+  problem.EmissionKind =
+    this->EmissionMode == EMISSION_IMPULSE ? ld::Emission::Impulse : ld::Emission::Continuous;
+  const vtkIdType numSeeds = seeds->GetNumberOfPoints();
+  vtkIdType seedsUsed = 0, seedsOutside = 0, seedsInvalid = 0;
+  {
+    const double voxelVolume = problem.VoxelVolume();
+    const std::int64_t sy = problem.Dims[0];
+    const std::int64_t sz = sy * problem.Dims[1];
+    std::vector<ld::SourceVoxel> raw;
+    std::vector<std::int64_t> voxels;
+    for (vtkIdType s = 0; s < numSeeds; ++s)
+    {
+      double x[3], ijk[3];
+      seeds->GetPoint(s, x);
+      if (!(std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2])))
+      {
+        ++seedsInvalid;
+        continue;
+      }
+      input->TransformPhysicalPointToContinuousIndex(x, ijk);
+      bool inside = true;
+      int nearest[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        ijk[a] -= extent[2 * a];
+        // A seed belongs to the grid when it lies within half a voxel of it.
+        inside = inside && ijk[a] >= -0.5 && ijk[a] <= problem.Dims[a] - 0.5;
+        nearest[a] = std::min(problem.Dims[a] - 1, std::max(0, static_cast<int>(std::floor(ijk[a] + 0.5))));
+      }
+      if (!inside)
+      {
+        ++seedsOutside;
+        continue;
+      }
+      ++seedsUsed;
+      voxels.clear();
+      if (this->SourceRadius > 0.0)
+      {
+        int lo[3], hi[3];
+        for (int a = 0; a < 3; ++a)
+        {
+          const double reach = this->SourceRadius / problem.Spacing[a];
+          lo[a] = std::max(0, static_cast<int>(std::ceil(ijk[a] - reach)));
+          hi[a] = std::min(problem.Dims[a] - 1, static_cast<int>(std::floor(ijk[a] + reach)));
+        }
+        const double r2 = this->SourceRadius * this->SourceRadius;
+        for (int k = lo[2]; k <= hi[2]; ++k)
+        {
+          for (int j = lo[1]; j <= hi[1]; ++j)
+          {
+            for (int i = lo[0]; i <= hi[0]; ++i)
+            {
+              const double dx = (i - ijk[0]) * problem.Spacing[0];
+              const double dy = (j - ijk[1]) * problem.Spacing[1];
+              const double dz = (k - ijk[2]) * problem.Spacing[2];
+              if (dx * dx + dy * dy + dz * dz <= r2)
+              {
+                voxels.push_back(i + j * sy + k * sz);
+              }
+            }
+          }
+        }
+      }
+      if (voxels.empty())
+      {
+        voxels.push_back(nearest[0] + nearest[1] * sy + nearest[2] * sz);
+      }
+      const double rate = this->SourceStrength / (static_cast<double>(voxels.size()) * voxelVolume);
+      for (std::int64_t v : voxels)
+      {
+        raw.push_back({ v, rate });
+      }
+    }
+    std::sort(raw.begin(), raw.end(),
+      [](const ld::SourceVoxel& a, const ld::SourceVoxel& b) { return a.Index < b.Index; });
+    for (const ld::SourceVoxel& v : raw)
+    {
+      if (!problem.Sources.empty() && problem.Sources.back().Index == v.Index)
+      {
+        problem.Sources.back().Rate += v.Rate;
+      }
+      else
+      {
+        problem.Sources.push_back(v);
+      }
+    }
+  }
+  if (seedsOutside > 0 || seedsInvalid > 0)
+  {
+    vtkWarningMacro(<< seedsOutside << " of " << numSeeds
+                    << " seed points lie outside the image bounds and " << seedsInvalid
+                    << " have non-finite coordinates; they are ignored.");
+  }
+  if (problem.Sources.empty())
+  {
+    double bounds[6];
+    input->GetBounds(bounds);
+    vtkErrorMacro("None of the " << numSeeds << " seed points lies inside the image (bounds "
+                                 << bounds[0] << ".." << bounds[1] << ", " << bounds[2] << ".."
+                                 << bounds[3] << ", " << bounds[4] << ".." << bounds[5]
+                                 << "): place at least one seed inside the volume.");
+    return 0;
+  }
+
+  const std::string invalid = problem.Validate();
+  if (!invalid.empty())
+  {
+    vtkErrorMacro("Invalid problem: " << invalid << ".");
+    return 0;
+  }
+
+  // --- Time step --------------------------------------------------------------------------
+  const double limit = problem.StabilityLimit();
+  this->LastStabilityLimit = limit;
+  double dt = 0.0;
+  if (this->TimeStepMode == TIME_STEP_EXPLICIT)
+  {
+    if (!(std::isfinite(this->TimeStep) && this->TimeStep > 0.0))
+    {
+      vtkErrorMacro("TimeStep is " << this->TimeStep << "; it must be finite and > 0.");
+      return 0;
+    }
+    if (this->TimeStep > limit)
+    {
+      std::ostringstream msg;
+      msg << std::setprecision(17) << "The time step " << this->TimeStep
+          << " exceeds the stability limit " << limit
+          << " of this medium and spacing; FTCS would be unstable. Use a step <= " << limit
+          << " or the fraction-of-limit mode.";
+      vtkErrorMacro(<< msg.str());
+      return 0;
+    }
+    dt = this->TimeStep;
+  }
+  else
+  {
+    if (!(this->TimeStepFraction > 0.0 && this->TimeStepFraction <= 1.0))
+    {
+      vtkErrorMacro("TimeStepFraction is " << this->TimeStepFraction
+                                           << "; it must lie in (0, 1].");
+      return 0;
+    }
+    if (!std::isfinite(limit))
+    {
+      vtkErrorMacro("D is zero everywhere, so nothing can diffuse and there is no stability "
+                    "limit to take a fraction of; raise D or give an explicit time step.");
+      return 0;
+    }
+    dt = this->TimeStepFraction * limit;
+  }
+  this->LastTimeStep = dt;
+
+  if (this->NumberOfIterations < 0)
+  {
+    vtkErrorMacro("NumberOfIterations is " << this->NumberOfIterations
+                                           << "; it must be >= 0 (0 chooses automatically).");
+    return 0;
+  }
+  if (!IsFiniteNonNegative(this->ConvergenceTolerance) || this->ConvergenceCheckInterval < 1)
+  {
+    vtkErrorMacro("ConvergenceTolerance must be finite and >= 0 and ConvergenceCheckInterval >= 1.");
+    return 0;
+  }
+  int iterations = this->NumberOfIterations;
+  if (iterations == 0)
+  {
+    const double half = 0.5 * std::max({ problem.Dims[0], problem.Dims[1], problem.Dims[2] });
+    iterations = static_cast<int>(std::min(1e8, std::max(100.0, std::ceil(half * half))));
+  }
+
+  // --- Backend ----------------------------------------------------------------------------
+  ld::Solver* solver = nullptr;
+  if (this->Backend == BACKEND_OPENCL)
+  {
+    std::vector<ld::OpenCLDeviceInfo> devices;
+    std::string why;
+    if (!ld::OpenCLContext::ListDevices(devices, why))
+    {
+      vtkWarningMacro("OpenCL is not available (" << why
+                                                  << "); using the C++ reference backend.");
+    }
+    else
+    {
+      if (!this->Internal->OpenCL)
+      {
+        this->Internal->OpenCL.reset(new ld::OpenCLSolver);
+      }
+      const auto precision = this->Precision == PRECISION_DOUBLE
+        ? ld::OpenCLSolver::Precision::Double
+        : ld::OpenCLSolver::Precision::Single;
+      if (!this->Internal->OpenCL->Configure(this->Device, precision))
+      {
+        vtkErrorMacro("OpenCL: " << this->Internal->OpenCL->GetError());
+        return 0;
+      }
+      solver = this->Internal->OpenCL.get();
+    }
+  }
+  else if (this->Backend != BACKEND_REFERENCE)
+  {
+    vtkErrorMacro("Unknown Backend " << this->Backend << ".");
+    return 0;
+  }
+  if (!solver)
+  {
+    if (!this->Internal->Reference)
+    {
+      this->Internal->Reference.reset(new ld::ReferenceSolver);
+    }
+    solver = this->Internal->Reference.get();
+  }
+  this->LastBackend = solver->GetBackendName();
+  this->LastDevice = solver->GetDeviceName();
+
+  if (!solver->SetProblem(std::move(problem), dt))
+  {
+    vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+    return 0;
+  }
+  this->LastStateBytes = solver->GetStateBytes();
+
+  ld::RunOptions options;
+  options.Iterations = iterations;
+  options.Tolerance = this->ConvergenceTolerance;
+  options.CheckInterval = this->ConvergenceCheckInterval;
+  options.Progress = [this, iterations](int done) {
+    this->UpdateProgress(static_cast<double>(done) / iterations);
+    return this->CheckAbort();
+  };
+  this->UpdateProgress(0.0);
+  ld::RunResult result;
+  if (!solver->Advance(options, result))
+  {
+    vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+    return 0;
+  }
+  this->LastIterations = result.Iterations;
+  this->LastRelativeChange = result.RelativeChange;
+  this->LastPointUpdates = result.PointUpdates;
+
+  // --- Output -----------------------------------------------------------------------------
+  output->CopyStructure(input);
+  output->GetPointData()->PassData(input->GetPointData());
+  output->GetCellData()->PassData(input->GetCellData());
+  output->GetFieldData()->PassData(input->GetFieldData());
+
+  vtkNew<vtkFloatArray> fluence;
+  fluence->SetName("Fluence");
+  fluence->SetNumberOfTuples(numPoints);
+  if (!solver->GetFluence(fluence->GetPointer(0)))
+  {
+    vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+    return 0;
+  }
+  vtkIdType nonFinite = 0;
+  for (vtkIdType i = 0; i < numPoints; ++i)
+  {
+    nonFinite += std::isfinite(fluence->GetValue(i)) ? 0 : 1;
+  }
+  if (nonFinite)
+  {
+    vtkErrorMacro(<< nonFinite << " fluence values do not fit in single precision (over "
+                  << std::numeric_limits<float>::max()
+                  << "); lower SourceStrength or the number of iterations.");
+    output->Initialize();
+    return 0;
+  }
+  output->GetPointData()->AddArray(fluence);
+  output->GetPointData()->SetActiveScalars("Fluence");
+
+  if (this->ComputeIrradiance)
+  {
+    vtkNew<vtkFloatArray> irradiance;
+    irradiance->SetName("Irradiance");
+    irradiance->SetNumberOfComponents(3);
+    irradiance->SetNumberOfTuples(numPoints);
+    if (!solver->GetIrradiance(irradiance->GetPointer(0)))
+    {
+      vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+      output->Initialize();
+      return 0;
+    }
+    output->GetPointData()->AddArray(irradiance);
+    output->GetPointData()->SetActiveVectors("Irradiance");
+  }
+
+  this->LastWallTime =
+    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  vtkFieldData* fd = output->GetFieldData();
+  AddFieldValue(fd, "LightDiffusionIterations", result.Iterations);
+  AddFieldValue(fd, "LightDiffusionTimeStep", dt);
+  AddFieldValue(fd, "LightDiffusionStabilityLimit", limit);
+  AddFieldValue(fd, "LightDiffusionRelativeChange", result.RelativeChange);
+  AddFieldValue(fd, "LightDiffusionConverged", result.Converged ? 1 : 0);
+  AddFieldValue(fd, "LightDiffusionAborted", result.Aborted ? 1 : 0);
+  AddFieldValue(fd, "LightDiffusionPointUpdates", result.PointUpdates);
+  AddFieldValue(fd, "LightDiffusionStateBytes", this->LastStateBytes);
+  AddFieldValue(fd, "LightDiffusionSeedsUsed", seedsUsed);
+  AddFieldValue(fd, "LightDiffusionWallTime", this->LastWallTime);
+  AddFieldString(fd, "LightDiffusionBackend", this->LastBackend);
+  AddFieldString(fd, "LightDiffusionDevice", this->LastDevice);
+  this->UpdateProgress(1.0);
+  return 1;
+}
+
+void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
+{
+  this->Superclass::PrintSelf(os, indent);
+  os << indent << "Backend: " << this->Backend << "\n";
+  os << indent << "Device: \"" << this->Device << "\"\n";
+  os << indent << "Precision: " << this->Precision << "\n";
+  os << indent << "DiffusionMode: " << this->DiffusionMode << "\n";
+  os << indent << "DiffusionCoefficient: " << this->DiffusionCoefficient << "\n";
+  os << indent << "GradientContrast: " << this->GradientContrast << "\n";
+  os << indent << "DiffusionPoints: " << this->GetNumberOfDiffusionPoints() << "\n";
+  os << indent << "AbsorptionMode: " << this->AbsorptionMode << "\n";
+  os << indent << "Albedo: " << this->Albedo << "\n";
+  os << indent << "AbsorptionCoefficient: " << this->AbsorptionCoefficient << "\n";
+  os << indent << "AbsorptionPoints: " << this->GetNumberOfAbsorptionPoints() << "\n";
+  os << indent << "SourceRadius: " << this->SourceRadius << "\n";
+  os << indent << "SourceStrength: " << this->SourceStrength << "\n";
+  os << indent << "EmissionMode: " << this->EmissionMode << "\n";
+  os << indent << "TimeStepMode: " << this->TimeStepMode << "\n";
+  os << indent << "TimeStepFraction: " << this->TimeStepFraction << "\n";
+  os << indent << "TimeStep: " << this->TimeStep << "\n";
+  os << indent << "BoundaryCondition: " << this->BoundaryCondition << "\n";
+  os << indent << "NumberOfIterations: " << this->NumberOfIterations << "\n";
+  os << indent << "ConvergenceTolerance: " << this->ConvergenceTolerance << "\n";
+  os << indent << "ConvergenceCheckInterval: " << this->ConvergenceCheckInterval << "\n";
+  os << indent << "ComputeIrradiance: " << this->ComputeIrradiance << "\n";
+  os << indent << "LastIterations: " << this->LastIterations << "\n";
+  os << indent << "LastTimeStep: " << this->LastTimeStep << "\n";
+  os << indent << "LastStabilityLimit: " << this->LastStabilityLimit << "\n";
+  os << indent << "LastBackend: " << this->LastBackend << "\n";
+  os << indent << "LastDevice: " << this->LastDevice << "\n";
+}

@@ -1,0 +1,282 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   vtkLightDiffusion
+ * @brief   Injects light at seed points and diffuses it through an image volume.
+ *
+ * vtkLightDiffusion solves the diffusion approximation of the radiative transfer equation,
+ *
+ *   d(phi)/d(tau) = div(D grad phi) - Ka phi + q,      tau = c t,
+ *
+ * on the points of a vtkImageData (input port 0), with light sources at the points of any
+ * vtkPointSet (input port 1), following Murray, Baril and Granier, "Volume Exploration with
+ * Light Diffusion" (j.FIG 2018). The input scalars are mapped to the diffusion coefficient D
+ * and the absorption Ka, so that light stays inside the structures it was injected into.
+ * The printed Eq. 5 of the paper has a sign slip: with E = -D grad(phi) the operator is
+ * D lap(phi) + <grad D, grad phi> = div(D grad phi), which is discretised here in conservative
+ * form (harmonic-mean face coefficients, true spacing per axis).
+ *
+ * Output: the input image with the point arrays "Fluence" (phi, float) and, if
+ * ComputeIrradiance is on, "Irradiance" (E = -D grad(phi), 3 floats), plus field data that
+ * records the iterations run, time step, stability limit, last relative change, backend,
+ * device, device memory and wall time.
+ *
+ * Units: lengths are those of the image spacing; D is a length, Ka an inverse length, tau a
+ * length (c t). Each seed emits SourceStrength (energy per unit tau) spread evenly over the
+ * voxels within SourceRadius of it (the nearest voxel when none is that close).
+ *
+ * Time stepping is explicit in diffusion and implicit in absorption (see ld::Solver); the
+ * stable step limit is computed for the actual medium and spacing, and an explicit step over
+ * it is refused.
+ *
+ * Backends: OpenCL (default; any OpenCL 1.2 device, PoCL on CPUs) and a plain C++ reference
+ * in double precision, used when no OpenCL platform is installed (with a warning).
+ */
+#ifndef vtkLightDiffusion_h
+#define vtkLightDiffusion_h
+
+#include "LightDiffusionFiltersModule.h"
+#include "vtkImageAlgorithm.h"
+
+#include <memory>
+#include <string>
+
+class LIGHTDIFFUSIONFILTERS_EXPORT vtkLightDiffusion : public vtkImageAlgorithm
+{
+public:
+  static vtkLightDiffusion* New();
+  vtkTypeMacro(vtkLightDiffusion, vtkImageAlgorithm);
+  void PrintSelf(ostream& os, vtkIndent indent) override;
+
+  enum BackendType
+  {
+    BACKEND_OPENCL = 0,
+    BACKEND_REFERENCE = 1
+  };
+  enum PrecisionType
+  {
+    PRECISION_SINGLE = 0,
+    PRECISION_DOUBLE = 1
+  };
+  enum DiffusionModeType
+  {
+    DIFFUSION_CONSTANT = 0,
+    DIFFUSION_GRADIENT = 1,
+    DIFFUSION_TRANSFER_FUNCTION = 2,
+    DIFFUSION_ARRAY = 3
+  };
+  enum AbsorptionModeType
+  {
+    ABSORPTION_ALBEDO = 0,
+    ABSORPTION_CONSTANT = 1,
+    ABSORPTION_TRANSFER_FUNCTION = 2,
+    ABSORPTION_ARRAY = 3
+  };
+  enum EmissionModeType
+  {
+    EMISSION_CONTINUOUS = 0,
+    EMISSION_IMPULSE = 1
+  };
+  enum TimeStepModeType
+  {
+    TIME_STEP_FRACTION = 0,
+    TIME_STEP_EXPLICIT = 1
+  };
+  enum BoundaryType
+  {
+    BOUNDARY_VACUUM = 0,
+    BOUNDARY_REFLECTIVE = 1
+  };
+
+  /// Seeds on input port 1 (any vtkPointSet).
+  void SetSourceConnection(vtkAlgorithmOutput* output);
+  void SetSourceData(vtkDataObject* seeds);
+
+  ///@{
+  /// OpenCL (default) or the C++ reference backend.
+  vtkSetMacro(Backend, int);
+  vtkGetMacro(Backend, int);
+  ///@}
+
+  ///@{
+  /// OpenCL device: empty picks the first GPU, else the first device; otherwise a
+  /// case-insensitive substring of "platform / device". No match is an error that lists them.
+  vtkSetStdStringFromCharMacro(Device);
+  vtkGetCharFromStdStringMacro(Device);
+  ///@}
+
+  ///@{
+  /// Arithmetic and storage precision of the OpenCL backend (double needs cl_khr_fp64).
+  vtkSetMacro(Precision, int);
+  vtkGetMacro(Precision, int);
+  ///@}
+
+  ///@{
+  /// How D is obtained: constant, edge-stopping function of the scalar gradient (default),
+  /// transfer function of the scalar, or a point array (input array index 1).
+  vtkSetMacro(DiffusionMode, int);
+  vtkGetMacro(DiffusionMode, int);
+  ///@}
+
+  ///@{
+  /// D0: the constant D, and the D of homogeneous regions in gradient mode (spacing units).
+  vtkSetMacro(DiffusionCoefficient, double);
+  vtkGetMacro(DiffusionCoefficient, double);
+  ///@}
+
+  ///@{
+  /// kappa, in scalar units per spacing unit: D = D0 / (1 + (|grad s|/kappa)^2).
+  vtkSetMacro(GradientContrast, double);
+  vtkGetMacro(GradientContrast, double);
+  ///@}
+
+  ///@{
+  /// Transfer function (scalar -> D), piecewise linear, clamped outside its points.
+  void AddDiffusionPoint(double scalar, double d);
+  void RemoveAllDiffusionPoints();
+  int GetNumberOfDiffusionPoints() const;
+  ///@}
+
+  ///@{
+  /// How Ka is obtained: from the scattering albedo (default; Ka = (1 - albedo)/(3 D)),
+  /// constant, transfer function of the scalar, or a point array (input array index 2).
+  vtkSetMacro(AbsorptionMode, int);
+  vtkGetMacro(AbsorptionMode, int);
+  ///@}
+
+  ///@{
+  /// Scattering albedo Ks/Kt in [0, 1]; 1 means no absorption.
+  vtkSetMacro(Albedo, double);
+  vtkGetMacro(Albedo, double);
+  ///@}
+
+  ///@{
+  /// Constant Ka (inverse spacing units).
+  vtkSetMacro(AbsorptionCoefficient, double);
+  vtkGetMacro(AbsorptionCoefficient, double);
+  ///@}
+
+  ///@{
+  /// Transfer function (scalar -> Ka).
+  void AddAbsorptionPoint(double scalar, double ka);
+  void RemoveAllAbsorptionPoints();
+  int GetNumberOfAbsorptionPoints() const;
+  ///@}
+
+  ///@{
+  /// Emission radius around each seed, in world units (0: the nearest voxel only).
+  vtkSetMacro(SourceRadius, double);
+  vtkGetMacro(SourceRadius, double);
+  ///@}
+
+  ///@{
+  /// Energy per unit tau emitted by each seed (continuous), or injected once (impulse).
+  vtkSetMacro(SourceStrength, double);
+  vtkGetMacro(SourceStrength, double);
+  ///@}
+
+  ///@{
+  /// Continuous emission (steady injection, default) or an initial impulse.
+  vtkSetMacro(EmissionMode, int);
+  vtkGetMacro(EmissionMode, int);
+  ///@}
+
+  ///@{
+  /// A fraction of the stability limit (default) or an explicit step.
+  vtkSetMacro(TimeStepMode, int);
+  vtkGetMacro(TimeStepMode, int);
+  vtkSetMacro(TimeStepFraction, double);
+  vtkGetMacro(TimeStepFraction, double);
+  vtkSetMacro(TimeStep, double);
+  vtkGetMacro(TimeStep, double);
+  ///@}
+
+  ///@{
+  /// Vacuum (phi = 0 outside, default) or reflective (no flux through the image faces).
+  vtkSetMacro(BoundaryCondition, int);
+  vtkGetMacro(BoundaryCondition, int);
+  ///@}
+
+  ///@{
+  /// Iterations to run; 0 (default) chooses max(100, (largest dimension / 2)^2), enough
+  /// for light to spread over half the volume in a homogeneous medium.
+  vtkSetMacro(NumberOfIterations, int);
+  vtkGetMacro(NumberOfIterations, int);
+  ///@}
+
+  ///@{
+  /// Stop early when ||phi' - phi|| / ||phi'|| of one step falls below this (0 disables),
+  /// measured every ConvergenceCheckInterval iterations (which also paces progress events).
+  vtkSetMacro(ConvergenceTolerance, double);
+  vtkGetMacro(ConvergenceTolerance, double);
+  vtkSetMacro(ConvergenceCheckInterval, int);
+  vtkGetMacro(ConvergenceCheckInterval, int);
+  ///@}
+
+  ///@{
+  /// Compute the "Irradiance" array (on by default); off saves its memory and time.
+  vtkSetMacro(ComputeIrradiance, bool);
+  vtkGetMacro(ComputeIrradiance, bool);
+  vtkBooleanMacro(ComputeIrradiance, bool);
+  ///@}
+
+  ///@{
+  /// What the last execution did (also in the output's field data).
+  vtkGetMacro(LastIterations, int);
+  vtkGetMacro(LastTimeStep, double);
+  vtkGetMacro(LastStabilityLimit, double);
+  vtkGetMacro(LastRelativeChange, double);
+  vtkGetMacro(LastWallTime, double);
+  vtkGetMacro(LastStateBytes, vtkIdType);
+  vtkGetMacro(LastPointUpdates, vtkIdType);
+  const char* GetLastBackend() const { return this->LastBackend.c_str(); }
+  const char* GetLastDevice() const { return this->LastDevice.c_str(); }
+  ///@}
+
+protected:
+  vtkLightDiffusion();
+  ~vtkLightDiffusion() override;
+
+  int FillInputPortInformation(int port, vtkInformation* info) override;
+  int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+  int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  int Backend = BACKEND_OPENCL;
+  std::string Device;
+  int Precision = PRECISION_SINGLE;
+  int DiffusionMode = DIFFUSION_GRADIENT;
+  double DiffusionCoefficient = 1.0;
+  double GradientContrast = 100.0;
+  int AbsorptionMode = ABSORPTION_ALBEDO;
+  double Albedo = 0.995;
+  double AbsorptionCoefficient = 0.0;
+  double SourceRadius = 0.0;
+  double SourceStrength = 1.0;
+  int EmissionMode = EMISSION_CONTINUOUS;
+  int TimeStepMode = TIME_STEP_FRACTION;
+  double TimeStepFraction = 0.9;
+  double TimeStep = 0.0;
+  int BoundaryCondition = BOUNDARY_VACUUM;
+  int NumberOfIterations = 0;
+  double ConvergenceTolerance = 1e-5;
+  int ConvergenceCheckInterval = 20;
+  bool ComputeIrradiance = true;
+
+  int LastIterations = 0;
+  double LastTimeStep = 0.0;
+  double LastStabilityLimit = 0.0;
+  double LastRelativeChange = -1.0;
+  double LastWallTime = 0.0;
+  vtkIdType LastStateBytes = 0;
+  vtkIdType LastPointUpdates = 0;
+  std::string LastBackend;
+  std::string LastDevice;
+
+private:
+  vtkLightDiffusion(const vtkLightDiffusion&) = delete;
+  void operator=(const vtkLightDiffusion&) = delete;
+
+  struct Internals;
+  std::unique_ptr<Internals> Internal;
+};
+
+#endif

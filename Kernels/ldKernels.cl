@@ -1,0 +1,186 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Light-diffusion kernels (OpenCL C 1.2). Embedded into the library at build time.
+//
+// The host specialises the program per scene with build options, so a kernel only reads the
+// buffers and evaluates the terms that the scene has:
+//   LD_DOUBLE      real is double (needs cl_khr_fp64), else float
+//   LD_D_FIELD     D varies per point (buffer), else the argument d0
+//   LD_KA_MODE     0: no absorption; 1: constant (argument kinv = 1/(1+dt Ka));
+//                  2: from the albedo, Ka = (1-albedo)/(3 D), computed from D (argument kalb = dt (1-albedo)/3);
+//                  3: per-point buffer
+//   LD_VACUUM      phi = 0 one spacing outside the grid, else reflective (no flux)
+// Indices are 64-bit so that grids over 2^31 points work.
+
+#if LD_DOUBLE
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+typedef double real;
+#else
+typedef float real;
+#endif
+
+// Harmonic mean; written as 2a(b/(a+b)) so that large D does not overflow.
+inline real ld_face(real a, real b)
+{
+  const real s = a + b;
+  return s > (real)0 ? (real)2 * a * (b / s) : (real)0;
+}
+
+#if LD_D_FIELD
+#define LD_D(p) dfield[p]
+#define LD_FLUX(dc, p, pc) (ld_face(dc, dfield[p]) * (phi[p] - pc))
+#else
+#define LD_D(p) d0
+#define LD_FLUX(dc, p, pc) (d0 * (phi[p] - pc))
+#endif
+
+#if LD_VACUUM
+#define LD_WALL(c, dc, pc) acc -= (c) * (dc) * (pc)
+#else
+#define LD_WALL(c, dc, pc)
+#endif
+
+// One FTCS step over the box [o, o + b) of an n[0] x n[1] x n[2] grid: out = step(phi).
+// c* = dt/h^2 per axis (0 for an axis with one point, which is then skipped).
+__kernel void ld_step(__global const real* restrict phi, __global real* restrict out,
+  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
+  const int nx, const int ny, const int nz, const int ox, const int oy, const int oz,
+  const int bx, const int by, const int bz)
+{
+  const int li = get_global_id(0), lj = get_global_id(1), lk = get_global_id(2);
+  if (li >= bx || lj >= by || lk >= bz)
+  {
+    return;
+  }
+  const int i = li + ox, j = lj + oy, k = lk + oz;
+  const long sy = nx, sz = (long)nx * ny;
+  const long p = i + j * sy + k * sz;
+  const real pc = phi[p];
+  const real dc = LD_D(p);
+  real acc = (real)0;
+  if (nx > 1)
+  {
+    real f = (real)0;
+    if (i > 0) f += LD_FLUX(dc, p - 1, pc); else LD_WALL(cx, dc, pc);
+    if (i < nx - 1) f += LD_FLUX(dc, p + 1, pc); else LD_WALL(cx, dc, pc);
+    acc += cx * f;
+  }
+  if (ny > 1)
+  {
+    real f = (real)0;
+    if (j > 0) f += LD_FLUX(dc, p - sy, pc); else LD_WALL(cy, dc, pc);
+    if (j < ny - 1) f += LD_FLUX(dc, p + sy, pc); else LD_WALL(cy, dc, pc);
+    acc += cy * f;
+  }
+  if (nz > 1)
+  {
+    real f = (real)0;
+    if (k > 0) f += LD_FLUX(dc, p - sz, pc); else LD_WALL(cz, dc, pc);
+    if (k < nz - 1) f += LD_FLUX(dc, p + sz, pc); else LD_WALL(cz, dc, pc);
+    acc += cz * f;
+  }
+  real v = pc + acc;
+#if LD_KA_MODE == 1
+  v *= kinv;
+#elif LD_KA_MODE == 2
+  // 1/(1 + dt Ka) with Ka = (1-albedo)/(3D), written so that D = 0 gives 0, not 0/0.
+  v *= dc / (dc + kalb);
+#elif LD_KA_MODE == 3
+  v /= (real)1 + dt * kafield[p];
+#endif
+  // Under the limit v >= 0 exactly; rounding may leave -1 ulp, which must not show.
+  out[p] = fmax(v, (real)0);
+}
+
+// Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the host).
+__kernel void ld_add_sources(__global real* restrict out, __global const long* restrict idx,
+  __global const real* restrict inc, const int count)
+{
+  const int s = get_global_id(0);
+  if (s < count)
+  {
+    out[idx[s]] += inc[s];
+  }
+}
+
+// Row sums over the box, one work-item per (j, k) row: sum (b - a)^2 and sum b^2.
+__kernel void ld_change_rows(__global const real* restrict a, __global const real* restrict b,
+  __global real* restrict partial, const int nx, const int ny, const int ox, const int oy,
+  const int oz, const int bx, const int by, const int bz)
+{
+  const int lj = get_global_id(0), lk = get_global_id(1);
+  if (lj >= by || lk >= bz)
+  {
+    return;
+  }
+  const long row = (long)ox + (long)(lj + oy) * nx + (long)(lk + oz) * nx * ny;
+  real c2 = (real)0, n2 = (real)0;
+  for (int i = 0; i < bx; ++i)
+  {
+    const real vb = b[row + i];
+    const real d = vb - a[row + i];
+    c2 += d * d;
+    n2 += vb * vb;
+  }
+  const long r = lj + (long)lk * by;
+  partial[2 * r] = c2;
+  partial[2 * r + 1] = n2;
+}
+
+// E = -D grad(phi) at every point, the mean of the two face fluxes per axis; ih* = 1/h (0: skip).
+__kernel void ld_irradiance(__global const real* restrict phi, __global const real* restrict dfield,
+  __global float* restrict e, const real d0, const real ihx, const real ihy, const real ihz,
+  const int nx, const int ny, const int nz)
+{
+  const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+  if (i >= nx || j >= ny || k >= nz)
+  {
+    return;
+  }
+  const long sy = nx, sz = (long)nx * ny;
+  const long p = i + j * sy + k * sz;
+  const real pc = phi[p];
+  const real dc = LD_D(p);
+  const int idx[3] = { i, j, k };
+  const int n[3] = { nx, ny, nz };
+  const long stride[3] = { 1, sy, sz };
+  const real ih[3] = { ihx, ihy, ihz };
+  for (int a = 0; a < 3; ++a)
+  {
+    real lower = (real)0, upper = (real)0;
+    if (n[a] > 1)
+    {
+      if (idx[a] > 0)
+      {
+        const long m = p - stride[a];
+#if LD_D_FIELD
+        lower = -ld_face(dc, dfield[m]) * (pc - phi[m]) * ih[a];
+#else
+        lower = -d0 * (pc - phi[m]) * ih[a];
+#endif
+      }
+#if LD_VACUUM
+      else
+      {
+        lower = -dc * pc * ih[a];
+      }
+#endif
+      if (idx[a] < n[a] - 1)
+      {
+        const long m = p + stride[a];
+#if LD_D_FIELD
+        upper = -ld_face(dc, dfield[m]) * (phi[m] - pc) * ih[a];
+#else
+        upper = -d0 * (phi[m] - pc) * ih[a];
+#endif
+      }
+#if LD_VACUUM
+      else
+      {
+        upper = dc * pc * ih[a];
+      }
+#endif
+    }
+    e[3 * p + a] = (float)((real)0.5 * (lower + upper));
+  }
+}

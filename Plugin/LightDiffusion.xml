@@ -1,0 +1,366 @@
+<ServerManagerConfiguration>
+  <ProxyGroup name="filters">
+    <!-- Seeds from a widget (Point Cloud, Line), like the Stream Tracer's "Seed Type". -->
+    <SourceProxy name="LightDiffusion" class="vtkLightDiffusion" label="Light Diffusion">
+      <Documentation
+        long_help="Injects light at seed points and diffuses it through the volume, following the structures of the scalar field."
+        short_help="Diffuse light from seed points through an image volume.">
+        Light Diffusion solves the diffusion approximation of the radiative transfer equation,
+        d(phi)/d(tau) = div(D grad phi) - Ka phi + q, on the points of an image, with light
+        sources at the seed points (Murray, Baril and Granier, "Volume Exploration with Light
+        Diffusion", j.FIG 2018). The scalars are mapped to the diffusion coefficient D and the
+        absorption Ka, so that light stays inside the structure it was injected into, like a
+        contrast agent under fluoroscopy. The output adds the point arrays Fluence (phi) and
+        Irradiance (E = -D grad phi) to the input image; its field data records the iterations,
+        time step, stability limit, backend, device and wall time. Lengths are in the units of
+        the image spacing.
+      </Documentation>
+      <InputProperty name="Input" command="SetInputConnection" port_index="0">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkImageData"/>
+        </DataTypeDomain>
+        <InputArrayDomain name="input_array" attribute_type="point" number_of_components="1" optional="1"/>
+        <Documentation>The image volume (vtkImageData) with a point scalar array.</Documentation>
+      </InputProperty>
+      <InputProperty name="Source" command="SetInputConnection" port_index="1" label="Seed Type">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+        </ProxyGroupDomain>
+        <!-- Listed explicitly so that the Point Cloud comes first and is the default. -->
+        <ProxyListDomain name="proxy_list">
+          <Proxy group="extended_sources" name="PointSource"/>
+          <Proxy group="extended_sources" name="HighResLineSource"/>
+        </ProxyListDomain>
+        <Documentation>
+          The seed points where light is injected: a Point Cloud (set its number of points to 1
+          and radius to 0 for a single seed) or points along a Line. Seeds outside the image are
+          reported and ignored. To use any other dataset's points as seeds, use "Light Diffusion
+          With Custom Source".
+        </Documentation>
+      </InputProperty>
+      <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
+                            element_types="0 0 0 0 2" number_of_elements="5" animateable="0">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>
+          The point scalar array that the Gradient and Transfer Function modes map to D and Ka
+          (any numeric type, one component; NaN or infinite values are refused).
+        </Documentation>
+      </StringVectorProperty>
+      <!-- medium -->
+      <IntVectorProperty name="DiffusionMode" command="SetDiffusionMode" number_of_elements="1" default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Constant"/>
+          <Entry value="1" text="Gradient (edge stopping)"/>
+          <Entry value="2" text="Transfer Function"/>
+          <Entry value="3" text="Point Array"/>
+        </EnumerationDomain>
+        <Documentation>
+          How the diffusion coefficient D is obtained. Constant: D0 everywhere. Gradient:
+          D = D0 / (1 + (|grad s| / kappa)^2), so light spreads through homogeneous regions and is
+          held back at edges (the paper's mapping). Transfer Function: piecewise linear in the
+          scalar. Point Array: read from the array chosen as Diffusion Array (for a physical
+          optical model, D = 1/(3 (mu_a + mu_s'))).
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="DiffusionCoefficient" command="SetDiffusionCoefficient"
+                            number_of_elements="1" default_values="1.0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          D in homogeneous regions (Gradient mode) or everywhere (Constant mode), in spacing
+          units. With albedo-based absorption it sets the diffusion length sqrt(D/Ka) = sqrt(3) D / sqrt(1 - albedo).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" values="0 1"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="GradientContrast" command="SetGradientContrast"
+                            number_of_elements="1" default_values="100.0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          kappa, in scalar units per spacing unit: the gradient magnitude at which D falls to
+          half of D0. Lower it to confine the light more strongly (too low and it stops short);
+          raise it to let light cross weaker edges (too high and it overflows).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="DiffusionTransferFunction" command="AddDiffusionPoint" clean_command="RemoveAllDiffusionPoints"
+                            repeat_command="1" number_of_elements_per_command="2" number_of_elements="4"
+                            default_values="0 1 1 1">
+        <Documentation>
+          Pairs (scalar, D) of the piecewise-linear map used in Transfer Function mode, e.g.
+          [-1000, 1, -500, 0.01]. Values outside the points are clamped; D must be >= 0 and each
+          scalar may appear once.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="2"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <StringVectorProperty name="SelectDiffusionArray" label="Diffusion Array" command="SetInputArrayToProcess"
+                            element_types="0 0 0 0 2" number_of_elements="5" default_values="1">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The point array giving D (>= 0) in Point Array mode.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="3"/>
+        </Hints>
+      </StringVectorProperty>
+      <IntVectorProperty name="AbsorptionMode" command="SetAbsorptionMode" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Albedo"/>
+          <Entry value="1" text="Constant"/>
+          <Entry value="2" text="Transfer Function"/>
+          <Entry value="3" text="Point Array"/>
+        </EnumerationDomain>
+        <Documentation>
+          How the absorption Ka is obtained. Albedo: Ka = (1 - albedo) Kt with Kt = 1/(3D), so
+          regions where D is small (edges) also absorb. Constant: Ka everywhere. Transfer
+          Function: piecewise linear in the scalar. Point Array: read from the array chosen as
+          Absorption Array (mu_a for a physical optical model).
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Albedo" command="SetAlbedo" number_of_elements="1" default_values="0.995">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>
+          Scattering albedo Ks/Kt in [0, 1]. 1 is no absorption (light overflows the structure
+          given enough time); lower values absorb more and keep the light near the seed.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="0"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="AbsorptionCoefficient" command="SetAbsorptionCoefficient"
+                            number_of_elements="1" default_values="0.0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Ka in inverse spacing units, in Constant mode.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="AbsorptionTransferFunction" command="AddAbsorptionPoint" clean_command="RemoveAllAbsorptionPoints"
+                            repeat_command="1" number_of_elements_per_command="2" number_of_elements="4"
+                            default_values="0 0 1 0">
+        <Documentation>
+          Pairs (scalar, Ka) of the piecewise-linear map used in Transfer Function mode; clamped
+          outside the points; Ka must be >= 0 and each scalar may appear once.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="2"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <StringVectorProperty name="SelectAbsorptionArray" label="Absorption Array" command="SetInputArrayToProcess"
+                            element_types="0 0 0 0 2" number_of_elements="5" default_values="2">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The point array giving Ka (>= 0) in Point Array mode.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="3"/>
+        </Hints>
+      </StringVectorProperty>
+      <!-- sources -->
+      <IntVectorProperty name="EmissionMode" command="SetEmissionMode" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Continuous"/>
+          <Entry value="1" text="Impulse"/>
+        </EnumerationDomain>
+        <Documentation>
+          Continuous: every seed keeps emitting (steady injection; the fluence tends to a steady
+          state). Impulse: the seeds inject their energy once at tau = 0 and it then spreads and
+          decays.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="SourceStrength" command="SetSourceStrength" number_of_elements="1" default_values="1.0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Energy per unit tau emitted by each seed (Continuous), or injected once (Impulse). The
+          fluence is proportional to it.
+        </Documentation>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="SourceRadius" command="SetSourceRadius" number_of_elements="1" default_values="0.0">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Each seed emits evenly into the voxels within this distance (world units); 0 emits into
+          the nearest voxel only.
+        </Documentation>
+      </DoubleVectorProperty>
+      <!-- solver -->
+      <IntVectorProperty name="NumberOfIterations" command="SetNumberOfIterations" number_of_elements="1" default_values="0">
+        <IntRangeDomain name="range" min="0"/>
+        <Documentation>
+          FTCS iterations to run. 0 chooses max(100, (largest dimension / 2)^2): enough for light
+          to spread over half the volume in a homogeneous medium. Light moves at most one voxel
+          per iteration.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="ConvergenceTolerance" command="SetConvergenceTolerance" number_of_elements="1" default_values="1e-5">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Stop early when the relative change of one iteration, ||phi' - phi|| / ||phi'||, falls
+          below this (0 disables the test and runs all iterations).
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="BoundaryCondition" command="SetBoundaryCondition" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Vacuum"/>
+          <Entry value="1" text="Reflective"/>
+        </EnumerationDomain>
+        <Documentation>
+          Vacuum: light leaves through the faces of the image (phi = 0 one voxel outside).
+          Reflective: no flux through the faces; without absorption the energy is conserved.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="TimeStepMode" command="SetTimeStepMode" number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Fraction Of Stability Limit"/>
+          <Entry value="1" text="Explicit"/>
+        </EnumerationDomain>
+        <Documentation>
+          The filter computes the largest stable step for the actual medium and spacing. Take a
+          fraction of it (default), or give an explicit step, which is refused if over the limit.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="TimeStepFraction" command="SetTimeStepFraction" number_of_elements="1" default_values="0.9" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>Fraction (0, 1] of the stability limit used as the time step.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="TimeStepMode" value="0"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="TimeStep" command="SetTimeStep" number_of_elements="1" default_values="0.0" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Explicit time step in tau (spacing units); must not exceed the stability limit.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="TimeStepMode" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="ConvergenceCheckInterval" command="SetConvergenceCheckInterval" number_of_elements="1"
+                         default_values="20" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1"/>
+        <Documentation>
+          Iterations between convergence measurements and progress updates. Each measurement
+          reads a few bytes per row of the active region from the device.
+        </Documentation>
+      </IntVectorProperty>
+      <IntVectorProperty name="ComputeIrradiance" command="SetComputeIrradiance" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Also output the Irradiance vector E = -D grad(phi) (3 floats per point; for glyphs and
+          stream lines). Off saves its memory and time.
+        </Documentation>
+      </IntVectorProperty>
+      <!-- device -->
+      <IntVectorProperty name="Backend" command="SetBackend" number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="OpenCL"/>
+          <Entry value="1" text="C++ Reference"/>
+        </EnumerationDomain>
+        <Documentation>
+          OpenCL runs on any OpenCL 1.2 device (GPUs, or CPUs through PoCL). The C++ reference
+          backend computes in double precision on one core; it is used automatically, with a
+          warning, when no OpenCL platform is installed.
+        </Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="Device" command="SetDevice" number_of_elements="1" default_values="" panel_visibility="advanced">
+        <Documentation>
+          OpenCL device: empty takes the first GPU, else the first device; otherwise a
+          case-insensitive part of "platform / device name" (e.g. "pthread" or "NVIDIA"). A name
+          that matches no device is an error that lists the available ones.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Backend" value="0"/>
+        </Hints>
+      </StringVectorProperty>
+      <IntVectorProperty name="Precision" command="SetPrecision" number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Single"/>
+          <Entry value="1" text="Double"/>
+        </EnumerationDomain>
+        <Documentation>
+          Arithmetic and storage precision of the OpenCL backend. Double needs a device with
+          cl_khr_fp64 and twice the memory.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Backend" value="0"/>
+        </Hints>
+      </IntVectorProperty>
+
+      <PropertyGroup label="Seeds">
+        <Property name="Source"/>
+        <Property name="EmissionMode"/>
+        <Property name="SourceStrength"/>
+        <Property name="SourceRadius"/>
+      </PropertyGroup>
+      <PropertyGroup label="Medium">
+        <Property name="SelectInputScalars"/>
+        <Property name="DiffusionMode"/>
+        <Property name="DiffusionCoefficient"/>
+        <Property name="GradientContrast"/>
+        <Property name="DiffusionTransferFunction"/>
+        <Property name="SelectDiffusionArray"/>
+        <Property name="AbsorptionMode"/>
+        <Property name="Albedo"/>
+        <Property name="AbsorptionCoefficient"/>
+        <Property name="AbsorptionTransferFunction"/>
+        <Property name="SelectAbsorptionArray"/>
+      </PropertyGroup>
+      <PropertyGroup label="Solver">
+        <Property name="NumberOfIterations"/>
+        <Property name="ConvergenceTolerance"/>
+        <Property name="BoundaryCondition"/>
+        <Property name="TimeStepMode"/>
+        <Property name="TimeStepFraction"/>
+        <Property name="TimeStep"/>
+        <Property name="ConvergenceCheckInterval"/>
+        <Property name="ComputeIrradiance"/>
+      </PropertyGroup>
+      <PropertyGroup label="Device">
+        <Property name="Backend"/>
+        <Property name="Device"/>
+        <Property name="Precision"/>
+      </PropertyGroup>
+      <Hints>
+        <ShowInMenu category="Light Diffusion"/>
+      </Hints>
+    </SourceProxy>
+    <!-- Seeds from any dataset's points, like "Stream Tracer With Custom Source". -->
+    <SourceProxy name="LightDiffusionWithCustomSource" class="vtkLightDiffusion"
+                 label="Light Diffusion With Custom Source"
+                 base_proxygroup="filters" base_proxyname="LightDiffusion">
+      <Documentation
+        long_help="Light Diffusion with the seed points taken from any point set in the pipeline."
+        short_help="Diffuse light from the points of another dataset.">
+        The same filter as Light Diffusion, with the seeds taken from the points of any
+        vtkPointSet in the pipeline (a .vtp file, a picked selection extracted as points,
+        another filter's output) instead of a seed widget.
+      </Documentation>
+      <InputProperty name="Source" command="SetInputConnection" port_index="1" label="Seed Source">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+          <Group name="filters"/>
+        </ProxyGroupDomain>
+        <DataTypeDomain name="input_type">
+          <DataType value="vtkPointSet"/>
+        </DataTypeDomain>
+        <Documentation>Any point set whose points are the seeds; points outside the image are ignored.</Documentation>
+      </InputProperty>
+      <Hints>
+        <ShowInMenu category="Light Diffusion"/>
+      </Hints>
+    </SourceProxy>
+  </ProxyGroup>
+</ServerManagerConfiguration>
