@@ -185,7 +185,8 @@ bool OpenCLSolver::Initialize()
   std::ostringstream opts;
   opts << "-DLD_DOUBLE=" << (this->Real == Precision::Double ? 1 : 0)
        << " -DLD_D_FIELD=" << (dfield ? 1 : 0) << " -DLD_KA_MODE=" << kaMode
-       << " -DLD_VACUUM=" << (p.BoundaryKind == Boundary::Vacuum ? 1 : 0);
+       << " -DLD_VACUUM=" << (p.BoundaryKind == Boundary::Vacuum ? 1 : 0)
+       << " -cl-denorms-are-zero";
   if (opts.str() != this->ProgramOptions || !this->StepKernel)
   {
     cl_program program = this->CL->GetProgram(opts.str(), this->Error);

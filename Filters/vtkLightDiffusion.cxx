@@ -479,7 +479,7 @@ int vtkLightDiffusion::RequestData(
       }
     }
   }
-  if (seedsOutside > 0 || seedsInvalid > 0)
+  if (seedsUsed > 0 && (seedsOutside > 0 || seedsInvalid > 0))
   {
     vtkWarningMacro(<< seedsOutside << " of " << numSeeds
                     << " seed points lie outside the image bounds and " << seedsInvalid

@@ -137,8 +137,10 @@ public:
   ///@}
 
   ///@{
-  /// How Ka is obtained: from the scattering albedo (default; Ka = (1 - albedo)/(3 D)),
-  /// constant, transfer function of the scalar, or a point array (input array index 2).
+  /// How Ka is obtained: from the scattering albedo (Ka = (1 - albedo)/(3 D)), constant
+  /// (default), transfer function of the scalar, or a point array (input array index 2).
+  /// The albedo mode makes low-D edges strong absorbers, which drains light out of narrow
+  /// tubes; a small constant Ka lets it travel along them while edges only block it.
   vtkSetMacro(AbsorptionMode, int);
   vtkGetMacro(AbsorptionMode, int);
   ///@}
@@ -150,7 +152,7 @@ public:
   ///@}
 
   ///@{
-  /// Constant Ka (inverse spacing units).
+  /// Constant Ka (inverse spacing units); default 3e-4, a diffusion length sqrt(D0/Ka) of ~58.
   vtkSetMacro(AbsorptionCoefficient, double);
   vtkGetMacro(AbsorptionCoefficient, double);
   ///@}
@@ -245,10 +247,10 @@ protected:
   int Precision = PRECISION_SINGLE;
   int DiffusionMode = DIFFUSION_GRADIENT;
   double DiffusionCoefficient = 1.0;
-  double GradientContrast = 100.0;
-  int AbsorptionMode = ABSORPTION_ALBEDO;
+  double GradientContrast = 25.0;
+  int AbsorptionMode = ABSORPTION_CONSTANT;
   double Albedo = 0.995;
-  double AbsorptionCoefficient = 0.0;
+  double AbsorptionCoefficient = 3e-4;
   double SourceRadius = 0.0;
   double SourceStrength = 1.0;
   int EmissionMode = EMISSION_CONTINUOUS;

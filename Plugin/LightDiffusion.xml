@@ -1,7 +1,7 @@
 <ServerManagerConfiguration>
-  <ProxyGroup name="filters">
-    <!-- Seeds from a widget (Point Cloud, Line), like the Stream Tracer's "Seed Type". -->
-    <SourceProxy name="LightDiffusion" class="vtkLightDiffusion" label="Light Diffusion">
+  <!-- The properties both filters share; never shown in a menu. -->
+  <ProxyGroup name="light_diffusion_internal">
+    <SourceProxy name="LightDiffusionBase" class="vtkLightDiffusion" label="Light Diffusion Base">
       <Documentation
         long_help="Injects light at seed points and diffuses it through the volume, following the structures of the scalar field."
         short_help="Diffuse light from seed points through an image volume.">
@@ -25,22 +25,6 @@
         </DataTypeDomain>
         <InputArrayDomain name="input_array" attribute_type="point" number_of_components="1" optional="1"/>
         <Documentation>The image volume (vtkImageData) with a point scalar array.</Documentation>
-      </InputProperty>
-      <InputProperty name="Source" command="SetInputConnection" port_index="1" label="Seed Type">
-        <ProxyGroupDomain name="groups">
-          <Group name="sources"/>
-        </ProxyGroupDomain>
-        <!-- Listed explicitly so that the Point Cloud comes first and is the default. -->
-        <ProxyListDomain name="proxy_list">
-          <Proxy group="extended_sources" name="PointSource"/>
-          <Proxy group="extended_sources" name="HighResLineSource"/>
-        </ProxyListDomain>
-        <Documentation>
-          The seed points where light is injected: a Point Cloud (set its number of points to 1
-          and radius to 0 for a single seed) or points along a Line. Seeds outside the image are
-          reported and ignored. To use any other dataset's points as seeds, use "Light Diffusion
-          With Custom Source".
-        </Documentation>
       </InputProperty>
       <StringVectorProperty name="SelectInputScalars" label="Scalars" command="SetInputArrayToProcess"
                             element_types="0 0 0 0 2" number_of_elements="5" animateable="0">
@@ -82,7 +66,7 @@
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="GradientContrast" command="SetGradientContrast"
-                            number_of_elements="1" default_values="100.0">
+                            number_of_elements="1" default_values="25.0">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
           kappa, in scalar units per spacing unit: the gradient magnitude at which D falls to
@@ -117,7 +101,7 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="3"/>
         </Hints>
       </StringVectorProperty>
-      <IntVectorProperty name="AbsorptionMode" command="SetAbsorptionMode" number_of_elements="1" default_values="0">
+      <IntVectorProperty name="AbsorptionMode" command="SetAbsorptionMode" number_of_elements="1" default_values="1">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Albedo"/>
           <Entry value="1" text="Constant"/>
@@ -126,7 +110,8 @@
         </EnumerationDomain>
         <Documentation>
           How the absorption Ka is obtained. Albedo: Ka = (1 - albedo) Kt with Kt = 1/(3D), so
-          regions where D is small (edges) also absorb. Constant: Ka everywhere. Transfer
+          regions where D is small (edges) also absorb, which drains light out of narrow tubes.
+          Constant (default): Ka everywhere; edges then only block the light. Transfer
           Function: piecewise linear in the scalar. Point Array: read from the array chosen as
           Absorption Array (mu_a for a physical optical model).
         </Documentation>
@@ -142,9 +127,9 @@
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="AbsorptionCoefficient" command="SetAbsorptionCoefficient"
-                            number_of_elements="1" default_values="0.0">
+                            number_of_elements="1" default_values="3e-4">
         <DoubleRangeDomain name="range" min="0"/>
-        <Documentation>Ka in inverse spacing units, in Constant mode.</Documentation>
+        <Documentation>Ka in inverse spacing units, in Constant mode. The light travels about sqrt(D/Ka) (58 spacing units with the defaults) before it is absorbed.</Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="1"/>
         </Hints>
@@ -300,7 +285,6 @@
       </IntVectorProperty>
 
       <PropertyGroup label="Seeds">
-        <Property name="Source"/>
         <Property name="EmissionMode"/>
         <Property name="SourceStrength"/>
         <Property name="SourceRadius"/>
@@ -333,6 +317,36 @@
         <Property name="Device"/>
         <Property name="Precision"/>
       </PropertyGroup>
+    </SourceProxy>
+  </ProxyGroup>
+  <ProxyGroup name="filters">
+    <!-- Seeds from a widget (Point Cloud, Line), like the Stream Tracer's "Seed Type". -->
+    <SourceProxy name="LightDiffusion" class="vtkLightDiffusion" label="Light Diffusion"
+                 base_proxygroup="light_diffusion_internal" base_proxyname="LightDiffusionBase">
+      <Documentation
+        long_help="Injects light at seed points and diffuses it through the volume, following the structures of the scalar field."
+        short_help="Diffuse light from seed points through an image volume.">
+        Light Diffusion solves the diffusion approximation of the radiative transfer equation
+        on the points of an image, with light sources at the seed points chosen with a widget
+        (Point Cloud or Line). See "Light Diffusion With Custom Source" to take the seeds
+        from any point set of the pipeline.
+      </Documentation>
+      <InputProperty name="Source" command="SetInputConnection" port_index="1" label="Seed Type">
+        <ProxyGroupDomain name="groups">
+          <Group name="sources"/>
+        </ProxyGroupDomain>
+        <!-- Listed explicitly so that the Point Cloud comes first and is the default. -->
+        <ProxyListDomain name="proxy_list">
+          <Proxy group="extended_sources" name="PointSource"/>
+          <Proxy group="extended_sources" name="HighResLineSource"/>
+        </ProxyListDomain>
+        <Documentation>
+          The seed points where light is injected: a Point Cloud (set its number of points to 1
+          and radius to 0 for a single seed) or points along a Line. Seeds outside the image are
+          reported and ignored. To use any other dataset's points as seeds, use "Light Diffusion
+          With Custom Source".
+        </Documentation>
+      </InputProperty>
       <Hints>
         <ShowInMenu category="Light Diffusion"/>
       </Hints>
@@ -340,7 +354,7 @@
     <!-- Seeds from any dataset's points, like "Stream Tracer With Custom Source". -->
     <SourceProxy name="LightDiffusionWithCustomSource" class="vtkLightDiffusion"
                  label="Light Diffusion With Custom Source"
-                 base_proxygroup="filters" base_proxyname="LightDiffusion">
+                 base_proxygroup="light_diffusion_internal" base_proxyname="LightDiffusionBase">
       <Documentation
         long_help="Light Diffusion with the seed points taken from any point set in the pipeline."
         short_help="Diffuse light from the points of another dataset.">

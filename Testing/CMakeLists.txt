@@ -1,1 +1,62 @@
+# C++ tests: one test function per file, named after its file, in one driver.
+set(lightdiffusion_cxx_tests
+  TestLightDiffusionBackends.cxx
+  TestLightDiffusionBadInput.cxx
+  TestLightDiffusionFilter.cxx)
+create_test_sourcelist(lightdiffusion_test_sources LightDiffusionCxxTests.cxx
+  ${lightdiffusion_cxx_tests})
+list(TRANSFORM lightdiffusion_cxx_tests PREPEND "Cxx/")
+add_executable(LightDiffusionCxxTests LightDiffusionCxxTests.cxx ${lightdiffusion_cxx_tests})
+# The tests reach into the VTK-free core, whose headers live with the module's sources.
+target_include_directories(LightDiffusionCxxTests PRIVATE
+  "${CMAKE_CURRENT_SOURCE_DIR}/Cxx" "${PROJECT_SOURCE_DIR}/Filters")
+target_link_libraries(LightDiffusionCxxTests PRIVATE
+  LightDiffusion::Filters VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel)
 
+foreach (test_file IN LISTS lightdiffusion_cxx_tests)
+  get_filename_component(test_name "${test_file}" NAME_WE)
+  add_test(NAME "Cxx.${test_name}" COMMAND LightDiffusionCxxTests "${test_name}")
+  set_tests_properties("Cxx.${test_name}" PROPERTIES SKIP_RETURN_CODE 125 LABELS "cxx")
+endforeach ()
+set_property(TEST Cxx.TestLightDiffusionBackends APPEND PROPERTY LABELS opencl)
+
+# The plugin in pvpython, through paraview.simple.
+if (LIGHTDIFFUSION_BUILD_PLUGIN)
+  find_program(LIGHTDIFFUSION_PVPYTHON pvpython HINTS "${ParaView_PREFIX_PATH}/bin" REQUIRED)
+  add_test(NAME Python.TestLightDiffusionPlugin
+    COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionPlugin.py"
+            "$<TARGET_FILE:LightDiffusion>")
+  set_tests_properties(Python.TestLightDiffusionPlugin PROPERTIES LABELS "python;plugin")
+endif ()
+
+# find_package(LightDiffusion) from an installed tree, in a downstream project.
+add_test(NAME Downstream.FindPackage
+  COMMAND "${CMAKE_COMMAND}"
+    "-DBUILD_DIR=${PROJECT_BINARY_DIR}"
+    "-DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/Downstream"
+    "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/downstream"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/Downstream/RunDownstreamTest.cmake")
+set_tests_properties(Downstream.FindPackage PROPERTIES LABELS "install" TIMEOUT 600)
+
+# The VTK module builds and works without ParaView.
+if (LIGHTDIFFUSION_BUILD_PLUGIN)
+  add_test(NAME Build.PlainVTK
+    COMMAND "${CMAKE_COMMAND}"
+      "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}"
+      "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/plain-vtk"
+      "-DVTK_DIR=${VTK_DIR}"
+      -P "${CMAKE_CURRENT_SOURCE_DIR}/PlainVTK/RunPlainVTKBuild.cmake")
+  set_tests_properties(Build.PlainVTK PROPERTIES LABELS "install" TIMEOUT 900)
+
+  # The README's main job keeps working (it renders, so it runs under the test command's X server).
+  add_test(NAME Examples.MainJob
+    COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${PROJECT_SOURCE_DIR}/Examples/main_job.py"
+      --plugin "$<TARGET_FILE:LightDiffusion>"
+      --output "${CMAKE_CURRENT_BINARY_DIR}/main-job.png")
+  set_tests_properties(Examples.MainJob PROPERTIES LABELS "rendering;example")
+endif ()
+
+# Benchmarks are programs, not tests: they print tables and write CSV.
+add_executable(ldBenchmark Benchmarks/ldBenchmark.cxx)
+target_include_directories(ldBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
+target_link_libraries(ldBenchmark PRIVATE LightDiffusion::Filters)

@@ -1,0 +1,161 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The OpenCL backend (single and double precision) against the C++ reference backend on a
+// heterogeneous volume with anisotropic spacing, for every kernel specialisation, both
+// boundary kinds and both emission modes, after hundreds of iterations.
+#include "ldOpenCLSolver.h"
+#include "ldReferenceSolver.h"
+#include "ldTestUtilities.h"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace
+{
+ld::Problem MakeProblem(bool dfield, ld::Absorption absorption, ld::Boundary boundary,
+  ld::Emission emission)
+{
+  ld::Problem p;
+  p.Dims[0] = 37;
+  p.Dims[1] = 30;
+  p.Dims[2] = 23;
+  p.Spacing[0] = 0.7;
+  p.Spacing[1] = 1.0;
+  p.Spacing[2] = 1.6;
+  p.BoundaryKind = boundary;
+  p.EmissionKind = emission;
+  const std::int64_t n = p.NumberOfPoints();
+  p.DConstant = 0.8;
+  if (dfield)
+  {
+    p.DField.resize(n);
+  }
+  if (absorption == ld::Absorption::Field)
+  {
+    p.KaField.resize(n);
+  }
+  for (int k = 0; k < p.Dims[2]; ++k)
+  {
+    for (int j = 0; j < p.Dims[1]; ++j)
+    {
+      for (int i = 0; i < p.Dims[0]; ++i)
+      {
+        const std::int64_t q = i + p.Dims[0] * (j + static_cast<std::int64_t>(p.Dims[1]) * k);
+        if (dfield)
+        {
+          // Smooth variation, a slab 1000x less diffusive, and a closed wall (D = 0) with a hole.
+          double d = 0.5 + 0.4 * std::sin(0.3 * i) * std::cos(0.2 * j + 0.1 * k);
+          if (i >= 20 && i <= 22)
+          {
+            d *= 1e-3;
+          }
+          if (k == 15 && !(i > 8 && i < 12 && j > 8 && j < 12))
+          {
+            d = 0.0;
+          }
+          p.DField[q] = static_cast<float>(d);
+        }
+        if (absorption == ld::Absorption::Field)
+        {
+          p.KaField[q] = static_cast<float>(0.02 + 0.01 * std::cos(0.25 * (i + j + k)));
+        }
+      }
+    }
+  }
+  p.AbsorptionKind = absorption;
+  p.KaConstant = absorption == ld::Absorption::Constant ? 0.015 : 0.0;
+  p.Albedo = 0.97;
+  // Three sources with different rates, one on the grid's corner.
+  const std::int64_t sy = p.Dims[0], sz = sy * p.Dims[1];
+  p.Sources.push_back({ 0, 0.5 });
+  p.Sources.push_back({ 10 + 12 * sy + 8 * sz, 2.0 });
+  p.Sources.push_back({ 11 + 12 * sy + 8 * sz, 1.0 });
+  return p;
+}
+}
+
+int TestLightDiffusionBackends(int, char*[])
+{
+  std::vector<ld::OpenCLDeviceInfo> devices;
+  std::string why;
+  if (!ld::OpenCLContext::ListDevices(devices, why))
+  {
+    std::printf("skipped: %s\n", why.c_str());
+    return ldtest::Skip;
+  }
+  int failures = 0;
+  const int iterations = 400;
+  struct Case
+  {
+    bool DField;
+    ld::Absorption Kind;
+  };
+  const Case cases[] = { { true, ld::Absorption::FromAlbedo }, { true, ld::Absorption::Field },
+    { true, ld::Absorption::Constant }, { false, ld::Absorption::FromAlbedo },
+    { false, ld::Absorption::Constant } };
+  for (const Case& c : cases)
+  {
+    for (ld::Boundary b : { ld::Boundary::Vacuum, ld::Boundary::Reflective })
+    {
+      for (ld::Emission e : { ld::Emission::Continuous, ld::Emission::Impulse })
+      {
+        const ld::Problem problem = MakeProblem(c.DField, c.Kind, b, e);
+        const std::string invalid = problem.Validate();
+        if (!invalid.empty())
+        {
+          std::printf("invalid test problem: %s\n", invalid.c_str());
+          return 1;
+        }
+        const double dt = 0.95 * problem.StabilityLimit();
+        const std::size_t n = static_cast<std::size_t>(problem.NumberOfPoints());
+
+        ld::RunOptions options;
+        options.Iterations = iterations;
+        options.CheckInterval = 37; // not a divisor: exercises the last partial chunk
+        ld::RunResult result;
+
+        ld::ReferenceSolver reference;
+        reference.SetProblem(problem, dt);
+        reference.Advance(options, result);
+        std::vector<float> refPhi(n), refE(3 * n);
+        reference.GetFluence(refPhi.data());
+        reference.GetIrradiance(refE.data());
+
+        for (auto precision : { ld::OpenCLSolver::Precision::Single, ld::OpenCLSolver::Precision::Double })
+        {
+          ld::OpenCLSolver cl;
+          if (!cl.Configure("", precision))
+          {
+            std::printf("note: %s\n", cl.GetError().c_str());
+            continue;
+          }
+          std::vector<float> phi(n), e3(3 * n);
+          const bool ran = cl.SetProblem(problem, dt) && cl.Advance(options, result) &&
+            cl.GetFluence(phi.data()) && cl.GetIrradiance(e3.data());
+          std::ostringstream what;
+          what << "D " << (c.DField ? "field" : "const") << ", Ka mode "
+               << static_cast<int>(c.Kind) << ", "
+               << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective") << ", "
+               << (e == ld::Emission::Continuous ? "continuous" : "impulse") << ", "
+               << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64");
+          if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
+          {
+            continue;
+          }
+          const double ePhi = ldtest::RelativeL2(phi, refPhi);
+          const double eE = ldtest::RelativeL2(e3, refE);
+          double maxPhi = 0.0;
+          for (float v : refPhi)
+          {
+            maxPhi = std::max(maxPhi, static_cast<double>(v));
+          }
+          std::ostringstream msg;
+          msg << what.str() << ": rel. L2 fluence " << ePhi << ", irradiance " << eE
+              << " (max phi " << maxPhi << ")";
+          ldtest::Check(ePhi < 1e-5 && eE < 1e-5 && maxPhi > 0.0, msg.str(), failures);
+        }
+      }
+    }
+  }
+  return failures == 0 ? 0 : 1;
+}

@@ -1,0 +1,142 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Bad input gives a clear error and a failed request, never a crash; the same filter then
+// runs correctly on the next valid request.
+#include "vtkLightDiffusion.h"
+
+#include "ldTestUtilities.h"
+
+#include "vtkExecutive.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace
+{
+vtkSmartPointer<vtkImageData> MakeImage(int components)
+{
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(12, 10, 8);
+  vtkNew<vtkFloatArray> s;
+  s->SetName(components == 1 ? "density" : "velocity");
+  s->SetNumberOfComponents(components);
+  s->SetNumberOfTuples(image->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < s->GetNumberOfValues(); ++i)
+  {
+    s->SetValue(i, static_cast<float>(i % 7));
+  }
+  image->GetPointData()->SetScalars(s);
+  return image;
+}
+
+vtkSmartPointer<vtkPolyData> MakeSeeds(double x, double y, double z)
+{
+  auto seeds = vtkSmartPointer<vtkPolyData>::New();
+  vtkNew<vtkPoints> p;
+  p->InsertNextPoint(x, y, z);
+  seeds->SetPoints(p);
+  return seeds;
+}
+}
+
+int TestLightDiffusionBadInput(int, char*[])
+{
+  int failures = 0;
+  vtkNew<vtkLightDiffusion> filter;
+  vtkNew<ldtest::MessageObserver> observer;
+  filter->AddObserver(vtkCommand::ErrorEvent, observer);
+  filter->AddObserver(vtkCommand::WarningEvent, observer);
+  filter->SetNumberOfIterations(50);
+  vtkSmartPointer<vtkImageData> good = MakeImage(1);
+  vtkSmartPointer<vtkPolyData> inside = MakeSeeds(5, 5, 4);
+
+  // Runs one request that must fail with an error containing `needle`.
+  auto expectError = [&](const char* what, const char* needle, const std::function<void()>& setup) {
+    filter->SetInputData(good);
+    filter->SetSourceData(inside);
+    filter->SetTimeStepMode(vtkLightDiffusion::TIME_STEP_FRACTION);
+    filter->SetDevice("");
+    filter->SetGradientContrast(100.0);
+    setup();
+    observer->Clear();
+    const int ok = filter->GetExecutive()->Update();
+    const bool pass = ok == 0 && observer->ErrorContains(needle);
+    ldtest::Check(pass, std::string(what) + " -> \"" +
+        (observer->Errors.empty() ? std::string("no error") : observer->Errors.front()) + "\"",
+      failures);
+  };
+  auto expectSuccess = [&](const char* what) {
+    filter->SetInputData(good);
+    filter->SetSourceData(inside);
+    filter->SetTimeStepMode(vtkLightDiffusion::TIME_STEP_FRACTION);
+    filter->SetDevice("");
+    observer->Clear();
+    filter->Modified();
+    const int ok = filter->GetExecutive()->Update();
+    vtkDataArray* phi = filter->GetOutput()->GetPointData()->GetArray("Fluence");
+    double range[2] = { 0, 0 };
+    if (phi)
+    {
+      phi->GetRange(range);
+    }
+    ldtest::Check(ok == 1 && observer->Errors.empty() && phi && range[0] >= 0 && range[1] > 0,
+      what, failures);
+  };
+
+  expectSuccess("a valid request runs");
+  expectError("all seeds outside the image", "None of the 2 seed points lies inside", [&]() {
+    auto seeds = MakeSeeds(100, 100, 100);
+    seeds->GetPoints()->InsertNextPoint(-50, 0, 0);
+    filter->SetSourceData(seeds);
+  });
+  expectError("empty seed set", "None of the 0 seed points", [&]() {
+    auto seeds = vtkSmartPointer<vtkPolyData>::New();
+    seeds->SetPoints(vtkNew<vtkPoints>());
+    filter->SetSourceData(seeds);
+  });
+  expectError("multi-component scalars", "\"velocity\" has 3 components",
+    [&]() { filter->SetInputData(MakeImage(3)); });
+  expectError("explicit step over the stability limit", "exceeds the stability limit", [&]() {
+    filter->SetTimeStepMode(vtkLightDiffusion::TIME_STEP_EXPLICIT);
+    filter->SetTimeStep(10.0);
+  });
+  expectError("missing input array", "No input scalar array", [&]() {
+    auto bare = vtkSmartPointer<vtkImageData>::New();
+    bare->SetDimensions(6, 6, 6);
+    filter->SetInputData(bare);
+  });
+  expectError("NaN scalars", "holds 1 NaN or infinite values", [&]() {
+    auto image = MakeImage(1);
+    vtkFloatArray::SafeDownCast(image->GetPointData()->GetScalars())
+      ->SetValue(17, std::numeric_limits<float>::quiet_NaN());
+    filter->SetInputData(image);
+  });
+  expectError("zero spacing", "spacing along axis 1", [&]() {
+    auto image = MakeImage(1);
+    image->SetSpacing(1.0, 0.0, 1.0);
+    filter->SetInputData(image);
+  });
+  expectError("negative gradient contrast", "GradientContrast is -1",
+    [&]() { filter->SetGradientContrast(-1.0); });
+  expectError("unknown OpenCL device", "Available devices", [&]() {
+    filter->SetDevice("no-such-device-xyz");
+  });
+  expectSuccess("the filter runs correctly again after the errors");
+
+  // A seed outside is reported and ignored while one inside is used.
+  auto mixed = MakeSeeds(5, 5, 4);
+  mixed->GetPoints()->InsertNextPoint(500, 0, 0);
+  filter->SetSourceData(mixed);
+  observer->Clear();
+  const int ok = filter->GetExecutive()->Update();
+  ldtest::Check(ok == 1 && observer->Errors.empty() && !observer->Warnings.empty() &&
+      observer->Warnings.front().find("1 of 2 seed points lie outside") != std::string::npos,
+    "a seed outside is reported and ignored", failures);
+  return failures == 0 ? 0 : 1;
+}

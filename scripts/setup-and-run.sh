@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# README command 1: installs the Debian packages, builds, and runs the main job on the
+# bundled airway phantom, writing out/main-job.png.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+bash "$root/scripts/install-deps.sh"
+bash "$root/scripts/build.sh"
+xvfb-run -a -s "-screen 0 1024x768x24" pvpython "$root/Examples/main_job.py" \
+  --output "$root/out/main-job.png"
