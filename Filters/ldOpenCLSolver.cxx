@@ -217,18 +217,6 @@ bool OpenCLSolver::Initialize()
   const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
   cl_command_queue q = this->CL->GetQueue();
   const double zero = 0.0;
-  for (Buffer& b : this->Phi)
-  {
-    if (!this->EnsureBuffer(b, n * this->RealSize) ||
-      !this->Check(clEnqueueFillBuffer(
-                     q, b.Mem, &zero, this->RealSize, 0, n * this->RealSize, 0, nullptr, nullptr),
-        "clEnqueueFillBuffer"))
-    {
-      return false;
-    }
-  }
-  this->Current = 0;
-
   // Converts a host field to the device's real type and uploads it.
   auto uploadField = [&](Buffer& b, const std::vector<float>& v) {
     if (this->Real == Precision::Single)
@@ -238,6 +226,25 @@ bool OpenCLSolver::Initialize()
     const std::vector<double> d(v.begin(), v.end());
     return this->Upload(b, d.data(), d.size() * sizeof(double));
   };
+  for (int b = 0; b < 2; ++b)
+  {
+    Buffer& buffer = this->Phi[b];
+    if (b == 0 && !p.InitialFluence.empty())
+    {
+      if (!uploadField(buffer, p.InitialFluence))
+      {
+        return false;
+      }
+    }
+    else if (!this->EnsureBuffer(buffer, n * this->RealSize) ||
+      !this->Check(clEnqueueFillBuffer(q, buffer.Mem, &zero, this->RealSize, 0,
+                     n * this->RealSize, 0, nullptr, nullptr),
+        "clEnqueueFillBuffer"))
+    {
+      return false;
+    }
+  }
+  this->Current = 0;
   if (dfield)
   {
     if (!uploadField(this->DBuffer, p.DField))
@@ -288,7 +295,7 @@ bool OpenCLSolver::Initialize()
     }
     if (impulse)
     {
-      // The initial fluence is the impulse: the source kernel adds it to the zeroed state.
+      // The impulse adds to the initial state (zero, or the given initial fluence).
       const cl_int count = static_cast<cl_int>(ns);
       const std::size_t global = RoundUp(ns, 64);
       cl_kernel k = this->SourceKernel;
@@ -467,14 +474,16 @@ bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
   return true;
 }
 
-bool OpenCLSolver::ReadFluence(float* out, double scale)
+template <typename T>
+bool OpenCLSolver::ReadState(T* out, double scale)
 {
   const std::size_t n = static_cast<std::size_t>(this->GetProblem().NumberOfPoints());
   cl_command_queue q = this->CL->GetQueue();
   cl_mem phi = this->Phi[this->Current].Mem;
-  if (this->Real == Precision::Single)
+  if (sizeof(T) == this->RealSize)
   {
-    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, 0, n * sizeof(float), out, 0, nullptr,
+    // Same type: read straight into the output, then scale in place.
+    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, 0, n * sizeof(T), out, 0, nullptr,
                        nullptr),
           "clEnqueueReadBuffer(fluence)"))
     {
@@ -484,29 +493,42 @@ bool OpenCLSolver::ReadFluence(float* out, double scale)
     {
       for (std::size_t i = 0; i < n; ++i)
       {
-        out[i] = static_cast<float>(scale * out[i]);
+        out[i] = static_cast<T>(scale * out[i]);
       }
     }
     return true;
   }
-  // Double state: read in slices so the host never holds a second full-size copy.
+  // Another type: convert slice by slice, so the host never holds a second full-size copy.
   const std::size_t slice = std::size_t(1) << 20;
-  std::vector<double> tmp(std::min(n, slice));
+  std::vector<char> tmp(std::min(n, slice) * this->RealSize);
   for (std::size_t first = 0; first < n; first += slice)
   {
     const std::size_t count = std::min(slice, n - first);
-    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, first * sizeof(double),
-                       count * sizeof(double), tmp.data(), 0, nullptr, nullptr),
+    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, first * this->RealSize,
+                       count * this->RealSize, tmp.data(), 0, nullptr, nullptr),
           "clEnqueueReadBuffer(fluence)"))
     {
       return false;
     }
     for (std::size_t i = 0; i < count; ++i)
     {
-      out[first + i] = static_cast<float>(scale * tmp[i]);
+      const double v = this->Real == Precision::Double
+        ? reinterpret_cast<const double*>(tmp.data())[i]
+        : static_cast<double>(reinterpret_cast<const float*>(tmp.data())[i]);
+      out[first + i] = static_cast<T>(scale * v);
     }
   }
   return true;
+}
+
+bool OpenCLSolver::ReadFluence(float* out, double scale)
+{
+  return this->ReadState(out, scale);
+}
+
+bool OpenCLSolver::ReadFluence(double* out, double scale)
+{
+  return this->ReadState(out, scale);
 }
 
 bool OpenCLSolver::ReadIrradiance(float* out, double scale)

@@ -49,6 +49,7 @@ protected:
   bool Iterate(int n) override;
   bool MeasureLastStep(double& change2, double& norm2) override;
   bool ReadFluence(float* out, double scale) override;
+  bool ReadFluence(double* out, double scale) override;
   bool ReadIrradiance(float* out, double scale) override;
 
 private:
@@ -62,6 +63,9 @@ private:
   void ReleaseBuffer(Buffer& b);
   bool Upload(Buffer& b, const void* data, std::size_t bytes);
   bool SetCommonKernels();
+  /// Reads the state in slices of the device's type and converts it to T, times scale.
+  template <typename T>
+  bool ReadState(T* out, double scale);
 
   std::unique_ptr<OpenCLContext> CL;
   Precision Real = Precision::Single;

@@ -135,6 +135,18 @@ std::string Problem::Validate() const
       }
       break;
   }
+  if (!this->InitialFluence.empty())
+  {
+    if (static_cast<std::int64_t>(this->InitialFluence.size()) != n)
+    {
+      return "the initial fluence does not have one value per point";
+    }
+    if (const std::int64_t bad = CountBad(this->InitialFluence))
+    {
+      os << bad << " points have a negative or non-finite initial fluence";
+      return os.str();
+    }
+  }
   for (std::size_t s = 0; s < this->Sources.size(); ++s)
   {
     const SourceVoxel& v = this->Sources[s];

@@ -77,6 +77,9 @@ public:
   /// Sorted by Index, one entry per voxel.
   std::vector<SourceVoxel> Sources;
 
+  /// Fluence at tau = 0, one value per point (empty: zero). Resumes a run, or sets up a mode.
+  std::vector<float> InitialFluence;
+
   std::int64_t NumberOfPoints() const
   {
     return static_cast<std::int64_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2];

@@ -18,11 +18,15 @@ bool ReferenceSolver::Initialize()
   const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
   this->Phi.assign(n, 0.0);
   this->Next.assign(n, 0.0);
+  if (!p.InitialFluence.empty())
+  {
+    std::copy(p.InitialFluence.begin(), p.InitialFluence.end(), this->Phi.begin());
+  }
   if (p.EmissionKind == Emission::Impulse)
   {
     for (const SourceVoxel& s : p.Sources)
     {
-      this->Phi[s.Index] = s.Rate;
+      this->Phi[s.Index] += s.Rate;
     }
   }
   return true;
@@ -117,12 +121,24 @@ bool ReferenceSolver::MeasureLastStep(double& change2, double& norm2)
   return true;
 }
 
-bool ReferenceSolver::ReadFluence(float* out, double scale)
+template <typename T>
+void ReferenceSolver::CopyFluence(T* out, double scale) const
 {
   for (std::size_t q = 0; q < this->Phi.size(); ++q)
   {
-    out[q] = static_cast<float>(scale * this->Phi[q]);
+    out[q] = static_cast<T>(scale * this->Phi[q]);
   }
+}
+
+bool ReferenceSolver::ReadFluence(float* out, double scale)
+{
+  this->CopyFluence(out, scale);
+  return true;
+}
+
+bool ReferenceSolver::ReadFluence(double* out, double scale)
+{
+  this->CopyFluence(out, scale);
   return true;
 }
 

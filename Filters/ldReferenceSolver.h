@@ -29,9 +29,12 @@ protected:
   bool Iterate(int n) override;
   bool MeasureLastStep(double& change2, double& norm2) override;
   bool ReadFluence(float* out, double scale) override;
+  bool ReadFluence(double* out, double scale) override;
   bool ReadIrradiance(float* out, double scale) override;
 
 private:
+  template <typename T>
+  void CopyFluence(T* out, double scale) const;
   void Step();
   std::vector<double> Phi;
   std::vector<double> Next;

@@ -17,15 +17,23 @@ bool Solver::SetProblem(Problem problem, double timeStep)
   this->Scaled = std::move(problem);
   this->TimeStep = timeStep;
 
-  double maxRate = 0.0;
+  double maxValue = 0.0;
   for (const SourceVoxel& s : this->Scaled.Sources)
   {
-    maxRate = std::max(maxRate, s.Rate);
+    maxValue = std::max(maxValue, s.Rate);
   }
-  this->Scale = maxRate > 0.0 ? maxRate : 1.0;
+  for (float v : this->Scaled.InitialFluence)
+  {
+    maxValue = std::max(maxValue, static_cast<double>(v));
+  }
+  this->Scale = maxValue > 0.0 ? maxValue : 1.0;
   for (SourceVoxel& s : this->Scaled.Sources)
   {
     s.Rate /= this->Scale;
+  }
+  for (float& v : this->Scaled.InitialFluence)
+  {
+    v = static_cast<float>(static_cast<double>(v) / this->Scale);
   }
 
   const int* n = this->Scaled.Dims;
@@ -34,19 +42,30 @@ bool Solver::SetProblem(Problem problem, double timeStep)
   this->SourceBox[2] = n[1];
   this->SourceBox[4] = n[2];
   this->SourceBox[1] = this->SourceBox[3] = this->SourceBox[5] = -1;
-  this->SourceIncrements.clear();
-  for (const SourceVoxel& s : this->Scaled.Sources)
-  {
-    const int idx[3] = { static_cast<int>(s.Index % sy), static_cast<int>((s.Index / sy) % n[1]),
-      static_cast<int>(s.Index / sz) };
+  auto include = [&](std::int64_t index) {
+    const int idx[3] = { static_cast<int>(index % sy), static_cast<int>((index / sy) % n[1]),
+      static_cast<int>(index / sz) };
     for (int a = 0; a < 3; ++a)
     {
       this->SourceBox[2 * a] = std::min(this->SourceBox[2 * a], idx[a]);
       this->SourceBox[2 * a + 1] = std::max(this->SourceBox[2 * a + 1], idx[a]);
     }
+  };
+  this->SourceIncrements.clear();
+  for (const SourceVoxel& s : this->Scaled.Sources)
+  {
+    include(s.Index);
     const double ka = this->Scaled.Ka(s.Index);
     this->SourceIncrements.push_back(
       std::isinf(ka) ? 0.0 : timeStep * s.Rate / (1.0 + timeStep * ka));
+  }
+  const std::int64_t count = static_cast<std::int64_t>(this->Scaled.InitialFluence.size());
+  for (std::int64_t i = 0; i < count; ++i)
+  {
+    if (this->Scaled.InitialFluence[i] != 0.0f)
+    {
+      include(i);
+    }
   }
   return this->Initialize();
 }
@@ -123,6 +142,11 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
 }
 
 bool Solver::GetFluence(float* out)
+{
+  return this->ReadFluence(out, this->Scale);
+}
+
+bool Solver::GetFluence(double* out)
 {
   return this->ReadFluence(out, this->Scale);
 }

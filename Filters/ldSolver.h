@@ -12,13 +12,13 @@
  * and the steady state is still that of -div(D grad phi) + Ka phi = q. The discrete energy
  * balance per step is sum(phi') - sum(phi) = dt (sum q - sum Ka phi') - outflow.
  *
- * The equation is linear in the sources, so the backends solve with sources scaled to a unit
- * maximum and the results are scaled back in double precision: strengths from 1e-30 to 1e30
- * neither overflow nor underflow single precision.
+ * The equation is linear in the sources and the initial fluence, so the backends solve with
+ * both scaled to a unit maximum and the results are scaled back in double precision:
+ * strengths from 1e-30 to 1e30 neither overflow nor underflow single precision.
  *
  * Light moves at most one point per step, so the backends only update the box that the
- * sources can have reached (the active box); everything outside it is exactly zero, which is
- * also what a dense update would produce there.
+ * sources and the initial fluence can have reached (the active box); everything outside it is
+ * exactly zero, which is also what a dense update would produce there.
  */
 #ifndef ldSolver_h
 #define ldSolver_h
@@ -81,6 +81,8 @@ public:
 
   /// Fluence at every point, in the caller's units (scaled back in double precision).
   bool GetFluence(float* out);
+  /// The same in double precision (what a double-precision backend holds, unrounded).
+  bool GetFluence(double* out);
   /// Irradiance E = -D grad(phi) at every point, 3 components, averaged from the two faces.
   bool GetIrradiance(float* out);
 
@@ -89,7 +91,7 @@ public:
 protected:
   Solver() = default;
 
-  /// Backend set-up with sources already scaled (Problem().Sources rates in [0, 1]).
+  /// Backend set-up with sources and initial fluence already scaled (all in [0, 1]).
   virtual bool Initialize() = 0;
   /// Runs n steps. Each step k (from IterationsDone + 1 on) updates ActiveBox(k).
   virtual bool Iterate(int n) = 0;
@@ -97,6 +99,7 @@ protected:
   virtual bool MeasureLastStep(double& change2, double& norm2) = 0;
   /// Writes scale * phi at every point.
   virtual bool ReadFluence(float* out, double scale) = 0;
+  virtual bool ReadFluence(double* out, double scale) = 0;
   /// Writes scale * E at every point (3 components).
   virtual bool ReadIrradiance(float* out, double scale) = 0;
 
@@ -116,6 +119,7 @@ private:
   Problem Scaled;
   double TimeStep = 0.0;
   double Scale = 1.0;
+  /// Bounding box (inclusive) of the sources and the non-zero initial fluence; empty: hi < 0.
   int SourceBox[6] = { 0, 0, 0, 0, 0, 0 };
   std::vector<double> SourceIncrements;
 };

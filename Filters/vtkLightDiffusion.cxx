@@ -132,6 +132,11 @@ int vtkLightDiffusion::GetNumberOfAbsorptionPoints() const
 int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), port == 0 ? "vtkImageData" : "vtkPointSet");
+  if (port == 1)
+  {
+    // Required unless an initial fluence is given; RequestData says which is missing.
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  }
   return 1;
 }
 
@@ -184,7 +189,7 @@ int vtkLightDiffusion::RequestData(
     vtkErrorMacro("The input on port 0 must be a vtkImageData.");
     return 0;
   }
-  if (!seeds)
+  if (!seeds && !this->UseInitialFluence)
   {
     vtkErrorMacro("No seed points: connect a vtkPointSet (for example a Point Cloud) to port 1.");
     return 0;
@@ -380,6 +385,10 @@ int vtkLightDiffusion::RequestData(
   }
   scalars.clear();
   scalars.shrink_to_fit();
+  if (this->UseInitialFluence && !fieldFromArray(3, "initial fluence", problem.InitialFluence))
+  {
+    return 0;
+  }
 
   // --- Sources ----------------------------------------------------------------------------
   if (!(std::isfinite(this->SourceStrength) && this->SourceStrength > 0.0))
@@ -394,7 +403,7 @@ int vtkLightDiffusion::RequestData(
   }
   problem.EmissionKind =
     this->EmissionMode == EMISSION_IMPULSE ? ld::Emission::Impulse : ld::Emission::Continuous;
-  const vtkIdType numSeeds = seeds->GetNumberOfPoints();
+  const vtkIdType numSeeds = seeds ? seeds->GetNumberOfPoints() : 0;
   vtkIdType seedsUsed = 0, seedsOutside = 0, seedsInvalid = 0;
   {
     const double voxelVolume = problem.VoxelVolume();
@@ -485,7 +494,7 @@ int vtkLightDiffusion::RequestData(
                     << " seed points lie outside the image bounds and " << seedsInvalid
                     << " have non-finite coordinates; they are ignored.");
   }
-  if (problem.Sources.empty())
+  if (problem.Sources.empty() && !(this->UseInitialFluence && numSeeds == 0))
   {
     double bounds[6];
     input->GetBounds(bounds);
@@ -722,6 +731,7 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ConvergenceTolerance: " << this->ConvergenceTolerance << "\n";
   os << indent << "ConvergenceCheckInterval: " << this->ConvergenceCheckInterval << "\n";
   os << indent << "ComputeIrradiance: " << this->ComputeIrradiance << "\n";
+  os << indent << "UseInitialFluence: " << this->UseInitialFluence << "\n";
   os << indent << "LastIterations: " << this->LastIterations << "\n";
   os << indent << "LastTimeStep: " << this->LastTimeStep << "\n";
   os << indent << "LastStabilityLimit: " << this->LastStabilityLimit << "\n";

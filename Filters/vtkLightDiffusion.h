@@ -87,7 +87,7 @@ public:
     BOUNDARY_REFLECTIVE = 1
   };
 
-  /// Seeds on input port 1 (any vtkPointSet).
+  /// Seeds on input port 1 (any vtkPointSet; optional only with UseInitialFluence).
   void SetSourceConnection(vtkAlgorithmOutput* output);
   void SetSourceData(vtkDataObject* seeds);
 
@@ -215,6 +215,15 @@ public:
   ///@}
 
   ///@{
+  /// Start from the fluence in input array index 3 (a point array of the image) instead of
+  /// zero: resumes an earlier run from its Fluence output, or sets up a given initial state.
+  /// The seeds are then optional.
+  vtkSetMacro(UseInitialFluence, bool);
+  vtkGetMacro(UseInitialFluence, bool);
+  vtkBooleanMacro(UseInitialFluence, bool);
+  ///@}
+
+  ///@{
   /// Compute the "Irradiance" array (on by default); off saves its memory and time.
   vtkSetMacro(ComputeIrradiance, bool);
   vtkGetMacro(ComputeIrradiance, bool);
@@ -262,6 +271,7 @@ protected:
   double ConvergenceTolerance = 1e-5;
   int ConvergenceCheckInterval = 20;
   bool ComputeIrradiance = true;
+  bool UseInitialFluence = false;
 
   int LastIterations = 0;
   double LastTimeStep = 0.0;

@@ -241,6 +241,26 @@
           reads a few bytes per row of the active region from the device.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="UseInitialFluence" command="SetUseInitialFluence" number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Start from the fluence in the Initial Fluence array instead of zero: resumes an earlier
+          run from its Fluence output (apply this filter to the output of another), or sets up a
+          given initial state. The seeds then add to it (and may lie outside the image).
+        </Documentation>
+      </IntVectorProperty>
+      <StringVectorProperty name="SelectInitialFluenceArray" label="Initial Fluence" command="SetInputArrayToProcess"
+                            element_types="0 0 0 0 2" number_of_elements="5" default_values="3" panel_visibility="advanced">
+        <ArrayListDomain name="array_list" attribute_type="Scalars" input_domain_name="input_array">
+          <RequiredProperties>
+            <Property name="Input" function="Input"/>
+          </RequiredProperties>
+        </ArrayListDomain>
+        <Documentation>The point array (>= 0) holding the initial fluence, when Use Initial Fluence is on.</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="UseInitialFluence" value="1"/>
+        </Hints>
+      </StringVectorProperty>
       <IntVectorProperty name="ComputeIrradiance" command="SetComputeIrradiance" number_of_elements="1" default_values="1">
         <BooleanDomain name="bool"/>
         <Documentation>
@@ -310,6 +330,8 @@
         <Property name="TimeStepFraction"/>
         <Property name="TimeStep"/>
         <Property name="ConvergenceCheckInterval"/>
+        <Property name="UseInitialFluence"/>
+        <Property name="SelectInitialFluenceArray"/>
         <Property name="ComputeIrradiance"/>
       </PropertyGroup>
       <PropertyGroup label="Device">

@@ -60,3 +60,16 @@ endif ()
 add_executable(ldBenchmark Benchmarks/ldBenchmark.cxx)
 target_include_directories(ldBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(ldBenchmark PRIVATE LightDiffusion::Filters)
+
+# Numerical verification: one ctest per case; the same program writes Testing/VERIFICATION.md.
+add_executable(ldVerify Verification/ldVerify.cxx)
+target_include_directories(ldVerify PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
+target_link_libraries(ldVerify PRIVATE LightDiffusion::Filters)
+foreach (verification_case IN ITEMS eigenmode eigenmode-continuum point-source impulse
+    conservation absorption-balance outflow interface wall anisotropic at-limit extreme-media
+    shapes strengths determinism)
+  add_test(NAME "Verification.${verification_case}"
+    COMMAND ldVerify --case "${verification_case}")
+  set_tests_properties("Verification.${verification_case}" PROPERTIES
+    LABELS "verification" TIMEOUT 1200)
+endforeach ()
