@@ -43,7 +43,7 @@ OpenCLSolver::OpenCLSolver()
 
 OpenCLSolver::~OpenCLSolver()
 {
-  for (cl_kernel k : { this->StepKernel, this->SourceKernel, this->ChangeKernel,
+  for (cl_kernel k : { this->StepKernel, this->RowKernel, this->SourceKernel, this->ChangeKernel,
          this->IrradianceKernel })
   {
     if (k)
@@ -52,7 +52,7 @@ OpenCLSolver::~OpenCLSolver()
     }
   }
   for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
-         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch })
+         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch, &this->ZeroRow })
   {
     this->ReleaseBuffer(*b);
   }
@@ -69,8 +69,8 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   if (this->CL->GetDevice().Device != before)
   {
     // Kernels and buffers belong to the old context.
-    for (cl_kernel* k : { &this->StepKernel, &this->SourceKernel, &this->ChangeKernel,
-           &this->IrradianceKernel })
+    for (cl_kernel* k : { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
+           &this->ChangeKernel, &this->IrradianceKernel })
     {
       if (*k)
       {
@@ -79,7 +79,8 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
       }
     }
     for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
-           &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch })
+           &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch,
+           &this->ZeroRow })
     {
       this->ReleaseBuffer(*b);
     }
@@ -105,7 +106,7 @@ std::int64_t OpenCLSolver::GetStateBytes() const
 {
   std::int64_t total = 0;
   for (const Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
-         &this->SourceIndex, &this->SourceValue, &this->Partial })
+         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->ZeroRow })
   {
     total += static_cast<std::int64_t>(b->Bytes);
   }
@@ -194,10 +195,11 @@ bool OpenCLSolver::Initialize()
     {
       return false;
     }
-    cl_kernel* kernels[] = { &this->StepKernel, &this->SourceKernel, &this->ChangeKernel,
-      &this->IrradianceKernel };
-    const char* names[] = { "ld_step", "ld_add_sources", "ld_change_rows", "ld_irradiance" };
-    for (int i = 0; i < 4; ++i)
+    cl_kernel* kernels[] = { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
+      &this->ChangeKernel, &this->IrradianceKernel };
+    const char* names[] = { "ld_step", "ld_step_rows", "ld_add_sources", "ld_change_rows",
+      "ld_irradiance" };
+    for (int i = 0; i < 5; ++i)
     {
       if (*kernels[i])
       {
@@ -316,6 +318,24 @@ bool OpenCLSolver::Initialize()
     this->ReleaseBuffer(this->SourceIndex);
     this->ReleaseBuffer(this->SourceValue);
   }
+  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): the point kernel is as fast or faster
+  // on CPUs too, so it is the default everywhere; rows stays selectable for benchmarks.
+  this->UseRows = this->KernelChoice == KernelShape::Rows;
+  if (this->UseRows)
+  {
+    const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->RealSize;
+    if (!this->EnsureBuffer(this->ZeroRow, rowBytes) ||
+      !this->Check(clEnqueueFillBuffer(q, this->ZeroRow.Mem, &zero, this->RealSize, 0, rowBytes, 0,
+                     nullptr, nullptr),
+        "clEnqueueFillBuffer"))
+    {
+      return false;
+    }
+  }
+  else
+  {
+    this->ReleaseBuffer(this->ZeroRow);
+  }
   return this->SetCommonKernels() && this->Check(clFinish(q), "clFinish");
 }
 
@@ -333,26 +353,31 @@ bool OpenCLSolver::SetCommonKernels()
     p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 : 0.0, dt,
     dt * p.InverseSpacingSquared(0), dt * p.InverseSpacingSquared(1),
     dt * p.InverseSpacingSquared(2) };
-  cl_kernel k = this->StepKernel;
-  cl_int err = clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
-  err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
-  for (int i = 0; i < 7; ++i)
+  cl_int err = CL_SUCCESS;
+  for (cl_kernel k : { this->StepKernel, this->RowKernel })
   {
-    if (this->Real == Precision::Single)
+    err |= clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
+    err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
+    for (int i = 0; i < 7; ++i)
     {
-      const float f = static_cast<float>(scalars[i]);
-      err |= clSetKernelArg(k, 4 + i, sizeof(float), &f);
+      if (this->Real == Precision::Single)
+      {
+        const float f = static_cast<float>(scalars[i]);
+        err |= clSetKernelArg(k, 4 + i, sizeof(float), &f);
+      }
+      else
+      {
+        err |= clSetKernelArg(k, 4 + i, sizeof(double), &scalars[i]);
+      }
     }
-    else
+    for (int a = 0; a < 3; ++a)
     {
-      err |= clSetKernelArg(k, 4 + i, sizeof(double), &scalars[i]);
+      const cl_int d = p.Dims[a];
+      err |= clSetKernelArg(k, 11 + a, sizeof(cl_int), &d);
     }
   }
-  for (int a = 0; a < 3; ++a)
-  {
-    const cl_int d = p.Dims[a];
-    err |= clSetKernelArg(k, 11 + a, sizeof(cl_int), &d);
-  }
+  err |= clSetKernelArg(
+    this->RowKernel, 20, sizeof(cl_mem), this->ZeroRow.Mem ? &this->ZeroRow.Mem : nullptr);
   return this->Check(err, "clSetKernelArg(ld_step)");
 }
 
@@ -372,7 +397,7 @@ bool OpenCLSolver::Iterate(int n)
     cl_mem out = this->Phi[1 - this->Current].Mem;
     if (box[0] > 0 && box[1] > 0 && box[2] > 0)
     {
-      cl_kernel k = this->StepKernel;
+      cl_kernel k = this->UseRows ? this->RowKernel : this->StepKernel;
       cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in);
       err |= clSetKernelArg(k, 1, sizeof(cl_mem), &out);
       for (int a = 0; a < 3; ++a)
@@ -382,13 +407,25 @@ bool OpenCLSolver::Iterate(int n)
         err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &b);
       }
       std::size_t local[3], global[3];
-      LocalSize(box, local);
-      for (int a = 0; a < 3; ++a)
+      cl_uint dims = 3;
+      if (this->UseRows)
       {
-        global[a] = RoundUp(static_cast<std::size_t>(box[a]), local[a]);
+        // One work-item per row of the box.
+        dims = 2;
+        global[0] = static_cast<std::size_t>(box[1]);
+        global[1] = static_cast<std::size_t>(box[2]);
+      }
+      else
+      {
+        LocalSize(box, local);
+        for (int a = 0; a < 3; ++a)
+        {
+          global[a] = RoundUp(static_cast<std::size_t>(box[a]), local[a]);
+        }
       }
       if (!this->Check(err, "clSetKernelArg(ld_step)") ||
-        !this->Check(clEnqueueNDRangeKernel(q, k, 3, nullptr, global, local, 0, nullptr, nullptr),
+        !this->Check(clEnqueueNDRangeKernel(q, k, dims, nullptr, global,
+                       this->UseRows ? nullptr : local, 0, nullptr, nullptr),
           "clEnqueueNDRangeKernel(ld_step)"))
       {
         return false;

@@ -44,6 +44,17 @@ public:
   std::int64_t GetStateBytes() const override;
   const OpenCLContext& GetContext() const { return *this->CL; }
 
+  /// Which step kernel runs: one work-item per point (the default) or one per x-row.
+  enum class KernelShape : int
+  {
+    Automatic = 0,
+    Points = 1,
+    Rows = 2
+  };
+  void SetKernelShape(KernelShape k) { this->KernelChoice = k; }
+  /// The kernel the last SetProblem chose ("points" or "rows").
+  const char* GetStepKernelName() const { return this->UseRows ? "rows" : "points"; }
+
 protected:
   bool Initialize() override;
   bool Iterate(int n) override;
@@ -72,11 +83,14 @@ private:
   std::size_t RealSize = 4;
   std::string ProgramOptions;
   cl_kernel StepKernel = nullptr;
+  cl_kernel RowKernel = nullptr;
+  KernelShape KernelChoice = KernelShape::Automatic;
+  bool UseRows = false;
   cl_kernel SourceKernel = nullptr;
   cl_kernel ChangeKernel = nullptr;
   cl_kernel IrradianceKernel = nullptr;
   Buffer Phi[2];
-  Buffer DBuffer, KaBuffer, SourceIndex, SourceValue, Partial, Scratch;
+  Buffer DBuffer, KaBuffer, SourceIndex, SourceValue, Partial, Scratch, ZeroRow;
   int Current = 0;
 };
 

@@ -92,6 +92,84 @@ __kernel void ld_step(__global const real* restrict phi, __global real* restrict
   out[p] = fmax(v, (real)0);
 }
 
+// The same step with one work-item per x-row of the box, for CPUs: the loop over x has no
+// branches (the two ends are peeled; a missing y/z neighbour row is the zero row `zero` in
+// vacuum, or has weight 0 when reflective), so the compiler vectorises it along x.
+__kernel void ld_step_rows(__global const real* restrict phi, __global real* restrict out,
+  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
+  const int nx, const int ny, const int nz, const int ox, const int oy, const int oz,
+  const int bx, const int by, const int bz, __global const real* restrict zero)
+{
+  const int lj = get_global_id(0), lk = get_global_id(1);
+  if (lj >= by || lk >= bz)
+  {
+    return;
+  }
+  const int j = lj + oy, k = lk + oz;
+  const long sy = nx, sz = (long)nx * ny;
+  const long row = j * sy + k * sz;
+  __global const real* pc = phi + row;
+  // Neighbour rows and their weights; outside the grid: the zero row (vacuum) or weight 0.
+  const bool ym = j > 0, yp = j < ny - 1, zm = k > 0, zp = k < nz - 1;
+  __global const real* pym = ym ? pc - sy : zero;
+  __global const real* pyp = yp ? pc + sy : zero;
+  __global const real* pzm = zm ? pc - sz : zero;
+  __global const real* pzp = zp ? pc + sz : zero;
+#if LD_VACUUM
+  const real wym = ny > 1 ? cy : (real)0, wyp = wym, wzm = nz > 1 ? cz : (real)0, wzp = wzm;
+#else
+  const real wym = ym ? cy : (real)0, wyp = yp ? cy : (real)0;
+  const real wzm = zm ? cz : (real)0, wzp = zp ? cz : (real)0;
+#endif
+#if LD_D_FIELD
+  __global const real* dc = dfield + row;
+  // A missing neighbour's D is the point's own (vacuum: face D = D_i).
+  __global const real* dym = ym ? dc - sy : dc;
+  __global const real* dyp = yp ? dc + sy : dc;
+  __global const real* dzm = zm ? dc - sz : dc;
+  __global const real* dzp = zp ? dc + sz : dc;
+#endif
+  __global real* o = out + row;
+  const int i0 = ox, i1 = ox + bx;
+  for (int i = i0; i < i1; ++i)
+  {
+    const real p = pc[i];
+#if LD_D_FIELD
+    const real d = dc[i];
+    const real fy = wym * ld_face(d, dym[i]) * (pym[i] - p) + wyp * ld_face(d, dyp[i]) * (pyp[i] - p);
+    const real fz = wzm * ld_face(d, dzm[i]) * (pzm[i] - p) + wzp * ld_face(d, dzp[i]) * (pzp[i] - p);
+    // x neighbours: inside the row, except at its ends.
+    const real xm = i > 0 ? pc[i - 1] : (real)0, xp = i < nx - 1 ? pc[i + 1] : (real)0;
+    const real dxm = i > 0 ? ld_face(d, dc[i - 1]) : d, dxp = i < nx - 1 ? ld_face(d, dc[i + 1]) : d;
+#if LD_VACUUM
+    const real wxm = nx > 1 ? cx : (real)0, wxp = wxm;
+#else
+    const real wxm = i > 0 ? cx : (real)0, wxp = i < nx - 1 ? cx : (real)0;
+#endif
+    real v = p + fy + fz + wxm * dxm * (xm - p) + wxp * dxp * (xp - p);
+#else
+    const real d = d0;
+    const real xm = i > 0 ? pc[i - 1] : (real)0, xp = i < nx - 1 ? pc[i + 1] : (real)0;
+#if LD_VACUUM
+    const real wxm = nx > 1 ? cx : (real)0, wxp = wxm;
+#else
+    const real wxm = i > 0 ? cx : (real)0, wxp = i < nx - 1 ? cx : (real)0;
+#endif
+    real v = p + d0 * (wym * (pym[i] - p) + wyp * (pyp[i] - p) + wzm * (pzm[i] - p) +
+                        wzp * (pzp[i] - p) + wxm * (xm - p) + wxp * (xp - p));
+#endif
+#if LD_KA_MODE == 1
+    v *= kinv;
+#elif LD_KA_MODE == 2
+    v *= d / (d + kalb);
+#elif LD_KA_MODE == 3
+    v /= (real)1 + dt * kafield[row + i];
+#endif
+    o[i] = fmax(v, (real)0);
+  }
+}
+
 // Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the host).
 __kernel void ld_add_sources(__global real* restrict out, __global const long* restrict idx,
   __global const real* restrict inc, const int count)

@@ -23,12 +23,16 @@
 
 namespace
 {
-ld::Problem MakeProblem(int n)
+ld::Problem MakeProblem(int n, bool field)
 {
   ld::Problem p;
   p.Dims[0] = p.Dims[1] = p.Dims[2] = n;
   p.Spacing[0] = p.Spacing[1] = p.Spacing[2] = 1.0;
-  p.DField.resize(static_cast<std::size_t>(p.NumberOfPoints()));
+  p.DConstant = 0.6;
+  if (field)
+  {
+    p.DField.resize(static_cast<std::size_t>(p.NumberOfPoints()));
+  }
   for (std::size_t i = 0; i < p.DField.size(); ++i)
   {
     p.DField[i] = static_cast<float>(0.6 + 0.3 * std::sin(0.01 * static_cast<double>(i)));
@@ -65,6 +69,7 @@ int main(int argc, char* argv[])
   std::vector<int> sizes = { 64, 128, 256 };
   int iterations = 50, repeats = 7;
   std::string csv, device;
+  bool field = true;
   for (int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -95,6 +100,10 @@ int main(int argc, char* argv[])
       csv = next;
       ++a;
     }
+    else if (arg == "--constant-d")
+    {
+      field = false;
+    }
     else if (arg == "--device")
     {
       device = next;
@@ -117,7 +126,7 @@ int main(int argc, char* argv[])
     "updates/s", "B/point");
   for (int n : sizes)
   {
-    const ld::Problem problem = MakeProblem(n);
+    const ld::Problem problem = MakeProblem(n, field);
     const double dt = 0.9 * problem.StabilityLimit();
     const double points = static_cast<double>(problem.NumberOfPoints());
     auto report = [&](ld::Solver& solver) {
@@ -146,14 +155,17 @@ int main(int argc, char* argv[])
             << "\n";
       }
     };
-    ld::OpenCLSolver cl;
-    if (cl.Configure(device, ld::OpenCLSolver::Precision::Single))
+    for (auto kernel : { ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Rows })
     {
+      ld::OpenCLSolver cl;
+      cl.SetKernelShape(kernel);
+      if (!cl.Configure(device, ld::OpenCLSolver::Precision::Single))
+      {
+        std::printf("OpenCL unavailable: %s\n", cl.GetError().c_str());
+        break;
+      }
+      std::printf("[%s kernel] ", kernel == ld::OpenCLSolver::KernelShape::Rows ? "rows" : "points");
       report(cl);
-    }
-    else
-    {
-      std::printf("OpenCL unavailable: %s\n", cl.GetError().c_str());
     }
     if (n <= 64)
     {

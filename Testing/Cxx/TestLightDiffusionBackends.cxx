@@ -122,8 +122,10 @@ int TestLightDiffusionBackends(int, char*[])
         reference.GetIrradiance(refE.data());
 
         for (auto precision : { ld::OpenCLSolver::Precision::Single, ld::OpenCLSolver::Precision::Double })
+        for (auto shape : { ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Rows })
         {
           ld::OpenCLSolver cl;
+          cl.SetKernelShape(shape);
           if (!cl.Configure("", precision))
           {
             std::printf("note: %s\n", cl.GetError().c_str());
@@ -137,7 +139,8 @@ int TestLightDiffusionBackends(int, char*[])
                << static_cast<int>(c.Kind) << ", "
                << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective") << ", "
                << (e == ld::Emission::Continuous ? "continuous" : "impulse") << ", "
-               << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64");
+               << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64") << ", "
+               << (shape == ld::OpenCLSolver::KernelShape::Rows ? "row" : "point") << " kernel";
           if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
           {
             continue;

@@ -14,6 +14,8 @@
 #include "vtkPolyData.h"
 
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 #include <functional>
 #include <limits>
 
@@ -127,6 +129,22 @@ int TestLightDiffusionBadInput(int, char*[])
   expectError("unknown OpenCL device", "Available devices", [&]() {
     filter->SetDevice("no-such-device-xyz");
   });
+  // The limit itself is accepted; a step a hair above it is refused, naming the limit.
+  expectSuccess("fraction-of-limit run, to learn the limit");
+  const double limit = filter->GetLastStabilityLimit();
+  filter->SetTimeStepMode(vtkLightDiffusion::TIME_STEP_EXPLICIT);
+  filter->SetTimeStep(limit);
+  observer->Clear();
+  ldtest::Check(filter->GetExecutive()->Update() == 1 && observer->Errors.empty(),
+    "an explicit step exactly at the limit runs", failures);
+  {
+    std::ostringstream limitText;
+    limitText << std::setprecision(17) << limit;
+    expectError("explicit step 1e-9 above the limit", limitText.str().c_str(), [&]() {
+      filter->SetTimeStepMode(vtkLightDiffusion::TIME_STEP_EXPLICIT);
+      filter->SetTimeStep(limit * (1 + 1e-9));
+    });
+  }
   expectSuccess("the filter runs correctly again after the errors");
 
   // A seed outside is reported and ignored while one inside is used.
