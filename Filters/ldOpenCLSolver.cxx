@@ -9,6 +9,7 @@
 #endif
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <vector>
 
@@ -52,9 +53,18 @@ OpenCLSolver::~OpenCLSolver()
     }
   }
   for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
-         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch, &this->ZeroRow })
+         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch, &this->ZeroRow,
+         &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag, &this->CGScalars, &this->CGPartial,
+         &this->SourceRate })
   {
     this->ReleaseBuffer(*b);
+  }
+  for (cl_kernel k : this->CG)
+  {
+    if (k)
+    {
+      clReleaseKernel(k);
+    }
   }
 }
 
@@ -80,11 +90,21 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
     }
     for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
            &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch,
-           &this->ZeroRow })
+           &this->ZeroRow, &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag,
+           &this->CGScalars, &this->CGPartial, &this->SourceRate })
     {
       this->ReleaseBuffer(*b);
     }
+    for (cl_kernel& k : this->CG)
+    {
+      if (k)
+      {
+        clReleaseKernel(k);
+        k = nullptr;
+      }
+    }
     this->ProgramOptions.clear();
+    this->CGOptions.clear();
   }
   if (precision == Precision::Double && !this->CL->GetDevice().HasDouble)
   {
@@ -106,7 +126,9 @@ std::int64_t OpenCLSolver::GetStateBytes() const
 {
   std::int64_t total = 0;
   for (const Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
-         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->ZeroRow })
+         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->ZeroRow, &this->CGR,
+         &this->CGP, &this->CGQ, &this->CGInvDiag, &this->CGScalars, &this->CGPartial,
+         &this->SourceRate })
   {
     total += static_cast<std::int64_t>(b->Bytes);
   }
@@ -509,6 +531,243 @@ bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
     norm2 += sums[2 * r + 1];
   }
   return true;
+}
+
+bool OpenCLSolver::SetArgs(
+  cl_kernel k, std::initializer_list<std::pair<std::size_t, const void*>> args, const char* what)
+{
+  cl_uint index = 0;
+  cl_int err = CL_SUCCESS;
+  for (const auto& a : args)
+  {
+    err |= clSetKernelArg(k, index++, a.first, a.second);
+  }
+  return this->Check(err, what);
+}
+
+bool OpenCLSolver::Launch(cl_kernel k, unsigned int dims, const std::size_t* global,
+  const std::size_t* local, const char* what)
+{
+  return this->Check(
+    clEnqueueNDRangeKernel(this->CL->GetQueue(), k, dims, nullptr, global, local, 0, nullptr, nullptr),
+    what);
+}
+
+bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
+{
+  const Problem& p = this->GetProblem();
+  cl_command_queue q = this->CL->GetQueue();
+  if (this->CGOptions != this->ProgramOptions)
+  {
+    cl_program program = this->CL->GetProgram(this->ProgramOptions, this->Error);
+    if (!program)
+    {
+      return false;
+    }
+    const char* names[CGKernelCount] = { "ld_apply", "ld_dot_rows", "ld_reduce_pairs", "ld_cg_xr",
+      "ld_cg_p", "ld_clamp" };
+    for (int i = 0; i < CGKernelCount; ++i)
+    {
+      if (this->CG[i])
+      {
+        clReleaseKernel(this->CG[i]);
+      }
+      cl_int err = CL_SUCCESS;
+      this->CG[i] = clCreateKernel(program, names[i], &err);
+      if (err != CL_SUCCESS)
+      {
+        this->CG[i] = nullptr;
+        return this->Check(err, names[i]);
+      }
+    }
+    this->CGOptions = this->ProgramOptions;
+  }
+
+  const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
+  const std::size_t bytes = n * this->RealSize;
+  const cl_int rows = p.Dims[1] * p.Dims[2];
+  const double zero = 0.0;
+  if (!this->EnsureBuffer(this->CGR, bytes) || !this->EnsureBuffer(this->CGP, bytes) ||
+    !this->EnsureBuffer(this->CGQ, bytes) || !this->EnsureBuffer(this->CGInvDiag, bytes) ||
+    !this->EnsureBuffer(this->CGScalars, 8 * this->RealSize) ||
+    !this->EnsureBuffer(this->CGPartial, 2 * static_cast<std::size_t>(rows) * this->RealSize))
+  {
+    return false;
+  }
+  cl_mem x = this->Phi[this->Current].Mem;
+  for (cl_mem m : { x, this->CGR.Mem, this->CGScalars.Mem })
+  {
+    const std::size_t size = m == this->CGScalars.Mem ? 8 * this->RealSize : bytes;
+    if (!this->Check(clEnqueueFillBuffer(q, m, &zero, this->RealSize, 0, size, 0, nullptr, nullptr),
+          "clEnqueueFillBuffer"))
+    {
+      return false;
+    }
+  }
+  // r = b: the (scaled) source rates scattered into the zeroed residual.
+  const std::size_t ns = p.Sources.size();
+  if (ns > 0)
+  {
+    std::vector<double> rate(ns);
+    for (std::size_t i = 0; i < ns; ++i)
+    {
+      rate[i] = p.Sources[i].Rate;
+    }
+    bool ok;
+    if (this->Real == Precision::Single)
+    {
+      const std::vector<float> f(rate.begin(), rate.end());
+      ok = this->Upload(this->SourceRate, f.data(), ns * sizeof(float));
+    }
+    else
+    {
+      ok = this->Upload(this->SourceRate, rate.data(), ns * sizeof(double));
+    }
+    const cl_int count = static_cast<cl_int>(ns);
+    const std::size_t global = RoundUp(ns, 64);
+    if (!ok ||
+      !this->SetArgs(this->SourceKernel,
+        { { sizeof(cl_mem), &this->CGR.Mem }, { sizeof(cl_mem), &this->SourceIndex.Mem },
+          { sizeof(cl_mem), &this->SourceRate.Mem }, { sizeof(cl_int), &count } },
+        "clSetKernelArg(ld_add_sources)") ||
+      !this->Launch(this->SourceKernel, 1, &global, nullptr, "ld_add_sources"))
+    {
+      return false;
+    }
+  }
+
+  // Scalars in the device's real type.
+  const double ka = p.AbsorptionKind == Absorption::Constant ? p.KaConstant
+    : (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()) ? p.Ka(0)
+                                                                    : 0.0;
+  const double values[6] = { p.DConstant, std::isinf(ka) ? 0.0 : ka,
+    p.AbsorptionKind == Absorption::FromAlbedo ? (1.0 - p.Albedo) / 3.0 : 0.0,
+    p.InverseSpacingSquared(0), p.InverseSpacingSquared(1), p.InverseSpacingSquared(2) };
+  float f[6];
+  for (int i = 0; i < 6; ++i)
+  {
+    f[i] = static_cast<float>(values[i]);
+  }
+  const void* real[6];
+  for (int i = 0; i < 6; ++i)
+  {
+    real[i] = this->Real == Precision::Single ? static_cast<const void*>(&f[i]) : &values[i];
+  }
+  const std::size_t rs = this->RealSize;
+  const cl_mem dmem = this->DBuffer.Mem, kamem = this->KaBuffer.Mem;
+  const cl_int nx = p.Dims[0], ny = p.Dims[1], nz = p.Dims[2];
+  auto apply = [&](cl_mem in, cl_mem out, cl_int diagonal) {
+    std::size_t local[3], global[3];
+    LocalSize(p.Dims, local);
+    for (int a = 0; a < 3; ++a)
+    {
+      global[a] = RoundUp(static_cast<std::size_t>(p.Dims[a]), local[a]);
+    }
+    return this->SetArgs(this->CG[Apply],
+             { { sizeof(cl_mem), &in }, { sizeof(cl_mem), &out },
+               { sizeof(cl_mem), dmem ? &dmem : nullptr }, { sizeof(cl_mem), kamem ? &kamem : nullptr },
+               { sizeof(cl_mem), &this->CGInvDiag.Mem }, { rs, real[0] }, { rs, real[1] },
+               { rs, real[2] }, { rs, real[3] }, { rs, real[4] }, { rs, real[5] },
+               { sizeof(cl_int), &nx }, { sizeof(cl_int), &ny }, { sizeof(cl_int), &nz },
+               { sizeof(cl_int), &diagonal } },
+             "clSetKernelArg(ld_apply)") &&
+      this->Launch(this->CG[Apply], 3, global, local, "ld_apply");
+  };
+  // Sums a.b (or, weighted, r.invdiag r and r.r) into the scalar slots.
+  auto dot = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {
+    const std::size_t rowGlobal = static_cast<std::size_t>(rows);
+    const std::size_t one = 256;
+    return this->SetArgs(this->CG[DotRows],
+             { { sizeof(cl_mem), &a }, { sizeof(cl_mem), &b }, { sizeof(cl_mem), &this->CGPartial.Mem },
+               { sizeof(cl_int), &nx }, { sizeof(cl_int), &rows }, { sizeof(cl_int), &weighted } },
+             "clSetKernelArg(ld_dot_rows)") &&
+      this->Launch(this->CG[DotRows], 1, &rowGlobal, nullptr, "ld_dot_rows") &&
+      this->SetArgs(this->CG[ReducePairs],
+        { { sizeof(cl_mem), &this->CGPartial.Mem }, { sizeof(cl_int), &rows },
+          { sizeof(cl_mem), &this->CGScalars.Mem }, { sizeof(cl_int), &slot0 },
+          { sizeof(cl_int), &slot1 }, { 2 * one * rs, nullptr } },
+        "clSetKernelArg(ld_reduce_pairs)") &&
+      this->Launch(this->CG[ReducePairs], 1, &one, &one, "ld_reduce_pairs");
+  };
+  const cl_long count = static_cast<cl_long>(n);
+  const std::size_t global = RoundUp(n, 256);
+  auto updateP = [&](cl_int rzOld, cl_int rzNew, cl_int first) {
+    return this->SetArgs(this->CG[UpdateP],
+             { { sizeof(cl_mem), &this->CGP.Mem }, { sizeof(cl_mem), &this->CGR.Mem },
+               { sizeof(cl_mem), &this->CGInvDiag.Mem }, { sizeof(cl_mem), &this->CGScalars.Mem },
+               { sizeof(cl_int), &rzOld }, { sizeof(cl_int), &rzNew }, { sizeof(cl_int), &first },
+               { sizeof(cl_long), &count } },
+             "clSetKernelArg(ld_cg_p)") &&
+      this->Launch(this->CG[UpdateP], 1, &global, nullptr, "ld_cg_p");
+  };
+  auto readScalar = [&](int slot, double& v) {
+    double d = 0.0;
+    float fl = 0.0f;
+    void* target = this->Real == Precision::Single ? static_cast<void*>(&fl) : &d;
+    if (!this->Check(clEnqueueReadBuffer(q, this->CGScalars.Mem, CL_TRUE, slot * rs, rs, target, 0,
+                       nullptr, nullptr),
+          "clEnqueueReadBuffer(scalars)"))
+    {
+      return false;
+    }
+    v = this->Real == Precision::Single ? static_cast<double>(fl) : d;
+    return true;
+  };
+
+  // Slots: 1 = p.Ap; 2, 3 = r.z of alternate iterations; 4 = r.r.
+  double bb = 0.0;
+  if (!apply(x, this->CGQ.Mem, 1) || !dot(this->CGR.Mem, this->CGInvDiag.Mem, 1, 2, 4) ||
+    !updateP(2, 2, 1) || !readScalar(4, bb))
+  {
+    return false;
+  }
+  const double bnorm = std::sqrt(bb);
+  if (bnorm == 0.0)
+  {
+    result.Converged = true;
+    result.RelativeResidual = 0.0;
+    return true;
+  }
+  const int interval = std::max(1, options.CheckInterval);
+  for (int k = 0; k < options.MaxIterations; ++k)
+  {
+    const cl_int rzOld = 2 + (k & 1), rzNew = 2 + ((k + 1) & 1);
+    if (!apply(this->CGP.Mem, this->CGQ.Mem, 0) || !dot(this->CGP.Mem, this->CGQ.Mem, 0, 1, -1) ||
+      !this->SetArgs(this->CG[UpdateXR],
+        { { sizeof(cl_mem), &x }, { sizeof(cl_mem), &this->CGR.Mem }, { sizeof(cl_mem), &this->CGP.Mem },
+          { sizeof(cl_mem), &this->CGQ.Mem }, { sizeof(cl_mem), &this->CGScalars.Mem },
+          { sizeof(cl_int), &rzOld }, { sizeof(cl_long), &count } },
+        "clSetKernelArg(ld_cg_xr)") ||
+      !this->Launch(this->CG[UpdateXR], 1, &global, nullptr, "ld_cg_xr") ||
+      !dot(this->CGR.Mem, this->CGInvDiag.Mem, 1, rzNew, 4) || !updateP(rzOld, rzNew, 0))
+    {
+      return false;
+    }
+    result.Iterations = k + 1;
+    if ((k + 1) % interval == 0 || k + 1 == options.MaxIterations)
+    {
+      double rr = 0.0;
+      if (!readScalar(4, rr))
+      {
+        return false;
+      }
+      result.RelativeResidual = std::sqrt(std::max(rr, 0.0)) / bnorm;
+      if (result.RelativeResidual < options.Tolerance)
+      {
+        result.Converged = true;
+        break;
+      }
+      if (options.Progress && options.Progress(k + 1))
+      {
+        result.Aborted = true;
+        break;
+      }
+    }
+  }
+  return this->SetArgs(this->CG[Clamp], { { sizeof(cl_mem), &x }, { sizeof(cl_long), &count } },
+           "clSetKernelArg(ld_clamp)") &&
+    this->Launch(this->CG[Clamp], 1, &global, nullptr, "ld_clamp") &&
+    this->Check(clFinish(q), "clFinish");
 }
 
 template <typename T>

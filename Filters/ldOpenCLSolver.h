@@ -16,7 +16,9 @@
 #include "ldOpenCLContext.h"
 #include "ldSolver.h"
 
+#include <initializer_list>
 #include <memory>
+#include <utility>
 
 typedef struct _cl_mem* cl_mem;
 typedef struct _cl_kernel* cl_kernel;
@@ -59,6 +61,7 @@ protected:
   bool Initialize() override;
   bool Iterate(int n) override;
   bool MeasureLastStep(double& change2, double& norm2) override;
+  bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) override;
   bool ReadFluence(float* out, double scale) override;
   bool ReadFluence(double* out, double scale) override;
   bool ReadIrradiance(float* out, double scale) override;
@@ -74,6 +77,11 @@ private:
   void ReleaseBuffer(Buffer& b);
   bool Upload(Buffer& b, const void* data, std::size_t bytes);
   bool SetCommonKernels();
+  /// Sets the arguments of a kernel from a list of (size, pointer) pairs, from index 0.
+  bool SetArgs(cl_kernel k, std::initializer_list<std::pair<std::size_t, const void*>> args,
+    const char* what);
+  bool Launch(cl_kernel k, unsigned int dims, const std::size_t* global, const std::size_t* local,
+    const char* what);
   /// Reads the state in slices of the device's type and converts it to T, times scale.
   template <typename T>
   bool ReadState(T* out, double scale);
@@ -91,6 +99,21 @@ private:
   cl_kernel IrradianceKernel = nullptr;
   Buffer Phi[2];
   Buffer DBuffer, KaBuffer, SourceIndex, SourceValue, Partial, Scratch, ZeroRow;
+  // Conjugate gradients (steady state only): residual, direction, A p, 1/diag(A), scalars,
+  // per-row partial sums, and the source rates.
+  enum CGKernel
+  {
+    Apply,
+    DotRows,
+    ReducePairs,
+    UpdateXR,
+    UpdateP,
+    Clamp,
+    CGKernelCount
+  };
+  cl_kernel CG[CGKernelCount] = {};
+  std::string CGOptions;
+  Buffer CGR, CGP, CGQ, CGInvDiag, CGScalars, CGPartial, SourceRate;
   int Current = 0;
 };
 

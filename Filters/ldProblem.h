@@ -110,11 +110,12 @@ public:
    */
   double StabilityLimit() const;
 
-  /// Coefficient of the face between two points: harmonic mean, 0 when either side is 0.
+  /// Coefficient of the face between two points: harmonic mean, 0 when either side is 0;
+  /// written so that it cannot overflow and is exactly symmetric in a and b.
   static double FaceD(double a, double b)
   {
-    const double s = a + b;
-    return s > 0.0 ? 2.0 * a * (b / s) : 0.0;
+    const double s = a + b, lo = a < b ? a : b, hi = a < b ? b : a;
+    return s > 0.0 ? 2.0 * lo * (hi / s) : 0.0;
   }
 };
 

@@ -109,6 +109,135 @@ bool ReferenceSolver::Iterate(int n)
   return true;
 }
 
+void ReferenceSolver::Apply(
+  const std::vector<double>& x, std::vector<double>& y, std::vector<double>* diag) const
+{
+  const Problem& p = this->GetProblem();
+  const int n[3] = { p.Dims[0], p.Dims[1], p.Dims[2] };
+  const std::int64_t stride[3] = { 1, n[0], static_cast<std::int64_t>(n[0]) * n[1] };
+  const double c[3] = { p.InverseSpacingSquared(0), p.InverseSpacingSquared(1),
+    p.InverseSpacingSquared(2) };
+  const bool vacuum = p.BoundaryKind == Boundary::Vacuum;
+  for (int k = 0; k < n[2]; ++k)
+  {
+    for (int j = 0; j < n[1]; ++j)
+    {
+      for (int i = 0; i < n[0]; ++i)
+      {
+        const int idx[3] = { i, j, k };
+        const std::int64_t q = i + j * stride[1] + k * stride[2];
+        const double dc = p.D(q);
+        double d = 0.0, off = 0.0;
+        for (int a = 0; a < 3; ++a)
+        {
+          if (n[a] < 2)
+          {
+            continue;
+          }
+          for (int side = -1; side <= 1; side += 2)
+          {
+            const bool inside = side < 0 ? idx[a] > 0 : idx[a] < n[a] - 1;
+            if (inside)
+            {
+              const std::int64_t m = q + side * stride[a];
+              const double f = c[a] * Problem::FaceD(dc, p.D(m));
+              d += f;
+              off += f * x[m];
+            }
+            else if (vacuum)
+            {
+              d += c[a] * dc;
+            }
+          }
+        }
+        const double ka = p.Ka(q);
+        // Rows nothing can reach (no coupling, no or infinite absorption) are held at 0.
+        const bool decoupled = std::isinf(ka) || d + ka == 0.0;
+        d += decoupled ? 0.0 : ka;
+        y[q] = decoupled ? 0.0 : d * x[q] - off;
+        if (diag)
+        {
+          (*diag)[q] = decoupled ? 0.0 : d;
+        }
+      }
+    }
+  }
+}
+
+bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
+{
+  const Problem& p = this->GetProblem();
+  const std::size_t n = this->Phi.size();
+  std::vector<double> b(n, 0.0), diag(n), r(n), z(n), d(n), q(n);
+  for (const SourceVoxel& s : p.Sources)
+  {
+    b[s.Index] += s.Rate;
+  }
+  std::fill(this->Phi.begin(), this->Phi.end(), 0.0);
+  std::vector<double>& x = this->Phi;
+  this->Apply(x, q, &diag);
+  double bb = 0.0, rz = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+  {
+    r[i] = b[i];
+    z[i] = diag[i] > 0.0 ? r[i] / diag[i] : 0.0;
+    d[i] = z[i];
+    bb += b[i] * b[i];
+    rz += r[i] * z[i];
+  }
+  const double bnorm = std::sqrt(bb);
+  if (bnorm == 0.0)
+  {
+    result.Converged = true;
+    result.RelativeResidual = 0.0;
+    return true;
+  }
+  const int interval = std::max(1, options.CheckInterval);
+  for (int k = 1; k <= options.MaxIterations; ++k)
+  {
+    this->Apply(d, q, nullptr);
+    double dq = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      dq += d[i] * q[i];
+    }
+    const double alpha = dq > 0.0 ? rz / dq : 0.0;
+    double rr = 0.0, rzNew = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      x[i] += alpha * d[i];
+      r[i] -= alpha * q[i];
+      z[i] = diag[i] > 0.0 ? r[i] / diag[i] : 0.0;
+      rr += r[i] * r[i];
+      rzNew += r[i] * z[i];
+    }
+    const double beta = rz > 0.0 ? rzNew / rz : 0.0;
+    rz = rzNew;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      d[i] = z[i] + beta * d[i];
+    }
+    result.Iterations = k;
+    result.RelativeResidual = std::sqrt(rr) / bnorm;
+    if (result.RelativeResidual < options.Tolerance)
+    {
+      result.Converged = true;
+      break;
+    }
+    if (k % interval == 0 && options.Progress && options.Progress(k))
+    {
+      result.Aborted = true;
+      break;
+    }
+  }
+  for (double& v : x)
+  {
+    v = std::max(v, 0.0);
+  }
+  std::fill(this->Next.begin(), this->Next.end(), 0.0);
+  return true;
+}
+
 bool ReferenceSolver::MeasureLastStep(double& change2, double& norm2)
 {
   change2 = norm2 = 0.0;

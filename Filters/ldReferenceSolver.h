@@ -28,6 +28,7 @@ protected:
   bool Initialize() override;
   bool Iterate(int n) override;
   bool MeasureLastStep(double& change2, double& norm2) override;
+  bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) override;
   bool ReadFluence(float* out, double scale) override;
   bool ReadFluence(double* out, double scale) override;
   bool ReadIrradiance(float* out, double scale) override;
@@ -36,6 +37,8 @@ private:
   template <typename T>
   void CopyFluence(T* out, double scale) const;
   void Step();
+  /// y = A x (the steady operator); diag receives A's diagonal when not null.
+  void Apply(const std::vector<double>& x, std::vector<double>& y, std::vector<double>* diag) const;
   std::vector<double> Phi;
   std::vector<double> Next;
 };

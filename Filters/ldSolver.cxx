@@ -141,6 +141,46 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
   return true;
 }
 
+bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
+{
+  result = SteadyResult();
+  this->Error.clear();
+  const Problem& p = this->Scaled;
+  if (p.EmissionKind != Emission::Continuous)
+  {
+    this->Error = "an impulse has no steady state; use continuous emission or time stepping";
+    return false;
+  }
+  if (p.BoundaryKind == Boundary::Reflective && !p.HasAbsorption())
+  {
+    this->Error = "with reflective boundaries and no absorption the light never leaves, so "
+                  "there is no steady state; add absorption, use vacuum boundaries, or step in time";
+    return false;
+  }
+  if (!p.InitialFluence.empty())
+  {
+    this->Error = "the steady state does not depend on an initial fluence; switch it off";
+    return false;
+  }
+  for (const SourceVoxel& s : p.Sources)
+  {
+    // A source where light can neither spread nor be absorbed would grow without bound.
+    const std::int64_t i = s.Index;
+    if (s.Rate > 0.0 && p.D(i) == 0.0 && p.Ka(i) == 0.0)
+    {
+      this->Error = "a source lies where D = 0 and Ka = 0: its light can go nowhere, so there "
+                    "is no steady state";
+      return false;
+    }
+  }
+  if (!this->RunConjugateGradient(options, result))
+  {
+    return false;
+  }
+  this->IterationsDone = 0;
+  return true;
+}
+
 bool Solver::GetFluence(float* out)
 {
   return this->ReadFluence(out, this->Scale);

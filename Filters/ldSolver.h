@@ -45,6 +45,26 @@ struct RunOptions
   std::function<bool(int)> Progress;
 };
 
+struct SteadyOptions
+{
+  /// Conjugate-gradient iterations at most.
+  int MaxIterations = 1000;
+  /// Stop when ||q - A phi|| / ||q|| falls below this.
+  double Tolerance = 1e-6;
+  /// How often (in iterations) the residual is read and progress reported.
+  int CheckInterval = 10;
+  /// Called with the iterations done; returning true aborts.
+  std::function<bool(int)> Progress;
+};
+
+struct SteadyResult
+{
+  int Iterations = 0;
+  double RelativeResidual = -1.0;
+  bool Converged = false;
+  bool Aborted = false;
+};
+
 struct RunResult
 {
   int Iterations = 0;
@@ -76,6 +96,15 @@ public:
   /// Advances the state. Returns false on a backend failure (see GetError()).
   bool Advance(const RunOptions& options, RunResult& result);
 
+  /**
+   * Solves for the steady state of the same discrete equation, A phi = q with
+   * (A phi)_i = sum_faces D_f (phi_i - phi_nb)/h^2 + Ka_i phi_i, by conjugate gradients with a
+   * Jacobi preconditioner (A is symmetric positive definite when light can leave through a
+   * vacuum face or be absorbed). Needs continuous sources; replaces the current state.
+   * Points that nothing reaches (D = 0 with no absorption, or infinite Ka) stay 0.
+   */
+  bool SolveSteady(const SteadyOptions& options, SteadyResult& result);
+
   /// Iterations done since SetProblem.
   int GetIterationsDone() const { return this->IterationsDone; }
 
@@ -97,6 +126,8 @@ protected:
   virtual bool Iterate(int n) = 0;
   /// Sums over the last step: sum (phi' - phi)^2 and sum phi'^2.
   virtual bool MeasureLastStep(double& change2, double& norm2) = 0;
+  /// Backend conjugate gradients on the scaled problem, from phi = 0, into the state.
+  virtual bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) = 0;
   /// Writes scale * phi at every point.
   virtual bool ReadFluence(float* out, double scale) = 0;
   virtual bool ReadFluence(double* out, double scale) = 0;

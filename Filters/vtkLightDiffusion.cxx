@@ -219,6 +219,7 @@ int vtkLightDiffusion::RequestData(
     }
   }
   const vtkIdType numPoints = input->GetNumberOfPoints();
+  const int dims[3] = { problem.Dims[0], problem.Dims[1], problem.Dims[2] };
   problem.BoundaryKind =
     this->BoundaryCondition == BOUNDARY_REFLECTIVE ? ld::Boundary::Reflective : ld::Boundary::Vacuum;
 
@@ -622,24 +623,64 @@ int vtkLightDiffusion::RequestData(
   }
   this->LastStateBytes = solver->GetStateBytes();
 
-  ld::RunOptions options;
-  options.Iterations = iterations;
-  options.Tolerance = this->ConvergenceTolerance;
-  options.CheckInterval = this->ConvergenceCheckInterval;
-  options.Progress = [this, iterations](int done) {
-    this->UpdateProgress(static_cast<double>(done) / iterations);
+  auto progress = [this](int done, int total) {
+    this->UpdateProgress(static_cast<double>(done) / total);
     return this->CheckAbort();
   };
   this->UpdateProgress(0.0);
   ld::RunResult result;
-  if (!solver->Advance(options, result))
+  if (this->Solver == SOLVER_STEADY_STATE)
   {
-    vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+    ld::SteadyOptions options;
+    const int largest = std::max({ dims[0], dims[1], dims[2] });
+    options.MaxIterations =
+      this->NumberOfIterations > 0 ? this->NumberOfIterations : std::max(200, 20 * largest);
+    options.Tolerance = this->ConvergenceTolerance > 0.0 ? this->ConvergenceTolerance : 1e-6;
+    options.CheckInterval = this->ConvergenceCheckInterval;
+    const int total = options.MaxIterations;
+    options.Progress = [&progress, total](int done) { return progress(done, total); };
+    ld::SteadyResult steady;
+    if (!solver->SolveSteady(options, steady))
+    {
+      vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+      return 0;
+    }
+    if (!steady.Converged && !steady.Aborted)
+    {
+      vtkWarningMacro("The steady-state solve stopped after " << steady.Iterations
+                                                               << " iterations at a relative residual of "
+                                                               << steady.RelativeResidual
+                                                               << ", above the tolerance " << options.Tolerance
+                                                               << "; raise NumberOfIterations.");
+    }
+    result.Iterations = steady.Iterations;
+    result.RelativeChange = steady.RelativeResidual;
+    result.Converged = steady.Converged;
+    result.Aborted = steady.Aborted;
+    result.PointUpdates = static_cast<std::int64_t>(steady.Iterations) * numPoints;
+  }
+  else if (this->Solver == SOLVER_TIME_STEPPING)
+  {
+    ld::RunOptions options;
+    options.Iterations = iterations;
+    options.Tolerance = this->ConvergenceTolerance;
+    options.CheckInterval = this->ConvergenceCheckInterval;
+    options.Progress = [&progress, iterations](int done) { return progress(done, iterations); };
+    if (!solver->Advance(options, result))
+    {
+      vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+      return 0;
+    }
+  }
+  else
+  {
+    vtkErrorMacro("Unknown Solver " << this->Solver << ".");
     return 0;
   }
   this->LastIterations = result.Iterations;
   this->LastRelativeChange = result.RelativeChange;
   this->LastPointUpdates = result.PointUpdates;
+  this->LastStateBytes = solver->GetStateBytes();
 
   // --- Output -----------------------------------------------------------------------------
   output->CopyStructure(input);
@@ -702,6 +743,8 @@ int vtkLightDiffusion::RequestData(
   AddFieldValue(fd, "LightDiffusionWallTime", this->LastWallTime);
   AddFieldString(fd, "LightDiffusionBackend", this->LastBackend);
   AddFieldString(fd, "LightDiffusionDevice", this->LastDevice);
+  AddFieldString(fd, "LightDiffusionSolver",
+    this->Solver == SOLVER_STEADY_STATE ? "steady state (conjugate gradients)" : "time stepping (FTCS)");
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -727,6 +770,7 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "TimeStepFraction: " << this->TimeStepFraction << "\n";
   os << indent << "TimeStep: " << this->TimeStep << "\n";
   os << indent << "BoundaryCondition: " << this->BoundaryCondition << "\n";
+  os << indent << "Solver: " << this->Solver << "\n";
   os << indent << "NumberOfIterations: " << this->NumberOfIterations << "\n";
   os << indent << "ConvergenceTolerance: " << this->ConvergenceTolerance << "\n";
   os << indent << "ConvergenceCheckInterval: " << this->ConvergenceCheckInterval << "\n";

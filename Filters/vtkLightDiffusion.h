@@ -81,6 +81,11 @@ public:
     TIME_STEP_FRACTION = 0,
     TIME_STEP_EXPLICIT = 1
   };
+  enum SolverType
+  {
+    SOLVER_TIME_STEPPING = 0,
+    SOLVER_STEADY_STATE = 1
+  };
   enum BoundaryType
   {
     BOUNDARY_VACUUM = 0,
@@ -193,6 +198,16 @@ public:
   ///@}
 
   ///@{
+  /// Time stepping (FTCS, default: the fluence at tau = NumberOfIterations * dt, which one can
+  /// watch grow) or the steady state of the same discrete equation, solved directly by
+  /// Jacobi-preconditioned conjugate gradients (much faster than stepping to convergence).
+  /// In steady-state mode NumberOfIterations bounds the CG iterations (0: max(200, 20 x the
+  /// largest dimension)) and ConvergenceTolerance is the relative residual ||q - A phi||/||q||.
+  vtkSetMacro(Solver, int);
+  vtkGetMacro(Solver, int);
+  ///@}
+
+  ///@{
   /// Vacuum (phi = 0 outside, default) or reflective (no flux through the image faces).
   vtkSetMacro(BoundaryCondition, int);
   vtkGetMacro(BoundaryCondition, int);
@@ -267,6 +282,7 @@ protected:
   double TimeStepFraction = 0.9;
   double TimeStep = 0.0;
   int BoundaryCondition = BOUNDARY_VACUUM;
+  int Solver = SOLVER_TIME_STEPPING;
   int NumberOfIterations = 0;
   double ConvergenceTolerance = 1e-5;
   int ConvergenceCheckInterval = 20;

@@ -18,11 +18,12 @@ typedef double real;
 typedef float real;
 #endif
 
-// Harmonic mean; written as 2a(b/(a+b)) so that large D does not overflow.
+// Harmonic mean, written as 2 min (max/(a+b)): no overflow for large D, and exactly symmetric
+// in a and b, so the flux leaving one point is bit for bit the flux entering its neighbour.
 inline real ld_face(real a, real b)
 {
-  const real s = a + b;
-  return s > (real)0 ? (real)2 * a * (b / s) : (real)0;
+  const real s = a + b, lo = fmin(a, b), hi = fmax(a, b);
+  return s > (real)0 ? (real)2 * lo * (hi / s) : (real)0;
 }
 
 #if LD_D_FIELD
@@ -260,5 +261,183 @@ __kernel void ld_irradiance(__global const real* restrict phi, __global const re
 #endif
     }
     e[3 * p + a] = (float)((real)0.5 * (lower + upper));
+  }
+}
+
+// ---- Steady state: Jacobi-preconditioned conjugate gradients on A phi = q ---------------------
+// (A x)_i = sum_faces D_f (x_i - x_nb)/h^2 + Ka_i x_i; c* = 1/h^2 here (0 for a single-point axis).
+// kalb3 = (1 - albedo)/3, so that Ka = kalb3 / D in the albedo mode. Rows that nothing can reach
+// (no coupling and no absorption, or infinite Ka where D = 0) have invdiag = 0 and stay 0.
+
+inline real ld_absorption(const real dc, const long p, __global const real* restrict kafield,
+  const real ka0, const real kalb3)
+{
+#if LD_KA_MODE == 1
+  return ka0;
+#elif LD_KA_MODE == 2
+  return dc > (real)0 ? kalb3 / dc : (real)INFINITY;
+#elif LD_KA_MODE == 3
+  return kafield[p];
+#else
+  return (real)0;
+#endif
+}
+
+// Either y = A x (diagonal == 0) or invdiag = 1 / diag(A) (diagonal == 1; x and y unused).
+__kernel void ld_apply(__global const real* restrict phi, __global real* restrict y,
+  __global const real* restrict dfield, __global const real* restrict kafield,
+  __global real* restrict invdiag, const real d0, const real ka0, const real kalb3, const real cx,
+  const real cy, const real cz, const int nx, const int ny, const int nz, const int diagonal)
+{
+  const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+  if (i >= nx || j >= ny || k >= nz)
+  {
+    return;
+  }
+  const long sy = nx, sz = (long)nx * ny;
+  const long p = i + j * sy + k * sz;
+  const real dc = LD_D(p);
+  const real pc = diagonal ? (real)0 : phi[p];
+  real acc = (real)0, dsum = (real)0;
+  // LD_FLUX reads phi: with diagonal set phi may be any buffer, its values are unused below.
+#define LD_SIDE(inside, q, c)                                                                     \
+  if (inside)                                                                                    \
+  {                                                                                              \
+    const real f = (c) * ld_face(dc, LD_D(q));                                                   \
+    dsum += f;                                                                                   \
+    if (!diagonal)                                                                               \
+      acc += f * phi[q];                                                                         \
+  }                                                                                              \
+  else if (LD_VACUUM)                                                                            \
+  {                                                                                              \
+    dsum += (c) * dc;                                                                            \
+  }
+  if (nx > 1)
+  {
+    LD_SIDE(i > 0, p - 1, cx)
+    LD_SIDE(i < nx - 1, p + 1, cx)
+  }
+  if (ny > 1)
+  {
+    LD_SIDE(j > 0, p - sy, cy)
+    LD_SIDE(j < ny - 1, p + sy, cy)
+  }
+  if (nz > 1)
+  {
+    LD_SIDE(k > 0, p - sz, cz)
+    LD_SIDE(k < nz - 1, p + sz, cz)
+  }
+#undef LD_SIDE
+  const real ka = ld_absorption(dc, p, kafield, ka0, kalb3);
+  const int decoupled = isinf(ka) || dsum + ka == (real)0;
+  if (diagonal)
+  {
+    invdiag[p] = decoupled ? (real)0 : (real)1 / (dsum + ka);
+  }
+  else
+  {
+    y[p] = decoupled ? (real)0 : (dsum + ka) * pc - acc;
+  }
+}
+
+// Row sums over the whole grid, one work-item per (j, k) row: a.b, or (w = 1) r.(invdiag r) and r.r.
+__kernel void ld_dot_rows(__global const real* restrict a, __global const real* restrict b,
+  __global real* restrict partial, const int nx, const int rows, const int weighted)
+{
+  const int r = get_global_id(0);
+  if (r >= rows)
+  {
+    return;
+  }
+  const long row = (long)r * nx;
+  real s0 = (real)0, s1 = (real)0;
+  for (int i = 0; i < nx; ++i)
+  {
+    const real x = a[row + i];
+    if (weighted)
+    {
+      s0 += x * x * b[row + i];
+      s1 += x * x;
+    }
+    else
+    {
+      s0 += x * b[row + i];
+    }
+  }
+  partial[2 * r] = s0;
+  partial[2 * r + 1] = s1;
+}
+
+// One work-group sums the pairs in partial[0 .. 2 rows) into s[slot0] and s[slot1].
+__kernel void ld_reduce_pairs(__global const real* restrict partial, const int rows,
+  __global real* restrict s, const int slot0, const int slot1, __local real* scratch)
+{
+  const int l = get_local_id(0), n = get_local_size(0);
+  real a = (real)0, b = (real)0;
+  for (int r = l; r < rows; r += n)
+  {
+    a += partial[2 * r];
+    b += partial[2 * r + 1];
+  }
+  scratch[2 * l] = a;
+  scratch[2 * l + 1] = b;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int width = n / 2; width > 0; width /= 2)
+  {
+    if (l < width)
+    {
+      scratch[2 * l] += scratch[2 * (l + width)];
+      scratch[2 * l + 1] += scratch[2 * (l + width) + 1];
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (l == 0)
+  {
+    s[slot0] = scratch[0];
+    if (slot1 >= 0)
+    {
+      s[slot1] = scratch[1];
+    }
+  }
+}
+
+// x += alpha p, r -= alpha q with alpha = s[rz] / s[1] (0 on breakdown).
+__kernel void ld_cg_xr(__global real* restrict x, __global real* restrict r,
+  __global const real* restrict p, __global const real* restrict q, __global const real* restrict s,
+  const int rz, const long n)
+{
+  const long i = get_global_id(0);
+  if (i >= n)
+  {
+    return;
+  }
+  const real pq = s[1];
+  const real alpha = pq > (real)0 ? s[rz] / pq : (real)0;
+  x[i] += alpha * p[i];
+  r[i] -= alpha * q[i];
+}
+
+// p = invdiag r + beta p with beta = s[rzNew] / s[rzOld] (first: beta = 0).
+__kernel void ld_cg_p(__global real* restrict p, __global const real* restrict r,
+  __global const real* restrict invdiag, __global const real* restrict s, const int rzOld,
+  const int rzNew, const int first, const long n)
+{
+  const long i = get_global_id(0);
+  if (i >= n)
+  {
+    return;
+  }
+  const real old = s[rzOld];
+  const real beta = first || !(old > (real)0) ? (real)0 : s[rzNew] / old;
+  p[i] = invdiag[i] * r[i] + (first ? (real)0 : beta * p[i]);
+}
+
+// x = max(x, 0): the exact solution is non-negative (A is an M-matrix); CG leaves rounding noise.
+__kernel void ld_clamp(__global real* restrict x, const long n)
+{
+  const long i = get_global_id(0);
+  if (i < n)
+  {
+    x[i] = fmax(x[i], (real)0);
   }
 }

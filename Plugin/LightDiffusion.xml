@@ -184,6 +184,20 @@
         </Documentation>
       </DoubleVectorProperty>
       <!-- solver -->
+      <IntVectorProperty name="Solver" command="SetSolver" number_of_elements="1" default_values="0">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Time Stepping"/>
+          <Entry value="1" text="Steady State"/>
+        </EnumerationDomain>
+        <Documentation>
+          Time Stepping: explicit FTCS iterations; the result is the fluence after Number Of
+          Iterations steps, and one can watch the light spread. Steady State: the converged
+          fluence of the same discrete equation (continuous emission), solved directly with
+          preconditioned conjugate gradients, typically tens of times faster than stepping to
+          convergence. There, Number Of Iterations bounds the CG iterations (0: automatic) and
+          Convergence Tolerance is the relative residual.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="NumberOfIterations" command="SetNumberOfIterations" number_of_elements="1" default_values="0">
         <IntRangeDomain name="range" min="0"/>
         <Documentation>
@@ -323,6 +337,7 @@
         <Property name="SelectAbsorptionArray"/>
       </PropertyGroup>
       <PropertyGroup label="Solver">
+        <Property name="Solver"/>
         <Property name="NumberOfIterations"/>
         <Property name="ConvergenceTolerance"/>
         <Property name="BoundaryCondition"/>

@@ -66,7 +66,8 @@ target_link_libraries(ldBenchmark PRIVATE LightDiffusion::Filters)
 add_executable(ldVerify Verification/ldVerify.cxx)
 target_include_directories(ldVerify PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(ldVerify PRIVATE LightDiffusion::Filters)
-foreach (verification_case IN ITEMS eigenmode eigenmode-continuum point-source impulse
+foreach (verification_case IN ITEMS eigenmode eigenmode-continuum point-source point-source-cg
+    steady-agreement impulse
     conservation absorption-balance outflow interface wall anisotropic at-limit extreme-media
     shapes strengths determinism)
   add_test(NAME "Verification.${verification_case}"

@@ -103,6 +103,32 @@ std::vector<double> Run(const Backend& b, const ld::Problem& p, double dt, int i
   return phi;
 }
 
+ld::Problem Heterogeneous(ld::Boundary boundary, bool absorbing, ld::Emission emission);
+
+// Steady state by conjugate gradients.
+std::vector<double> RunSteady(const Backend& b, const ld::Problem& p, double tolerance,
+  ld::SteadyResult* out = nullptr)
+{
+  std::unique_ptr<ld::Solver> s = b.Make();
+  std::vector<double> phi(static_cast<std::size_t>(p.NumberOfPoints()));
+  ld::SteadyOptions o;
+  o.Tolerance = tolerance;
+  o.MaxIterations = 20000;
+  ld::SteadyResult r;
+  const double limit = p.StabilityLimit();
+  if (!(s->SetProblem(p, std::isfinite(limit) ? 0.9 * limit : 1.0) && s->SolveSteady(o, r) &&
+        s->GetFluence(phi.data())))
+  {
+    std::printf("  steady solve failed: %s\n", s->GetError().c_str());
+    std::fill(phi.begin(), phi.end(), std::numeric_limits<double>::quiet_NaN());
+  }
+  if (out)
+  {
+    *out = r;
+  }
+  return phi;
+}
+
 double RelL2(const std::vector<double>& a, const std::vector<double>& ref)
 {
   double d = 0, n = 0;
@@ -207,7 +233,7 @@ void CaseEigenmodeContinuum(const Backend& b)
 }
 
 // Steady point source in a homogeneous medium: phi = S/(4 pi D r) exp(-r sqrt(Ka/D)).
-void CasePointSource(const Backend& b)
+void PointSourceStudy(const Backend& b, bool steadySolver)
 {
   // Diffusion length sqrt(D/Ka) = 2 coarse voxels; the box reaches 6 lengths past the samples.
   const double half = 12.0, d = 1.0, ka = 0.25, S = 1.0;
@@ -238,7 +264,8 @@ void CasePointSource(const Backend& b)
     p.Sources.push_back({ Index(p, c, c, c), S / (h * h * h) });
     const double dt = 0.9 * p.StabilityLimit();
     const int steps = static_cast<int>(std::ceil(16.0 / ka / dt)); // 16 relaxation times
-    const std::vector<double> phi = Run(b, p, dt, steps);
+    const std::vector<double> phi =
+      steadySolver ? RunSteady(b, p, b.Double ? 1e-10 : 1e-6) : Run(b, p, dt, steps);
     double sum = 0, mx = 0;
     for (const auto& s : samples)
     {
@@ -254,14 +281,36 @@ void CasePointSource(const Backend& b)
     worst[g] = mx;
   }
   const double p12 = std::log2(rms[0] / rms[1]), p23 = std::log2(rms[1] / rms[2]);
-  Add("steady point source", b,
+  const std::string tag = steadySolver ? " (CG)" : " (FTCS)";
+  Add("steady point source" + tag, b,
     "S exp(-r sqrt(Ka/D))/(4 pi D r), rms over 3 <= r/h <= 6, h = L/2", rms[0], 0.05,
     " (max " + Fmt(worst[0]) + "; at h/2: rms " + Fmt(rms[1]) + ", max " + Fmt(worst[1]) + ")");
   std::ostringstream m;
   m << "rms rel. error " << Fmt(rms[0]) << ", " << Fmt(rms[1]) << ", " << Fmt(rms[2])
     << "; order " << Fmt(p12) << ", " << Fmt(p23);
-  AddCheck("point source refinement", b, "h, h/2, h/4: observed order 1.8..2.2",
+  AddCheck("point source refinement" + tag, b, "h, h/2, h/4: observed order 1.8..2.2",
     p23 > 1.8 && p23 < 2.2 && p12 > 1.5, m.str());
+}
+
+void CasePointSource(const Backend& b)
+{
+  PointSourceStudy(b, false);
+}
+
+void CasePointSourceCG(const Backend& b)
+{
+  PointSourceStudy(b, true);
+}
+
+// The steady solver and FTCS run to convergence solve the same discrete equation.
+void CaseSteadyAgreement(const Backend& b)
+{
+  const ld::Problem p = Heterogeneous(ld::Boundary::Vacuum, true, ld::Emission::Continuous);
+  ld::SteadyResult r;
+  const std::vector<double> cg = RunSteady(b, p, b.Double ? 1e-12 : 1e-7, &r);
+  const std::vector<double> ftcs = Run(b, p, 0.9 * p.StabilityLimit(), 6000);
+  Add("steady CG = converged FTCS", b, "FTCS after 6000 steps (change < 1e-9)", RelL2(cg, ftcs),
+    b.Double ? 1e-8 : 2e-5, " (" + std::to_string(r.Iterations) + " CG iterations)");
 }
 
 // Impulse: (4 pi D tau)^-3/2 exp(-r^2/(4 D tau) - Ka tau), and first order in time.
@@ -766,6 +815,7 @@ struct Case
 };
 const Case Cases[] = { { "eigenmode", CaseEigenmodeDiscrete },
   { "eigenmode-continuum", CaseEigenmodeContinuum }, { "point-source", CasePointSource },
+  { "point-source-cg", CasePointSourceCG }, { "steady-agreement", CaseSteadyAgreement },
   { "impulse", CaseImpulse }, { "conservation", CaseConservation },
   { "absorption-balance", CaseAbsorptionBalance }, { "outflow", CaseOutflow },
   { "interface", CaseInterface }, { "wall", CaseWall }, { "anisotropic", CaseAnisotropic },
