@@ -1,11 +1,16 @@
-"""The README's main job: light injected at the top of the airway phantom's trachea.
+"""The README's main job: light injected at the top of the trachea of a real chest CT.
 
-    pvpython Examples/main_job.py [--plugin PATH] [--data FILE] [--output PNG]
+    pvpython Examples/main_job.py [--plugin PATH] [--data FILE] [--seed X Y Z] [--output PNG]
 
-Loads the Light Diffusion plugin, runs the filter on Data/airway-phantom.vti with one seed at
-the top of the trachea, and writes a picture: the CT on a coronal slice in grey, with the
-fluence (log scale) over it, so that one sees the light filling the trachea and both bronchi
-and not the tissue or the vessel beside them.
+Loads the Light Diffusion plugin, runs the filter on Data/lung-airway.vti (a crop of a real
+chest CT, see Data/README.md) with one seed at the top of the trachea, solves for the steady
+state, and writes a picture: a volume rendering of the fluence (log scale, the top three
+decades) in front of a coronal CT slice through the carina. The light fills the trachea and
+enters both main bronchi; the tissue and the lungs around them stay dark.
+
+The medium is the CT recipe of the README: D from the gradient (edge stopping, kappa = 25
+HU/mm) and Ka from a transfer function of the HU value (air 1e-4 /mm, soft tissue and bone
+0.3 /mm), so that light that crosses a wall is absorbed within a millimetre or two.
 """
 import argparse
 import os
@@ -13,9 +18,9 @@ import sys
 
 from paraview.simple import *  # noqa: F401,F403
 
-LOW = 1e-2  # lowest fluence shown, relative to the maximum
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
+DECADES = 3.0  # fluence shown: the top DECADES decades below the maximum
 
 
 def default_plugin():
@@ -23,87 +28,101 @@ def default_plugin():
                         "LightDiffusion.so")
 
 
+def light_diffusion(volume, seed):
+    """The filter with the CT recipe, seeded at `seed` (world coordinates)."""
+    light = LightDiffusion(Input=volume)
+    light.Scalars = ["POINTS", "CT"]
+    light.SeedType.Center = seed
+    light.SeedType.NumberOfPoints = 1
+    light.SeedType.Radius = 0.0
+    light.SourceRadius = 3.0
+    light.DiffusionMode = "Gradient (edge stopping)"
+    light.GradientContrast = 25.0
+    light.AbsorptionMode = "Transfer Function"
+    light.AbsorptionTransferFunction = [-1100, 1e-4, -600, 1e-4, -300, 0.3, 3000, 0.3]
+    light.Solver = "Steady State"
+    light.ConvergenceTolerance = 1e-6
+    return light
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--plugin", default=default_plugin())
-    parser.add_argument("--data", default=os.path.join(ROOT, "Data", "airway-phantom.vti"))
+    parser.add_argument("--data", default=os.path.join(ROOT, "Data", "lung-airway.vti"))
     parser.add_argument("--output", default=os.path.join(ROOT, "out", "main-job.png"))
-    parser.add_argument("--seed", type=float, nargs=3, default=[25.2, 25.2, 90.0],
-                        help="seed position (world units; default: top of the trachea)")
+    parser.add_argument("--seed", type=float, nargs=3, default=[-9.9, -174.9, -65.0],
+                        help="seed position in world coordinates (default: top of the trachea)")
+    parser.add_argument("--slice-y", type=float, default=-151.2,
+                        help="coronal CT slice position (default: through the carina)")
     args = parser.parse_args()
     if not os.path.exists(args.plugin):
         sys.exit("plugin not found: %s (build the project first)" % args.plugin)
     LoadPlugin(args.plugin, remote=False, ns=globals())
 
     volume = XMLImageDataReader(FileName=[args.data])
-    light = LightDiffusion(Input=volume)
-    light.Scalars = ["POINTS", "CT"]
-    light.SeedType.Center = args.seed
-    light.SeedType.NumberOfPoints = 1
-    light.SeedType.Radius = 0.0
-    light.SourceRadius = 3.0
-    light.GradientContrast = 25.0
-    light.AbsorptionMode = "Constant"
-    light.AbsorptionCoefficient = 3e-4
-    light.NumberOfIterations = 20000
-    light.ConvergenceTolerance = 1e-6
+    light = light_diffusion(volume, args.seed)
     light.UpdatePipeline()
-    info = light.GetDataInformation().DataInformation
-    fluence_range = light.PointData["Fluence"].GetRange()
-    print("Light Diffusion: fluence range %.3g .. %.3g" % fluence_range)
+    top = light.PointData["Fluence"].GetRange()[1]
+    fd = servermanager.Fetch(light).GetFieldData()
+    print("Light Diffusion: %d CG iterations, relative residual %.2g, %.1f s on %s; max fluence %.3g"
+          % (fd.GetArray("LightDiffusionIterations").GetValue(0),
+             fd.GetArray("LightDiffusionRelativeChange").GetValue(0),
+             fd.GetArray("LightDiffusionWallTime").GetValue(0),
+             fd.GetAbstractArray("LightDiffusionDevice").GetValue(0), top))
 
-    # Log-scaled fluence over grey CT on the coronal plane through the trachea axis.
+    # Decades below the maximum: 0 at the peak, -DECADES at the edge of what is shown.
+    decades = Calculator(Input=light, ResultArrayName="FluenceDecades",
+                         Function="log10(Fluence/%r + 1e-30)" % top)
+
     view = CreateView("RenderView")
-    view.ViewSize = [600, 700]
+    view.ViewSize = [700, 800]
     view.OrientationAxesVisibility = 0
-    view.Background = [0.08, 0.08, 0.1]
     try:
         view.UseColorPaletteForBackground = 0
     except AttributeError:
         pass
+    view.Background = [0.0, 0.0, 0.0]
 
-    ct_slice = Slice(Input=light)
+    ct_slice = Slice(Input=volume)
     ct_slice.SliceType = "Plane"
-    ct_slice.SliceType.Origin = [args.seed[0], args.seed[1], 50.0]
+    ct_slice.SliceType.Origin = [0.0, args.slice_y + 25.0, 0.0]
     ct_slice.SliceType.Normal = [0.0, 1.0, 0.0]
     ct_display = Show(ct_slice, view)
     ColorBy(ct_display, ("POINTS", "CT"))
     ct_lut = GetColorTransferFunction("CT")
     ct_lut.ApplyPreset("Grayscale", True)
-    ct_lut.RescaleTransferFunction(-1000.0, 300.0)
+    ct_lut.RescaleTransferFunction(-1000.0, 400.0)
     ct_display.SetScalarBarVisibility(view, False)
 
-    glow = Threshold(Input=ct_slice)
-    glow.Scalars = ["POINTS", "Fluence"]
-    top = fluence_range[1]
-    try:
-        glow.LowerThreshold = top * LOW
-        glow.UpperThreshold = top * 10
-    except AttributeError:
-        glow.ThresholdRange = [top * LOW, top * 10]
-    glow_display = Show(glow, view)
-    ColorBy(glow_display, ("POINTS", "Fluence"))
-    lut = GetColorTransferFunction("Fluence")
-    lut.ApplyPreset("Turbo", True)
-    lut.UseLogScale = 1
-    lut.RescaleTransferFunction(top * LOW, top)
-    glow_display.Opacity = 0.85
-    glow_display.SetScalarBarVisibility(view, True)
+    glow = Show(decades, view)
+    glow.SetRepresentationType("Volume")
+    ColorBy(glow, ("POINTS", "FluenceDecades"))
+    lut = GetColorTransferFunction("FluenceDecades")
+    lut.ApplyPreset("Inferno (matplotlib)", True)
+    lut.RescaleTransferFunction(-DECADES, 0.0)
+    opacity = GetOpacityTransferFunction("FluenceDecades")
+    opacity.Points = [-DECADES, 0.0, 0.5, 0.0, -DECADES + 0.5, 0.15, 0.5, 0.0, 0.0, 0.9, 0.5, 0.0]
+    opacity.RescaleTransferFunction(-DECADES, 0.0)
+    glow.SetScalarBarVisibility(view, True)
     bar = GetScalarBar(lut, view)
-    bar.Title = "Fluence"
-    bar.ComponentTitle = "(log)"
+    bar.Title = "log10 fluence / max"
+    bar.ComponentTitle = ""
 
     outline = Show(Outline(Input=volume), view)
-    outline.DiffuseColor = [0.7, 0.7, 0.7]
+    outline.DiffuseColor = [0.6, 0.6, 0.6]
 
-    view.CameraPosition = [args.seed[0], -160.0, 50.0]
-    view.CameraFocalPoint = [args.seed[0], args.seed[1], 50.0]
+    # Anterior view (LPS: -y is anterior), head up.
+    bounds = volume.GetDataInformation().GetBounds()
+    centre = [0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3]),
+              0.5 * (bounds[4] + bounds[5])]
+    view.CameraFocalPoint = centre
+    view.CameraPosition = [centre[0], centre[1] - 500.0, centre[2]]
     view.CameraViewUp = [0.0, 0.0, 1.0]
     view.CameraParallelProjection = 1
-    view.CameraParallelScale = 55.0
+    view.CameraParallelScale = 0.55 * (bounds[5] - bounds[4])
     Render(view)
     os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
-    SaveScreenshot(args.output, view, ImageResolution=[600, 700])
+    SaveScreenshot(args.output, view, ImageResolution=[700, 800])
     print("wrote", args.output)
 
 
