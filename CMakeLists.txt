@@ -18,7 +18,10 @@ option(LIGHTDIFFUSION_BUILD_PLUGIN "Build the ParaView plugin (needs ParaView)" 
 if (LIGHTDIFFUSION_BUILD_PLUGIN)
   find_package(ParaView 5.10 REQUIRED)
 else ()
-  find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel)
+  find_package(VTK REQUIRED COMPONENTS CommonCore CommonDataModel CommonExecutionModel
+    OPTIONAL_COMPONENTS FiltersCore FiltersGeometry FiltersSources ImagingCore IOImage IOXML
+    InteractionStyle RenderingCore RenderingOpenGL2 RenderingVolume RenderingVolumeOpenGL2
+    TestingRendering)
 endif ()
 find_package(OpenCL REQUIRED)
 

@@ -75,3 +75,39 @@ foreach (verification_case IN ITEMS eigenmode eigenmode-continuum point-source p
   set_tests_properties("Verification.${verification_case}" PROPERTIES
     LABELS "verification" TIMEOUT 1200)
 endforeach ()
+
+# Regression-image tests (label rendering): VTK rendering of the filter's output, compared
+# with committed baselines in Testing/Data/Baseline. They need a display: the test command
+# runs ctest under xvfb-run.
+set(lightdiffusion_rendering_tests
+  TestLightDiffusionIsosurface.cxx
+  TestLightDiffusionSliceGlyphs.cxx
+  TestLightDiffusionVolume.cxx)
+create_test_sourcelist(lightdiffusion_rendering_sources LightDiffusionRenderingTests.cxx
+  ${lightdiffusion_rendering_tests})
+list(TRANSFORM lightdiffusion_rendering_tests PREPEND "Rendering/")
+add_executable(LightDiffusionRenderingTests LightDiffusionRenderingTests.cxx
+  ${lightdiffusion_rendering_tests})
+target_include_directories(LightDiffusionRenderingTests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Rendering")
+target_compile_definitions(LightDiffusionRenderingTests PRIVATE
+  "LD_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"" "LD_BINARY_DIR=\"${CMAKE_CURRENT_BINARY_DIR}\"")
+target_link_libraries(LightDiffusionRenderingTests PRIVATE LightDiffusion::Filters
+  VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::FiltersCore
+  VTK::FiltersGeometry VTK::FiltersSources VTK::ImagingCore VTK::IOImage VTK::IOXML
+  VTK::InteractionStyle VTK::RenderingCore VTK::RenderingOpenGL2 VTK::RenderingVolume
+  VTK::RenderingVolumeOpenGL2 VTK::TestingRendering)
+vtk_module_autoinit(TARGETS LightDiffusionRenderingTests
+  MODULES VTK::InteractionStyle VTK::RenderingOpenGL2 VTK::RenderingVolumeOpenGL2)
+foreach (test_file IN LISTS lightdiffusion_rendering_tests)
+  get_filename_component(test_name "${test_file}" NAME_WE)
+  add_test(NAME "Rendering.${test_name}" COMMAND LightDiffusionRenderingTests "${test_name}")
+  set_tests_properties("Rendering.${test_name}" PROPERTIES LABELS "rendering" TIMEOUT 600)
+endforeach ()
+
+if (LIGHTDIFFUSION_BUILD_PLUGIN)
+  add_test(NAME Rendering.ParaViewPipelines
+    COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionParaViewRendering.py"
+      "$<TARGET_FILE:LightDiffusion>" "${CMAKE_CURRENT_SOURCE_DIR}/Data/Baseline"
+      "${CMAKE_CURRENT_BINARY_DIR}/paraview-rendering")
+  set_tests_properties(Rendering.ParaViewPipelines PROPERTIES LABELS "rendering;python;plugin" TIMEOUT 600)
+endif ()
