@@ -45,7 +45,7 @@ OpenCLSolver::OpenCLSolver()
 OpenCLSolver::~OpenCLSolver()
 {
   for (cl_kernel k : { this->StepKernel, this->RowKernel, this->SourceKernel, this->ChangeKernel,
-         this->IrradianceKernel })
+         this->IrradianceKernel, this->EnergyKernel })
   {
     if (k)
     {
@@ -80,7 +80,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   {
     // Kernels and buffers belong to the old context.
     for (cl_kernel* k : { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
-           &this->ChangeKernel, &this->IrradianceKernel })
+           &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel })
     {
       if (*k)
       {
@@ -158,7 +158,8 @@ void OpenCLSolver::ReleaseBuffer(Buffer& b)
 bool OpenCLSolver::EnsureBuffer(Buffer& b, std::size_t bytes)
 {
   bytes = std::max<std::size_t>(bytes, 16);
-  if (b.Mem && b.Bytes == bytes)
+  // Reused while it fits without wasting more than half of it (the active box grows).
+  if (b.Mem && b.Bytes >= bytes && b.Bytes <= 2 * bytes)
   {
     return true;
   }
@@ -218,10 +219,10 @@ bool OpenCLSolver::Initialize()
       return false;
     }
     cl_kernel* kernels[] = { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
-      &this->ChangeKernel, &this->IrradianceKernel };
+      &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel };
     const char* names[] = { "ld_step", "ld_step_rows", "ld_add_sources", "ld_change_rows",
-      "ld_irradiance" };
-    for (int i = 0; i < 5; ++i)
+      "ld_irradiance", "ld_energy_rows" };
+    for (int i = 0; i < 6; ++i)
     {
       if (*kernels[i])
       {
@@ -471,6 +472,81 @@ bool OpenCLSolver::Iterate(int n)
     this->Current = 1 - this->Current;
   }
   return this->Check(clFinish(q), "clFinish");
+}
+
+bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
+{
+  sums = EnergySums();
+  int lo[3], hi[3];
+  this->ActiveBox(std::max(1, this->IterationsDone), lo, hi);
+  const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+  if (box[0] <= 0 || box[1] <= 0 || box[2] <= 0)
+  {
+    return true;
+  }
+  const Problem& p = this->GetProblem();
+  const std::size_t rows = static_cast<std::size_t>(box[1]) * box[2];
+  if (!this->EnsureBuffer(this->Partial, 3 * rows * this->RealSize))
+  {
+    return false;
+  }
+  const double ka = p.AbsorptionKind == Absorption::Constant ? p.KaConstant
+    : (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()) ? p.Ka(0)
+                                                                    : 0.0;
+  const double values[6] = { p.DConstant, std::isinf(ka) ? 0.0 : ka,
+    p.AbsorptionKind == Absorption::FromAlbedo ? (1.0 - p.Albedo) / 3.0 : 0.0,
+    p.InverseSpacingSquared(0), p.InverseSpacingSquared(1), p.InverseSpacingSquared(2) };
+  const std::size_t rs = this->RealSize;
+  float f[6];
+  const void* real[6];
+  for (int i = 0; i < 6; ++i)
+  {
+    f[i] = static_cast<float>(values[i]);
+    real[i] = this->Real == Precision::Single ? static_cast<const void*>(&f[i]) : &values[i];
+  }
+  const cl_mem before = this->Phi[1 - this->Current].Mem, after = this->Phi[this->Current].Mem;
+  const cl_mem dmem = this->DBuffer.Mem, kamem = this->KaBuffer.Mem;
+  const cl_int ints[9] = { p.Dims[0], p.Dims[1], p.Dims[2], lo[0], lo[1], lo[2], box[0], box[1],
+    box[2] };
+  const std::size_t global[2] = { static_cast<std::size_t>(box[1]), static_cast<std::size_t>(box[2]) };
+  if (!this->SetArgs(this->EnergyKernel,
+        { { sizeof(cl_mem), &before }, { sizeof(cl_mem), &after },
+          { sizeof(cl_mem), dmem ? &dmem : nullptr }, { sizeof(cl_mem), kamem ? &kamem : nullptr },
+          { sizeof(cl_mem), &this->Partial.Mem }, { rs, real[0] }, { rs, real[1] }, { rs, real[2] },
+          { rs, real[3] }, { rs, real[4] }, { rs, real[5] }, { sizeof(cl_int), &ints[0] },
+          { sizeof(cl_int), &ints[1] }, { sizeof(cl_int), &ints[2] }, { sizeof(cl_int), &ints[3] },
+          { sizeof(cl_int), &ints[4] }, { sizeof(cl_int), &ints[5] }, { sizeof(cl_int), &ints[6] },
+          { sizeof(cl_int), &ints[7] }, { sizeof(cl_int), &ints[8] } },
+        "clSetKernelArg(ld_energy_rows)") ||
+    !this->Launch(this->EnergyKernel, 2, global, nullptr, "ld_energy_rows"))
+  {
+    return false;
+  }
+  std::vector<double> values3(3 * rows);
+  if (this->Real == Precision::Single)
+  {
+    std::vector<float> tmp(3 * rows);
+    if (!this->Check(clEnqueueReadBuffer(this->CL->GetQueue(), this->Partial.Mem, CL_TRUE, 0,
+                       tmp.size() * sizeof(float), tmp.data(), 0, nullptr, nullptr),
+          "clEnqueueReadBuffer(energy)"))
+    {
+      return false;
+    }
+    std::copy(tmp.begin(), tmp.end(), values3.begin());
+  }
+  else if (!this->Check(clEnqueueReadBuffer(this->CL->GetQueue(), this->Partial.Mem, CL_TRUE, 0,
+                          values3.size() * sizeof(double), values3.data(), 0, nullptr, nullptr),
+             "clEnqueueReadBuffer(energy)"))
+  {
+    return false;
+  }
+  for (std::size_t r = 0; r < rows; ++r)
+  {
+    sums.Total += values3[3 * r];
+    sums.AbsorptionRate += values3[3 * r + 1];
+    sums.OutflowRate += values3[3 * r + 2];
+  }
+  return true;
 }
 
 bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)

@@ -62,6 +62,7 @@ protected:
   bool Iterate(int n) override;
   bool MeasureLastStep(double& change2, double& norm2) override;
   bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) override;
+  bool MeasureEnergy(EnergySums& sums) override;
   bool ReadFluence(float* out, double scale) override;
   bool ReadFluence(double* out, double scale) override;
   bool ReadIrradiance(float* out, double scale) override;
@@ -92,6 +93,7 @@ private:
   std::string ProgramOptions;
   cl_kernel StepKernel = nullptr;
   cl_kernel RowKernel = nullptr;
+  cl_kernel EnergyKernel = nullptr;
   KernelShape KernelChoice = KernelShape::Automatic;
   bool UseRows = false;
   cl_kernel SourceKernel = nullptr;

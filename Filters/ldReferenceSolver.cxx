@@ -238,6 +238,44 @@ bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyR
   return true;
 }
 
+bool ReferenceSolver::MeasureEnergy(EnergySums& sums)
+{
+  const Problem& p = this->GetProblem();
+  const int n[3] = { p.Dims[0], p.Dims[1], p.Dims[2] };
+  const double c[3] = { p.InverseSpacingSquared(0), p.InverseSpacingSquared(1),
+    p.InverseSpacingSquared(2) };
+  const bool vacuum = p.BoundaryKind == Boundary::Vacuum;
+  sums = EnergySums();
+  std::int64_t q = 0;
+  for (int k = 0; k < n[2]; ++k)
+  {
+    for (int j = 0; j < n[1]; ++j)
+    {
+      for (int i = 0; i < n[0]; ++i, ++q)
+      {
+        const double now = this->Phi[q];
+        sums.Total += now;
+        if (now > 0.0)
+        {
+          sums.AbsorptionRate += p.Ka(q) * now;
+        }
+        if (vacuum)
+        {
+          const int idx[3] = { i, j, k };
+          double w = 0.0;
+          for (int a = 0; a < 3; ++a)
+          {
+            w += n[a] > 1 ? c[a] * ((idx[a] == 0) + (idx[a] == n[a] - 1)) : 0.0;
+          }
+          // Next holds the state before the last step.
+          sums.OutflowRate += w * p.D(q) * this->Next[q];
+        }
+      }
+    }
+  }
+  return true;
+}
+
 bool ReferenceSolver::MeasureLastStep(double& change2, double& norm2)
 {
   change2 = norm2 = 0.0;

@@ -29,6 +29,7 @@ protected:
   bool Iterate(int n) override;
   bool MeasureLastStep(double& change2, double& norm2) override;
   bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) override;
+  bool MeasureEnergy(EnergySums& sums) override;
   bool ReadFluence(float* out, double scale) override;
   bool ReadFluence(double* out, double scale) override;
   bool ReadIrradiance(float* out, double scale) override;

@@ -101,7 +101,7 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
   this->Error.clear();
   const int total = std::max(0, options.Iterations);
   const int interval = std::max(1, options.CheckInterval);
-  const bool measure = options.Tolerance > 0.0;
+  const bool measure = options.Tolerance > 0.0 || static_cast<bool>(options.Record);
   int done = 0;
   while (done < total)
   {
@@ -125,6 +125,10 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
         return false;
       }
       result.RelativeChange = norm2 > 0.0 ? std::sqrt(change2 / norm2) : 0.0;
+      if (options.Record)
+      {
+        options.Record(this->IterationsDone, result.RelativeChange, chunk);
+      }
       // With nothing lit yet (a source behind a wall, say) there is nothing to converge.
       if (norm2 > 0.0 && result.RelativeChange < options.Tolerance)
       {
@@ -178,6 +182,18 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
     return false;
   }
   this->IterationsDone = 0;
+  return true;
+}
+
+bool Solver::GetEnergy(EnergySums& sums)
+{
+  if (!this->MeasureEnergy(sums))
+  {
+    return false;
+  }
+  sums.Total *= this->Scale;
+  sums.AbsorptionRate *= this->Scale;
+  sums.OutflowRate *= this->Scale;
   return true;
 }
 

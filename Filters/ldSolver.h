@@ -43,6 +43,10 @@ struct RunOptions
   int CheckInterval = 20;
   /// Called with the number of iterations done in this call; returning true aborts.
   std::function<bool(int)> Progress;
+  /// If set, called after each check with (iterations done since SetProblem, relative change
+  /// of the last step, iterations since the previous check); the change is then measured even
+  /// without a tolerance.
+  std::function<void(int, double, int)> Record;
 };
 
 struct SteadyOptions
@@ -63,6 +67,17 @@ struct SteadyResult
   double RelativeResidual = -1.0;
   bool Converged = false;
   bool Aborted = false;
+};
+
+/// Energy of the current state and the rates of the last step, in the caller's units
+/// (multiply by the voxel volume for energies): sum phi, sum Ka phi (absorption per unit tau,
+/// with phi at the new level, as the implicit absorption uses it), and the outflow per unit tau
+/// through vacuum faces, sum D phi / h^2 over boundary faces with phi before the step.
+struct EnergySums
+{
+  double Total = 0.0;
+  double AbsorptionRate = 0.0;
+  double OutflowRate = 0.0;
 };
 
 struct RunResult
@@ -105,6 +120,9 @@ public:
    */
   bool SolveSteady(const SteadyOptions& options, SteadyResult& result);
 
+  /// Energy sums of the current state (see EnergySums).
+  bool GetEnergy(EnergySums& sums);
+
   /// Iterations done since SetProblem.
   int GetIterationsDone() const { return this->IterationsDone; }
 
@@ -126,6 +144,8 @@ protected:
   virtual bool Iterate(int n) = 0;
   /// Sums over the last step: sum (phi' - phi)^2 and sum phi'^2.
   virtual bool MeasureLastStep(double& change2, double& norm2) = 0;
+  /// Energy sums of the scaled state over the active box of the last step.
+  virtual bool MeasureEnergy(EnergySums& sums) = 0;
   /// Backend conjugate gradients on the scaled problem, from phi = 0, into the state.
   virtual bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) = 0;
   /// Writes scale * phi at every point.
@@ -138,8 +158,13 @@ protected:
   void ActiveBox(int step, int lo[3], int hi[3]) const;
   std::int64_t ActiveBoxSize(int step) const;
 
+public:
+  /// The problem being solved, with sources and initial fluence scaled to a unit maximum.
   const Problem& GetProblem() const { return this->Scaled; }
+  /// The time step of the current problem.
   double GetTimeStep() const { return this->TimeStep; }
+
+protected:
   /// dt q_i / (1 + dt Ka_i) per source voxel, aligned with GetProblem().Sources.
   const std::vector<double>& GetSourceIncrements() const { return this->SourceIncrements; }
 

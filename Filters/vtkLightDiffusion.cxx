@@ -23,9 +23,12 @@
 #include "vtkPoints.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
+#include "vtkTable.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
+#include <cstring>
 #include <cmath>
 #include <iomanip>
 #include <limits>
@@ -42,6 +45,17 @@ struct vtkLightDiffusion::Internals
   // while the grid does not change.
   std::unique_ptr<ld::OpenCLSolver> OpenCL;
   std::unique_ptr<ld::ReferenceSolver> Reference;
+
+  // The state a later request may continue from (time stepping): the solver that holds it,
+  // and what it was computed from. ParaView re-executes upstream filters on every time change,
+  // so the key uses the arrays' MTimes, not the input object's.
+  ld::Solver* Active = nullptr;
+  std::vector<vtkMTimeType> Key;
+  vtkIdType SeedsUsed = 0;
+  double InjectedRate = 0.0;   // energy per unit tau (continuous)
+  double InjectedAtStart = 0.0; // energy at tau = 0 (impulse and initial fluence)
+  double Absorbed = 0.0, Outflow = 0.0;
+  vtkSmartPointer<vtkTable> History;
 };
 
 namespace
@@ -73,6 +87,7 @@ vtkLightDiffusion::vtkLightDiffusion()
   : Internal(new Internals)
 {
   this->SetNumberOfInputPorts(2);
+  this->SetNumberOfOutputPorts(2);
   this->SetInputArrayToProcess(
     0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
 }
@@ -136,6 +151,54 @@ int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
   {
     // Required unless an initial fluence is given; RequestData says which is missing.
     info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
+  }
+  return 1;
+}
+
+int vtkLightDiffusion::FillOutputPortInformation(int port, vtkInformation* info)
+{
+  info->Set(vtkDataObject::DATA_TYPE_NAME(), port == 0 ? "vtkImageData" : "vtkTable");
+  return 1;
+}
+
+namespace
+{
+int AutomaticIterations(const int dims[3])
+{
+  const double half = 0.5 * std::max({ dims[0], dims[1], dims[2] });
+  return static_cast<int>(std::min(1e8, std::max(100.0, std::ceil(half * half))));
+}
+}
+
+int vtkLightDiffusion::RequestInformation(
+  vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (!this->Superclass::RequestInformation(request, inputVector, outputVector))
+  {
+    return 0;
+  }
+  // The history table is not an image: the executive copied the extent to it.
+  outputVector->GetInformationObject(1)->Remove(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT());
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+  outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
+  if (this->IterationsPerTimeStep > 0 && this->Solver == SOLVER_TIME_STEPPING)
+  {
+    int whole[6];
+    inputVector[0]->GetInformationObject(0)->Get(
+      vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+    const int dims[3] = { whole[1] - whole[0] + 1, whole[3] - whole[2] + 1, whole[5] - whole[4] + 1 };
+    const int last = this->NumberOfIterations > 0 ? this->NumberOfIterations : AutomaticIterations(dims);
+    std::vector<double> steps;
+    for (long long it = 0; it < last; it += this->IterationsPerTimeStep)
+    {
+      steps.push_back(static_cast<double>(it));
+    }
+    steps.push_back(static_cast<double>(last));
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(),
+      static_cast<int>(steps.size()));
+    const double range[2] = { 0.0, static_cast<double>(last) };
+    outInfo->Set(vtkStreamingDemandDrivenPipeline::TIME_RANGE(), range, 2);
   }
   return 1;
 }
@@ -223,6 +286,70 @@ int vtkLightDiffusion::RequestData(
   problem.BoundaryKind =
     this->BoundaryCondition == BOUNDARY_REFLECTIVE ? ld::Boundary::Reflective : ld::Boundary::Vacuum;
 
+  if (this->NumberOfIterations < 0)
+  {
+    vtkErrorMacro("NumberOfIterations is " << this->NumberOfIterations
+                                           << "; it must be >= 0 (0 chooses automatically).");
+    return 0;
+  }
+  if (!IsFiniteNonNegative(this->ConvergenceTolerance) || this->ConvergenceCheckInterval < 1 ||
+    this->IterationsPerTimeStep < 0)
+  {
+    vtkErrorMacro("ConvergenceTolerance must be finite and >= 0, ConvergenceCheckInterval >= 1 "
+                  "and IterationsPerTimeStep >= 0.");
+    return 0;
+  }
+  const int iterations =
+    this->NumberOfIterations > 0 ? this->NumberOfIterations : AutomaticIterations(dims);
+  // With time steps, the request says how far to go.
+  const bool timed = this->IterationsPerTimeStep > 0 && this->Solver == SOLVER_TIME_STEPPING;
+  int target = iterations;
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  if (timed && outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
+  {
+    const double t = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
+    target = static_cast<int>(std::min<double>(iterations, std::max(0.0, std::floor(t + 0.5))));
+  }
+
+  // What the cached state was computed from: if nothing changed and the request is at or after
+  // it, the solver continues instead of starting again from tau = 0.
+  std::vector<vtkMTimeType> key = { this->GetMTime(), seeds ? seeds->GetMTime() : 0 };
+  const bool uses[4] = { this->DiffusionMode == DIFFUSION_GRADIENT ||
+      this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
+      this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
+    this->DiffusionMode == DIFFUSION_ARRAY, this->AbsorptionMode == ABSORPTION_ARRAY,
+    this->UseInitialFluence };
+  for (int index = 0; index < 4; ++index)
+  {
+    vtkDataArray* a = uses[index] ? this->GetInputArrayToProcess(index, inputVector) : nullptr;
+    key.push_back(a ? a->GetMTime() : 0);
+    key.push_back(a ? static_cast<vtkMTimeType>(reinterpret_cast<std::uintptr_t>(a)) : 0);
+  }
+  if (vtkDataArray* active = input->GetPointData()->GetScalars())
+  {
+    key.push_back(active->GetMTime());
+  }
+  for (int a = 0; a < 6; ++a)
+  {
+    key.push_back(static_cast<vtkMTimeType>(extent[a]));
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    double h[2] = { problem.Spacing[a], input->GetOrigin()[a] };
+    vtkMTimeType bits[2];
+    std::memcpy(bits, h, sizeof bits);
+    key.push_back(bits[0]);
+    key.push_back(bits[1]);
+  }
+  ld::Solver* solver = this->Internal->Active;
+  const bool resume = this->Solver == SOLVER_TIME_STEPPING && solver && this->Internal->Key == key &&
+    target >= solver->GetIterationsDone();
+  double limit = this->LastStabilityLimit, dt = this->LastTimeStep;
+  vtkIdType seedsUsed = this->Internal->SeedsUsed;
+
+  if (!resume)
+  {
+  this->Internal->Active = nullptr;
   // --- The medium -------------------------------------------------------------------------
   const bool needScalars = this->DiffusionMode == DIFFUSION_GRADIENT ||
     this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
@@ -405,7 +532,8 @@ int vtkLightDiffusion::RequestData(
   problem.EmissionKind =
     this->EmissionMode == EMISSION_IMPULSE ? ld::Emission::Impulse : ld::Emission::Continuous;
   const vtkIdType numSeeds = seeds ? seeds->GetNumberOfPoints() : 0;
-  vtkIdType seedsUsed = 0, seedsOutside = 0, seedsInvalid = 0;
+  seedsUsed = 0;
+  vtkIdType seedsOutside = 0, seedsInvalid = 0;
   {
     const double voxelVolume = problem.VoxelVolume();
     const std::int64_t sy = problem.Dims[0];
@@ -514,9 +642,9 @@ int vtkLightDiffusion::RequestData(
   }
 
   // --- Time step --------------------------------------------------------------------------
-  const double limit = problem.StabilityLimit();
+  limit = problem.StabilityLimit();
   this->LastStabilityLimit = limit;
-  double dt = 0.0;
+  dt = 0.0;
   if (this->TimeStepMode == TIME_STEP_EXPLICIT)
   {
     if (!(std::isfinite(this->TimeStep) && this->TimeStep > 0.0))
@@ -554,26 +682,8 @@ int vtkLightDiffusion::RequestData(
   }
   this->LastTimeStep = dt;
 
-  if (this->NumberOfIterations < 0)
-  {
-    vtkErrorMacro("NumberOfIterations is " << this->NumberOfIterations
-                                           << "; it must be >= 0 (0 chooses automatically).");
-    return 0;
-  }
-  if (!IsFiniteNonNegative(this->ConvergenceTolerance) || this->ConvergenceCheckInterval < 1)
-  {
-    vtkErrorMacro("ConvergenceTolerance must be finite and >= 0 and ConvergenceCheckInterval >= 1.");
-    return 0;
-  }
-  int iterations = this->NumberOfIterations;
-  if (iterations == 0)
-  {
-    const double half = 0.5 * std::max({ problem.Dims[0], problem.Dims[1], problem.Dims[2] });
-    iterations = static_cast<int>(std::min(1e8, std::max(100.0, std::ceil(half * half))));
-  }
-
   // --- Backend ----------------------------------------------------------------------------
-  ld::Solver* solver = nullptr;
+  solver = nullptr;
   if (this->Backend == BACKEND_OPENCL)
   {
     std::vector<ld::OpenCLDeviceInfo> devices;
@@ -616,12 +726,42 @@ int vtkLightDiffusion::RequestData(
   this->LastBackend = solver->GetBackendName();
   this->LastDevice = solver->GetDeviceName();
 
+  // Energy bookkeeping for the history table, in the caller's units.
+  {
+    const double dv = problem.VoxelVolume();
+    double rates = 0.0, initial = 0.0;
+    for (const ld::SourceVoxel& v : problem.Sources)
+    {
+      rates += v.Rate * dv;
+    }
+    for (float v : problem.InitialFluence)
+    {
+      initial += static_cast<double>(v) * dv;
+    }
+    const bool impulse = problem.EmissionKind == ld::Emission::Impulse;
+    this->Internal->InjectedRate = impulse ? 0.0 : rates;
+    this->Internal->InjectedAtStart = initial + (impulse ? rates : 0.0);
+  }
   if (!solver->SetProblem(std::move(problem), dt))
   {
     vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
     return 0;
   }
   this->LastStateBytes = solver->GetStateBytes();
+  this->Internal->Active = solver;
+  this->Internal->Key = key;
+  this->Internal->SeedsUsed = seedsUsed;
+  this->Internal->Absorbed = this->Internal->Outflow = 0.0;
+  this->Internal->History = vtkSmartPointer<vtkTable>::New();
+  for (const char* column : { "Iteration", "Tau", "RelativeChange", "TotalEnergy",
+         "InjectedEnergy", "AbsorbedEnergy", "OutflowEnergy" })
+  {
+    vtkNew<vtkDoubleArray> c;
+    c->SetName(column);
+    this->Internal->History->AddColumn(c);
+  }
+  ++this->NumberOfSolverStarts;
+  } // !resume
 
   auto progress = [this](int done, int total) {
     this->UpdateProgress(static_cast<double>(done) / total);
@@ -640,11 +780,13 @@ int vtkLightDiffusion::RequestData(
     const int total = options.MaxIterations;
     options.Progress = [&progress, total](int done) { return progress(done, total); };
     ld::SteadyResult steady;
+    this->Internal->Active = nullptr; // a steady state is not continued in time
     if (!solver->SolveSteady(options, steady))
     {
       vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
       return 0;
     }
+    this->TotalIterationsRun += steady.Iterations;
     if (!steady.Converged && !steady.Aborted)
     {
       vtkWarningMacro("The steady-state solve stopped after " << steady.Iterations
@@ -662,15 +804,41 @@ int vtkLightDiffusion::RequestData(
   else if (this->Solver == SOLVER_TIME_STEPPING)
   {
     ld::RunOptions options;
-    options.Iterations = iterations;
-    options.Tolerance = this->ConvergenceTolerance;
+    const int remaining = target - solver->GetIterationsDone();
+    options.Iterations = remaining;
+    // Every frame must be the iteration it names: no early stop with time steps.
+    options.Tolerance = timed ? 0.0 : this->ConvergenceTolerance;
     options.CheckInterval = this->ConvergenceCheckInterval;
-    options.Progress = [&progress, iterations](int done) { return progress(done, iterations); };
-    if (!solver->Advance(options, result))
+    options.Progress = [&progress, remaining](int done) {
+      return progress(done, std::max(1, remaining));
+    };
+    bool energyOk = true;
+    if (this->ComputeHistory)
+    {
+      const double voxel = solver->GetProblem().VoxelVolume();
+      options.Record = [this, solver, dt, voxel, &energyOk](int done, double change, int chunk) {
+        ld::EnergySums e;
+        energyOk = energyOk && solver->GetEnergy(e);
+        Internals& in = *this->Internal;
+        in.Absorbed += chunk * dt * e.AbsorptionRate * voxel;
+        in.Outflow += chunk * dt * e.OutflowRate * voxel;
+        const double tau = done * dt;
+        const double row[7] = { static_cast<double>(done), tau, change, e.Total * voxel,
+          in.InjectedAtStart + in.InjectedRate * tau, in.Absorbed, in.Outflow };
+        for (int c = 0; c < 7; ++c)
+        {
+          vtkDoubleArray::SafeDownCast(in.History->GetColumn(c))->InsertNextValue(row[c]);
+        }
+      };
+    }
+    if (!solver->Advance(options, result) || !energyOk)
     {
       vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+      this->Internal->Active = nullptr;
       return 0;
     }
+    this->TotalIterationsRun += result.Iterations;
+    result.Iterations = solver->GetIterationsDone();
   }
   else
   {
@@ -728,11 +896,29 @@ int vtkLightDiffusion::RequestData(
     output->GetPointData()->SetActiveVectors("Irradiance");
   }
 
+  if (timed)
+  {
+    output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), static_cast<double>(result.Iterations));
+  }
+  vtkTable* history = vtkTable::GetData(outputVector, 1);
+  if (history)
+  {
+    if (this->ComputeHistory && this->Internal->History)
+    {
+      history->ShallowCopy(this->Internal->History);
+    }
+    else
+    {
+      history->Initialize();
+    }
+  }
   this->LastWallTime =
     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   vtkFieldData* fd = output->GetFieldData();
   AddFieldValue(fd, "LightDiffusionIterations", result.Iterations);
   AddFieldValue(fd, "LightDiffusionTimeStep", dt);
+  AddFieldValue(fd, "LightDiffusionTau",
+    this->Solver == SOLVER_TIME_STEPPING ? result.Iterations * dt : std::numeric_limits<double>::infinity());
   AddFieldValue(fd, "LightDiffusionStabilityLimit", limit);
   AddFieldValue(fd, "LightDiffusionRelativeChange", result.RelativeChange);
   AddFieldValue(fd, "LightDiffusionConverged", result.Converged ? 1 : 0);

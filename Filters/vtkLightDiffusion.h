@@ -239,6 +239,32 @@ public:
   ///@}
 
   ///@{
+  /// Iterations between the output time steps that the filter advertises (0, default: none).
+  /// With a value n > 0 and time stepping, the filter reports time steps 0, n, 2n, ... up to
+  /// NumberOfIterations (the time value is the iteration count; tau = time x the time step in
+  /// the field data), so that ParaView's animation controls play the propagation. A request
+  /// for a later time continues from the cached state; an earlier time is recomputed from 0.
+  /// The convergence test is off in this mode, so every frame is the requested iteration.
+  vtkSetMacro(IterationsPerTimeStep, int);
+  vtkGetMacro(IterationsPerTimeStep, int);
+  ///@}
+
+  ///@{
+  /// Fill output port 1 with a vtkTable of the convergence history, one row per
+  /// ConvergenceCheckInterval iterations: Iteration, Tau, RelativeChange, TotalEnergy,
+  /// InjectedEnergy, AbsorbedEnergy, OutflowEnergy (energies: sums times the voxel volume; the
+  /// absorbed and outflow columns add the last step's rates times the interval, so they are
+  /// exact with an interval of 1). Off (default) costs nothing.
+  vtkSetMacro(ComputeHistory, bool);
+  vtkGetMacro(ComputeHistory, bool);
+  vtkBooleanMacro(ComputeHistory, bool);
+  ///@}
+
+  /// Times the solver was (re)started from tau = 0, and iterations it ran, since creation.
+  vtkGetMacro(NumberOfSolverStarts, int);
+  vtkGetMacro(TotalIterationsRun, vtkIdType);
+
+  ///@{
   /// Compute the "Irradiance" array (on by default); off saves its memory and time.
   vtkSetMacro(ComputeIrradiance, bool);
   vtkGetMacro(ComputeIrradiance, bool);
@@ -263,6 +289,8 @@ protected:
   ~vtkLightDiffusion() override;
 
   int FillInputPortInformation(int port, vtkInformation* info) override;
+  int FillOutputPortInformation(int port, vtkInformation* info) override;
+  int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
@@ -288,6 +316,10 @@ protected:
   int ConvergenceCheckInterval = 20;
   bool ComputeIrradiance = true;
   bool UseInitialFluence = false;
+  int IterationsPerTimeStep = 0;
+  bool ComputeHistory = false;
+  int NumberOfSolverStarts = 0;
+  vtkIdType TotalIterationsRun = 0;
 
   int LastIterations = 0;
   double LastTimeStep = 0.0;

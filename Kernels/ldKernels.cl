@@ -441,3 +441,43 @@ __kernel void ld_clamp(__global real* restrict x, const long n)
     x[i] = fmax(x[i], (real)0);
   }
 }
+
+// Energy bookkeeping over the box, one work-item per row: sum phi', sum Ka phi' (absorption
+// rate) and the outflow rate through vacuum faces, sum_faces D phi / h^2, from the state before
+// the step (c* = 1/h^2 here). Three values per row.
+__kernel void ld_energy_rows(__global const real* restrict before, __global const real* restrict after,
+  __global const real* restrict dfield, __global const real* restrict kafield,
+  __global real* restrict partial, const real d0, const real ka0, const real kalb3, const real cx,
+  const real cy, const real cz, const int nx, const int ny, const int nz, const int ox,
+  const int oy, const int oz, const int bx, const int by, const int bz)
+{
+  const int lj = get_global_id(0), lk = get_global_id(1);
+  if (lj >= by || lk >= bz)
+  {
+    return;
+  }
+  const int j = lj + oy, k = lk + oz;
+  const long row = (long)j * nx + (long)k * nx * ny;
+  const real wyz = (ny > 1 ? cy * ((j == 0) + (j == ny - 1)) : (real)0) +
+    (nz > 1 ? cz * ((k == 0) + (k == nz - 1)) : (real)0);
+  real total = (real)0, absorbed = (real)0, outflow = (real)0;
+  for (int i = ox; i < ox + bx; ++i)
+  {
+    const long p = row + i;
+    const real pn = after[p];
+    const real dc = LD_D(p);
+    total += pn;
+    if (pn > (real)0)
+    {
+      absorbed += ld_absorption(dc, p, kafield, ka0, kalb3) * pn;
+    }
+#if LD_VACUUM
+    const real w = wyz + (nx > 1 ? cx * ((i == 0) + (i == nx - 1)) : (real)0);
+    outflow += w * dc * before[p];
+#endif
+  }
+  const long r = lj + (long)lk * by;
+  partial[3 * r] = total;
+  partial[3 * r + 1] = absorbed;
+  partial[3 * r + 2] = outflow;
+}

@@ -255,6 +255,28 @@
           reads a few bytes per row of the active region from the device.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="IterationsPerTimeStep" command="SetIterationsPerTimeStep" number_of_elements="1" default_values="0">
+        <IntRangeDomain name="range" min="0"/>
+        <Documentation>
+          With a value n > 0 (and Time Stepping), the filter offers time steps 0, n, 2n, ... up
+          to Number Of Iterations, so that Play in the animation toolbar shows the light
+          spreading frame by frame. The time value is the iteration count (tau = time x the
+          time step recorded in the field data). A later frame continues from the previous one;
+          an earlier frame is recomputed from 0. 0 (default): one result, no time steps.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="TimestepValues" information_only="1" repeatable="1">
+        <TimeStepsInformationHelper/>
+        <Documentation>The time steps the filter offers (iteration counts).</Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="ComputeHistory" command="SetComputeHistory" number_of_elements="1" default_values="0" panel_visibility="advanced">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Fill the second output (History) with a table, one row per Convergence Check Interval
+          iterations: iteration, tau, relative change, total, injected, absorbed and outflowing
+          energy; show it in a Line Chart View. Off costs nothing.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="UseInitialFluence" command="SetUseInitialFluence" number_of_elements="1" default_values="0" panel_visibility="advanced">
         <BooleanDomain name="bool"/>
         <Documentation>
@@ -345,6 +367,8 @@
         <Property name="TimeStepFraction"/>
         <Property name="TimeStep"/>
         <Property name="ConvergenceCheckInterval"/>
+        <Property name="IterationsPerTimeStep"/>
+        <Property name="ComputeHistory"/>
         <Property name="UseInitialFluence"/>
         <Property name="SelectInitialFluenceArray"/>
         <Property name="ComputeIrradiance"/>
@@ -384,6 +408,8 @@
           With Custom Source".
         </Documentation>
       </InputProperty>
+      <OutputPort name="Output" index="0"/>
+      <OutputPort name="History" index="1"/>
       <Hints>
         <ShowInMenu category="Light Diffusion"/>
       </Hints>
@@ -409,6 +435,8 @@
         </DataTypeDomain>
         <Documentation>Any point set whose points are the seeds; points outside the image are ignored.</Documentation>
       </InputProperty>
+      <OutputPort name="Output" index="0"/>
+      <OutputPort name="History" index="1"/>
       <Hints>
         <ShowInMenu category="Light Diffusion"/>
       </Hints>

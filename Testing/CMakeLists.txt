@@ -3,7 +3,8 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionBackends.cxx
   TestLightDiffusionBadInput.cxx
   TestLightDiffusionFilter.cxx
-  TestLightDiffusionResume.cxx)
+  TestLightDiffusionResume.cxx
+  TestLightDiffusionTime.cxx)
 create_test_sourcelist(lightdiffusion_test_sources LightDiffusionCxxTests.cxx
   ${lightdiffusion_cxx_tests})
 list(TRANSFORM lightdiffusion_cxx_tests PREPEND "Cxx/")

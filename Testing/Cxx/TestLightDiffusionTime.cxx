@@ -1,0 +1,175 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Watching the propagation: advertised time steps, incremental continuation, the history
+// table's energy balance, and abort then re-run.
+#include "vtkLightDiffusion.h"
+
+#include "ldTestUtilities.h"
+
+#include "vtkCommand.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTable.h"
+
+#include <map>
+#include <sstream>
+
+namespace
+{
+vtkSmartPointer<vtkImageData> Volume()
+{
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetDimensions(28, 24, 20);
+  image->SetSpacing(1.0, 1.1, 0.9);
+  vtkNew<vtkFloatArray> s;
+  s->SetName("s");
+  s->SetNumberOfTuples(image->GetNumberOfPoints());
+  for (vtkIdType i = 0; i < s->GetNumberOfTuples(); ++i)
+  {
+    s->SetValue(i, static_cast<float>(30.0 * ((i % 28) > 18)));
+  }
+  image->GetPointData()->SetScalars(s);
+  return image;
+}
+
+std::vector<float> Fluence(vtkLightDiffusion* f)
+{
+  vtkFloatArray* a = vtkFloatArray::SafeDownCast(f->GetOutput()->GetPointData()->GetArray("Fluence"));
+  return a ? std::vector<float>(a->GetPointer(0), a->GetPointer(0) + a->GetNumberOfValues())
+           : std::vector<float>();
+}
+
+class Aborter : public vtkCommand
+{
+public:
+  static Aborter* New() { return new Aborter; }
+  void Execute(vtkObject* caller, unsigned long, void* data) override
+  {
+    if (this->Armed && *static_cast<double*>(data) > 0.3)
+    {
+      static_cast<vtkAlgorithm*>(caller)->SetAbortExecute(1);
+      this->Armed = false;
+    }
+  }
+  bool Armed = false;
+};
+}
+
+int TestLightDiffusionTime(int, char*[])
+{
+  int failures = 0;
+  vtkSmartPointer<vtkImageData> image = Volume();
+  vtkNew<vtkPoints> p;
+  p->InsertNextPoint(8, 12, 9);
+  vtkNew<vtkPolyData> seeds;
+  seeds->SetPoints(p);
+  for (int backend : { vtkLightDiffusion::BACKEND_OPENCL, vtkLightDiffusion::BACKEND_REFERENCE })
+  {
+    const std::string name = backend == vtkLightDiffusion::BACKEND_OPENCL ? "OpenCL" : "C++";
+    auto make = [&](int iterations, int perStep) {
+      auto f = vtkSmartPointer<vtkLightDiffusion>::New();
+      f->SetBackend(backend);
+      f->SetInputData(image);
+      f->SetSourceData(seeds);
+      f->SetGradientContrast(5.0);
+      f->SetNumberOfIterations(iterations);
+      f->SetIterationsPerTimeStep(perStep);
+      f->SetComputeIrradiance(false);
+      return f;
+    };
+    auto timed = make(200, 50);
+    timed->UpdateInformation();
+    vtkInformation* info = timed->GetOutputInformation(0);
+    const int n = info->Length(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+    const double* steps = info->Get(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
+    ldtest::Check(n == 5 && steps[0] == 0 && steps[1] == 50 && steps[4] == 200,
+      name + ": time steps 0, 50, ..., 200 advertised", failures);
+
+    // Reference frames: one-shot runs of exactly t iterations.
+    std::map<int, std::vector<float>> reference;
+    for (int t : { 50, 100, 200 })
+    {
+      auto once = make(t, 0);
+      once->SetConvergenceTolerance(0.0);
+      once->Update();
+      reference[t] = Fluence(once);
+    }
+    auto frame = [&](vtkLightDiffusion* f, int t) {
+      f->UpdateTimeStep(t);
+      return Fluence(f);
+    };
+    // In order: each frame continues from the previous one.
+    bool inOrder = true;
+    for (int t : { 50, 100, 200 })
+    {
+      inOrder = inOrder && ldtest::RelativeL2(frame(timed, t), reference[t]) < 1e-6;
+    }
+    ldtest::Check(inOrder && timed->GetNumberOfSolverStarts() == 1 && timed->GetTotalIterationsRun() == 200,
+      name + ": frames 50, 100, 200 in order match one-shot runs, one start, 200 iterations in all (" +
+        std::to_string(timed->GetTotalIterationsRun()) + ")",
+      failures);
+    // Out of order: back to 50 restarts; the frames still match.
+    const bool back = ldtest::RelativeL2(frame(timed, 50), reference[50]) < 1e-6;
+    const bool forth = ldtest::RelativeL2(frame(timed, 100), reference[100]) < 1e-6;
+    ldtest::Check(back && forth && timed->GetNumberOfSolverStarts() == 2,
+      name + ": frames out of order (200, 50, 100) match, going back restarted once", failures);
+    // Changing a parameter invalidates the cache.
+    timed->SetGradientContrast(6.0);
+    frame(timed, 200);
+    ldtest::Check(timed->GetNumberOfSolverStarts() == 3, name + ": a parameter change restarts", failures);
+
+    // History: the energy columns balance at every row (check interval 1: exact).
+    for (int boundary : { vtkLightDiffusion::BOUNDARY_VACUUM, vtkLightDiffusion::BOUNDARY_REFLECTIVE })
+    {
+      auto h = make(150, 0);
+      h->SetBoundaryCondition(boundary);
+      h->SetAbsorptionCoefficient(0.01);
+      h->SetConvergenceTolerance(0.0);
+      h->SetConvergenceCheckInterval(1);
+      h->SetComputeHistory(true);
+      h->Update();
+      vtkTable* table = vtkTable::SafeDownCast(h->GetOutputDataObject(1));
+      double worst = 0.0;
+      vtkIdType rows = table ? table->GetNumberOfRows() : 0;
+      for (vtkIdType r = 0; r < rows; ++r)
+      {
+        const double total = table->GetValueByName(r, "TotalEnergy").ToDouble();
+        const double injected = table->GetValueByName(r, "InjectedEnergy").ToDouble();
+        const double lost = table->GetValueByName(r, "AbsorbedEnergy").ToDouble() +
+          table->GetValueByName(r, "OutflowEnergy").ToDouble();
+        worst = std::max(worst, std::abs(injected - total - lost) / injected);
+      }
+      std::ostringstream m;
+      m << name << (boundary ? ", reflective" : ", vacuum") << ": history has " << rows
+        << " rows; injected - total = absorbed + outflow within " << worst;
+      ldtest::Check(rows == 150 && worst < 1e-5, m.str(), failures);
+    }
+
+    // Abort part-way, then request again: the result equals an uninterrupted run.
+    auto a = make(300, 0);
+    a->SetConvergenceTolerance(0.0);
+    a->SetConvergenceCheckInterval(10);
+    vtkNew<Aborter> aborter;
+    a->AddObserver(vtkCommand::ProgressEvent, aborter);
+    aborter->Armed = true;
+    a->Update();
+    const int stopped = a->GetLastIterations();
+    a->SetAbortExecute(0);
+    a->GetOutputInformation(0)->Set(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP(), 0.0);
+    a->Modified();
+    a->Update();
+    auto whole = make(300, 0);
+    whole->SetConvergenceTolerance(0.0);
+    whole->Update();
+    const double e = ldtest::RelativeL2(Fluence(a), Fluence(whole));
+    std::ostringstream m;
+    m << name << ": aborted after " << stopped << " of 300 iterations; re-run matches (" << e << ")";
+    ldtest::Check(stopped < 300 && stopped > 0 && e < 1e-6, m.str(), failures);
+  }
+  return failures == 0 ? 0 : 1;
+}
