@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
+#include <functional>
 #include <sstream>
 
 namespace ld
@@ -202,12 +203,20 @@ bool OpenCLContext::Select(const std::string& request, std::string& error)
 
 cl_program OpenCLContext::GetProgram(const std::string& options, std::string& error)
 {
-  auto found = this->Programs.find(options);
+  return this->GetProgram(std::string(ldKernels), options, error);
+}
+
+cl_program OpenCLContext::GetProgram(
+  const std::string& text, const std::string& options, std::string& error)
+{
+  // Keyed by options and source: programs are specialised by their build options.
+  const std::string key = options + '\n' + std::to_string(std::hash<std::string>()(text));
+  auto found = this->Programs.find(key);
   if (found != this->Programs.end())
   {
     return found->second;
   }
-  const char* source = ldKernels;
+  const char* source = text.c_str();
   cl_int err = CL_SUCCESS;
   cl_program program = clCreateProgramWithSource(this->Context, 1, &source, nullptr, &err);
   if (err != CL_SUCCESS)
@@ -233,7 +242,7 @@ cl_program OpenCLContext::GetProgram(const std::string& options, std::string& er
     clReleaseProgram(program);
     return nullptr;
   }
-  this->Programs[options] = program;
+  this->Programs[key] = program;
   return program;
 }
 

@@ -68,6 +68,9 @@ public:
 
   /// Builds (or returns the cached) program for these options; the build log is in error.
   cl_program GetProgram(const std::string& options, std::string& error);
+  /// The same for another source (cached by source and options), e.g. to check that a build
+  /// failure reports the compiler's log.
+  cl_program GetProgram(const std::string& source, const std::string& options, std::string& error);
 
   /// "CL_OUT_OF_RESOURCES (-5)".
   static std::string ErrorName(int code);

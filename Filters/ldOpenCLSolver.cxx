@@ -191,6 +191,16 @@ bool OpenCLSolver::Upload(Buffer& b, const void* data, std::size_t bytes)
       "clEnqueueWriteBuffer");
 }
 
+std::uint64_t OpenCLSolver::RequiredBytes(const Problem& p) const
+{
+  const std::uint64_t n = static_cast<std::uint64_t>(p.NumberOfPoints());
+  std::uint64_t fields = 2; // the two fluence buffers
+  fields += p.HasDField() ? 1 : 0;
+  fields += p.AbsorptionKind == Absorption::Field ? 1 : 0;
+  return n * fields * this->RealSize +
+    p.Sources.size() * (sizeof(cl_long) + this->RealSize);
+}
+
 bool OpenCLSolver::Initialize()
 {
   if (!this->CL->IsReady())
@@ -199,6 +209,22 @@ bool OpenCLSolver::Initialize()
     return false;
   }
   const Problem& p = this->GetProblem();
+  {
+    const std::uint64_t need = this->RequiredBytes(p);
+    const OpenCLDeviceInfo& dev = this->CL->GetDevice();
+    const std::uint64_t limit = this->MemoryLimit > 0 ? this->MemoryLimit : dev.GlobalMemory;
+    const std::uint64_t field = static_cast<std::uint64_t>(p.NumberOfPoints()) * this->RealSize;
+    if (need > limit || field > dev.MaxAllocation)
+    {
+      std::ostringstream os;
+      os << "the problem needs " << need << " bytes of device memory (buffers of " << field
+         << " bytes) but " << this->GetDeviceName() << " allows " << limit << " in all"
+         << (this->MemoryLimit > 0 ? " (the memory limit set)" : "") << " and "
+         << dev.MaxAllocation << " per buffer";
+      this->Error = os.str();
+      return false;
+    }
+  }
   const bool dfield = p.HasDField();
   int kaMode = 0;
   if (p.HasAbsorption())

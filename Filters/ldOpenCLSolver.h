@@ -54,6 +54,12 @@ public:
     Rows = 2
   };
   void SetKernelShape(KernelShape k) { this->KernelChoice = k; }
+  /// Device memory the solver may hold, in bytes (0: the device's own limits). A problem that
+  /// needs more is refused by SetProblem with a message that gives both numbers.
+  void SetMemoryLimit(std::uint64_t bytes) { this->MemoryLimit = bytes; }
+  /// Bytes of device memory the time-stepping state of a problem needs.
+  std::uint64_t RequiredBytes(const Problem& p) const;
+
   /// The kernel the last SetProblem chose ("points" or "rows").
   const char* GetStepKernelName() const { return this->UseRows ? "rows" : "points"; }
 
@@ -96,6 +102,7 @@ private:
   cl_kernel EnergyKernel = nullptr;
   KernelShape KernelChoice = KernelShape::Automatic;
   bool UseRows = false;
+  std::uint64_t MemoryLimit = 0;
   cl_kernel SourceKernel = nullptr;
   cl_kernel ChangeKernel = nullptr;
   cl_kernel IrradianceKernel = nullptr;

@@ -707,6 +707,13 @@ int vtkLightDiffusion::RequestData(
         vtkErrorMacro("OpenCL: " << this->Internal->OpenCL->GetError());
         return 0;
       }
+      if (!(std::isfinite(this->DeviceMemoryLimit) && this->DeviceMemoryLimit >= 0.0))
+      {
+        vtkErrorMacro("DeviceMemoryLimit is " << this->DeviceMemoryLimit << "; it must be >= 0 (MiB).");
+        return 0;
+      }
+      this->Internal->OpenCL->SetMemoryLimit(
+        static_cast<std::uint64_t>(this->DeviceMemoryLimit * 1024.0 * 1024.0));
       solver = this->Internal->OpenCL.get();
     }
   }
@@ -742,7 +749,29 @@ int vtkLightDiffusion::RequestData(
     this->Internal->InjectedRate = impulse ? 0.0 : rates;
     this->Internal->InjectedAtStart = initial + (impulse ? rates : 0.0);
   }
-  if (!solver->SetProblem(std::move(problem), dt))
+  if (solver == this->Internal->OpenCL.get())
+  {
+    const std::uint64_t need = this->Internal->OpenCL->RequiredBytes(problem);
+    if (!solver->SetProblem(problem, dt))
+    {
+      // Too large for the device (or its allocation failed): the C++ backend holds it in host
+      // memory instead, single-threaded and slower, but correct.
+      vtkWarningMacro("OpenCL cannot hold this problem (" << solver->GetError() << "; " << need
+                                                         << " bytes); using the C++ reference backend instead.");
+      if (!this->Internal->Reference)
+      {
+        this->Internal->Reference.reset(new ld::ReferenceSolver);
+      }
+      solver = this->Internal->Reference.get();
+      this->LastBackend = solver->GetBackendName();
+      this->LastDevice = solver->GetDeviceName();
+    }
+    else
+    {
+      problem = ld::Problem(); // the solver holds its own copy
+    }
+  }
+  if (solver != this->Internal->OpenCL.get() && !solver->SetProblem(std::move(problem), dt))
   {
     vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
     return 0;

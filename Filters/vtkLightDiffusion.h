@@ -110,6 +110,13 @@ public:
   ///@}
 
   ///@{
+  /// Device memory the OpenCL backend may use, in MiB (0, default: the device's own limits).
+  /// A problem that does not fit falls back to the C++ reference backend, with a warning.
+  vtkSetMacro(DeviceMemoryLimit, double);
+  vtkGetMacro(DeviceMemoryLimit, double);
+  ///@}
+
+  ///@{
   /// Arithmetic and storage precision of the OpenCL backend (double needs cl_khr_fp64).
   vtkSetMacro(Precision, int);
   vtkGetMacro(Precision, int);
@@ -297,6 +304,7 @@ protected:
   int Backend = BACKEND_OPENCL;
   std::string Device;
   int Precision = PRECISION_SINGLE;
+  double DeviceMemoryLimit = 0.0;
   int DiffusionMode = DIFFUSION_GRADIENT;
   double DiffusionCoefficient = 1.0;
   double GradientContrast = 25.0;

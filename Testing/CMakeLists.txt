@@ -2,7 +2,9 @@
 set(lightdiffusion_cxx_tests
   TestLightDiffusionBackends.cxx
   TestLightDiffusionBadInput.cxx
+  TestLightDiffusionDevices.cxx
   TestLightDiffusionFilter.cxx
+  TestLightDiffusionRandomized.cxx
   TestLightDiffusionResume.cxx
   TestLightDiffusionTime.cxx)
 create_test_sourcelist(lightdiffusion_test_sources LightDiffusionCxxTests.cxx
@@ -112,3 +114,14 @@ if (LIGHTDIFFUSION_BUILD_PLUGIN)
       "${CMAKE_CURRENT_BINARY_DIR}/paraview-rendering")
   set_tests_properties(Rendering.ParaViewPipelines PROPERTIES LABELS "rendering;python;plugin" TIMEOUT 600)
 endif ()
+
+# Without any OpenCL platform: an empty ICD vendor folder hides every driver.
+file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/no-opencl-vendors")
+add_test(NAME Cxx.TestLightDiffusionDevices.NoPlatform
+  COMMAND LightDiffusionCxxTests TestLightDiffusionDevices)
+set_tests_properties(Cxx.TestLightDiffusionDevices.NoPlatform PROPERTIES LABELS "cxx;reliability"
+  ENVIRONMENT "OCL_ICD_VENDORS=${CMAKE_CURRENT_BINARY_DIR}/no-opencl-vendors")
+add_test(NAME Cxx.TestLightDiffusionFilter.NoPlatform
+  COMMAND LightDiffusionCxxTests TestLightDiffusionFilter)
+set_tests_properties(Cxx.TestLightDiffusionFilter.NoPlatform PROPERTIES LABELS "cxx;reliability"
+  ENVIRONMENT "OCL_ICD_VENDORS=${CMAKE_CURRENT_BINARY_DIR}/no-opencl-vendors")
