@@ -78,6 +78,7 @@ install(
     "${CMAKE_BINARY_DIR}/${lightdiffusion_cmake_destination}/LightDiffusionConfigVersion.cmake"
   DESTINATION "${lightdiffusion_cmake_destination}")
 
+add_subdirectory(Examples)
 if (BUILD_TESTING)
   add_subdirectory(Testing)
 endif ()

@@ -28,7 +28,7 @@ def default_plugin():
                         "LightDiffusion.so")
 
 
-def light_diffusion(volume, seed):
+def light_diffusion(volume, seed, kappa=25.0, ka_air=1e-4, ka_tissue=0.3):
     """The filter with the CT recipe, seeded at `seed` (world coordinates)."""
     light = LightDiffusion(Input=volume)
     light.Scalars = ["POINTS", "CT"]
@@ -37,9 +37,9 @@ def light_diffusion(volume, seed):
     light.SeedType.Radius = 0.0
     light.SourceRadius = 3.0
     light.DiffusionMode = "Gradient (edge stopping)"
-    light.GradientContrast = 25.0
+    light.GradientContrast = kappa
     light.AbsorptionMode = "Transfer Function"
-    light.AbsorptionTransferFunction = [-1100, 1e-4, -600, 1e-4, -300, 0.3, 3000, 0.3]
+    light.AbsorptionTransferFunction = [-1100, ka_air, -600, ka_air, -300, ka_tissue, 3000, ka_tissue]
     light.Solver = "Steady State"
     light.ConvergenceTolerance = 1e-6
     return light
@@ -52,6 +52,10 @@ def main():
     parser.add_argument("--output", default=os.path.join(ROOT, "out", "main-job.png"))
     parser.add_argument("--seed", type=float, nargs=3, default=[-9.9, -174.9, -65.0],
                         help="seed position in world coordinates (default: top of the trachea)")
+    parser.add_argument("--kappa", type=float, default=25.0, help="gradient contrast (HU/mm)")
+    parser.add_argument("--ka-air", type=float, default=1e-4, help="absorption of air (1/mm)")
+    parser.add_argument("--ka-tissue", type=float, default=0.3, help="absorption of tissue (1/mm)")
+    parser.add_argument("--title", default="", help="text written on the picture")
     parser.add_argument("--slice-y", type=float, default=-151.2,
                         help="coronal CT slice position (default: through the carina)")
     args = parser.parse_args()
@@ -60,7 +64,7 @@ def main():
     LoadPlugin(args.plugin, remote=False, ns=globals())
 
     volume = XMLImageDataReader(FileName=[args.data])
-    light = light_diffusion(volume, args.seed)
+    light = light_diffusion(volume, args.seed, args.kappa, args.ka_air, args.ka_tissue)
     light.UpdatePipeline()
     top = light.PointData["Fluence"].GetRange()[1]
     fd = servermanager.Fetch(light).GetFieldData()
@@ -108,6 +112,11 @@ def main():
     bar.Title = "log10 fluence / max"
     bar.ComponentTitle = ""
 
+    if args.title:
+        text = Text(Text=args.title)
+        text_display = Show(text, view)
+        text_display.FontSize = 20
+        text_display.WindowLocation = "Upper Center"
     outline = Show(Outline(Input=volume), view)
     outline.DiffuseColor = [0.6, 0.6, 0.6]
 

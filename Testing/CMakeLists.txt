@@ -6,7 +6,8 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionFilter.cxx
   TestLightDiffusionRandomized.cxx
   TestLightDiffusionResume.cxx
-  TestLightDiffusionTime.cxx)
+  TestLightDiffusionTime.cxx
+  TestLightDiffusionWriteRead.cxx)
 create_test_sourcelist(lightdiffusion_test_sources LightDiffusionCxxTests.cxx
   ${lightdiffusion_cxx_tests})
 list(TRANSFORM lightdiffusion_cxx_tests PREPEND "Cxx/")
@@ -15,7 +16,9 @@ add_executable(LightDiffusionCxxTests LightDiffusionCxxTests.cxx ${lightdiffusio
 target_include_directories(LightDiffusionCxxTests PRIVATE
   "${CMAKE_CURRENT_SOURCE_DIR}/Cxx" "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(LightDiffusionCxxTests PRIVATE
-  LightDiffusion::Filters VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel)
+  LightDiffusion::Filters VTK::CommonCore VTK::CommonDataModel VTK::CommonExecutionModel VTK::IOXML)
+target_compile_definitions(LightDiffusionCxxTests PRIVATE
+  "LD_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"" "LD_BINARY_DIR=\"${CMAKE_CURRENT_BINARY_DIR}\"")
 
 foreach (test_file IN LISTS lightdiffusion_cxx_tests)
   get_filename_component(test_name "${test_file}" NAME_WE)
@@ -125,3 +128,18 @@ add_test(NAME Cxx.TestLightDiffusionFilter.NoPlatform
   COMMAND LightDiffusionCxxTests TestLightDiffusionFilter)
 set_tests_properties(Cxx.TestLightDiffusionFilter.NoPlatform PROPERTIES LABELS "cxx;reliability"
   ENVIRONMENT "OCL_ICD_VENDORS=${CMAKE_CURRENT_BINARY_DIR}/no-opencl-vendors")
+
+# The C++ example application runs on the real CT and writes its picture.
+add_test(NAME Examples.CxxViewer
+  COMMAND LightDiffusionViewer "${PROJECT_SOURCE_DIR}/Data/lung-airway.vti" -9.9 -174.9 -65.0
+    "${CMAKE_CURRENT_BINARY_DIR}/viewer.png" CT)
+set_tests_properties(Examples.CxxViewer PROPERTIES LABELS "rendering;example"
+  PASS_REGULAR_EXPRESSION "wrote .*viewer.png")
+
+if (LIGHTDIFFUSION_BUILD_PLUGIN)
+  add_test(NAME Examples.StateFile
+    COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionState.py"
+      "$<TARGET_FILE:LightDiffusion>" "${PROJECT_SOURCE_DIR}/Examples/light-diffusion.pvsm"
+      "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(Examples.StateFile PROPERTIES LABELS "example;plugin")
+endif ()
