@@ -4,6 +4,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionBadInput.cxx
   TestLightDiffusionDevices.cxx
   TestLightDiffusionFilter.cxx
+  TestLightDiffusionOpticalModel.cxx
   TestLightDiffusionRandomized.cxx
   TestLightDiffusionResume.cxx
   TestLightDiffusionTime.cxx
@@ -66,7 +67,8 @@ endif ()
 # Benchmarks are programs, not tests: they print tables and write CSV.
 add_executable(ldBenchmark Benchmarks/ldBenchmark.cxx)
 target_include_directories(ldBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
-target_link_libraries(ldBenchmark PRIVATE LightDiffusion::Filters)
+target_link_libraries(ldBenchmark PRIVATE LightDiffusion::Filters OpenCL::OpenCL)
+target_compile_definitions(ldBenchmark PRIVATE LD_BENCHMARK_LINK_OPENCL)
 
 # Numerical verification: one ctest per case; the same program writes Testing/VERIFICATION.md.
 add_executable(ldVerify Verification/ldVerify.cxx)

@@ -4,9 +4,29 @@
 // whole grid is active from the first timed iteration (the warm-up covers the growth).
 //
 //   ldBenchmark [--sizes 64,128,256] [--iterations N] [--repeats R] [--csv FILE] [--device S]
+//               [--constant-d] [--precision single|double|both] [--bandwidth-csv FILE]
+//               [--initial-fluence zero|uniform] [--kernels points|rows|both] [--no-reference]
+//               [--dump-fluence FILE [--dump-iterations K]]
 //
-// Prints, per size: ms per iteration (median of the repeats, and min..max), point updates per
-// second, and the device memory the solver holds per point.
+// The state starts at 0 (the default: the lit region grows from the source, and the warm-up of
+// n/2 + 2 iterations makes the whole grid active) or at 1 everywhere (uniform: the whole grid
+// is active from the first step, so the warm-up is 3 iterations, and a peer that has no active
+// box, such as peers.py's numpy FTCS, can be timed on the same state without that warm-up).
+//
+// Prints, per size: ms per iteration (median of the repeats, and min..max), voxel updates per
+// second, the device memory the solver holds per voxel (GetStateBytes), the bandwidth achieved
+// for the bytes one step must move (read phi, read D when it varies, write phi': 12 bytes per
+// voxel in single precision with a D field, 8 with a constant D), and that bandwidth as a
+// fraction of the copy bandwidth measured on the same OpenCL device for a buffer of the size
+// of one fluence array (the better of clEnqueueCopyBuffer and a copy kernel, counted as read +
+// write). A 2-read-1-write kernel (c = (a + b)/2, the traffic pattern of the D-field step) is
+// measured as well and printed in the bandwidth table.
+//
+// --dump-fluence writes the single-precision fluence of the first size after K iterations
+// from tau = 0 (raw float32, x fastest), so that peers.py --check-fluence can compare its numpy
+// FTCS of the same discretisation with it.
+#include "ldBenchmarkCL.h"
+#include "ldOpenCLContext.h"
 #include "ldOpenCLSolver.h"
 #include "ldReferenceSolver.h"
 
@@ -17,13 +37,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
 namespace
 {
-ld::Problem MakeProblem(int n, bool field)
+ld::Problem MakeProblem(int n, bool field, bool uniformStart)
 {
   ld::Problem p;
   p.Dims[0] = p.Dims[1] = p.Dims[2] = n;
@@ -41,6 +62,10 @@ ld::Problem MakeProblem(int n, bool field)
   p.KaConstant = 1e-3;
   const std::int64_t c = n / 2;
   p.Sources.push_back({ c + n * (c + static_cast<std::int64_t>(n) * c), 1.0 });
+  if (uniformStart)
+  {
+    p.InitialFluence.assign(static_cast<std::size_t>(p.NumberOfPoints()), 1.0f);
+  }
   return p;
 }
 
@@ -49,6 +74,20 @@ double Median(std::vector<double> v)
   std::sort(v.begin(), v.end());
   const std::size_t m = v.size() / 2;
   return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+struct Stats
+{
+  double Median = 0.0, Min = 0.0, Max = 0.0;
+};
+
+Stats Summarise(const std::vector<double>& v)
+{
+  Stats s;
+  s.Median = Median(v);
+  s.Min = *std::min_element(v.begin(), v.end());
+  s.Max = *std::max_element(v.begin(), v.end());
+  return s;
 }
 
 double TimeIterations(ld::Solver& solver, int iterations)
@@ -62,14 +101,229 @@ double TimeIterations(ld::Solver& solver, int iterations)
   const auto t1 = std::chrono::steady_clock::now();
   return std::chrono::duration<double, std::milli>(t1 - t0).count() / iterations;
 }
+
+const char* const BandwidthSource = R"CLC(
+__kernel void ld_bw_copy(__global const float* restrict a, __global float* restrict b)
+{
+  const size_t i = get_global_id(0);
+  b[i] = a[i];
+}
+__kernel void ld_bw_copy4(__global const float4* restrict a, __global float4* restrict b)
+{
+  const size_t i = get_global_id(0);
+  b[i] = a[i];
+}
+__kernel void ld_bw_add(__global const float* restrict a, __global const float* restrict b,
+  __global float* restrict c)
+{
+  const size_t i = get_global_id(0);
+  c[i] = 0.5f * (a[i] + b[i]); // stays bounded however often it runs
+}
+)CLC";
+
+/// Copy bandwidth of one OpenCL device, on its own context (the same device as the solver's).
+class DeviceBandwidth
+{
+public:
+  struct Method
+  {
+    std::string Name;
+    double BytesMoved = 0.0; // per repetition
+    Stats Ms;                // per repetition
+    double GBps(double ms) const { return this->BytesMoved / (ms * 1e-3) / 1e9; }
+  };
+
+  ~DeviceBandwidth()
+  {
+    for (cl_kernel k : { this->Copy, this->Copy4, this->Add })
+    {
+      if (k)
+      {
+        this->CL.ReleaseKernel(k);
+      }
+    }
+    if (this->Program)
+    {
+      this->CL.ReleaseProgram(this->Program);
+    }
+  }
+
+  bool Initialize(const std::string& device, std::string& error)
+  {
+    if (!this->CL.Load(error) || !this->Context.Select(device, error))
+    {
+      return false;
+    }
+    cl_int err = CL_SUCCESS;
+    const char* src = BandwidthSource;
+    this->Program =
+      this->CL.CreateProgramWithSource(this->Context.GetContext(), 1, &src, nullptr, &err);
+    if (err != CL_SUCCESS)
+    {
+      error = "clCreateProgramWithSource: " + ld::OpenCLContext::ErrorName(err);
+      return false;
+    }
+    cl_device_id dev = this->Context.GetDevice().Device;
+    err = this->CL.BuildProgram(this->Program, 1, &dev, "", nullptr, nullptr);
+    if (err != CL_SUCCESS)
+    {
+      std::size_t size = 0;
+      this->CL.GetProgramBuildInfo(this->Program, dev, CL_PROGRAM_BUILD_LOG, 0, nullptr, &size);
+      std::string log(size, '\0');
+      this->CL.GetProgramBuildInfo(
+        this->Program, dev, CL_PROGRAM_BUILD_LOG, size, &log[0], nullptr);
+      error = "clBuildProgram: " + ld::OpenCLContext::ErrorName(err) + "\n" + log;
+      return false;
+    }
+    this->Copy = this->CL.CreateKernel(this->Program, "ld_bw_copy", &err);
+    if (err == CL_SUCCESS)
+    {
+      this->Copy4 = this->CL.CreateKernel(this->Program, "ld_bw_copy4", &err);
+    }
+    if (err == CL_SUCCESS)
+    {
+      this->Add = this->CL.CreateKernel(this->Program, "ld_bw_add", &err);
+    }
+    if (err != CL_SUCCESS)
+    {
+      error = "clCreateKernel: " + ld::OpenCLContext::ErrorName(err);
+      return false;
+    }
+    return true;
+  }
+
+  std::string GetDeviceName() const { return this->Context.GetDevice().Describe(); }
+
+  /**
+   * Times `count` back-to-back operations on buffers of `bytes` (rounded up to 16), ping-pong,
+   * `repeats` times after one warm-up round; returns the copy-buffer, copy-kernel (float and
+   * float4: the better one is reported as "copy kernel") and add-kernel results.
+   */
+  bool Measure(std::size_t bytes, int count, int repeats, std::vector<Method>& methods,
+    std::string& error)
+  {
+    methods.clear();
+    bytes = (bytes + 15) / 16 * 16;
+    cl_context ctx = this->Context.GetContext();
+    cl_command_queue q = this->Context.GetQueue();
+    cl_mem buf[3] = { nullptr, nullptr, nullptr };
+    bool ok = true;
+    auto check = [&](cl_int err, const char* what) {
+      if (ok && err != CL_SUCCESS)
+      {
+        error = std::string(what) + ": " + ld::OpenCLContext::ErrorName(err);
+        ok = false;
+      }
+      return ok;
+    };
+    for (cl_mem& b : buf)
+    {
+      cl_int err = CL_SUCCESS;
+      b = this->CL.CreateBuffer(ctx, CL_MEM_READ_WRITE, bytes, nullptr, &err);
+      if (!check(err, "clCreateBuffer"))
+      {
+        break;
+      }
+      // First touch here, not in the timed loop.
+      const float value = 1.0f;
+      check(this->CL.EnqueueFillBuffer(q, b, &value, sizeof(value), 0, bytes, 0, nullptr, nullptr),
+        "clEnqueueFillBuffer");
+    }
+    check(this->CL.Finish(q), "clFinish");
+
+    const std::size_t floats = bytes / 4;
+    auto time = [&](const char* name, double moved, auto&& enqueue) {
+      if (!ok)
+      {
+        return;
+      }
+      std::vector<double> ms;
+      for (int r = -1; r < repeats && ok; ++r) // r = -1: warm-up (kernel compilation)
+      {
+        const auto t0 = std::chrono::steady_clock::now();
+        for (int c = 0; c < count && ok; ++c)
+        {
+          enqueue(c);
+        }
+        check(this->CL.Finish(q), "clFinish");
+        const auto t1 = std::chrono::steady_clock::now();
+        if (r >= 0)
+        {
+          ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count() / count);
+        }
+      }
+      if (ok)
+      {
+        Method m;
+        m.Name = name;
+        m.BytesMoved = moved;
+        m.Ms = Summarise(ms);
+        methods.push_back(m);
+      }
+    };
+    time("copy-buffer", 2.0 * bytes, [&](int c) {
+      check(this->CL.EnqueueCopyBuffer(
+              q, buf[c % 2], buf[1 - c % 2], 0, 0, bytes, 0, nullptr, nullptr),
+        "clEnqueueCopyBuffer");
+    });
+    auto copyKernel = [&](cl_kernel k, std::size_t global) {
+      return [&, k, global](int c) {
+        cl_int err = this->CL.SetKernelArg(k, 0, sizeof(cl_mem), &buf[c % 2]);
+        err |= this->CL.SetKernelArg(k, 1, sizeof(cl_mem), &buf[1 - c % 2]);
+        check(err, "clSetKernelArg(copy)");
+        check(this->CL.EnqueueNDRangeKernel(q, k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr),
+          "clEnqueueNDRangeKernel(copy)");
+      };
+    };
+    time("copy-kernel-float", 2.0 * bytes, copyKernel(this->Copy, floats));
+    time("copy-kernel-float4", 2.0 * bytes, copyKernel(this->Copy4, floats / 4));
+    time("add-kernel", 3.0 * bytes, [&](int c) {
+      // c = (a + b)/2, with the output rotating so that nothing stays in a cache on purpose.
+      cl_int err = this->CL.SetKernelArg(this->Add, 0, sizeof(cl_mem), &buf[c % 3]);
+      err |= this->CL.SetKernelArg(this->Add, 1, sizeof(cl_mem), &buf[(c + 1) % 3]);
+      err |= this->CL.SetKernelArg(this->Add, 2, sizeof(cl_mem), &buf[(c + 2) % 3]);
+      check(err, "clSetKernelArg(add)");
+      check(this->CL.EnqueueNDRangeKernel(
+              q, this->Add, 1, nullptr, &floats, nullptr, 0, nullptr, nullptr),
+        "clEnqueueNDRangeKernel(add)");
+    });
+    for (cl_mem b : buf)
+    {
+      if (b)
+      {
+        this->CL.ReleaseMemObject(b);
+      }
+    }
+    return ok;
+  }
+
+private:
+  ldbench::CLApi CL;
+  ld::OpenCLContext Context;
+  cl_program Program = nullptr;
+  cl_kernel Copy = nullptr, Copy4 = nullptr, Add = nullptr;
+};
+
+std::string CsvQuote(const std::string& s)
+{
+  std::string q = "\"";
+  for (char c : s)
+  {
+    q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  }
+  return q + "\"";
+}
 }
 
 int main(int argc, char* argv[])
 {
   std::vector<int> sizes = { 64, 128, 256 };
-  int iterations = 50, repeats = 7;
-  std::string csv, device;
-  bool field = true;
+  int iterations = 50, repeats = 7, dumpIterations = 100;
+  std::string csv, bandwidthCsv, device, dump;
+  bool field = true, uniformStart = false, reference = true;
+  std::vector<ld::OpenCLSolver::Precision> precisions = { ld::OpenCLSolver::Precision::Single };
+  std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Points,
+    ld::OpenCLSolver::KernelShape::Rows };
   for (int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -100,6 +354,15 @@ int main(int argc, char* argv[])
       csv = next;
       ++a;
     }
+    else if (arg == "--bandwidth-csv")
+    {
+      bandwidthCsv = next;
+      ++a;
+    }
+    else if (arg == "--no-reference")
+    {
+      reference = false;
+    }
     else if (arg == "--constant-d")
     {
       field = false;
@@ -109,69 +372,285 @@ int main(int argc, char* argv[])
       device = next;
       ++a;
     }
+    else if (arg == "--precision")
+    {
+      const std::string p = next;
+      precisions.clear();
+      if (p == "single" || p == "both")
+      {
+        precisions.push_back(ld::OpenCLSolver::Precision::Single);
+      }
+      if (p == "double" || p == "both")
+      {
+        precisions.push_back(ld::OpenCLSolver::Precision::Double);
+      }
+      if (precisions.empty())
+      {
+        std::fprintf(stderr, "--precision takes single, double or both\n");
+        return 2;
+      }
+      ++a;
+    }
+    else if (arg == "--initial-fluence")
+    {
+      const std::string v = next;
+      if (v != "zero" && v != "uniform")
+      {
+        std::fprintf(stderr, "--initial-fluence takes zero or uniform\n");
+        return 2;
+      }
+      uniformStart = v == "uniform";
+      ++a;
+    }
+    else if (arg == "--kernels")
+    {
+      const std::string k = next;
+      shapes.clear();
+      if (k == "points" || k == "both")
+      {
+        shapes.push_back(ld::OpenCLSolver::KernelShape::Points);
+      }
+      if (k == "rows" || k == "both")
+      {
+        shapes.push_back(ld::OpenCLSolver::KernelShape::Rows);
+      }
+      if (shapes.empty())
+      {
+        std::fprintf(stderr, "--kernels takes points, rows or both\n");
+        return 2;
+      }
+      ++a;
+    }
+    else if (arg == "--dump-fluence")
+    {
+      dump = next;
+      ++a;
+    }
+    else if (arg == "--dump-iterations")
+    {
+      dumpIterations = std::atoi(next);
+      ++a;
+    }
     else
     {
       std::fprintf(stderr, "unknown argument %s\n", arg.c_str());
       return 2;
     }
   }
-  std::ofstream out;
+  if (!dump.empty() && uniformStart)
+  {
+    std::fprintf(stderr, "--dump-fluence starts from zero; drop --initial-fluence uniform\n");
+    return 2;
+  }
+  if (sizes.empty() || iterations < 1 || repeats < 1 ||
+    std::any_of(sizes.begin(), sizes.end(), [](int n) { return n < 2; }))
+  {
+    std::fprintf(stderr, "need sizes >= 2, --iterations >= 1 and --repeats >= 1\n");
+    return 2;
+  }
+
+  DeviceBandwidth bandwidth;
+  std::string bandwidthError;
+  const bool haveBandwidth = bandwidth.Initialize(device, bandwidthError);
+  if (haveBandwidth)
+  {
+    std::printf("device: %s\n", bandwidth.GetDeviceName().c_str());
+  }
+  else
+  {
+    std::printf("copy bandwidth unavailable: %s\n", bandwidthError.c_str());
+  }
+  std::printf("medium: %s D, constant Ka, one continuous source in the centre, initial fluence "
+              "%s; %d iterations per repeat, %d repeats (median, min..max)\n",
+    field ? "varying (field)" : "constant", uniformStart ? "1 everywhere" : "0", iterations,
+    repeats);
+
+  std::ofstream out, bwOut;
   if (!csv.empty())
   {
     out.open(csv);
-    out << "size,backend,device,ms_per_iteration_median,ms_min,ms_max,point_updates_per_s,"
-           "device_bytes_per_point\n";
+    out << "size,precision,backend,kernel,device,d_field,iterations,repeats,"
+           "ms_per_iteration_median,ms_min,ms_max,voxel_updates_per_s,state_bytes_per_voxel,"
+           "moved_bytes_per_voxel,achieved_GBps,achieved_GBps_min,achieved_GBps_max,copy_GBps,"
+           "fraction_of_copy\n";
   }
-  std::printf("%6s  %-14s %10s %18s %14s %10s\n", "size", "backend", "ms/iter", "(min..max)",
-    "updates/s", "B/point");
+  if (!bandwidthCsv.empty())
+  {
+    bwOut.open(bandwidthCsv);
+    bwOut << "size,buffer_bytes,method,device,ms_median,ms_min,ms_max,bytes_moved,GBps_median,"
+             "GBps_min,GBps_max\n";
+  }
+
+  // Copy bandwidth per fluence-array size, measured before the solvers of that size.
+  std::map<std::size_t, double> copyGBps;
+  auto measureBandwidth = [&](int n, std::size_t realSize) -> double {
+    if (!haveBandwidth)
+    {
+      return 0.0;
+    }
+    const std::size_t bytes = static_cast<std::size_t>(n) * n * n * realSize;
+    auto found = copyGBps.find(bytes);
+    if (found != copyGBps.end())
+    {
+      return found->second;
+    }
+    std::vector<DeviceBandwidth::Method> methods;
+    std::string error;
+    if (!bandwidth.Measure(bytes, iterations, repeats, methods, error))
+    {
+      std::printf("bandwidth measurement failed at %d: %s\n", n, error.c_str());
+      return copyGBps[bytes] = 0.0;
+    }
+    double best = 0.0;
+    std::printf("  bandwidth, %d^3 x %zu B = %.1f MiB per buffer:", n, realSize,
+      static_cast<double>(bytes) / (1 << 20));
+    for (const auto& m : methods)
+    {
+      std::printf("  %s %.2f GB/s (%.2f..%.2f)", m.Name.c_str(), m.GBps(m.Ms.Median),
+        m.GBps(m.Ms.Max), m.GBps(m.Ms.Min));
+      if (m.Name.compare(0, 4, "copy") == 0)
+      {
+        best = std::max(best, m.GBps(m.Ms.Median));
+      }
+      if (bwOut)
+      {
+        bwOut << n << "," << bytes << "," << m.Name << "," << CsvQuote(bandwidth.GetDeviceName())
+              << "," << m.Ms.Median << "," << m.Ms.Min << "," << m.Ms.Max << "," << m.BytesMoved
+              << "," << m.GBps(m.Ms.Median) << "," << m.GBps(m.Ms.Max) << ","
+              << m.GBps(m.Ms.Min) << "\n";
+      }
+    }
+    std::printf("\n  -> copy bandwidth (best copy, read+write counted) %.2f GB/s\n", best);
+    return copyGBps[bytes] = best;
+  };
+
+  const char* header = "%6s  %-6s %-16s %9s %19s %10s %7s %6s %7s %6s\n";
+  std::printf(header, "size", "prec", "backend", "ms/iter", "(min..max)", "Mvox/s", "B/vox",
+    "moved", "GB/s", "%copy");
   for (int n : sizes)
   {
-    const ld::Problem problem = MakeProblem(n, field);
+    const ld::Problem problem = MakeProblem(n, field, uniformStart);
     const double dt = 0.9 * problem.StabilityLimit();
     const double points = static_cast<double>(problem.NumberOfPoints());
-    auto report = [&](ld::Solver& solver) {
+    auto report = [&](ld::Solver& solver, const char* precision, const char* label,
+                    const char* kernel, double movedPerVoxel, double copy) {
       if (!solver.SetProblem(problem, dt))
       {
-        std::printf("%6d  %-14s failed: %s\n", n, solver.GetBackendName(), solver.GetError().c_str());
+        std::printf("%6d  %-6s %-16s failed: %s\n", n, precision, label, solver.GetError().c_str());
         return;
       }
-      // Warm-up: compilation, first touch, and the active box growing to the whole grid.
-      TimeIterations(solver, n / 2 + 2);
+      // Warm-up: compilation, first touch, and (from zero) the active box growing to the
+      // whole grid; a uniform start makes the whole grid active from the first step.
+      TimeIterations(solver, uniformStart ? 3 : n / 2 + 2);
       std::vector<double> ms;
       for (int r = 0; r < repeats; ++r)
       {
         ms.push_back(TimeIterations(solver, iterations));
       }
-      const double med = Median(ms);
-      const double lo = *std::min_element(ms.begin(), ms.end());
-      const double hi = *std::max_element(ms.begin(), ms.end());
+      const Stats s = Summarise(ms);
       const double bytes = static_cast<double>(solver.GetStateBytes()) / points;
-      std::printf("%6d  %-14s %10.3f %8.3f..%-8.3f %14.3g %10.2f\n", n, solver.GetBackendName(),
-        med, lo, hi, points / (med * 1e-3), bytes);
+      auto gbps = [&](double t) { return movedPerVoxel * points / (t * 1e-3) / 1e9; };
+      const double fraction = copy > 0.0 && movedPerVoxel > 0.0 ? gbps(s.Median) / copy : 0.0;
+      char gb[32] = "-", frac[32] = "-";
+      if (movedPerVoxel > 0.0)
+      {
+        std::snprintf(gb, sizeof(gb), "%.2f", gbps(s.Median));
+      }
+      if (fraction > 0.0)
+      {
+        std::snprintf(frac, sizeof(frac), "%.0f%%", 100.0 * fraction);
+      }
+      char range[64];
+      std::snprintf(range, sizeof(range), "(%.3f..%.3f)", s.Min, s.Max);
+      std::printf("%6d  %-6s %-16s %9.3f %19s %10.1f %7.2f %6.0f %7s %6s\n", n, precision, label,
+        s.Median, range, points / (s.Median * 1e-3) / 1e6, bytes, movedPerVoxel, gb, frac);
+      std::fflush(stdout);
       if (out)
       {
-        out << n << "," << solver.GetBackendName() << ",\"" << solver.GetDeviceName() << "\","
-            << med << "," << lo << "," << hi << "," << points / (med * 1e-3) << "," << bytes
-            << "\n";
+        out << n << "," << precision << "," << solver.GetBackendName() << "," << kernel << ","
+            << CsvQuote(solver.GetDeviceName()) << "," << (field ? 1 : 0) << "," << iterations
+            << "," << repeats << "," << s.Median << "," << s.Min << "," << s.Max << ","
+            << points / (s.Median * 1e-3) << "," << bytes << ",";
+        if (movedPerVoxel > 0.0)
+        {
+          out << movedPerVoxel << "," << gbps(s.Median) << "," << gbps(s.Max) << ","
+              << gbps(s.Min);
+        }
+        else
+        {
+          out << ",,,";
+        }
+        out << ",";
+        if (copy > 0.0)
+        {
+          out << copy;
+        }
+        out << ",";
+        if (fraction > 0.0)
+        {
+          out << fraction;
+        }
+        out << "\n";
       }
     };
-    for (auto kernel : { ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Rows })
+    for (auto precision : precisions)
     {
-      ld::OpenCLSolver cl;
-      cl.SetKernelShape(kernel);
-      if (!cl.Configure(device, ld::OpenCLSolver::Precision::Single))
+      const bool isDouble = precision == ld::OpenCLSolver::Precision::Double;
+      const std::size_t realSize = isDouble ? 8 : 4;
+      const char* precisionName = isDouble ? "double" : "single";
+      const double copy = measureBandwidth(n, realSize);
+      // Read phi (and D where it varies), write phi'. Ka is a constant, the source is 1 voxel.
+      const double moved = static_cast<double>(realSize) * (field ? 3 : 2);
+      for (auto kernel : shapes)
       {
-        std::printf("OpenCL unavailable: %s\n", cl.GetError().c_str());
-        break;
+        ld::OpenCLSolver cl;
+        cl.SetKernelShape(kernel);
+        if (!cl.Configure(device, precision))
+        {
+          std::printf("OpenCL (%s) unavailable: %s\n", precisionName, cl.GetError().c_str());
+          break;
+        }
+        const bool rows = kernel == ld::OpenCLSolver::KernelShape::Rows;
+        report(cl, precisionName, rows ? "OpenCL rows" : "OpenCL points", rows ? "rows" : "points",
+          moved, copy);
       }
-      std::printf("[%s kernel] ", kernel == ld::OpenCLSolver::KernelShape::Rows ? "rows" : "points");
-      report(cl);
     }
-    if (n <= 64)
+    if (reference && n <= 64)
     {
       ld::ReferenceSolver ref;
-      report(ref);
+      report(ref, "double", "C++ reference", "", 0.0, 0.0);
     }
+  }
+
+  if (!dump.empty())
+  {
+    const int n = sizes.front();
+    const ld::Problem problem = MakeProblem(n, field, false);
+    ld::OpenCLSolver cl;
+    cl.SetKernelShape(ld::OpenCLSolver::KernelShape::Points);
+    std::vector<float> phi(static_cast<std::size_t>(problem.NumberOfPoints()));
+    ld::RunOptions options;
+    options.Iterations = dumpIterations;
+    options.CheckInterval = dumpIterations;
+    ld::RunResult result;
+    if (!cl.Configure(device, ld::OpenCLSolver::Precision::Single) ||
+      !cl.SetProblem(problem, 0.9 * problem.StabilityLimit()) || !cl.Advance(options, result) ||
+      !cl.GetFluence(phi.data()))
+    {
+      std::printf("dump failed: %s\n", cl.GetError().c_str());
+      return 1;
+    }
+    std::ofstream f(dump, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(phi.data()),
+      static_cast<std::streamsize>(phi.size() * sizeof(float)));
+    double sum = 0.0;
+    for (float v : phi)
+    {
+      sum += v;
+    }
+    std::printf("dumped the single-precision fluence of %d^3 after %d iterations (dt = 0.9 x "
+                "limit = %.9g, sum %.9g) to %s\n",
+      n, dumpIterations, 0.9 * problem.StabilityLimit(), sum, dump.c_str());
   }
   return 0;
 }

@@ -69,6 +69,18 @@ def main(plugin):
               backend.GetValue(0) if backend else None, device.GetValue(0) if device else None,
               iterations.GetValue(0) if iterations else None))
 
+    # A rendering-side change (a display property, a render) does not re-run the solver: the
+    # wall time in the field data stays that of the one execution.
+    view = CreateView("RenderView")
+    display = Show(light, view)
+    Render(view)
+    first = servermanager.Fetch(light).GetFieldData().GetArray("LightDiffusionWallTime").GetValue(0)
+    display.Opacity = 0.5
+    ColorBy(display, ("POINTS", "RTData"))
+    Render(view)
+    again = servermanager.Fetch(light).GetFieldData().GetArray("LightDiffusionWallTime").GetValue(0)
+    check(first == again, "changing display properties does not re-run the solver")
+
     # Seeds from any pipeline source: the custom-source variant.
     seed = PointSource(Center=[-5.0, 4.0, 0.0], NumberOfPoints=1, Radius=0.0)
     custom = LightDiffusionWithCustomSource(Input=wavelet, SeedSource=seed)
