@@ -148,3 +148,24 @@ endif ()
 add_executable(ldSteadyBenchmark Benchmarks/ldSteadyBenchmark.cxx)
 target_include_directories(ldSteadyBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(ldSteadyBenchmark PRIVATE LightDiffusion::Filters)
+
+if (LIGHTDIFFUSION_BUILD_PLUGIN)
+  add_test(NAME Examples.Propagation
+    COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${PROJECT_SOURCE_DIR}/Examples/propagation.py"
+      --plugin "$<TARGET_FILE:LightDiffusion>" --frames 2 --every 200
+      --output-dir "${CMAKE_CURRENT_BINARY_DIR}/propagation")
+  set_tests_properties(Examples.Propagation PROPERTIES LABELS "rendering;example"
+    PASS_REGULAR_EXPRESSION "frame 2: iteration 400")
+endif ()
+
+# Memory safety (label memory): the C++ tests under AddressSanitizer + UndefinedBehaviorSanitizer
+# in their own build, and one test under valgrind (scripts/sanitize.sh, scripts/valgrind.sh).
+find_program(LIGHTDIFFUSION_VALGRIND valgrind)
+add_test(NAME Memory.Sanitizers COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/sanitize.sh")
+set_tests_properties(Memory.Sanitizers PROPERTIES LABELS "memory" TIMEOUT 2400
+  ENVIRONMENT "LIGHTDIFFUSION_ASAN_BUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}/asan")
+if (LIGHTDIFFUSION_VALGRIND)
+  add_test(NAME Memory.Valgrind COMMAND bash "${PROJECT_SOURCE_DIR}/scripts/valgrind.sh")
+  set_tests_properties(Memory.Valgrind PROPERTIES LABELS "memory" TIMEOUT 1800
+    ENVIRONMENT "LIGHTDIFFUSION_BUILD_DIR=${PROJECT_BINARY_DIR}")
+endif ()

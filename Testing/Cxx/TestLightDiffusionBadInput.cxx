@@ -3,6 +3,7 @@
 // runs correctly on the next valid request.
 #include "vtkLightDiffusion.h"
 
+#include "ldOpenCLContext.h"
 #include "ldTestUtilities.h"
 
 #include "vtkExecutive.h"
@@ -126,9 +127,18 @@ int TestLightDiffusionBadInput(int, char*[])
   });
   expectError("negative gradient contrast", "GradientContrast is -1",
     [&]() { filter->SetGradientContrast(-1.0); });
-  expectError("unknown OpenCL device", "Available devices", [&]() {
-    filter->SetDevice("no-such-device-xyz");
-  });
+  std::vector<ld::OpenCLDeviceInfo> devices;
+  std::string why;
+  if (ld::OpenCLContext::ListDevices(devices, why))
+  {
+    expectError("unknown OpenCL device", "Available devices", [&]() {
+      filter->SetDevice("no-such-device-xyz");
+    });
+  }
+  else
+  {
+    std::printf("note: no OpenCL platform (%s): the device-name check is not applicable\n", why.c_str());
+  }
   // The limit itself is accepted; a step a hair above it is refused, naming the limit.
   expectSuccess("fraction-of-limit run, to learn the limit");
   const double limit = filter->GetLastStabilityLimit();
