@@ -18,6 +18,7 @@
 #include <iomanip>
 #include <sstream>
 #include <functional>
+#include <vector>
 #include <limits>
 
 namespace
@@ -139,6 +140,109 @@ int TestLightDiffusionBadInput(int, char*[])
   {
     std::printf("note: no OpenCL platform (%s): the device-name check is not applicable\n", why.c_str());
   }
+  expectError("empty image", "The input image is empty", [&]() {
+    filter->SetInputData(vtkSmartPointer<vtkImageData>::New());
+  });
+  expectError("infinite spacing", "spacing along axis 2", [&]() {
+    auto image = MakeImage(1);
+    image->SetSpacing(1.0, 1.0, std::numeric_limits<double>::infinity());
+    filter->SetInputData(image);
+  });
+  expectError("negative spacing", "spacing along axis 0", [&]() {
+    auto image = MakeImage(1);
+    image->SetSpacing(-1.0, 1.0, 1.0);
+    filter->SetInputData(image);
+  });
+  expectError("negative D0", "DiffusionCoefficient is -2", [&]() { filter->SetDiffusionCoefficient(-2.0); });
+  filter->SetDiffusionCoefficient(1.0);
+  expectError("non-finite D0", "DiffusionCoefficient is nan", [&]() {
+    filter->SetDiffusionCoefficient(std::numeric_limits<double>::quiet_NaN());
+  });
+  filter->SetDiffusionCoefficient(1.0);
+  expectError("albedo above 1", "Albedo is 1.5", [&]() {
+    filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_ALBEDO);
+    filter->SetAlbedo(1.5);
+  });
+  filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_CONSTANT);
+  filter->SetAlbedo(0.99);
+  expectError("negative absorption", "AbsorptionCoefficient is -0.1", [&]() {
+    filter->SetAbsorptionCoefficient(-0.1);
+  });
+  filter->SetAbsorptionCoefficient(3e-4);
+  expectError("negative source radius", "SourceRadius is -1", [&]() { filter->SetSourceRadius(-1.0); });
+  filter->SetSourceRadius(0.0);
+  expectError("zero source strength", "SourceStrength is 0", [&]() { filter->SetSourceStrength(0.0); });
+  filter->SetSourceStrength(1.0);
+  expectError("negative iterations", "NumberOfIterations is -5", [&]() { filter->SetNumberOfIterations(-5); });
+  filter->SetNumberOfIterations(50);
+  expectError("negative explicit step", "TimeStep is -1", [&]() {
+    filter->SetTimeStepMode(vtkLightDiffusion::TIME_STEP_EXPLICIT);
+    filter->SetTimeStep(-1.0);
+  });
+  expectError("time-step fraction above 1", "TimeStepFraction is 1.5", [&]() {
+    filter->SetTimeStepFraction(1.5);
+  });
+  filter->SetTimeStepFraction(0.9);
+  expectError("transfer function with a duplicate scalar", "two points at scalar 2", [&]() {
+    filter->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_TRANSFER_FUNCTION);
+    filter->RemoveAllDiffusionPoints();
+    filter->AddDiffusionPoint(2.0, 1.0);
+    filter->AddDiffusionPoint(2.0, 0.5);
+  });
+  expectError("transfer function with a negative D", "values finite and >= 0", [&]() {
+    filter->RemoveAllDiffusionPoints();
+    filter->AddDiffusionPoint(0.0, 1.0);
+    filter->AddDiffusionPoint(5.0, -1.0);
+  });
+  {
+    // Unsorted points are sorted (documented), not refused: the map is the same.
+    filter->RemoveAllDiffusionPoints();
+    filter->AddDiffusionPoint(6.0, 0.2);
+    filter->AddDiffusionPoint(0.0, 1.0);
+    expectSuccess("transfer function given out of order is sorted and runs");
+    filter->RemoveAllDiffusionPoints();
+    filter->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_GRADIENT);
+  }
+  expectError("NaN seed coordinates only", "None of the 1 seed points", [&]() {
+    filter->SetSourceData(MakeSeeds(std::numeric_limits<double>::quiet_NaN(), 1, 1));
+  });
+  {
+    // A 1-voxel image: no diffusion (every axis has one point), only the source and vacuum.
+    auto one = vtkSmartPointer<vtkImageData>::New();
+    one->SetDimensions(1, 1, 1);
+    one->AllocateScalars(VTK_FLOAT, 1);
+    *static_cast<float*>(one->GetScalarPointer()) = 3.0f;
+    filter->SetInputData(one);
+    filter->SetSourceData(MakeSeeds(0, 0, 0));
+    filter->SetTimeStepMode(vtkLightDiffusion::TIME_STEP_EXPLICIT);
+    filter->SetTimeStep(0.5);
+    observer->Clear();
+    const int ok1 = filter->GetExecutive()->Update();
+    vtkDataArray* phi = filter->GetOutput()->GetPointData()->GetArray("Fluence");
+    // 50 steps of dt 0.5, rate 1, Ka 3e-4 (implicit): just under 25.
+    ldtest::Check(ok1 == 1 && phi && phi->GetTuple1(0) > 24.5 && phi->GetTuple1(0) <= 25.0,
+      "a 1-voxel image accumulates its source (" + std::to_string(phi ? phi->GetTuple1(0) : -1) + ")",
+      failures);
+  }
+  {
+    // A million seeds in a small image: merged per voxel, no blow-up in time or memory.
+    auto many = vtkSmartPointer<vtkPolyData>::New();
+    vtkNew<vtkPoints> pts;
+    pts->SetNumberOfPoints(1000000);
+    for (vtkIdType i = 0; i < 1000000; ++i)
+    {
+      pts->SetPoint(i, (i % 12), (i / 12) % 10, (i / 120) % 8);
+    }
+    many->SetPoints(pts);
+    filter->SetInputData(good);
+    filter->SetSourceData(many);
+    filter->SetTimeStepMode(vtkLightDiffusion::TIME_STEP_FRACTION);
+    observer->Clear();
+    const int okMany = filter->GetExecutive()->Update();
+    vtkDataArray* phi = filter->GetOutput()->GetPointData()->GetArray("Fluence");
+    ldtest::Check(okMany == 1 && phi && phi->GetRange()[0] > 0, "a million seeds run (every voxel lit)", failures);
+  }
+
   // The limit itself is accepted; a step a hair above it is refused, naming the limit.
   expectSuccess("fraction-of-limit run, to learn the limit");
   const double limit = filter->GetLastStabilityLimit();
@@ -166,5 +270,38 @@ int TestLightDiffusionBadInput(int, char*[])
   ldtest::Check(ok == 1 && observer->Errors.empty() && !observer->Warnings.empty() &&
       observer->Warnings.front().find("1 of 2 seed points lie outside") != std::string::npos,
     "a seed outside is reported and ignored", failures);
+
+  // The same filter on two inputs in turn, and a second instance: no state bleeds across.
+  {
+    auto other = MakeImage(1);
+    other->SetSpacing(0.7, 1.3, 1.0);
+    auto fluence = [](vtkLightDiffusion* f) {
+      vtkDataArray* a = f->GetOutput()->GetPointData()->GetArray("Fluence");
+      std::vector<double> v;
+      for (vtkIdType i = 0; a && i < a->GetNumberOfTuples(); ++i)
+      {
+        v.push_back(a->GetTuple1(i));
+      }
+      return v;
+    };
+    vtkNew<vtkLightDiffusion> a, fresh;
+    a->SetSourceData(inside);
+    a->SetNumberOfIterations(80);
+    a->SetInputData(good);
+    a->Update();
+    const std::vector<double> first = fluence(a);
+    a->SetInputData(other);
+    a->Update();
+    const std::vector<double> second = fluence(a);
+    a->SetInputData(good);
+    a->Update();
+    const std::vector<double> again = fluence(a);
+    fresh->SetSourceData(inside);
+    fresh->SetNumberOfIterations(80);
+    fresh->SetInputData(other);
+    fresh->Update();
+    ldtest::Check(!first.empty() && first == again && second == fluence(fresh) && first != second,
+      "one filter on two inputs in turn equals fresh filters on each", failures);
+  }
   return failures == 0 ? 0 : 1;
 }
