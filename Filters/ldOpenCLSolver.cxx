@@ -500,6 +500,42 @@ bool OpenCLSolver::Iterate(int n)
   return this->Check(clFinish(q), "clFinish");
 }
 
+void OpenCLSolver::OperatorScalars(double values[6]) const
+{
+  const Problem& p = this->GetProblem();
+  const double ka = p.AbsorptionKind == Absorption::Constant ? p.KaConstant
+    : (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()) ? p.Ka(0)
+                                                                    : 0.0;
+  values[0] = p.DConstant;
+  values[1] = std::isinf(ka) ? 0.0 : ka;
+  values[2] = p.AbsorptionKind == Absorption::FromAlbedo ? (1.0 - p.Albedo) / 3.0 : 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    values[3 + a] = p.InverseSpacingSquared(a);
+  }
+}
+
+bool OpenCLSolver::ReadPartials(std::size_t count, std::vector<double>& out)
+{
+  out.resize(count);
+  cl_command_queue q = this->CL->GetQueue();
+  if (this->Real == Precision::Double)
+  {
+    return this->Check(clEnqueueReadBuffer(q, this->Partial.Mem, CL_TRUE, 0, count * sizeof(double),
+                         out.data(), 0, nullptr, nullptr),
+      "clEnqueueReadBuffer(partial sums)");
+  }
+  std::vector<float> f(count);
+  if (!this->Check(clEnqueueReadBuffer(q, this->Partial.Mem, CL_TRUE, 0, count * sizeof(float),
+                     f.data(), 0, nullptr, nullptr),
+        "clEnqueueReadBuffer(partial sums)"))
+  {
+    return false;
+  }
+  std::copy(f.begin(), f.end(), out.begin());
+  return true;
+}
+
 bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
 {
   sums = EnergySums();
@@ -516,12 +552,8 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
   {
     return false;
   }
-  const double ka = p.AbsorptionKind == Absorption::Constant ? p.KaConstant
-    : (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()) ? p.Ka(0)
-                                                                    : 0.0;
-  const double values[6] = { p.DConstant, std::isinf(ka) ? 0.0 : ka,
-    p.AbsorptionKind == Absorption::FromAlbedo ? (1.0 - p.Albedo) / 3.0 : 0.0,
-    p.InverseSpacingSquared(0), p.InverseSpacingSquared(1), p.InverseSpacingSquared(2) };
+  double values[6];
+  this->OperatorScalars(values);
   const std::size_t rs = this->RealSize;
   float f[6];
   const void* real[6];
@@ -548,21 +580,8 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
   {
     return false;
   }
-  std::vector<double> values3(3 * rows);
-  if (this->Real == Precision::Single)
-  {
-    std::vector<float> tmp(3 * rows);
-    if (!this->Check(clEnqueueReadBuffer(this->CL->GetQueue(), this->Partial.Mem, CL_TRUE, 0,
-                       tmp.size() * sizeof(float), tmp.data(), 0, nullptr, nullptr),
-          "clEnqueueReadBuffer(energy)"))
-    {
-      return false;
-    }
-    std::copy(tmp.begin(), tmp.end(), values3.begin());
-  }
-  else if (!this->Check(clEnqueueReadBuffer(this->CL->GetQueue(), this->Partial.Mem, CL_TRUE, 0,
-                          values3.size() * sizeof(double), values3.data(), 0, nullptr, nullptr),
-             "clEnqueueReadBuffer(energy)"))
+  std::vector<double> values3;
+  if (!this->ReadPartials(3 * rows, values3))
   {
     return false;
   }
@@ -609,21 +628,8 @@ bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
   {
     return false;
   }
-  std::vector<double> sums(2 * rows);
-  if (this->Real == Precision::Single)
-  {
-    std::vector<float> f(2 * rows);
-    if (!this->Check(clEnqueueReadBuffer(this->CL->GetQueue(), this->Partial.Mem, CL_TRUE, 0,
-                       f.size() * sizeof(float), f.data(), 0, nullptr, nullptr),
-          "clEnqueueReadBuffer"))
-    {
-      return false;
-    }
-    std::copy(f.begin(), f.end(), sums.begin());
-  }
-  else if (!this->Check(clEnqueueReadBuffer(this->CL->GetQueue(), this->Partial.Mem, CL_TRUE, 0,
-                          sums.size() * sizeof(double), sums.data(), 0, nullptr, nullptr),
-             "clEnqueueReadBuffer"))
+  std::vector<double> sums;
+  if (!this->ReadPartials(2 * rows, sums))
   {
     return false;
   }
@@ -739,12 +745,8 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   }
 
   // Scalars in the device's real type.
-  const double ka = p.AbsorptionKind == Absorption::Constant ? p.KaConstant
-    : (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()) ? p.Ka(0)
-                                                                    : 0.0;
-  const double values[6] = { p.DConstant, std::isinf(ka) ? 0.0 : ka,
-    p.AbsorptionKind == Absorption::FromAlbedo ? (1.0 - p.Albedo) / 3.0 : 0.0,
-    p.InverseSpacingSquared(0), p.InverseSpacingSquared(1), p.InverseSpacingSquared(2) };
+  double values[6];
+  this->OperatorScalars(values);
   float f[6];
   for (int i = 0; i < 6; ++i)
   {

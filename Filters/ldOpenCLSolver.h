@@ -19,6 +19,7 @@
 #include <initializer_list>
 #include <memory>
 #include <utility>
+#include <vector>
 
 typedef struct _cl_mem* cl_mem;
 typedef struct _cl_kernel* cl_kernel;
@@ -89,6 +90,10 @@ private:
     const char* what);
   bool Launch(cl_kernel k, unsigned int dims, const std::size_t* global, const std::size_t* local,
     const char* what);
+  /// d0, constant Ka, (1 - albedo)/3 and 1/h^2 per axis: the scalars of the steady operator.
+  void OperatorScalars(double values[6]) const;
+  /// Reads `count` partial sums of the device's type from Partial into doubles.
+  bool ReadPartials(std::size_t count, std::vector<double>& out);
   /// Reads the state in slices of the device's type and converts it to T, times scale.
   template <typename T>
   bool ReadState(T* out, double scale);
