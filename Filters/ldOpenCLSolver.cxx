@@ -268,6 +268,12 @@ bool OpenCLSolver::Initialize()
   const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
   cl_command_queue q = this->CL->GetQueue();
   const double zero = 0.0;
+  // The conjugate-gradient vectors exist only while a steady state is solved for.
+  for (Buffer* b : { &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag, &this->CGScalars,
+         &this->CGPartial, &this->SourceRate })
+  {
+    this->ReleaseBuffer(*b);
+  }
   // Converts a host field to the device's real type and uploads it.
   auto uploadField = [&](Buffer& b, const std::vector<float>& v) {
     if (this->Real == Precision::Single)
