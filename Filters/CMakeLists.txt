@@ -12,6 +12,7 @@ vtk_module_add_module(LightDiffusion::Filters
   CLASSES
     vtkLightDiffusion
   NOWRAP_CLASSES
+    ldCoarsening
     ldMedium
     ldOpenCLContext
     ldOpenCLSolver

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkLightDiffusion.h"
 
+#include "ldCoarsening.h"
 #include "ldMedium.h"
 #include "ldOpenCLSolver.h"
 #include "ldProblem.h"
@@ -55,6 +56,8 @@ struct vtkLightDiffusion::Internals
   double InjectedRate = 0.0;   // energy per unit tau (continuous)
   double InjectedAtStart = 0.0; // energy at tau = 0 (impulse and initial fluence)
   double Absorbed = 0.0, Outflow = 0.0;
+  int Factor = 1;        // resolution factor of the cached state
+  int SolvedDims[3] = { 1, 1, 1 };
   vtkSmartPointer<vtkTable> History;
 };
 
@@ -640,6 +643,12 @@ int vtkLightDiffusion::RequestData(
     vtkErrorMacro("Invalid problem: " << invalid << ".");
     return 0;
   }
+  this->Internal->Factor = this->ResolutionFactor;
+  if (this->ResolutionFactor > 1)
+  {
+    problem = ld::Coarsening::Coarsen(problem, this->ResolutionFactor);
+  }
+  std::copy(problem.Dims, problem.Dims + 3, this->Internal->SolvedDims);
 
   // --- Time step --------------------------------------------------------------------------
   limit = problem.StabilityLimit();
@@ -828,7 +837,8 @@ int vtkLightDiffusion::RequestData(
     result.RelativeChange = steady.RelativeResidual;
     result.Converged = steady.Converged;
     result.Aborted = steady.Aborted;
-    result.PointUpdates = static_cast<std::int64_t>(steady.Iterations) * numPoints;
+    result.PointUpdates = static_cast<std::int64_t>(steady.Iterations) *
+      this->Internal->SolvedDims[0] * this->Internal->SolvedDims[1] * this->Internal->SolvedDims[2];
   }
   else if (this->Solver == SOLVER_TIME_STEPPING)
   {
@@ -888,7 +898,24 @@ int vtkLightDiffusion::RequestData(
   vtkNew<vtkFloatArray> fluence;
   fluence->SetName("Fluence");
   fluence->SetNumberOfTuples(numPoints);
-  if (!solver->GetFluence(fluence->GetPointer(0)))
+  // Reads a solver field, interpolated back to the input grid when solved on a coarser one.
+  const int factor = this->Internal->Factor;
+  const int* solved = this->Internal->SolvedDims;
+  const vtkIdType solvedPoints = static_cast<vtkIdType>(solved[0]) * solved[1] * solved[2];
+  auto readField = [&](float* out, int components) {
+    if (factor <= 1)
+    {
+      return components == 1 ? solver->GetFluence(out) : solver->GetIrradiance(out);
+    }
+    std::vector<float> coarse(static_cast<std::size_t>(solvedPoints) * components);
+    if (!(components == 1 ? solver->GetFluence(coarse.data()) : solver->GetIrradiance(coarse.data())))
+    {
+      return false;
+    }
+    ld::Coarsening::Interpolate(coarse.data(), solved, factor, components, dims, out);
+    return true;
+  };
+  if (!readField(fluence->GetPointer(0), 1))
   {
     vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
     return 0;
@@ -915,7 +942,7 @@ int vtkLightDiffusion::RequestData(
     irradiance->SetName("Irradiance");
     irradiance->SetNumberOfComponents(3);
     irradiance->SetNumberOfTuples(numPoints);
-    if (!solver->GetIrradiance(irradiance->GetPointer(0)))
+    if (!readField(irradiance->GetPointer(0), 3))
     {
       vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
       output->Initialize();
@@ -955,6 +982,7 @@ int vtkLightDiffusion::RequestData(
   AddFieldValue(fd, "LightDiffusionPointUpdates", result.PointUpdates);
   AddFieldValue(fd, "LightDiffusionStateBytes", this->LastStateBytes);
   AddFieldValue(fd, "LightDiffusionSeedsUsed", seedsUsed);
+  AddFieldValue(fd, "LightDiffusionResolutionFactor", this->Internal->Factor);
   AddFieldValue(fd, "LightDiffusionWallTime", this->LastWallTime);
   AddFieldString(fd, "LightDiffusionBackend", this->LastBackend);
   AddFieldString(fd, "LightDiffusionDevice", this->LastDevice);
@@ -986,6 +1014,7 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "TimeStep: " << this->TimeStep << "\n";
   os << indent << "BoundaryCondition: " << this->BoundaryCondition << "\n";
   os << indent << "Solver: " << this->Solver << "\n";
+  os << indent << "ResolutionFactor: " << this->ResolutionFactor << "\n";
   os << indent << "NumberOfIterations: " << this->NumberOfIterations << "\n";
   os << indent << "ConvergenceTolerance: " << this->ConvergenceTolerance << "\n";
   os << indent << "ConvergenceCheckInterval: " << this->ConvergenceCheckInterval << "\n";

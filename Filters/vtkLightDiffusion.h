@@ -215,6 +215,16 @@ public:
   ///@}
 
   ///@{
+  /// Solve on a grid coarser by this factor along each axis (1, default: the input grid; 2 or
+  /// 4: 8 or 64 times fewer points, and a time step 4 or 16 times longer), then interpolate
+  /// Fluence and Irradiance back to the input grid trilinearly. Coarse D is the harmonic mean
+  /// of each block (walls stay closed), Ka the mean. Trades accuracy for speed and memory; the
+  /// measured trade is in Testing/SPEED-ACCURACY.md. Iterations count coarse steps.
+  vtkSetClampMacro(ResolutionFactor, int, 1, 8);
+  vtkGetMacro(ResolutionFactor, int);
+  ///@}
+
+  ///@{
   /// Vacuum (phi = 0 outside, default) or reflective (no flux through the image faces).
   vtkSetMacro(BoundaryCondition, int);
   vtkGetMacro(BoundaryCondition, int);
@@ -319,6 +329,7 @@ protected:
   double TimeStep = 0.0;
   int BoundaryCondition = BOUNDARY_VACUUM;
   int Solver = SOLVER_TIME_STEPPING;
+  int ResolutionFactor = 1;
   int NumberOfIterations = 0;
   double ConvergenceTolerance = 1e-5;
   int ConvergenceCheckInterval = 20;

@@ -198,6 +198,19 @@
           Convergence Tolerance is the relative residual.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="ResolutionFactor" command="SetResolutionFactor" number_of_elements="1" default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="1" text="Full"/>
+          <Entry value="2" text="Half (8x fewer points)"/>
+          <Entry value="4" text="Quarter (64x fewer points)"/>
+        </EnumerationDomain>
+        <Documentation>
+          Solve on a grid coarser by 2 or 4 along each axis and interpolate Fluence and
+          Irradiance back to the input grid: much faster and smaller, less accurate (the measured
+          trade is in Testing/SPEED-ACCURACY.md). Walls stay closed (coarse D is the harmonic mean
+          of each block). Number Of Iterations counts coarse steps, each 4 or 16 times longer.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="NumberOfIterations" command="SetNumberOfIterations" number_of_elements="1" default_values="0">
         <IntRangeDomain name="range" min="0"/>
         <Documentation>
@@ -360,6 +373,7 @@
       </PropertyGroup>
       <PropertyGroup label="Solver">
         <Property name="Solver"/>
+        <Property name="ResolutionFactor"/>
         <Property name="NumberOfIterations"/>
         <Property name="ConvergenceTolerance"/>
         <Property name="BoundaryCondition"/>
