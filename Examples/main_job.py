@@ -45,6 +45,46 @@ def light_diffusion(volume, seed, kappa=25.0, ka_air=1e-4, ka_tissue=0.3):
     return light
 
 
+def black_view(size):
+    """A render view with a black background and no orientation axes."""
+    view = CreateView("RenderView")
+    view.ViewSize = size
+    view.OrientationAxesVisibility = 0
+    try:
+        view.UseColorPaletteForBackground = 0
+    except AttributeError:
+        pass
+    view.Background = [0.0, 0.0, 0.0]
+    return view
+
+
+def show_ct_slice(volume, view, y):
+    """A coronal slice of the CT at world y, in grey (-1000 .. 400 HU)."""
+    ct_slice = Slice(Input=volume)
+    ct_slice.SliceType = "Plane"
+    ct_slice.SliceType.Origin = [0.0, y, 0.0]
+    ct_slice.SliceType.Normal = [0.0, 1.0, 0.0]
+    ct_display = Show(ct_slice, view)
+    ColorBy(ct_display, ("POINTS", "CT"))
+    ct_lut = GetColorTransferFunction("CT")
+    ct_lut.ApplyPreset("Grayscale", True)
+    ct_lut.RescaleTransferFunction(-1000.0, 400.0)
+    ct_display.SetScalarBarVisibility(view, False)
+    return ct_slice
+
+
+def anterior_camera(view, volume):
+    """Parallel view from the front (LPS: -y is anterior), head up, framing the volume."""
+    bounds = volume.GetDataInformation().GetBounds()
+    centre = [0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3]),
+              0.5 * (bounds[4] + bounds[5])]
+    view.CameraFocalPoint = centre
+    view.CameraPosition = [centre[0], centre[1] - 500.0, centre[2]]
+    view.CameraViewUp = [0.0, 0.0, 1.0]
+    view.CameraParallelProjection = 1
+    view.CameraParallelScale = 0.55 * (bounds[5] - bounds[4])
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--plugin", default=default_plugin())
@@ -78,25 +118,8 @@ def main():
     decades = Calculator(Input=light, ResultArrayName="FluenceDecades",
                          Function="log10(Fluence/%r + 1e-30)" % top)
 
-    view = CreateView("RenderView")
-    view.ViewSize = [700, 800]
-    view.OrientationAxesVisibility = 0
-    try:
-        view.UseColorPaletteForBackground = 0
-    except AttributeError:
-        pass
-    view.Background = [0.0, 0.0, 0.0]
-
-    ct_slice = Slice(Input=volume)
-    ct_slice.SliceType = "Plane"
-    ct_slice.SliceType.Origin = [0.0, args.slice_y + 25.0, 0.0]
-    ct_slice.SliceType.Normal = [0.0, 1.0, 0.0]
-    ct_display = Show(ct_slice, view)
-    ColorBy(ct_display, ("POINTS", "CT"))
-    ct_lut = GetColorTransferFunction("CT")
-    ct_lut.ApplyPreset("Grayscale", True)
-    ct_lut.RescaleTransferFunction(-1000.0, 400.0)
-    ct_display.SetScalarBarVisibility(view, False)
+    view = black_view([700, 800])
+    show_ct_slice(volume, view, args.slice_y + 25.0)
 
     glow = Show(decades, view)
     glow.SetRepresentationType("Volume")
@@ -120,15 +143,7 @@ def main():
     outline = Show(Outline(Input=volume), view)
     outline.DiffuseColor = [0.6, 0.6, 0.6]
 
-    # Anterior view (LPS: -y is anterior), head up.
-    bounds = volume.GetDataInformation().GetBounds()
-    centre = [0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3]),
-              0.5 * (bounds[4] + bounds[5])]
-    view.CameraFocalPoint = centre
-    view.CameraPosition = [centre[0], centre[1] - 500.0, centre[2]]
-    view.CameraViewUp = [0.0, 0.0, 1.0]
-    view.CameraParallelProjection = 1
-    view.CameraParallelScale = 0.55 * (bounds[5] - bounds[4])
+    anterior_camera(view, volume)
     Render(view)
     os.makedirs(os.path.dirname(os.path.abspath(args.output)), exist_ok=True)
     SaveScreenshot(args.output, view, ImageResolution=[700, 800])

@@ -32,13 +32,7 @@ def main():
     light = main_job.light_diffusion(volume, [-9.9, -174.9, -65.0])
     RenameSource("Light Diffusion", light)
     view = GetActiveViewOrCreate("RenderView")
-    ct = Slice(registrationName="CT slice", Input=volume)
-    ct.SliceType.Origin = [0.0, -126.0, 0.0]
-    ct.SliceType.Normal = [0.0, 1.0, 0.0]
-    ct_display = Show(ct, view)
-    ColorBy(ct_display, ("POINTS", "CT"))
-    GetColorTransferFunction("CT").ApplyPreset("Grayscale", True)
-    GetColorTransferFunction("CT").RescaleTransferFunction(-1000.0, 400.0)
+    main_job.show_ct_slice(volume, view, -126.0)
     display = Show(light, view)
     display.SetRepresentationType("Volume")
     ColorBy(display, ("POINTS", "Fluence"))

@@ -45,21 +45,8 @@ def main():
     decades = Calculator(Input=light, ResultArrayName="Log10Fluence",
                          Function="log10(Fluence + 1e-30)")
 
-    view = CreateView("RenderView")
-    view.ViewSize = [300, 400]
-    view.OrientationAxesVisibility = 0
-    try:
-        view.UseColorPaletteForBackground = 0
-    except AttributeError:
-        pass
-    view.Background = [0.0, 0.0, 0.0]
-    ct = Slice(Input=volume)
-    ct.SliceType.Origin = [0.0, -126.0, 0.0]
-    ct.SliceType.Normal = [0.0, 1.0, 0.0]
-    ct_display = Show(ct, view)
-    ColorBy(ct_display, ("POINTS", "CT"))
-    GetColorTransferFunction("CT").ApplyPreset("Grayscale", True)
-    GetColorTransferFunction("CT").RescaleTransferFunction(-1000.0, 400.0)
+    view = main_job.black_view([300, 400])
+    main_job.show_ct_slice(volume, view, -126.0)
     glow = Show(decades, view)
     glow.SetRepresentationType("Volume")
     ColorBy(glow, ("POINTS", "Log10Fluence"))
@@ -70,13 +57,7 @@ def main():
     pwf = GetOpacityTransferFunction("Log10Fluence")
     pwf.Points = [-4.0, 0.0, 0.5, 0.0, -3.5, 0.15, 0.5, 0.0, -0.5, 0.9, 0.5, 0.0]
     pwf.RescaleTransferFunction(-4.0, -0.5)
-    bounds = volume.GetDataInformation().GetBounds()
-    c = [0.5 * (bounds[0] + bounds[1]), 0.5 * (bounds[2] + bounds[3]), 0.5 * (bounds[4] + bounds[5])]
-    view.CameraFocalPoint = c
-    view.CameraPosition = [c[0], c[1] - 500.0, c[2]]
-    view.CameraViewUp = [0.0, 0.0, 1.0]
-    view.CameraParallelProjection = 1
-    view.CameraParallelScale = 0.55 * (bounds[5] - bounds[4])
+    main_job.anterior_camera(view, volume)
 
     light.UpdatePipelineInformation()
     times = list(light.TimestepValues)
