@@ -28,6 +28,13 @@ def default_plugin():
                         "LightDiffusion.so")
 
 
+def load_plugin(path):
+    """Loads the plugin into this module's namespace, where light_diffusion() finds it."""
+    if not os.path.exists(path):
+        sys.exit("plugin not found: %s (build the project first)" % path)
+    LoadPlugin(path, remote=False, ns=globals())
+
+
 def light_diffusion(volume, seed, kappa=25.0, ka_air=1e-4, ka_tissue=0.3):
     """The filter with the CT recipe, seeded at `seed` (world coordinates)."""
     light = LightDiffusion(Input=volume)
@@ -99,9 +106,7 @@ def main():
     parser.add_argument("--slice-y", type=float, default=-151.2,
                         help="coronal CT slice position (default: through the carina)")
     args = parser.parse_args()
-    if not os.path.exists(args.plugin):
-        sys.exit("plugin not found: %s (build the project first)" % args.plugin)
-    LoadPlugin(args.plugin, remote=False, ns=globals())
+    load_plugin(args.plugin)
 
     volume = XMLImageDataReader(FileName=[args.data])
     light = light_diffusion(volume, args.seed, args.kappa, args.ka_air, args.ka_tissue)

@@ -25,8 +25,7 @@ def main():
     parser.add_argument("--plugin", default=main_job.default_plugin())
     parser.add_argument("--output", default=os.path.join(HERE, "light-diffusion.pvsm"))
     args = parser.parse_args()
-    LoadPlugin(args.plugin, remote=False, ns=globals())
-    LoadPlugin(args.plugin, remote=False, ns=main_job.__dict__)
+    main_job.load_plugin(args.plugin)
     # Relative path: the state opens from the repository root, or with a data directory.
     volume = XMLImageDataReader(registrationName="lung-airway.vti", FileName=["Data/lung-airway.vti"])
     light = main_job.light_diffusion(volume, [-9.9, -174.9, -65.0])

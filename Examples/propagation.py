@@ -32,8 +32,7 @@ def main():
     parser.add_argument("--every", type=int, default=1000, help="iterations per frame")
     parser.add_argument("--output-dir", default=os.path.join(ROOT, "out", "propagation"))
     args = parser.parse_args()
-    LoadPlugin(args.plugin, remote=False, ns=globals())
-    LoadPlugin(args.plugin, remote=False, ns=main_job.__dict__)
+    main_job.load_plugin(args.plugin)
     os.makedirs(args.output_dir, exist_ok=True)
 
     volume = XMLImageDataReader(FileName=[os.path.join(ROOT, "Data", "lung-airway.vti")])

@@ -2,12 +2,7 @@
 # find_package(LightDiffusion), and runs the result.
 #   cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -P RunDownstreamTest.cmake
 file(REMOVE_RECURSE "${WORK_DIR}")
-function (run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
-  if (NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${ARGN}")
-  endif ()
-endfunction ()
+include("${CMAKE_CURRENT_LIST_DIR}/../CMake/ldRunSteps.cmake")
 run("${CMAKE_COMMAND}" --install "${BUILD_DIR}" --prefix "${WORK_DIR}/prefix")
 run("${CMAKE_COMMAND}" -S "${SOURCE_DIR}" -B "${WORK_DIR}/build"
   "-DCMAKE_PREFIX_PATH=${WORK_DIR}/prefix")

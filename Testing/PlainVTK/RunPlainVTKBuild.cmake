@@ -2,12 +2,7 @@
 # against VTK alone, and runs the C++ filter test of that build: the module must not need
 # ParaView.  cmake -DSOURCE_DIR=... -DWORK_DIR=... -DVTK_DIR=... -P RunPlainVTKBuild.cmake
 file(REMOVE_RECURSE "${WORK_DIR}")
-function (run)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc)
-  if (NOT rc EQUAL 0)
-    message(FATAL_ERROR "failed (${rc}): ${ARGN}")
-  endif ()
-endfunction ()
+include("${CMAKE_CURRENT_LIST_DIR}/../CMake/ldRunSteps.cmake")
 run("${CMAKE_COMMAND}" -S "${SOURCE_DIR}" -B "${WORK_DIR}" -DLIGHTDIFFUSION_BUILD_PLUGIN=OFF
   "-DVTK_DIR=${VTK_DIR}")
 run("${CMAKE_COMMAND}" --build "${WORK_DIR}" --parallel 2)
