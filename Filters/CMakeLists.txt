@@ -16,10 +16,12 @@ vtk_module_add_module(LightDiffusion::Filters
     ldMedium
     ldOpenCLContext
     ldOpenCLSolver
+    ldPartition
     ldProblem
     ldReferenceSolver
     ldSolver
     ldTransferFunction
+    vtkLightDiffusionHalo
   SOURCES
     "${kernels_source}"
   PRIVATE_HEADERS

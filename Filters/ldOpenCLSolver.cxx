@@ -546,7 +546,7 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
 {
   sums = EnergySums();
   int lo[3], hi[3];
-  this->ActiveBox(std::max(1, this->IterationsDone), lo, hi);
+  this->MeasuredBox(std::max(1, this->IterationsDone), lo, hi);
   const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
   if (box[0] <= 0 || box[1] <= 0 || box[2] <= 0)
   {
@@ -604,7 +604,7 @@ bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
 {
   change2 = norm2 = 0.0;
   int lo[3], hi[3];
-  this->ActiveBox(this->IterationsDone, lo, hi);
+  this->MeasuredBox(this->IterationsDone, lo, hi);
   const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
   if (box[0] <= 0 || box[1] <= 0 || box[2] <= 0)
   {
@@ -925,6 +925,79 @@ bool OpenCLSolver::ReadState(T* out, double scale)
     }
   }
   return true;
+}
+
+void OpenCLSolver::BoxRect(const int lo[3], const int hi[3], std::size_t origin[3],
+  std::size_t region[3], std::size_t pitch[2]) const
+{
+  const int* n = this->GetProblem().Dims;
+  origin[0] = static_cast<std::size_t>(lo[0]) * this->RealSize;
+  origin[1] = static_cast<std::size_t>(lo[1]);
+  origin[2] = static_cast<std::size_t>(lo[2]);
+  region[0] = static_cast<std::size_t>(hi[0] - lo[0]) * this->RealSize;
+  region[1] = static_cast<std::size_t>(hi[1] - lo[1]);
+  region[2] = static_cast<std::size_t>(hi[2] - lo[2]);
+  pitch[0] = static_cast<std::size_t>(n[0]) * this->RealSize;
+  pitch[1] = pitch[0] * static_cast<std::size_t>(n[1]);
+}
+
+bool OpenCLSolver::ReadStateBox(const int lo[3], const int hi[3], double* out)
+{
+  std::size_t origin[3], region[3], pitch[2];
+  this->BoxRect(lo, hi, origin, region, pitch);
+  const std::size_t count = region[0] / this->RealSize * region[1] * region[2];
+  if (count == 0)
+  {
+    return true;
+  }
+  const std::size_t host[3] = { 0, 0, 0 };
+  void* target = out;
+  if (this->Real != Precision::Double)
+  {
+    this->BoxBytes.resize(count * this->RealSize);
+    target = this->BoxBytes.data();
+  }
+  if (!this->Check(clEnqueueReadBufferRect(this->CL->GetQueue(), this->Phi[this->Current].Mem,
+                     CL_TRUE, origin, host, region, pitch[0], pitch[1], region[0],
+                     region[0] * region[1], target, 0, nullptr, nullptr),
+        "clEnqueueReadBufferRect(ghost points)"))
+  {
+    return false;
+  }
+  if (this->Real != Precision::Double)
+  {
+    const float* f = reinterpret_cast<const float*>(this->BoxBytes.data());
+    std::copy(f, f + count, out);
+  }
+  return true;
+}
+
+bool OpenCLSolver::WriteStateBox(const int lo[3], const int hi[3], const double* in)
+{
+  std::size_t origin[3], region[3], pitch[2];
+  this->BoxRect(lo, hi, origin, region, pitch);
+  const std::size_t count = region[0] / this->RealSize * region[1] * region[2];
+  if (count == 0)
+  {
+    return true;
+  }
+  const std::size_t host[3] = { 0, 0, 0 };
+  const void* source = in;
+  if (this->Real != Precision::Double)
+  {
+    // The values came from another rank's state of the same precision: exact.
+    this->BoxBytes.resize(count * this->RealSize);
+    float* f = reinterpret_cast<float*>(this->BoxBytes.data());
+    for (std::size_t i = 0; i < count; ++i)
+    {
+      f[i] = static_cast<float>(in[i]);
+    }
+    source = this->BoxBytes.data();
+  }
+  return this->Check(clEnqueueWriteBufferRect(this->CL->GetQueue(), this->Phi[this->Current].Mem,
+                       CL_TRUE, origin, host, region, pitch[0], pitch[1], region[0],
+                       region[0] * region[1], source, 0, nullptr, nullptr),
+    "clEnqueueWriteBufferRect(ghost points)");
 }
 
 bool OpenCLSolver::ReadFluence(float* out, double scale)

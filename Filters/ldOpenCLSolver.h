@@ -45,6 +45,8 @@ public:
   const char* GetBackendName() const override { return "OpenCL"; }
   std::string GetDeviceName() const override;
   std::int64_t GetStateBytes() const override;
+  bool ReadStateBox(const int lo[3], const int hi[3], double* out) override;
+  bool WriteStateBox(const int lo[3], const int hi[3], const double* in) override;
   const OpenCLContext& GetContext() const { return *this->CL; }
 
   /// Which step kernel runs: one work-item per point (the default) or one per x-row.
@@ -97,6 +99,10 @@ private:
   /// Reads the state in slices of the device's type and converts it to T, times scale.
   template <typename T>
   bool ReadState(T* out, double scale);
+  /// Offsets and pitches (bytes) of a box of the state, for clEnqueue{Read,Write}BufferRect.
+  void BoxRect(const int lo[3], const int hi[3], std::size_t origin[3], std::size_t region[3],
+    std::size_t pitch[2]) const;
+  std::vector<char> BoxBytes;
 
   std::unique_ptr<OpenCLContext> CL;
   Precision Real = Precision::Single;

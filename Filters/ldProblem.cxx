@@ -168,6 +168,12 @@ std::string Problem::Validate() const
 
 double Problem::StabilityLimit() const
 {
+  const int lo[3] = { 0, 0, 0 };
+  return this->StabilityLimit(lo, this->Dims);
+}
+
+double Problem::StabilityLimit(const int lo[3], const int hi[3]) const
+{
   const int nx = this->Dims[0], ny = this->Dims[1], nz = this->Dims[2];
   const double c[3] = { this->InverseSpacingSquared(0), this->InverseSpacingSquared(1),
     this->InverseSpacingSquared(2) };
@@ -188,11 +194,11 @@ double Problem::StabilityLimit() const
     const std::int64_t sy = nx, sz = static_cast<std::int64_t>(nx) * ny;
     const int n[3] = { nx, ny, nz };
     const std::int64_t stride[3] = { 1, sy, sz };
-    for (int k = 0; k < nz; ++k)
+    for (int k = lo[2]; k < hi[2]; ++k)
     {
-      for (int j = 0; j < ny; ++j)
+      for (int j = lo[1]; j < hi[1]; ++j)
       {
-        for (int i = 0; i < nx; ++i)
+        for (int i = lo[0]; i < hi[0]; ++i)
         {
           const int idx[3] = { i, j, k };
           const std::int64_t p = i + j * sy + k * sz;

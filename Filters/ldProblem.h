@@ -109,6 +109,8 @@ public:
    * medium it equals the von Neumann limit h^2/(2 D d). Returns +inf when nothing can diffuse.
    */
   double StabilityLimit() const;
+  /// The same over the points of the box [lo, hi) only (one rank's owned points).
+  double StabilityLimit(const int lo[3], const int hi[3]) const;
 
   /// Coefficient of the face between two points: harmonic mean, 0 when either side is 0;
   /// written so that it cannot overflow and is exactly symmetric in a and b.

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace ld
 {
@@ -10,6 +11,36 @@ namespace ld
 std::int64_t ReferenceSolver::GetStateBytes() const
 {
   return static_cast<std::int64_t>((this->Phi.size() + this->Next.size()) * sizeof(double));
+}
+
+bool ReferenceSolver::ReadStateBox(const int lo[3], const int hi[3], double* out)
+{
+  const int* n = this->GetProblem().Dims;
+  for (int k = lo[2]; k < hi[2]; ++k)
+  {
+    for (int j = lo[1]; j < hi[1]; ++j)
+    {
+      const std::int64_t row = (static_cast<std::int64_t>(k) * n[1] + j) * n[0];
+      out = std::copy(this->Phi.begin() + row + lo[0], this->Phi.begin() + row + hi[0], out);
+    }
+  }
+  return true;
+}
+
+bool ReferenceSolver::WriteStateBox(const int lo[3], const int hi[3], const double* in)
+{
+  const int* n = this->GetProblem().Dims;
+  const std::int64_t width = hi[0] - lo[0];
+  for (int k = lo[2]; k < hi[2]; ++k)
+  {
+    for (int j = lo[1]; j < hi[1]; ++j)
+    {
+      const std::int64_t row = (static_cast<std::int64_t>(k) * n[1] + j) * n[0];
+      std::copy(in, in + width, this->Phi.begin() + row + lo[0]);
+      in += width;
+    }
+  }
+  return true;
 }
 
 bool ReferenceSolver::Initialize()
@@ -246,13 +277,15 @@ bool ReferenceSolver::MeasureEnergy(EnergySums& sums)
     p.InverseSpacingSquared(2) };
   const bool vacuum = p.BoundaryKind == Boundary::Vacuum;
   sums = EnergySums();
-  std::int64_t q = 0;
-  for (int k = 0; k < n[2]; ++k)
+  int lo[3], hi[3];
+  this->MeasuredBox(std::numeric_limits<int>::max() / 2, lo, hi);
+  for (int k = lo[2]; k < hi[2]; ++k)
   {
-    for (int j = 0; j < n[1]; ++j)
+    for (int j = lo[1]; j < hi[1]; ++j)
     {
-      for (int i = 0; i < n[0]; ++i, ++q)
+      for (int i = lo[0]; i < hi[0]; ++i)
       {
+        const std::int64_t q = i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k);
         const double now = this->Phi[q];
         sums.Total += now;
         if (now > 0.0)
@@ -279,11 +312,21 @@ bool ReferenceSolver::MeasureEnergy(EnergySums& sums)
 bool ReferenceSolver::MeasureLastStep(double& change2, double& norm2)
 {
   change2 = norm2 = 0.0;
-  for (std::size_t q = 0; q < this->Phi.size(); ++q)
+  const int* n = this->GetProblem().Dims;
+  int lo[3], hi[3];
+  this->MeasuredBox(std::numeric_limits<int>::max() / 2, lo, hi);
+  for (int k = lo[2]; k < hi[2]; ++k)
   {
-    const double d = this->Phi[q] - this->Next[q];
-    change2 += d * d;
-    norm2 += this->Phi[q] * this->Phi[q];
+    for (int j = lo[1]; j < hi[1]; ++j)
+    {
+      for (int i = lo[0]; i < hi[0]; ++i)
+      {
+        const std::int64_t q = i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k);
+        const double d = this->Phi[q] - this->Next[q];
+        change2 += d * d;
+        norm2 += this->Phi[q] * this->Phi[q];
+      }
+    }
   }
   return true;
 }

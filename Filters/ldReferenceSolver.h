@@ -23,6 +23,8 @@ public:
   const char* GetBackendName() const override { return "C++ reference"; }
   std::string GetDeviceName() const override { return "host CPU (double precision)"; }
   std::int64_t GetStateBytes() const override;
+  bool ReadStateBox(const int lo[3], const int hi[3], double* out) override;
+  bool WriteStateBox(const int lo[3], const int hi[3], const double* in) override;
 
 protected:
   bool Initialize() override;

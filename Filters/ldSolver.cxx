@@ -8,7 +8,42 @@
 namespace ld
 {
 
+Distribution::~Distribution() = default;
+
 Solver::~Solver() = default;
+
+void Solver::SetDistribution(Distribution* distribution, const Box& sources, double globalMaximum)
+{
+  this->Dist = distribution;
+  this->GlobalSources = sources;
+  this->GlobalMaximum = globalMaximum;
+}
+
+bool Solver::ExchangeGhosts()
+{
+  if (!this->Dist)
+  {
+    return true;
+  }
+  int lo[3], hi[3];
+  this->ActiveBox(std::max(1, this->IterationsDone), lo, hi);
+  const Box& local = this->Dist->GetPartition().GetLocal(this->Dist->GetPartition().GetRank());
+  Box active;
+  for (int a = 0; a < 3; ++a)
+  {
+    active.Lo[a] = lo[a] + local.Lo[a];
+    active.Hi[a] = hi[a] + local.Lo[a];
+  }
+  if (!this->Dist->Exchange(*this, active))
+  {
+    if (this->Error.empty())
+    {
+      this->Error = "the exchange of ghost points between ranks failed";
+    }
+    return false;
+  }
+  return true;
+}
 
 bool Solver::SetProblem(Problem problem, double timeStep)
 {
@@ -25,6 +60,10 @@ bool Solver::SetProblem(Problem problem, double timeStep)
   for (float v : this->Scaled.InitialFluence)
   {
     maxValue = std::max(maxValue, static_cast<double>(v));
+  }
+  if (this->Dist)
+  {
+    maxValue = this->GlobalMaximum;
   }
   this->Scale = maxValue > 0.0 ? maxValue : 1.0;
   for (SourceVoxel& s : this->Scaled.Sources)
@@ -67,6 +106,19 @@ bool Solver::SetProblem(Problem problem, double timeStep)
       include(i);
     }
   }
+  this->HasSources = this->SourceBox[1] >= 0;
+  if (this->Dist)
+  {
+    // Light from another rank's sources arrives here too: the active box is global, in this
+    // rank's coordinates (it may start outside the local box).
+    const Box& local = this->Dist->GetPartition().GetLocal(this->Dist->GetPartition().GetRank());
+    this->HasSources = !this->GlobalSources.IsEmpty();
+    for (int a = 0; a < 3; ++a)
+    {
+      this->SourceBox[2 * a] = this->GlobalSources.Lo[a] - local.Lo[a];
+      this->SourceBox[2 * a + 1] = this->GlobalSources.Hi[a] - 1 - local.Lo[a];
+    }
+  }
   return this->Initialize();
 }
 
@@ -75,7 +127,7 @@ void Solver::ActiveBox(int step, int lo[3], int hi[3]) const
   const int* n = this->Scaled.Dims;
   for (int a = 0; a < 3; ++a)
   {
-    if (this->SourceBox[2 * a + 1] < 0)
+    if (!this->HasSources)
     {
       lo[a] = hi[a] = 0;
       continue;
@@ -83,8 +135,25 @@ void Solver::ActiveBox(int step, int lo[3], int hi[3]) const
     // 64-bit: step can be large, and the box saturates at the grid.
     const std::int64_t l = static_cast<std::int64_t>(this->SourceBox[2 * a]) - step;
     const std::int64_t h = static_cast<std::int64_t>(this->SourceBox[2 * a + 1]) + step + 1;
-    lo[a] = static_cast<int>(std::max<std::int64_t>(0, l));
-    hi[a] = static_cast<int>(std::min<std::int64_t>(n[a], h));
+    lo[a] = static_cast<int>(std::min<std::int64_t>(n[a], std::max<std::int64_t>(0, l)));
+    hi[a] = static_cast<int>(std::max<std::int64_t>(lo[a], std::min<std::int64_t>(n[a], h)));
+  }
+}
+
+void Solver::MeasuredBox(int step, int lo[3], int hi[3]) const
+{
+  this->ActiveBox(step, lo, hi);
+  if (!this->Dist)
+  {
+    return;
+  }
+  const Partition& part = this->Dist->GetPartition();
+  const Box& local = part.GetLocal(part.GetRank());
+  const Box& owned = part.GetOwned(part.GetRank());
+  for (int a = 0; a < 3; ++a)
+  {
+    lo[a] = std::max(lo[a], owned.Lo[a] - local.Lo[a]);
+    hi[a] = std::max(lo[a], std::min(hi[a], owned.Hi[a] - local.Lo[a]));
   }
 }
 
@@ -110,20 +179,36 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
     {
       result.PointUpdates += this->ActiveBoxSize(this->IterationsDone + s);
     }
-    if (!this->Iterate(chunk))
+    // Distributed, the owned points stay exact for GhostLayers steps between exchanges.
+    const int width = this->Dist ? this->Dist->GetPartition().GetGhostLayers() : chunk;
+    for (int s = 0; s < chunk;)
     {
-      return false;
+      const int n = std::min(width, chunk - s);
+      if (!this->Iterate(n))
+      {
+        return false;
+      }
+      this->IterationsDone += n;
+      s += n;
+      if (!this->ExchangeGhosts())
+      {
+        return false;
+      }
     }
-    this->IterationsDone += chunk;
     done += chunk;
     result.Iterations = done;
     if (measure)
     {
-      double change2 = 0.0, norm2 = 0.0;
-      if (!this->MeasureLastStep(change2, norm2))
+      double sums[2] = { 0.0, 0.0 };
+      if (!this->MeasureLastStep(sums[0], sums[1]))
       {
         return false;
       }
+      if (this->Dist)
+      {
+        this->Dist->SumAll(sums, 2);
+      }
+      const double change2 = sums[0], norm2 = sums[1];
       result.RelativeChange = norm2 > 0.0 ? std::sqrt(change2 / norm2) : 0.0;
       if (options.Record)
       {
@@ -136,7 +221,13 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
         break;
       }
     }
-    if (options.Progress && options.Progress(done))
+    double abort = options.Progress && options.Progress(done) ? 1.0 : 0.0;
+    if (this->Dist)
+    {
+      // Every rank stops at the same iteration, or the exchanges would wait forever.
+      this->Dist->SumAll(&abort, 1);
+    }
+    if (abort > 0.0)
     {
       result.Aborted = true;
       break;
@@ -150,6 +241,11 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
   result = SteadyResult();
   this->Error.clear();
   const Problem& p = this->Scaled;
+  if (this->Dist)
+  {
+    this->Error = "the steady-state solver runs on one process; under MPI use time stepping";
+    return false;
+  }
   if (p.EmissionKind != Emission::Continuous)
   {
     this->Error = "an impulse has no steady state; use continuous emission or time stepping";
@@ -190,6 +286,14 @@ bool Solver::GetEnergy(EnergySums& sums)
   if (!this->MeasureEnergy(sums))
   {
     return false;
+  }
+  if (this->Dist)
+  {
+    double v[3] = { sums.Total, sums.AbsorptionRate, sums.OutflowRate };
+    this->Dist->SumAll(v, 3);
+    sums.Total = v[0];
+    sums.AbsorptionRate = v[1];
+    sums.OutflowRate = v[2];
   }
   sums.Total *= this->Scale;
   sums.AbsorptionRate *= this->Scale;

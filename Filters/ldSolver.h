@@ -24,6 +24,7 @@
 #define ldSolver_h
 
 #include "LightDiffusionFiltersModule.h"
+#include "ldPartition.h"
 #include "ldProblem.h"
 
 #include <cstdint>
@@ -91,6 +92,25 @@ struct RunResult
   std::int64_t PointUpdates = 0;
 };
 
+class Solver;
+
+/**
+ * What a solver needs from outside when the grid is split over ranks (see ld::Partition):
+ * global sums and the refresh of its ghost points. The solver then works on its local box,
+ * measures only the points it owns, and exchanges every GetGhostLayers() steps.
+ */
+class LIGHTDIFFUSIONFILTERS_EXPORT Distribution
+{
+public:
+  virtual ~Distribution();
+  virtual const Partition& GetPartition() const = 0;
+  /// Sums `count` values over all ranks, in place; every rank must call it.
+  virtual void SumAll(double* values, int count) = 0;
+  /// Refreshes the ghost points of the solver's current state from their owners. `active`
+  /// (global indices) bounds the points that may be non-zero: nothing outside it is sent.
+  virtual bool Exchange(Solver& solver, const Box& active) = 0;
+};
+
 class LIGHTDIFFUSIONFILTERS_EXPORT Solver
 {
 public:
@@ -101,6 +121,20 @@ public:
   virtual std::string GetDeviceName() const = 0;
   /// Bytes of memory held for the state and the medium (device memory for OpenCL).
   virtual std::int64_t GetStateBytes() const = 0;
+
+  /**
+   * Makes the next SetProblem calls solve one rank's part of a distributed problem: the
+   * problem given is then the local box of the partition, `sources` (global indices, empty
+   * if none) bounds the sources and the non-zero initial fluence of all ranks, and
+   * `globalMaximum` is the largest source rate or initial fluence over all ranks (the
+   * scaling, which must be the same everywhere for the results to be). Null: serial.
+   * Steady-state solves are refused while distributed.
+   */
+  void SetDistribution(Distribution* distribution, const Box& sources, double globalMaximum);
+
+  /// The state (scaled as the backend holds it) over a box [lo, hi) of the grid, x fastest.
+  virtual bool ReadStateBox(const int lo[3], const int hi[3], double* out) = 0;
+  virtual bool WriteStateBox(const int lo[3], const int hi[3], const double* in) = 0;
 
   /**
    * Takes a validated problem and a time step, and resets the state to tau = 0.
@@ -157,6 +191,9 @@ protected:
   /// Box [lo, hi) of points that may be non-zero after step number `step` (1-based).
   void ActiveBox(int step, int lo[3], int hi[3]) const;
   std::int64_t ActiveBoxSize(int step) const;
+  /// The active box after `step` restricted to the points this rank owns (all when serial):
+  /// what measurements sum over, so that every point counts once over the ranks.
+  void MeasuredBox(int step, int lo[3], int hi[3]) const;
 
 public:
   /// The problem being solved, with sources and initial fluence scaled to a unit maximum.
@@ -172,7 +209,13 @@ protected:
   int IterationsDone = 0;
 
 private:
+  bool ExchangeGhosts();
+
   Problem Scaled;
+  Distribution* Dist = nullptr;
+  Box GlobalSources;
+  double GlobalMaximum = 0.0;
+  bool HasSources = false;
   double TimeStep = 0.0;
   double Scale = 1.0;
   /// Bounding box (inclusive) of the sources and the non-zero initial fluence; empty: hi < 0.

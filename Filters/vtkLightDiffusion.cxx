@@ -7,6 +7,7 @@
 #include "ldProblem.h"
 #include "ldReferenceSolver.h"
 #include "ldTransferFunction.h"
+#include "vtkLightDiffusionHalo.h"
 
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
@@ -18,15 +19,18 @@
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
 #include "vtkIntArray.h"
+#include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
 #include "vtkPoints.h"
+#include "vtkPolyData.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
 #include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <cstring>
@@ -59,6 +63,9 @@ struct vtkLightDiffusion::Internals
   int Factor = 1;        // resolution factor of the cached state
   int SolvedDims[3] = { 1, 1, 1 };
   vtkSmartPointer<vtkTable> History;
+  double BytesExchanged = 0.0; // by all ranks in the last execution
+  // Distributed runs: the partition and the exchange, rebuilt when the pieces change.
+  std::unique_ptr<vtkLightDiffusionHalo> Halo;
 };
 
 namespace
@@ -93,9 +100,15 @@ vtkLightDiffusion::vtkLightDiffusion()
   this->SetNumberOfOutputPorts(2);
   this->SetInputArrayToProcess(
     0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, vtkDataSetAttributes::SCALARS);
+  this->SetController(vtkMultiProcessController::GetGlobalController());
 }
 
-vtkLightDiffusion::~vtkLightDiffusion() = default;
+vtkLightDiffusion::~vtkLightDiffusion()
+{
+  this->SetController(nullptr);
+}
+
+vtkCxxSetObjectMacro(vtkLightDiffusion, Controller, vtkMultiProcessController);
 
 void vtkLightDiffusion::SetSourceConnection(vtkAlgorithmOutput* output)
 {
@@ -206,15 +219,39 @@ int vtkLightDiffusion::RequestInformation(
   return 1;
 }
 
-int vtkLightDiffusion::RequestUpdateExtent(
-  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector*)
+namespace
 {
-  // The stencil couples every point to its neighbours, so the whole grid is needed; all seeds
-  // are needed wherever they are.
+// Several ranks, each asked for its own piece: the distributed mode.
+bool IsDistributed(vtkMultiProcessController* controller, vtkInformation* outInfo)
+{
+  return controller && controller->GetNumberOfProcesses() > 1 && outInfo &&
+    outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()) &&
+    outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES()) > 1;
+}
+}
+
+int vtkLightDiffusion::RequestUpdateExtent(
+  vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // The stencil couples every point to its neighbours, so a serial run needs the whole grid;
+  // a distributed one its own piece, the rest coming from the neighbours' ghost exchanges.
+  // All seeds are needed wherever they are.
   vtkInformation* imageInfo = inputVector[0]->GetInformationObject(0);
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
   int whole[6];
   imageInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
-  imageInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), whole, 6);
+  if (IsDistributed(this->Controller, outInfo) &&
+    outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT()))
+  {
+    int piece[6];
+    outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), piece);
+    imageInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), piece, 6);
+    imageInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+  }
+  else
+  {
+    imageInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(), whole, 6);
+  }
   if (vtkInformation* seedInfo = inputVector[1]->GetInformationObject(0))
   {
     seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
@@ -261,20 +298,207 @@ int vtkLightDiffusion::RequestData(
     return 0;
   }
 
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  this->LastNumberOfRanks = 1;
+  this->LastBytesSentPerIteration = 0.0;
+
+  // Before the seeds may be replaced by their gathered copy.
+  const vtkMTimeType seedsTime = seeds ? seeds->GetMTime() : 0;
+
+  // --- Pieces (several ranks) -------------------------------------------------------------
+  // Distributed, this rank builds its problem on its local box (its owned points and the
+  // ghost layers around them), from arrays exchanged with the owners, and sees every seed.
+  int whole[6];
+  input->GetExtent(whole);
+  vtkLightDiffusionHalo* halo = nullptr;
+  vtkSmartPointer<vtkImageData> localImage;
+  vtkSmartPointer<vtkPolyData> allSeeds;
+  vtkDataArray* localArrays[4] = { nullptr, nullptr, nullptr, nullptr };
+  bool idle = false; // a rank that owns no points still takes part in every collective
+  if (IsDistributed(this->Controller, outInfo))
+  {
+    vtkMultiProcessController* controller = this->Controller;
+    const int ranks = controller->GetNumberOfProcesses();
+    const int rank = controller->GetLocalProcessId();
+    inputVector[0]->GetInformationObject(0)->Get(
+      vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+    int mine[6];
+    input->GetExtent(mine);
+    if (input->GetNumberOfPoints() == 0)
+    {
+      mine[0] = mine[2] = mine[4] = 0;
+      mine[1] = mine[3] = mine[5] = -1;
+    }
+    std::vector<int> extents(6 * static_cast<std::size_t>(ranks));
+    controller->AllGather(mine, extents.data(), 6);
+    if (!this->Internal->Halo)
+    {
+      this->Internal->Halo.reset(new vtkLightDiffusionHalo(controller));
+    }
+    halo = this->Internal->Halo.get();
+    const ld::Partition::Layout layout =
+      halo->GetEditablePartition().Compute(extents, whole, rank, this->GhostLayers);
+    if (layout == ld::Partition::Layout::Invalid)
+    {
+      vtkErrorMacro("Cannot split the work over " << ranks << " ranks: "
+                                                  << halo->GetPartition().GetError() << ".");
+      return 0;
+    }
+    if (layout == ld::Partition::Layout::Replicated)
+    {
+      // Every rank holds the whole image: each solves it alone.
+      halo = nullptr;
+      input->GetExtent(whole);
+    }
+  }
+  if (halo)
+  {
+    if (this->Solver != SOLVER_TIME_STEPPING || this->ResolutionFactor > 1)
+    {
+      vtkErrorMacro("Running on several ranks needs Solver = Time Stepping and "
+                    "ResolutionFactor = 1 (the steady-state solver and the coarser grids run on "
+                    "one process): change them, or run serially.");
+      return 0;
+    }
+    vtkMultiProcessController* controller = this->Controller;
+    const ld::Partition& part = halo->GetPartition();
+    const int rank = part.GetRank();
+    this->LastNumberOfRanks = part.GetNumberOfRanks();
+    const ld::Box& box = part.GetLocal(rank);
+    idle = box.IsEmpty();
+    int localExtent[6];
+    for (int a = 0; a < 3; ++a)
+    {
+      localExtent[2 * a] = whole[2 * a] + box.Lo[a];
+      localExtent[2 * a + 1] = whole[2 * a] + box.Hi[a] - 1;
+    }
+    localImage = vtkSmartPointer<vtkImageData>::New();
+    localImage->SetExtent(idle ? whole : localExtent);
+    if (idle)
+    {
+      localImage->SetExtent(0, 0, 0, 0, 0, 0);
+    }
+    localImage->SetOrigin(input->GetOrigin());
+    localImage->SetSpacing(input->GetSpacing());
+    localImage->SetDirectionMatrix(input->GetDirectionMatrix());
+
+    // The arrays the medium and the initial fluence are built from, over the local box.
+    const bool wanted[4] = { this->DiffusionMode == DIFFUSION_GRADIENT ||
+        this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
+        this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
+      this->DiffusionMode == DIFFUSION_ARRAY, this->AbsorptionMode == ABSORPTION_ARRAY,
+      this->UseInitialFluence };
+    const vtkIdType piecePoints = input->GetNumberOfPoints();
+    for (int index = 0; index < 4; ++index)
+    {
+      if (!wanted[index])
+      {
+        continue;
+      }
+      vtkDataArray* array = this->GetInputArrayToProcess(index, inputVector);
+      if (!array && index == 0)
+      {
+        array = input->GetPointData()->GetScalars();
+      }
+      const bool usable = piecePoints == 0 ||
+        (array && array->GetNumberOfComponents() == 1 && array->GetNumberOfTuples() == piecePoints);
+      if (!halo->AllTrue(usable))
+      {
+        if (!usable)
+        {
+          vtkErrorMacro("Input array " << index << (array ? " is not a single-component point array" : " is missing")
+                                       << " on the piece of rank " << rank
+                                       << ": select a single-component point array of the image.");
+        }
+        else
+        {
+          vtkErrorMacro("Another rank has no usable input array " << index << ".");
+        }
+        return 0;
+      }
+      std::vector<double> values(static_cast<std::size_t>(piecePoints));
+      for (vtkIdType i = 0; i < piecePoints; ++i)
+      {
+        values[i] = array->GetComponent(i, 0);
+      }
+      std::vector<double> exchanged;
+      halo->ExchangeField(values.data(), 1, exchanged);
+      vtkNew<vtkDoubleArray> field;
+      field->SetName(array && array->GetName() ? array->GetName() : "LightDiffusionInput");
+      field->SetNumberOfTuples(localImage->GetNumberOfPoints());
+      if (!idle)
+      {
+        std::copy(exchanged.begin(), exchanged.end(), field->GetPointer(0));
+      }
+      else
+      {
+        field->FillValue(0.0);
+      }
+      localImage->GetPointData()->AddArray(field);
+      localArrays[index] = field;
+    }
+
+    // Every rank sees every seed: the seed input is either the same on all ranks (asked
+    // for as one piece) or split among them, and then concatenated.
+    std::vector<double> xyz;
+    const vtkIdType count = seeds ? seeds->GetNumberOfPoints() : 0;
+    for (vtkIdType i = 0; i < count; ++i)
+    {
+      double x[3];
+      seeds->GetPoint(i, x);
+      xyz.insert(xyz.end(), x, x + 3);
+    }
+    const vtkIdType sent = 3 * count;
+    std::vector<vtkIdType> lengths(static_cast<std::size_t>(part.GetNumberOfRanks()));
+    controller->AllGather(&sent, lengths.data(), 1);
+    std::vector<vtkIdType> offsets(lengths.size(), 0);
+    for (std::size_t r = 1; r < lengths.size(); ++r)
+    {
+      offsets[r] = offsets[r - 1] + lengths[r - 1];
+    }
+    std::vector<double> every(static_cast<std::size_t>(offsets.back() + lengths.back()) + 1);
+    controller->AllGatherV(xyz.data(), every.data(), sent, lengths.data(), offsets.data());
+    bool same = true;
+    for (std::size_t r = 1; r < lengths.size() && same; ++r)
+    {
+      same = lengths[r] == lengths[0] &&
+        std::equal(every.begin() + offsets[r], every.begin() + offsets[r] + lengths[r], every.begin());
+    }
+    const vtkIdType total = same ? lengths[0] : offsets.back() + lengths.back();
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    points->SetNumberOfPoints(total / 3);
+    for (vtkIdType i = 0; i < total / 3; ++i)
+    {
+      points->SetPoint(i, &every[3 * i]);
+    }
+    allSeeds = vtkSmartPointer<vtkPolyData>::New();
+    allSeeds->SetPoints(points);
+    if (seeds)
+    {
+      seeds = allSeeds;
+    }
+  }
+  vtkImageData* image = localImage ? localImage.Get() : input;
+  auto arrayToProcess = [&](int index) -> vtkDataArray* {
+    return localImage ? localArrays[index] : this->GetInputArrayToProcess(index, inputVector);
+  };
+
   int extent[6];
-  input->GetExtent(extent);
+  image->GetExtent(extent);
   ld::Problem problem;
   for (int a = 0; a < 3; ++a)
   {
     problem.Dims[a] = extent[2 * a + 1] - extent[2 * a] + 1;
   }
-  if (problem.Dims[0] < 1 || problem.Dims[1] < 1 || problem.Dims[2] < 1 ||
-    input->GetNumberOfPoints() == 0)
+  if (!halo &&
+    (problem.Dims[0] < 1 || problem.Dims[1] < 1 || problem.Dims[2] < 1 ||
+      input->GetNumberOfPoints() == 0))
   {
     vtkErrorMacro("The input image is empty: there are no points to diffuse light through.");
     return 0;
   }
-  input->GetSpacing(problem.Spacing);
+  image->GetSpacing(problem.Spacing);
   for (int a = 0; a < 3; ++a)
   {
     if (!(std::isfinite(problem.Spacing[a]) && problem.Spacing[a] > 0.0))
@@ -284,8 +508,9 @@ int vtkLightDiffusion::RequestData(
       return 0;
     }
   }
-  const vtkIdType numPoints = input->GetNumberOfPoints();
-  const int dims[3] = { problem.Dims[0], problem.Dims[1], problem.Dims[2] };
+  const vtkIdType numPoints = image->GetNumberOfPoints();
+  // The grid the iteration counts refer to: the whole one, the same on every rank.
+  const int dims[3] = { whole[1] - whole[0] + 1, whole[3] - whole[2] + 1, whole[5] - whole[4] + 1 };
   problem.BoundaryKind =
     this->BoundaryCondition == BOUNDARY_REFLECTIVE ? ld::Boundary::Reflective : ld::Boundary::Vacuum;
 
@@ -307,7 +532,6 @@ int vtkLightDiffusion::RequestData(
   // With time steps, the request says how far to go.
   const bool timed = this->IterationsPerTimeStep > 0 && this->Solver == SOLVER_TIME_STEPPING;
   int target = iterations;
-  vtkInformation* outInfo = outputVector->GetInformationObject(0);
   if (timed && outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
   {
     const double t = outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
@@ -316,7 +540,7 @@ int vtkLightDiffusion::RequestData(
 
   // What the cached state was computed from: if nothing changed and the request is at or after
   // it, the solver continues instead of starting again from tau = 0.
-  std::vector<vtkMTimeType> key = { this->GetMTime(), seeds ? seeds->GetMTime() : 0 };
+  std::vector<vtkMTimeType> key = { this->GetMTime(), seedsTime };
   const bool uses[4] = { this->DiffusionMode == DIFFUSION_GRADIENT ||
       this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
       this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
@@ -345,14 +569,21 @@ int vtkLightDiffusion::RequestData(
     key.push_back(bits[1]);
   }
   ld::Solver* solver = this->Internal->Active;
-  const bool resume = this->Solver == SOLVER_TIME_STEPPING && solver && this->Internal->Key == key &&
+  bool resume = this->Solver == SOLVER_TIME_STEPPING && solver && this->Internal->Key == key &&
     target >= solver->GetIterationsDone();
+  if (halo)
+  {
+    // All ranks continue, or all start again: their states must stay in step.
+    resume = halo->AllTrue(resume);
+  }
   double limit = this->LastStabilityLimit, dt = this->LastTimeStep;
   vtkIdType seedsUsed = this->Internal->SeedsUsed;
 
   if (!resume)
   {
   this->Internal->Active = nullptr;
+  // Builds this rank's problem; distributed, the ranks then agree that all of them succeeded.
+  auto build = [&]() -> bool {
   // --- The medium -------------------------------------------------------------------------
   const bool needScalars = this->DiffusionMode == DIFFUSION_GRADIENT ||
     this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
@@ -360,11 +591,11 @@ int vtkLightDiffusion::RequestData(
   std::vector<double> scalars;
   if (needScalars)
   {
-    vtkDataArray* array = this->GetInputArrayToProcess(0, inputVector);
+    vtkDataArray* array = arrayToProcess(0);
     if (!array)
     {
       // ParaView sends an empty array name until the input has been updated once.
-      array = input->GetPointData()->GetScalars();
+      array = image->GetPointData()->GetScalars();
     }
     if (!array)
     {
@@ -396,7 +627,7 @@ int vtkLightDiffusion::RequestData(
 
   // A D or Ka given as a point array (input array indices 1 and 2).
   auto fieldFromArray = [&](int index, const char* what, std::vector<float>& out) -> bool {
-    vtkDataArray* array = this->GetInputArrayToProcess(index, inputVector);
+    vtkDataArray* array = arrayToProcess(index);
     if (!array)
     {
       vtkErrorMacro("No point array selected for " << what << " (input array " << index << ").");
@@ -538,11 +769,15 @@ int vtkLightDiffusion::RequestData(
   seedsUsed = 0;
   vtkIdType seedsOutside = 0, seedsInvalid = 0;
   {
+    // Seeds are placed on the whole grid (global indices), so that a ball that crosses
+    // pieces has the same voxels and rate on every rank; this rank keeps those in its box.
     const double voxelVolume = problem.VoxelVolume();
+    const int grid[3] = { dims[0], dims[1], dims[2] };
+    const int offset[3] = { extent[0] - whole[0], extent[2] - whole[2], extent[4] - whole[4] };
     const std::int64_t sy = problem.Dims[0];
     const std::int64_t sz = sy * problem.Dims[1];
     std::vector<ld::SourceVoxel> raw;
-    std::vector<std::int64_t> voxels;
+    std::vector<std::array<int, 3>> voxels;
     for (vtkIdType s = 0; s < numSeeds; ++s)
     {
       double x[3], ijk[3];
@@ -552,15 +787,15 @@ int vtkLightDiffusion::RequestData(
         ++seedsInvalid;
         continue;
       }
-      input->TransformPhysicalPointToContinuousIndex(x, ijk);
+      image->TransformPhysicalPointToContinuousIndex(x, ijk);
       bool inside = true;
-      int nearest[3];
+      std::array<int, 3> nearest;
       for (int a = 0; a < 3; ++a)
       {
-        ijk[a] -= extent[2 * a];
+        ijk[a] -= whole[2 * a];
         // A seed belongs to the grid when it lies within half a voxel of it.
-        inside = inside && ijk[a] >= -0.5 && ijk[a] <= problem.Dims[a] - 0.5;
-        nearest[a] = std::min(problem.Dims[a] - 1, std::max(0, static_cast<int>(std::floor(ijk[a] + 0.5))));
+        inside = inside && ijk[a] >= -0.5 && ijk[a] <= grid[a] - 0.5;
+        nearest[a] = std::min(grid[a] - 1, std::max(0, static_cast<int>(std::floor(ijk[a] + 0.5))));
       }
       if (!inside)
       {
@@ -576,7 +811,7 @@ int vtkLightDiffusion::RequestData(
         {
           const double reach = this->SourceRadius / problem.Spacing[a];
           lo[a] = std::max(0, static_cast<int>(std::ceil(ijk[a] - reach)));
-          hi[a] = std::min(problem.Dims[a] - 1, static_cast<int>(std::floor(ijk[a] + reach)));
+          hi[a] = std::min(grid[a] - 1, static_cast<int>(std::floor(ijk[a] + reach)));
         }
         const double r2 = this->SourceRadius * this->SourceRadius;
         for (int k = lo[2]; k <= hi[2]; ++k)
@@ -590,7 +825,7 @@ int vtkLightDiffusion::RequestData(
               const double dz = (k - ijk[2]) * problem.Spacing[2];
               if (dx * dx + dy * dy + dz * dz <= r2)
               {
-                voxels.push_back(i + j * sy + k * sz);
+                voxels.push_back({ i, j, k });
               }
             }
           }
@@ -598,15 +833,21 @@ int vtkLightDiffusion::RequestData(
       }
       if (voxels.empty())
       {
-        voxels.push_back(nearest[0] + nearest[1] * sy + nearest[2] * sz);
+        voxels.push_back(nearest);
       }
       const double rate = this->SourceStrength / (static_cast<double>(voxels.size()) * voxelVolume);
-      for (std::int64_t v : voxels)
+      for (const std::array<int, 3>& v : voxels)
       {
-        raw.push_back({ v, rate });
+        const int l[3] = { v[0] - offset[0], v[1] - offset[1], v[2] - offset[2] };
+        if (!idle && l[0] >= 0 && l[0] < problem.Dims[0] && l[1] >= 0 && l[1] < problem.Dims[1] &&
+          l[2] >= 0 && l[2] < problem.Dims[2])
+        {
+          raw.push_back({ l[0] + l[1] * sy + l[2] * sz, rate });
+        }
       }
     }
-    std::sort(raw.begin(), raw.end(),
+    // Stable: overlapping balls add up in seed order on every rank, bit for bit.
+    std::stable_sort(raw.begin(), raw.end(),
       [](const ld::SourceVoxel& a, const ld::SourceVoxel& b) { return a.Index < b.Index; });
     for (const ld::SourceVoxel& v : raw)
     {
@@ -626,7 +867,7 @@ int vtkLightDiffusion::RequestData(
                     << " seed points lie outside the image bounds and " << seedsInvalid
                     << " have non-finite coordinates; they are ignored.");
   }
-  if (problem.Sources.empty() && !(this->UseInitialFluence && numSeeds == 0))
+  if (seedsUsed == 0 && !(this->UseInitialFluence && numSeeds == 0))
   {
     double bounds[6];
     input->GetBounds(bounds);
@@ -649,9 +890,53 @@ int vtkLightDiffusion::RequestData(
     problem = ld::Coarsening::Coarsen(problem, this->ResolutionFactor);
   }
   std::copy(problem.Dims, problem.Dims + 3, this->Internal->SolvedDims);
+  return true;
+  };
+  const bool built = build();
+  if (halo && !halo->AllTrue(built))
+  {
+    if (built)
+    {
+      vtkErrorMacro("Another rank could not set up its piece of the problem (see its error).");
+    }
+    return 0;
+  }
+  if (!built)
+  {
+    return 0;
+  }
+  if (idle)
+  {
+    // Owns no points: a one-point stand-in with nothing to diffuse keeps it in the collectives.
+    ld::Problem stand;
+    stand.Spacing[0] = problem.Spacing[0];
+    stand.Spacing[1] = problem.Spacing[1];
+    stand.Spacing[2] = problem.Spacing[2];
+    stand.DConstant = 0.0;
+    stand.EmissionKind = problem.EmissionKind;
+    problem = stand;
+  }
 
   // --- Time step --------------------------------------------------------------------------
-  limit = problem.StabilityLimit();
+  if (halo)
+  {
+    // The stable step is the smallest over the owned points of all ranks, as in one piece.
+    const ld::Partition& part = halo->GetPartition();
+    const ld::Box& box = part.GetLocal(part.GetRank());
+    const ld::Box& owned = part.GetOwned(part.GetRank());
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = idle ? 0 : owned.Lo[a] - box.Lo[a];
+      hi[a] = idle ? 0 : owned.Hi[a] - box.Lo[a];
+    }
+    limit = halo->MinAll(idle ? std::numeric_limits<double>::infinity()
+                              : problem.StabilityLimit(lo, hi));
+  }
+  else
+  {
+    limit = problem.StabilityLimit();
+  }
   this->LastStabilityLimit = limit;
   dt = 0.0;
   if (this->TimeStepMode == TIME_STEP_EXPLICIT)
@@ -743,21 +1028,79 @@ int vtkLightDiffusion::RequestData(
   this->LastDevice = solver->GetDeviceName();
 
   // Energy bookkeeping for the history table, in the caller's units.
+  // Distributed: each point counts on its owner only, and the solvers get the global extent
+  // of the sources and the global scale.
+  ld::Box sourceBox;
+  double maximum = 0.0;
   {
     const double dv = problem.VoxelVolume();
-    double rates = 0.0, initial = 0.0;
+    const int* n = problem.Dims;
+    ld::Box owned, box;
+    if (halo)
+    {
+      const ld::Partition& part = halo->GetPartition();
+      box = part.GetLocal(part.GetRank());
+      owned = part.GetOwned(part.GetRank());
+    }
+    else
+    {
+      owned.Hi[0] = n[0];
+      owned.Hi[1] = n[1];
+      owned.Hi[2] = n[2];
+    }
+    double lo[3] = { std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
+      std::numeric_limits<double>::max() };
+    double hi[3] = { -lo[0], -lo[1], -lo[2] };
+    double sums[2] = { 0.0, 0.0 }; // rates, initial
+    auto account = [&](std::int64_t index, double value, int which) {
+      const int g[3] = { static_cast<int>(index % n[0]) + box.Lo[0],
+        static_cast<int>((index / n[0]) % n[1]) + box.Lo[1],
+        static_cast<int>(index / (static_cast<std::int64_t>(n[0]) * n[1])) + box.Lo[2] };
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = std::min(lo[a], static_cast<double>(g[a]));
+        hi[a] = std::max(hi[a], static_cast<double>(g[a] + 1));
+      }
+      maximum = std::max(maximum, value);
+      const bool mine = g[0] >= owned.Lo[0] && g[0] < owned.Hi[0] && g[1] >= owned.Lo[1] &&
+        g[1] < owned.Hi[1] && g[2] >= owned.Lo[2] && g[2] < owned.Hi[2];
+      sums[which] += mine ? value * dv : 0.0;
+    };
     for (const ld::SourceVoxel& v : problem.Sources)
     {
-      rates += v.Rate * dv;
+      account(v.Index, v.Rate, 0);
     }
-    for (float v : problem.InitialFluence)
+    const std::int64_t count = static_cast<std::int64_t>(problem.InitialFluence.size());
+    for (std::int64_t i = 0; i < count; ++i)
     {
-      initial += static_cast<double>(v) * dv;
+      if (problem.InitialFluence[i] != 0.0f)
+      {
+        account(i, problem.InitialFluence[i], 1);
+      }
+    }
+    if (halo)
+    {
+      halo->SumAll(sums, 2);
+      for (int a = 0; a < 3; ++a)
+      {
+        lo[a] = halo->MinAll(lo[a]);
+        hi[a] = halo->MaxAll(hi[a]);
+      }
+      maximum = halo->MaxAll(maximum);
+    }
+    if (lo[0] < hi[0])
+    {
+      for (int a = 0; a < 3; ++a)
+      {
+        sourceBox.Lo[a] = static_cast<int>(lo[a]);
+        sourceBox.Hi[a] = static_cast<int>(hi[a]);
+      }
     }
     const bool impulse = problem.EmissionKind == ld::Emission::Impulse;
-    this->Internal->InjectedRate = impulse ? 0.0 : rates;
-    this->Internal->InjectedAtStart = initial + (impulse ? rates : 0.0);
+    this->Internal->InjectedRate = impulse ? 0.0 : sums[0];
+    this->Internal->InjectedAtStart = sums[1] + (impulse ? sums[0] : 0.0);
   }
+  solver->SetDistribution(halo, sourceBox, maximum);
   if (solver == this->Internal->OpenCL.get())
   {
     const std::uint64_t need = this->Internal->OpenCL->RequiredBytes(problem);
@@ -772,6 +1115,7 @@ int vtkLightDiffusion::RequestData(
         this->Internal->Reference.reset(new ld::ReferenceSolver);
       }
       solver = this->Internal->Reference.get();
+      solver->SetDistribution(halo, sourceBox, maximum);
       this->LastBackend = solver->GetBackendName();
       this->LastDevice = solver->GetDeviceName();
     }
@@ -807,6 +1151,11 @@ int vtkLightDiffusion::RequestData(
   };
   this->UpdateProgress(0.0);
   ld::RunResult result;
+  int iterationsThisCall = 0;
+  if (halo)
+  {
+    halo->ResetCounters();
+  }
   if (this->Solver == SOLVER_STEADY_STATE)
   {
     ld::SteadyOptions options;
@@ -877,6 +1226,7 @@ int vtkLightDiffusion::RequestData(
       return 0;
     }
     this->TotalIterationsRun += result.Iterations;
+    iterationsThisCall = result.Iterations;
     result.Iterations = solver->GetIterationsDone();
   }
   else
@@ -888,6 +1238,21 @@ int vtkLightDiffusion::RequestData(
   this->LastRelativeChange = result.RelativeChange;
   this->LastPointUpdates = result.PointUpdates;
   this->LastStateBytes = solver->GetStateBytes();
+  double wallTime = 0.0;
+  if (halo)
+  {
+    // Summaries over all ranks: the work and memory of all of them, the slowest one's time.
+    this->LastBytesSentPerIteration =
+      static_cast<double>(halo->GetStateBytesSent()) / std::max(1, iterationsThisCall);
+    double totals[3] = { static_cast<double>(result.PointUpdates),
+      static_cast<double>(this->LastStateBytes), static_cast<double>(halo->GetStateBytesSent()) };
+    halo->SumAll(totals, 3);
+    result.PointUpdates = static_cast<std::int64_t>(totals[0]);
+    this->LastStateBytes = static_cast<vtkIdType>(totals[1]);
+    this->Internal->BytesExchanged = totals[2];
+    wallTime = halo->MaxAll(
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
 
   // --- Output -----------------------------------------------------------------------------
   output->CopyStructure(input);
@@ -895,14 +1260,43 @@ int vtkLightDiffusion::RequestData(
   output->GetCellData()->PassData(input->GetCellData());
   output->GetFieldData()->PassData(input->GetFieldData());
 
+  const vtkIdType outPoints = input->GetNumberOfPoints();
   vtkNew<vtkFloatArray> fluence;
   fluence->SetName("Fluence");
-  fluence->SetNumberOfTuples(numPoints);
-  // Reads a solver field, interpolated back to the input grid when solved on a coarser one.
+  fluence->SetNumberOfTuples(outPoints);
+  // Reads a solver field, interpolated back to the input grid when solved on a coarser one,
+  // or cut from the local box to this rank's piece when distributed.
   const int factor = this->Internal->Factor;
   const int* solved = this->Internal->SolvedDims;
   const vtkIdType solvedPoints = static_cast<vtkIdType>(solved[0]) * solved[1] * solved[2];
   auto readField = [&](float* out, int components) {
+    if (halo)
+    {
+      if (outPoints == 0)
+      {
+        return true;
+      }
+      std::vector<float> all(static_cast<std::size_t>(solvedPoints) * components);
+      if (!(components == 1 ? solver->GetFluence(all.data()) : solver->GetIrradiance(all.data())))
+      {
+        return false;
+      }
+      const ld::Partition& part = halo->GetPartition();
+      const ld::Box& box = part.GetLocal(part.GetRank());
+      const ld::Box& piece = part.GetPiece(part.GetRank());
+      const std::int64_t nx = box.Hi[0] - box.Lo[0], ny = box.Hi[1] - box.Lo[1];
+      const std::int64_t width = (piece.Hi[0] - piece.Lo[0]) * static_cast<std::int64_t>(components);
+      for (int k = piece.Lo[2]; k < piece.Hi[2]; ++k)
+      {
+        for (int j = piece.Lo[1]; j < piece.Hi[1]; ++j)
+        {
+          const std::int64_t from =
+            (((k - box.Lo[2]) * ny + (j - box.Lo[1])) * nx + (piece.Lo[0] - box.Lo[0])) * components;
+          out = std::copy(all.begin() + from, all.begin() + from + width, out);
+        }
+      }
+      return true;
+    }
     if (factor <= 1)
     {
       return components == 1 ? solver->GetFluence(out) : solver->GetIrradiance(out);
@@ -921,7 +1315,7 @@ int vtkLightDiffusion::RequestData(
     return 0;
   }
   vtkIdType nonFinite = 0;
-  for (vtkIdType i = 0; i < numPoints; ++i)
+  for (vtkIdType i = 0; i < outPoints; ++i)
   {
     nonFinite += std::isfinite(fluence->GetValue(i)) ? 0 : 1;
   }
@@ -941,7 +1335,7 @@ int vtkLightDiffusion::RequestData(
     vtkNew<vtkFloatArray> irradiance;
     irradiance->SetName("Irradiance");
     irradiance->SetNumberOfComponents(3);
-    irradiance->SetNumberOfTuples(numPoints);
+    irradiance->SetNumberOfTuples(outPoints);
     if (!readField(irradiance->GetPointer(0), 3))
     {
       vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
@@ -959,7 +1353,10 @@ int vtkLightDiffusion::RequestData(
   vtkTable* history = vtkTable::GetData(outputVector, 1);
   if (history)
   {
-    if (this->ComputeHistory && this->Internal->History)
+    // Distributed, the rows are global already: one rank holds them, or views would merge
+    // a copy from every rank.
+    const bool holder = !halo || halo->GetPartition().GetRank() == 0;
+    if (this->ComputeHistory && this->Internal->History && holder)
     {
       history->ShallowCopy(this->Internal->History);
     }
@@ -968,9 +1365,15 @@ int vtkLightDiffusion::RequestData(
       history->Initialize();
     }
   }
-  this->LastWallTime =
-    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  this->LastWallTime = halo ? wallTime
+                            : std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   vtkFieldData* fd = output->GetFieldData();
+  if (halo)
+  {
+    AddFieldValue(fd, "LightDiffusionRanks", this->LastNumberOfRanks);
+    AddFieldValue(fd, "LightDiffusionGhostLayers", this->GhostLayers);
+    AddFieldValue(fd, "LightDiffusionBytesExchanged", this->Internal->BytesExchanged);
+  }
   AddFieldValue(fd, "LightDiffusionIterations", result.Iterations);
   AddFieldValue(fd, "LightDiffusionTimeStep", dt);
   AddFieldValue(fd, "LightDiffusionTau",
@@ -1020,6 +1423,9 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ConvergenceCheckInterval: " << this->ConvergenceCheckInterval << "\n";
   os << indent << "ComputeIrradiance: " << this->ComputeIrradiance << "\n";
   os << indent << "UseInitialFluence: " << this->UseInitialFluence << "\n";
+  os << indent << "Controller: " << this->Controller << "\n";
+  os << indent << "GhostLayers: " << this->GhostLayers << "\n";
+  os << indent << "LastNumberOfRanks: " << this->LastNumberOfRanks << "\n";
   os << indent << "LastIterations: " << this->LastIterations << "\n";
   os << indent << "LastTimeStep: " << this->LastTimeStep << "\n";
   os << indent << "LastStabilityLimit: " << this->LastStabilityLimit << "\n";

@@ -40,6 +40,8 @@
 #include <memory>
 #include <string>
 
+class vtkMultiProcessController;
+
 class LIGHTDIFFUSIONFILTERS_EXPORT vtkLightDiffusion : public vtkImageAlgorithm
 {
 public:
@@ -301,6 +303,33 @@ public:
   const char* GetLastDevice() const { return this->LastDevice.c_str(); }
   ///@}
 
+  ///@{
+  /**
+   * The controller of a distributed run (pvbatch or pvserver under mpirun); by default the
+   * global controller. When it has several processes and the pipeline asks for several
+   * pieces, each rank iterates its own piece and exchanges ghost layers with its neighbours,
+   * and the result equals the serial one. Null (or a single process) runs serially.
+   */
+  virtual void SetController(vtkMultiProcessController*);
+  vtkGetObjectMacro(Controller, vtkMultiProcessController);
+  ///@}
+
+  ///@{
+  /**
+   * Distributed runs only: ghost layers exchanged at a time (default 1). With k layers the
+   * ranks exchange every k iterations: k times fewer messages, each about k times larger, for
+   * some redundant work on the ghost layers.
+   */
+  vtkSetClampMacro(GhostLayers, int, 1, 64);
+  vtkGetMacro(GhostLayers, int);
+  ///@}
+
+  ///@{
+  /// Distributed runs: ranks used, and bytes of fluence this rank sent per iteration on average.
+  vtkGetMacro(LastNumberOfRanks, int);
+  vtkGetMacro(LastBytesSentPerIteration, double);
+  ///@}
+
 protected:
   vtkLightDiffusion();
   ~vtkLightDiffusion() override;
@@ -339,6 +368,10 @@ protected:
   bool ComputeHistory = false;
   int NumberOfSolverStarts = 0;
   vtkIdType TotalIterationsRun = 0;
+  vtkMultiProcessController* Controller = nullptr;
+  int GhostLayers = 1;
+  int LastNumberOfRanks = 1;
+  double LastBytesSentPerIteration = 0.0;
 
   int LastIterations = 0;
   double LastTimeStep = 0.0;

@@ -1,0 +1,205 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ldPartition.h"
+
+#include <algorithm>
+#include <sstream>
+
+namespace ld
+{
+
+Box Box::Intersect(const Box& o) const
+{
+  Box b;
+  for (int a = 0; a < 3; ++a)
+  {
+    b.Lo[a] = std::max(this->Lo[a], o.Lo[a]);
+    b.Hi[a] = std::max(b.Lo[a], std::min(this->Hi[a], o.Hi[a]));
+  }
+  return b;
+}
+
+Box Box::Grown(int n, const Box& limit) const
+{
+  Box b;
+  for (int a = 0; a < 3; ++a)
+  {
+    b.Lo[a] = std::max(limit.Lo[a], this->Lo[a] - n);
+    b.Hi[a] = std::min(limit.Hi[a], this->Hi[a] + n);
+  }
+  return b;
+}
+
+Box Box::Union(const Box& o) const
+{
+  if (o.IsEmpty())
+  {
+    return *this;
+  }
+  if (this->IsEmpty())
+  {
+    return o;
+  }
+  Box b;
+  for (int a = 0; a < 3; ++a)
+  {
+    b.Lo[a] = std::min(this->Lo[a], o.Lo[a]);
+    b.Hi[a] = std::max(this->Hi[a], o.Hi[a]);
+  }
+  return b;
+}
+
+bool Box::Contains(const Box& o) const
+{
+  if (o.IsEmpty())
+  {
+    return true;
+  }
+  for (int a = 0; a < 3; ++a)
+  {
+    if (o.Lo[a] < this->Lo[a] || o.Hi[a] > this->Hi[a])
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+Box Box::FromExtent(const int extent[6], const int origin[3])
+{
+  Box b;
+  for (int a = 0; a < 3; ++a)
+  {
+    b.Lo[a] = extent[2 * a] - origin[a];
+    b.Hi[a] = std::max(b.Lo[a], extent[2 * a + 1] - origin[a] + 1);
+  }
+  return b;
+}
+
+Partition::Layout Partition::Compute(
+  const std::vector<int>& extents, const int whole[6], int rank, int ghostLayers)
+{
+  const int ranks = static_cast<int>(extents.size() / 6);
+  this->Rank = rank;
+  this->Ghost = std::max(1, ghostLayers);
+  this->Error.clear();
+  this->Transfers.clear();
+  const int origin[3] = { whole[0], whole[2], whole[4] };
+  this->Whole = Box::FromExtent(whole, origin);
+  this->Pieces.assign(ranks, Box());
+  for (int r = 0; r < ranks; ++r)
+  {
+    this->Pieces[r] = Box::FromExtent(&extents[6 * r], origin);
+    if (!this->Whole.Contains(this->Pieces[r]))
+    {
+      std::ostringstream os;
+      os << "the piece of rank " << r << " lies outside the whole extent";
+      this->Error = os.str();
+      return Layout::Invalid;
+    }
+  }
+
+  bool replicated = true;
+  for (int r = 0; r < ranks; ++r)
+  {
+    const Box& p = this->Pieces[r];
+    for (int a = 0; a < 3; ++a)
+    {
+      replicated = replicated && p.Lo[a] == this->Whole.Lo[a] && p.Hi[a] == this->Whole.Hi[a];
+    }
+  }
+
+  this->Owned = this->Pieces;
+  for (int r = 0; r < ranks; ++r)
+  {
+    const Box& p = this->Pieces[r];
+    if (p.IsEmpty())
+    {
+      continue;
+    }
+    for (int a = 0; a < 3; ++a)
+    {
+      const int b = (a + 1) % 3, c = (a + 2) % 3;
+      for (int q = 0; q < ranks; ++q)
+      {
+        const Box& o = this->Pieces[q];
+        if (q == r || o.IsEmpty())
+        {
+          continue;
+        }
+        const bool beside = o.Lo[b] < p.Hi[b] && p.Lo[b] < o.Hi[b] && o.Lo[c] < p.Hi[c] &&
+          p.Lo[c] < o.Hi[c];
+        if (beside && o.Lo[a] > p.Lo[a] && o.Lo[a] < this->Owned[r].Hi[a])
+        {
+          this->Owned[r].Hi[a] = o.Lo[a];
+        }
+      }
+    }
+  }
+  if (replicated)
+  {
+    this->Owned.assign(ranks, this->Whole);
+    this->Local = this->Owned;
+    return Layout::Replicated;
+  }
+
+  std::int64_t covered = 0;
+  for (int r = 0; r < ranks; ++r)
+  {
+    covered += this->Owned[r].Size();
+    for (int q = r + 1; q < ranks; ++q)
+    {
+      if (!this->Owned[r].Intersect(this->Owned[q]).IsEmpty())
+      {
+        std::ostringstream os;
+        os << "the pieces of ranks " << r << " and " << q
+           << " overlap by more than the one shared plane of VTK's split";
+        this->Error = os.str();
+        return Layout::Invalid;
+      }
+    }
+  }
+  if (covered != this->Whole.Size())
+  {
+    std::ostringstream os;
+    os << "the pieces cover " << covered << " of the " << this->Whole.Size()
+       << " points of the whole extent";
+    this->Error = os.str();
+    return Layout::Invalid;
+  }
+
+  this->Local.assign(ranks, Box());
+  for (int r = 0; r < ranks; ++r)
+  {
+    if (this->Owned[r].IsEmpty())
+    {
+      continue;
+    }
+    this->Local[r] = this->Owned[r]
+                       .Grown(this->Ghost + 1, this->Whole)
+                       .Union(this->Pieces[r].Grown(2, this->Whole));
+  }
+
+  // Peers in increasing order is this rank's part of the global pair order (0,1), (0,2), ...,
+  // (1,2), ...: in each pair the lower rank sends first.
+  for (int q = 0; q < ranks; ++q)
+  {
+    if (q == rank)
+    {
+      continue;
+    }
+    const Box out = this->Owned[rank].Intersect(this->Local[q]);
+    const Box in = this->Owned[q].Intersect(this->Local[rank]);
+    const Transfer send{ q, out, true }, receive{ q, in, false };
+    const bool sendFirst = rank < q;
+    for (const Transfer& t : { sendFirst ? send : receive, sendFirst ? receive : send })
+    {
+      if (!t.Region.IsEmpty())
+      {
+        this->Transfers.push_back(t);
+      }
+    }
+  }
+  return Layout::Tiled;
+}
+
+} // namespace ld
