@@ -108,6 +108,8 @@ Partition::Layout Partition::Compute(
     }
   }
 
+  // Where neighbours' pieces start inside this one along an axis and run to its upper end
+  // (the plane VTK's split shares), and together cover its whole face, they own that slab.
   this->Owned = this->Pieces;
   for (int r = 0; r < ranks; ++r)
   {
@@ -119,18 +121,54 @@ Partition::Layout Partition::Compute(
     for (int a = 0; a < 3; ++a)
     {
       const int b = (a + 1) % 3, c = (a + 2) % 3;
+      std::vector<Box> slabs;
       for (int q = 0; q < ranks; ++q)
       {
-        const Box& o = this->Pieces[q];
-        if (q == r || o.IsEmpty())
+        const Box both = p.Intersect(this->Pieces[q]);
+        if (q != r && !both.IsEmpty() && both.Lo[a] > p.Lo[a] && both.Hi[a] == p.Hi[a])
+        {
+          slabs.push_back(both);
+        }
+      }
+      for (const Box& cut : slabs)
+      {
+        if (cut.Lo[a] >= this->Owned[r].Hi[a])
         {
           continue;
         }
-        const bool beside = o.Lo[b] < p.Hi[b] && p.Lo[b] < o.Hi[b] && o.Lo[c] < p.Hi[c] &&
-          p.Lo[c] < o.Hi[c];
-        if (beside && o.Lo[a] > p.Lo[a] && o.Lo[a] < this->Owned[r].Hi[a])
+        // Do the slabs starting at this plane cover the face? Cells of the grid that their
+        // edges make in the other two axes.
+        std::vector<int> eb = { p.Lo[b], p.Hi[b] }, ec = { p.Lo[c], p.Hi[c] };
+        for (const Box& s : slabs)
         {
-          this->Owned[r].Hi[a] = o.Lo[a];
+          if (s.Lo[a] == cut.Lo[a])
+          {
+            eb.insert(eb.end(), { s.Lo[b], s.Hi[b] });
+            ec.insert(ec.end(), { s.Lo[c], s.Hi[c] });
+          }
+        }
+        std::sort(eb.begin(), eb.end());
+        eb.erase(std::unique(eb.begin(), eb.end()), eb.end());
+        std::sort(ec.begin(), ec.end());
+        ec.erase(std::unique(ec.begin(), ec.end()), ec.end());
+        bool covered = true;
+        for (std::size_t u = 0; u + 1 < eb.size() && covered; ++u)
+        {
+          for (std::size_t v = 0; v + 1 < ec.size() && covered; ++v)
+          {
+            bool hit = false;
+            for (const Box& s : slabs)
+            {
+              hit = hit ||
+                (s.Lo[a] == cut.Lo[a] && s.Lo[b] <= eb[u] && eb[u + 1] <= s.Hi[b] &&
+                  s.Lo[c] <= ec[v] && ec[v + 1] <= s.Hi[c]);
+            }
+            covered = hit;
+          }
+        }
+        if (covered)
+        {
+          this->Owned[r].Hi[a] = cut.Lo[a];
         }
       }
     }

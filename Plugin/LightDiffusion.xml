@@ -198,6 +198,18 @@
           Convergence Tolerance is the relative residual.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="GhostLayers" command="SetGhostLayers" number_of_elements="1"
+                         default_values="1" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="1" max="64"/>
+        <Documentation>
+          Only when ParaView runs on several MPI ranks (pvserver or pvbatch under mpirun): each
+          rank iterates its own piece of the image and refreshes this many layers of ghost
+          points from its neighbours every this many iterations. The result is the same as a
+          serial run for any value; larger values send fewer, larger messages and repeat a
+          little work near piece boundaries (measured in Testing/Benchmarks/RESULTS.md). The
+          distributed run needs Solver = Time Stepping and Resolution Factor = Full.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="ResolutionFactor" command="SetResolutionFactor" number_of_elements="1" default_values="1">
         <EnumerationDomain name="enum">
           <Entry value="1" text="Full"/>
@@ -386,6 +398,7 @@
         <Property name="UseInitialFluence"/>
         <Property name="SelectInitialFluenceArray"/>
         <Property name="ComputeIrradiance"/>
+        <Property name="GhostLayers"/>
       </PropertyGroup>
       <PropertyGroup label="Device">
         <Property name="Backend"/>

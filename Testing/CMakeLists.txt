@@ -5,6 +5,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionDevices.cxx
   TestLightDiffusionFilter.cxx
   TestLightDiffusionOpticalModel.cxx
+  TestLightDiffusionPartition.cxx
   TestLightDiffusionRandomized.cxx
   TestLightDiffusionResolution.cxx
   TestLightDiffusionResume.cxx
@@ -36,6 +37,33 @@ if (LIGHTDIFFUSION_BUILD_PLUGIN)
     COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionPlugin.py"
             "$<TARGET_FILE:LightDiffusion>")
   set_tests_properties(Python.TestLightDiffusionPlugin PROPERTIES LABELS "python;plugin")
+endif ()
+
+# Distributed runs (pvbatch under mpirun) equal the serial result: the serial run writes the
+# reference, then 2, 3 and 4 ranks each compare their pieces with it.
+if (LIGHTDIFFUSION_BUILD_PLUGIN)
+  find_program(LIGHTDIFFUSION_PVBATCH pvbatch HINTS "${ParaView_PREFIX_PATH}/bin")
+  find_program(LIGHTDIFFUSION_MPIEXEC NAMES mpiexec mpirun)
+  if (LIGHTDIFFUSION_PVBATCH AND LIGHTDIFFUSION_MPIEXEC)
+    set(mpi_script "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionMPI.py")
+    set(mpi_refs "${CMAKE_CURRENT_BINARY_DIR}/mpi-reference")
+    add_test(NAME MPI.Serial
+      COMMAND "${LIGHTDIFFUSION_PVBATCH}" --symmetric "${mpi_script}" "$<TARGET_FILE:LightDiffusion>"
+              "${mpi_refs}" --write)
+    set_tests_properties(MPI.Serial PROPERTIES FIXTURES_SETUP MPIReference LABELS "mpi")
+    # Open MPI refuses to run as root, and more ranks than cores, unless told.
+    set(mpi_flags --allow-run-as-root --oversubscribe)
+    foreach (ranks 2 3 4)
+      add_test(NAME MPI.Ranks${ranks}
+        COMMAND "${LIGHTDIFFUSION_MPIEXEC}" ${mpi_flags} -np ${ranks}
+                "${LIGHTDIFFUSION_PVBATCH}" --symmetric "${mpi_script}" "$<TARGET_FILE:LightDiffusion>"
+                "${mpi_refs}")
+      set_tests_properties(MPI.Ranks${ranks} PROPERTIES
+        FIXTURES_REQUIRED MPIReference LABELS "mpi" TIMEOUT 300 RUN_SERIAL TRUE)
+    endforeach ()
+  else ()
+    message(WARNING "pvbatch or mpiexec not found: the MPI tests are not registered.")
+  endif ()
 endif ()
 
 # find_package(LightDiffusion) from an installed tree, in a downstream project.
