@@ -83,6 +83,7 @@ Partition::Layout Partition::Compute(
   this->Ghost = std::max(1, ghostLayers);
   this->Error.clear();
   this->Transfers.clear();
+  this->Refresh.clear();
   const int origin[3] = { whole[0], whole[2], whole[4] };
   this->Whole = Box::FromExtent(whole, origin);
   this->Pieces.assign(ranks, Box());
@@ -219,23 +220,28 @@ Partition::Layout Partition::Compute(
 
   // Peers in increasing order is this rank's part of the global pair order (0,1), (0,2), ...,
   // (1,2), ...: in each pair the lower rank sends first.
+  const Box& mine = this->Owned[rank];
   for (int q = 0; q < ranks; ++q)
   {
-    if (q == rank)
+    if (q == rank || mine.IsEmpty() || this->Owned[q].IsEmpty())
     {
       continue;
     }
-    const Box out = this->Owned[rank].Intersect(this->Local[q]);
-    const Box in = this->Owned[q].Intersect(this->Local[rank]);
-    const Transfer send{ q, out, true }, receive{ q, in, false };
+    const Box& theirs = this->Owned[q];
     const bool sendFirst = rank < q;
-    for (const Transfer& t : { sendFirst ? send : receive, sendFirst ? receive : send })
-    {
-      if (!t.Region.IsEmpty())
+    auto add = [&](std::vector<Transfer>& list, const Box& out, const Box& in) {
+      const Transfer send{ q, out, true }, receive{ q, in, false };
+      for (const Transfer& t : { sendFirst ? send : receive, sendFirst ? receive : send })
       {
-        this->Transfers.push_back(t);
+        if (!t.Region.IsEmpty())
+        {
+          list.push_back(t);
+        }
       }
-    }
+    };
+    add(this->Transfers, mine.Intersect(this->Local[q]), theirs.Intersect(this->Local[rank]));
+    add(this->Refresh, mine.Intersect(theirs.Grown(this->Ghost, this->Whole)),
+      theirs.Intersect(mine.Grown(this->Ghost, this->Whole)));
   }
   return Layout::Tiled;
 }

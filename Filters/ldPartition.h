@@ -13,7 +13,9 @@
  * sees correct neighbours). After the ghost layers are refreshed from their owners, the owned
  * points stay exact for GhostLayers steps: the errors that start at the box's faces (a wrong
  * boundary there, one-sided gradients of the scalars on the outermost layer) travel one point
- * per step. So the solver exchanges every GhostLayers steps.
+ * per step. So the solver exchanges every GhostLayers steps, and then only the GhostLayers
+ * layers next to the owned box (all ghost points once more after the last step, for the
+ * output and the irradiance).
  *
  * All boxes are half-open [Lo, Hi) in global point indices (the whole extent's lower corner is
  * 0). Messages are sent pair by pair in one global order (lower rank sends first), which cannot
@@ -86,15 +88,20 @@ public:
     Box Region;
     bool Send;
   };
-  /// This rank's messages in the deadlock-free global order.
+  /// This rank's messages in the deadlock-free global order: all of its ghost points (the
+  /// local box minus the owned one; after the last step, and for the input arrays).
   const std::vector<Transfer>& GetTransfers() const { return this->Transfers; }
+  /// The same for the ghost points within GhostLayers of the owned box: between steps only
+  /// those must be refreshed (the outer layers only feed points that are refreshed again
+  /// before they reach an owned point).
+  const std::vector<Transfer>& GetRefreshTransfers() const { return this->Refresh; }
 
 private:
   int Rank = 0;
   int Ghost = 1;
   Box Whole;
   std::vector<Box> Pieces, Owned, Local;
-  std::vector<Transfer> Transfers;
+  std::vector<Transfer> Transfers, Refresh;
   std::string Error;
 };
 

@@ -19,7 +19,7 @@ void Solver::SetDistribution(Distribution* distribution, const Box& sources, dou
   this->GlobalMaximum = globalMaximum;
 }
 
-bool Solver::ExchangeGhosts()
+bool Solver::ExchangeGhosts(bool all)
 {
   if (!this->Dist)
   {
@@ -34,7 +34,7 @@ bool Solver::ExchangeGhosts()
     active.Lo[a] = lo[a] + local.Lo[a];
     active.Hi[a] = hi[a] + local.Lo[a];
   }
-  if (!this->Dist->Exchange(*this, active))
+  if (!this->Dist->Exchange(*this, active, all))
   {
     if (this->Error.empty())
     {
@@ -190,7 +190,7 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
       }
       this->IterationsDone += n;
       s += n;
-      if (!this->ExchangeGhosts())
+      if (!this->ExchangeGhosts(false))
       {
         return false;
       }
@@ -233,7 +233,8 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
       break;
     }
   }
-  return true;
+  // Every ghost point, for the output and for a later continuation.
+  return done == 0 || this->ExchangeGhosts(true);
 }
 
 bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)

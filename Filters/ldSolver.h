@@ -106,9 +106,10 @@ public:
   virtual const Partition& GetPartition() const = 0;
   /// Sums `count` values over all ranks, in place; every rank must call it.
   virtual void SumAll(double* values, int count) = 0;
-  /// Refreshes the ghost points of the solver's current state from their owners. `active`
-  /// (global indices) bounds the points that may be non-zero: nothing outside it is sent.
-  virtual bool Exchange(Solver& solver, const Box& active) = 0;
+  /// Refreshes the ghost points of the solver's current state from their owners: those within
+  /// GhostLayers of the owned box, or all of them. `active` (global indices) bounds the points
+  /// that may be non-zero: nothing outside it is sent.
+  virtual bool Exchange(Solver& solver, const Box& active, bool all) = 0;
 };
 
 class LIGHTDIFFUSIONFILTERS_EXPORT Solver
@@ -209,7 +210,7 @@ protected:
   int IterationsDone = 0;
 
 private:
-  bool ExchangeGhosts();
+  bool ExchangeGhosts(bool all);
 
   Problem Scaled;
   Distribution* Dist = nullptr;

@@ -62,12 +62,12 @@ bool vtkLightDiffusionHalo::AllTrue(bool ok)
   return this->MinAll(ok ? 1.0 : 0.0) > 0.0;
 }
 
-bool vtkLightDiffusionHalo::Exchange(ld::Solver& solver, const ld::Box& active)
+bool vtkLightDiffusionHalo::Exchange(ld::Solver& solver, const ld::Box& active, bool all)
 {
   const ld::Partition& p = this->Parts;
   const ld::Box& local = p.GetLocal(p.GetRank());
   ++this->Exchanges;
-  for (const ld::Partition::Transfer& t : p.GetTransfers())
+  for (const ld::Partition::Transfer& t : all ? p.GetTransfers() : p.GetRefreshTransfers())
   {
     // Both sides cut the region by the same global active box, so they agree on its size.
     const ld::Box region = t.Region.Intersect(active);

@@ -28,7 +28,7 @@ public:
   ld::Partition& GetEditablePartition() { return this->Parts; }
   const ld::Partition& GetPartition() const override { return this->Parts; }
   void SumAll(double* values, int count) override;
-  bool Exchange(ld::Solver& solver, const ld::Box& active) override;
+  bool Exchange(ld::Solver& solver, const ld::Box& active, bool all) override;
 
   double MinAll(double value);
   double MaxAll(double value);
