@@ -21,6 +21,10 @@ Box Box::Intersect(const Box& o) const
 Box Box::Grown(int n, const Box& limit) const
 {
   Box b;
+  if (this->IsEmpty())
+  {
+    return b;
+  }
   for (int a = 0; a < 3; ++a)
   {
     b.Lo[a] = std::max(limit.Lo[a], this->Lo[a] - n);
@@ -174,6 +178,43 @@ Partition::Layout Partition::Compute(
       }
     }
   }
+  // ... and can give two ranks the same piece: the lower rank owns it.
+  for (int r = 0; r < ranks; ++r)
+  {
+    for (int q = 0; q < r; ++q)
+    {
+      const Box& p = this->Pieces[r];
+      const Box& o = this->Pieces[q];
+      if (!p.IsEmpty() && p.Contains(o) && o.Contains(p))
+      {
+        this->Owned[r] = Box();
+      }
+    }
+  }
+  // With more pieces than points along an axis, VTK nests a piece in the lower end of
+  // another (3 points split in 3: 0..0, 0..1, 1..2): the nested piece keeps its planes.
+  for (int r = 0; r < ranks; ++r)
+  {
+    const Box& p = this->Pieces[r];
+    for (int q = 0; q < ranks && !this->Owned[r].IsEmpty(); ++q)
+    {
+      const Box& o = this->Pieces[q];
+      if (q == r || o.IsEmpty() || !p.Contains(o) || o.Contains(p))
+      {
+        continue;
+      }
+      for (int a = 0; a < 3; ++a)
+      {
+        const int b = (a + 1) % 3, c = (a + 2) % 3;
+        if (o.Lo[a] == p.Lo[a] && o.Hi[a] < p.Hi[a] && o.Lo[b] == p.Lo[b] && o.Hi[b] == p.Hi[b] &&
+          o.Lo[c] == p.Lo[c] && o.Hi[c] == p.Hi[c])
+        {
+          this->Owned[r].Lo[a] = std::max(this->Owned[r].Lo[a], o.Hi[a]);
+          this->Owned[r].Hi[a] = std::max(this->Owned[r].Hi[a], this->Owned[r].Lo[a]);
+        }
+      }
+    }
+  }
   if (replicated)
   {
     this->Owned.assign(ranks, this->Whole);
@@ -211,6 +252,8 @@ Partition::Layout Partition::Compute(
   {
     if (this->Owned[r].IsEmpty())
     {
+      // A piece another rank owns (a duplicate): its values all come from the owners.
+      this->Local[r] = this->Pieces[r].Grown(2, this->Whole);
       continue;
     }
     this->Local[r] = this->Owned[r]
@@ -223,7 +266,7 @@ Partition::Layout Partition::Compute(
   const Box& mine = this->Owned[rank];
   for (int q = 0; q < ranks; ++q)
   {
-    if (q == rank || mine.IsEmpty() || this->Owned[q].IsEmpty())
+    if (q == rank)
     {
       continue;
     }
@@ -240,8 +283,11 @@ Partition::Layout Partition::Compute(
       }
     };
     add(this->Transfers, mine.Intersect(this->Local[q]), theirs.Intersect(this->Local[rank]));
-    add(this->Refresh, mine.Intersect(theirs.Grown(this->Ghost, this->Whole)),
-      theirs.Intersect(mine.Grown(this->Ghost, this->Whole)));
+    if (!mine.IsEmpty() && !theirs.IsEmpty())
+    {
+      add(this->Refresh, mine.Intersect(theirs.Grown(this->Ghost, this->Whole)),
+        theirs.Intersect(mine.Grown(this->Ghost, this->Whole)));
+    }
   }
   return Layout::Tiled;
 }

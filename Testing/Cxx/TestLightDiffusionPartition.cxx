@@ -24,7 +24,7 @@ int TestLightDiffusionPartition(int, char*[])
 {
   int failures = 0;
   const int wholes[][6] = { { 0, 36, 0, 28, 0, 22 }, { -5, 100, 3, 9, 0, 0 }, { 0, 0, 0, 63, 0, 40 },
-    { 10, 12, 0, 1, 0, 30 } };
+    { 10, 12, 0, 1, 0, 30 }, { 0, 2, 0, 1, 0, 0 }, { 0, 1, 0, 0, 0, 0 } };
   for (const auto& whole : wholes)
   {
     for (int ranks = 1; ranks <= 9; ++ranks)
@@ -83,6 +83,7 @@ int TestLightDiffusionPartition(int, char*[])
         {
           const ld::Box need = p.GetOwned(r).Grown(ghost + 1, all).Union(p.GetPiece(r).Grown(2, all));
           shortLocal += p.GetOwned(r).IsEmpty() ? 0 : !p.GetLocal(r).Contains(need);
+          shortLocal += !p.GetLocal(r).Contains(p.GetPiece(r));
         }
         int unmatched = 0;
         for (int r = 0; r < ranks && ranks > 1; ++r)

@@ -9,7 +9,8 @@ the output with the serial result. The volume (a Wavelet, 37 x 29 x 23 points) s
 unevenly for every N > 1. Cases: seeds that exist on one rank only; seeds on every plane
 through the middle (so some lie on piece boundaries), the same on all ranks; one source
 whose radius crosses pieces, with 3 ghost layers per exchange and the energy history; a run
-that stops on a convergence tolerance; the C++ backend.
+that stops on a convergence tolerance; the C++ backend; a 3 x 2 image, where ranks beyond
+the third get an empty piece.
 
 Expected: Fluence and Irradiance bit-identical to the serial run (every point is updated by
 the same arithmetic in the same order). Only the global sums of the history and of the
@@ -68,6 +69,9 @@ def cases(wavelet):
               AbsorptionMode="Albedo", Albedo=0.9)),
         ("reference", dict(points=[[25.5, 7.2, 6.6]], only_rank=0),
          dict(NumberOfIterations=80, Backend="C++ Reference", GhostLayers=2, ComputeHistory=1)),
+        # 3 x 2 points: with 3 or more ranks some get an empty piece and must still take part.
+        ("tiny", dict(points=[[1.0, 0.0, 0.0]]), dict(NumberOfIterations=10, ComputeHistory=1),
+         [0, 2, 0, 1, 0, 0]),
     ]
 
 
@@ -97,66 +101,78 @@ def history_table(table):
                      for r in range(table.GetNumberOfRows())])
 
 
+def compare(name, settings, wavelet, seeds, refdir, write):
+    algorithm, image, history = run(wavelet, seeds, settings)
+    path = os.path.join(refdir, name + ".vti")
+    iterations = image.GetFieldData().GetArray("LightDiffusionIterations").GetValue(0)
+    if write:
+        writer = vtkXMLImageDataWriter()
+        writer.SetInputData(image)
+        writer.SetDataModeToBinary()
+        writer.SetFileName(path)
+        writer.Write()
+        np.save(os.path.join(refdir, name + "-history.npy"), history_table(history))
+        np.save(os.path.join(refdir, name + "-iterations.npy"), np.array([iterations]))
+        print("wrote %s (%d iterations)" % (path, iterations), flush=True)
+        return
+
+    reader = vtkXMLImageDataReader()
+    reader.SetFileName(path)
+    reader.Update()
+    whole = reader.GetOutput()
+    nx, ny, nz = whole.GetDimensions()
+    ext = image.GetExtent()
+    mine = arrays(image) if image.GetNumberOfPoints() else \
+        {"Fluence": np.zeros(0), "Irradiance": np.zeros(0)}
+    ref = arrays(whole)
+    reported = image.GetFieldData().GetArray("LightDiffusionRanks")
+    reported = int(reported.GetValue(0)) if reported else 1
+    check(reported == ranks, "%s: ran on %d ranks (field data says %d)" % (name, ranks, reported))
+    expected_iterations = int(np.load(os.path.join(refdir, name + "-iterations.npy"))[0])
+    check(iterations == expected_iterations, "%s: %d iterations (serial %d)"
+          % (name, iterations, expected_iterations))
+    for array in ("Fluence", "Irradiance"):
+        comps = 1 if array == "Fluence" else 3
+        full = ref[array].reshape(nz, ny, nx, comps)
+        piece = full[ext[4]:ext[5] + 1, ext[2]:ext[3] + 1, ext[0]:ext[1] + 1].reshape(-1)
+        local = mine[array].reshape(-1).astype(piece.dtype)
+        same = local.shape == piece.shape and np.array_equal(local, piece)
+        scale = float(np.abs(full).max()) or 1.0
+        worst = (float(np.abs(local - piece).max()) / scale if local.size else 0.0) \
+            if local.shape == piece.shape else np.inf
+        check(same, "%s: %s on extent %s bit-identical to serial (max rel. diff %.3g, %d points)"
+              % (name, array, list(ext), worst, local.size // comps))
+    check(float(ref["Fluence"].max()) > 0.0, "%s: the serial fluence is not all zero" % name)
+    expected = np.load(os.path.join(refdir, name + "-history.npy"))
+    got = history_table(history)
+    if rank == 0:
+        # The OpenCL backend adds each row of its box in its own precision (fp32 here), and
+        # a rank's rows are shorter than the serial ones: sums agree to float rounding.
+        rtol = 1e-12 if settings.get("Backend") == "C++ Reference" else 1e-6
+        same_shape = got.shape == expected.shape
+        rel = float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), 1e-300))) \
+            if same_shape and got.size else 0.0
+        check(same_shape and rel <= rtol,
+              "%s: history on rank 0 (%d rows) equals the serial one (max rel. diff %.2g <= %g)"
+              % (name, len(got), rel, rtol))
+    else:
+        check(len(got) == 0, "%s: no history rows on rank %d (rank 0 holds them)" % (name, rank))
+
+
 def main(plugin, refdir, write):
     LoadPlugin(plugin, remote=False, ns=globals())
-    wavelet = Wavelet(WholeExtent=WHOLE)
     os.makedirs(refdir, exist_ok=True)
-    for name, seed_args, settings in cases(wavelet):
+    for case in cases(None):
+        name, seed_args, settings = case[:3]
+        wavelet = Wavelet(WholeExtent=case[3] if len(case) > 3 else WHOLE)
         seeds = seed_producer(**seed_args)
-        algorithm, image, history = run(wavelet, seeds, settings)
-        path = os.path.join(refdir, name + ".vti")
-        iterations = image.GetFieldData().GetArray("LightDiffusionIterations").GetValue(0)
-        if write:
-            writer = vtkXMLImageDataWriter()
-            writer.SetInputData(image)
-            writer.SetDataModeToBinary()
-            writer.SetFileName(path)
-            writer.Write()
-            np.save(os.path.join(refdir, name + "-history.npy"), history_table(history))
-            np.save(os.path.join(refdir, name + "-iterations.npy"), np.array([iterations]))
-            print("wrote %s (%d iterations)" % (path, iterations), flush=True)
-            continue
-
-        reader = vtkXMLImageDataReader()
-        reader.SetFileName(path)
-        reader.Update()
-        whole = reader.GetOutput()
-        nx, ny, nz = whole.GetDimensions()
-        ext = image.GetExtent()
-        mine = arrays(image)
-        ref = arrays(whole)
-        reported = image.GetFieldData().GetArray("LightDiffusionRanks")
-        reported = int(reported.GetValue(0)) if reported else 1
-        check(reported == ranks, "%s: ran on %d ranks (field data says %d)" % (name, ranks, reported))
-        expected_iterations = int(np.load(os.path.join(refdir, name + "-iterations.npy"))[0])
-        check(iterations == expected_iterations, "%s: %d iterations (serial %d)"
-              % (name, iterations, expected_iterations))
-        for array in ("Fluence", "Irradiance"):
-            comps = 1 if array == "Fluence" else 3
-            full = ref[array].reshape(nz, ny, nx, comps)
-            piece = full[ext[4]:ext[5] + 1, ext[2]:ext[3] + 1, ext[0]:ext[1] + 1].reshape(-1)
-            local = mine[array].reshape(-1)
-            same = local.shape == piece.shape and np.array_equal(local, piece)
-            scale = float(np.abs(full).max()) or 1.0
-            worst = float(np.abs(local - piece).max()) / scale if local.shape == piece.shape else np.inf
-            check(same, "%s: %s on extent %s bit-identical to serial (max rel. diff %.3g, %d points)"
-                  % (name, array, list(ext), worst, local.size // comps))
-        check(float(ref["Fluence"].max()) > 0.0, "%s: the serial fluence is not all zero" % name)
-        expected = np.load(os.path.join(refdir, name + "-history.npy"))
-        got = history_table(history)
-        if rank == 0:
-            # The OpenCL backend adds each row of its box in its own precision (fp32 here), and
-            # a rank's rows are shorter than the serial ones: sums agree to float rounding.
-            rtol = 1e-12 if settings.get("Backend") == "C++ Reference" else 1e-6
-            same_shape = got.shape == expected.shape
-            rel = float(np.max(np.abs(got - expected) / np.maximum(np.abs(expected), 1e-300))) \
-                if same_shape and got.size else 0.0
-            check(same_shape and rel <= rtol,
-                  "%s: history on rank 0 (%d rows) equals the serial one (max rel. diff %.2g <= %g)"
-                  % (name, len(got), rel, rtol))
-        else:
-            check(len(got) == 0, "%s: no history rows on rank %d (rank 0 holds them)" % (name, rank))
-        Delete(FindSource("LightDiffusionWithCustomSource1") or GetActiveSource())
+        try:
+            compare(name, settings, wavelet, seeds, refdir, write)
+        except Exception as e:  # a failed case must not leave the other ranks waiting
+            check(False, "%s: %s: %s" % (name, type(e).__name__, e))
+        for proxy in (FindSource("LightDiffusionWithCustomSource1"), seeds, wavelet):
+            if proxy:
+                Delete(proxy)
 
     # Every rank ends with the same verdict.
     mine = vtkIntArray()
