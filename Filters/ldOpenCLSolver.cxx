@@ -679,7 +679,7 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
       return false;
     }
     const char* names[CGKernelCount] = { "ld_apply", "ld_dot_rows", "ld_reduce_pairs", "ld_cg_xr",
-      "ld_cg_p", "ld_clamp" };
+      "ld_cg_p", "ld_clamp", "ld_dot_box" };
     for (int i = 0; i < CGKernelCount; ++i)
     {
       if (this->CG[i])
@@ -799,6 +799,71 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
         "clSetKernelArg(ld_reduce_pairs)") &&
       this->Launch(this->CG[ReducePairs], 1, &one, &one, "ld_reduce_pairs");
   };
+  // Distributed: the same sums over the owned points only, added over rows (in double) and
+  // ranks on the host, and written back to the scalar slots the update kernels read.
+  Distribution* dist = this->GetDistribution();
+  int olo[3], ohi[3];
+  this->OwnedBox(olo, ohi);
+  const cl_int obox[3] = { ohi[0] - olo[0], ohi[1] - olo[1], ohi[2] - olo[2] };
+  const std::size_t orows = static_cast<std::size_t>(obox[1]) * obox[2];
+  if (dist && !this->EnsureBuffer(this->CGPartial,
+                std::max<std::size_t>(2 * static_cast<std::size_t>(rows), 2 * orows + 2) * this->RealSize))
+  {
+    return false;
+  }
+  auto writeScalar = [&](cl_int slot, double v) {
+    const float fl = static_cast<float>(v);
+    const void* source = this->Real == Precision::Single ? static_cast<const void*>(&fl) : &v;
+    return this->Check(clEnqueueWriteBuffer(q, this->CGScalars.Mem, CL_TRUE, slot * rs, rs, source,
+                         0, nullptr, nullptr),
+      "clEnqueueWriteBuffer(scalars)");
+  };
+  auto dotOwned = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {
+    double sums[2] = { 0.0, 0.0 };
+    if (orows > 0 && obox[0] > 0)
+    {
+      const cl_int ints[8] = { nx, ny, olo[0], olo[1], olo[2], obox[0], obox[1], obox[2] };
+      const std::size_t g2[2] = { static_cast<std::size_t>(obox[1]), static_cast<std::size_t>(obox[2]) };
+      if (!this->SetArgs(this->CG[DotBox],
+            { { sizeof(cl_mem), &a }, { sizeof(cl_mem), &b }, { sizeof(cl_mem), &this->CGPartial.Mem },
+              { sizeof(cl_int), &ints[0] }, { sizeof(cl_int), &ints[1] }, { sizeof(cl_int), &ints[2] },
+              { sizeof(cl_int), &ints[3] }, { sizeof(cl_int), &ints[4] }, { sizeof(cl_int), &ints[5] },
+              { sizeof(cl_int), &ints[6] }, { sizeof(cl_int), &ints[7] }, { sizeof(cl_int), &weighted } },
+            "clSetKernelArg(ld_dot_box)") ||
+        !this->Launch(this->CG[DotBox], 2, g2, nullptr, "ld_dot_box"))
+      {
+        return false;
+      }
+      std::vector<char> raw(2 * orows * rs);
+      if (!this->Check(clEnqueueReadBuffer(q, this->CGPartial.Mem, CL_TRUE, 0, raw.size(), raw.data(),
+                         0, nullptr, nullptr),
+            "clEnqueueReadBuffer(partial sums)"))
+      {
+        return false;
+      }
+      for (std::size_t i = 0; i < 2 * orows; ++i)
+      {
+        sums[i & 1] += this->Real == Precision::Single
+          ? static_cast<double>(reinterpret_cast<const float*>(raw.data())[i])
+          : reinterpret_cast<const double*>(raw.data())[i];
+      }
+    }
+    dist->SumAll(sums, 2);
+    return writeScalar(slot0, sums[0]) && (slot1 < 0 || writeScalar(slot1, sums[1]));
+  };
+  auto anyDot = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {
+    return dist ? dotOwned(a, b, weighted, slot0, slot1) : dot(a, b, weighted, slot0, slot1);
+  };
+  auto exchangeP = [&]() {
+    if (!dist)
+    {
+      return true;
+    }
+    this->BoxTarget = this->CGP.Mem;
+    const bool ok = this->ExchangeGhosts(false, true);
+    this->BoxTarget = nullptr;
+    return ok;
+  };
   const cl_long count = static_cast<cl_long>(n);
   const std::size_t global = RoundUp(n, 256);
   auto updateP = [&](cl_int rzOld, cl_int rzNew, cl_int first) {
@@ -826,7 +891,7 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
 
   // Slots: 1 = p.Ap; 2, 3 = r.z of alternate iterations; 4 = r.r.
   double bb = 0.0;
-  if (!apply(x, this->CGQ.Mem, 1) || !dot(this->CGR.Mem, this->CGInvDiag.Mem, 1, 2, 4) ||
+  if (!apply(x, this->CGQ.Mem, 1) || !anyDot(this->CGR.Mem, this->CGInvDiag.Mem, 1, 2, 4) ||
     !updateP(2, 2, 1) || !readScalar(4, bb))
   {
     return false;
@@ -842,14 +907,15 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   for (int k = 0; k < options.MaxIterations; ++k)
   {
     const cl_int rzOld = 2 + (k & 1), rzNew = 2 + ((k + 1) & 1);
-    if (!apply(this->CGP.Mem, this->CGQ.Mem, 0) || !dot(this->CGP.Mem, this->CGQ.Mem, 0, 1, -1) ||
+    if (!exchangeP() || !apply(this->CGP.Mem, this->CGQ.Mem, 0) ||
+      !anyDot(this->CGP.Mem, this->CGQ.Mem, 0, 1, -1) ||
       !this->SetArgs(this->CG[UpdateXR],
         { { sizeof(cl_mem), &x }, { sizeof(cl_mem), &this->CGR.Mem }, { sizeof(cl_mem), &this->CGP.Mem },
           { sizeof(cl_mem), &this->CGQ.Mem }, { sizeof(cl_mem), &this->CGScalars.Mem },
           { sizeof(cl_int), &rzOld }, { sizeof(cl_long), &count } },
         "clSetKernelArg(ld_cg_xr)") ||
       !this->Launch(this->CG[UpdateXR], 1, &global, nullptr, "ld_cg_xr") ||
-      !dot(this->CGR.Mem, this->CGInvDiag.Mem, 1, rzNew, 4) || !updateP(rzOld, rzNew, 0))
+      !anyDot(this->CGR.Mem, this->CGInvDiag.Mem, 1, rzNew, 4) || !updateP(rzOld, rzNew, 0))
     {
       return false;
     }
@@ -867,7 +933,12 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
         result.Converged = true;
         break;
       }
-      if (options.Progress && options.Progress(k + 1))
+      double abort = options.Progress && options.Progress(k + 1) ? 1.0 : 0.0;
+      if (dist)
+      {
+        dist->SumAll(&abort, 1);
+      }
+      if (abort > 0.0)
       {
         result.Aborted = true;
         break;
@@ -957,7 +1028,8 @@ bool OpenCLSolver::ReadStateBox(const int lo[3], const int hi[3], double* out)
     this->BoxBytes.resize(count * this->RealSize);
     target = this->BoxBytes.data();
   }
-  if (!this->Check(clEnqueueReadBufferRect(this->CL->GetQueue(), this->Phi[this->Current].Mem,
+  if (!this->Check(clEnqueueReadBufferRect(this->CL->GetQueue(),
+                     this->BoxTarget ? this->BoxTarget : this->Phi[this->Current].Mem,
                      CL_TRUE, origin, host, region, pitch[0], pitch[1], region[0],
                      region[0] * region[1], target, 0, nullptr, nullptr),
         "clEnqueueReadBufferRect(ghost points)"))
@@ -994,7 +1066,8 @@ bool OpenCLSolver::WriteStateBox(const int lo[3], const int hi[3], const double*
     }
     source = this->BoxBytes.data();
   }
-  return this->Check(clEnqueueWriteBufferRect(this->CL->GetQueue(), this->Phi[this->Current].Mem,
+  return this->Check(clEnqueueWriteBufferRect(this->CL->GetQueue(),
+                       this->BoxTarget ? this->BoxTarget : this->Phi[this->Current].Mem,
                        CL_TRUE, origin, host, region, pitch[0], pitch[1], region[0],
                        region[0] * region[1], source, 0, nullptr, nullptr),
     "clEnqueueWriteBufferRect(ghost points)");

@@ -103,6 +103,8 @@ private:
   void BoxRect(const int lo[3], const int hi[3], std::size_t origin[3], std::size_t region[3],
     std::size_t pitch[2]) const;
   std::vector<char> BoxBytes;
+  /// What ReadStateBox/WriteStateBox address (the fluence unless a CG vector is exchanged).
+  cl_mem BoxTarget = nullptr;
 
   std::unique_ptr<OpenCLContext> CL;
   Precision Real = Precision::Single;
@@ -129,6 +131,7 @@ private:
     UpdateXR,
     UpdateP,
     Clamp,
+    DotBox,
     CGKernelCount
   };
   cl_kernel CG[CGKernelCount] = {};

@@ -21,7 +21,8 @@ bool ReferenceSolver::ReadStateBox(const int lo[3], const int hi[3], double* out
     for (int j = lo[1]; j < hi[1]; ++j)
     {
       const std::int64_t row = (static_cast<std::int64_t>(k) * n[1] + j) * n[0];
-      out = std::copy(this->Phi.begin() + row + lo[0], this->Phi.begin() + row + hi[0], out);
+      const std::vector<double>& v = this->BoxTarget ? *this->BoxTarget : this->Phi;
+      out = std::copy(v.begin() + row + lo[0], v.begin() + row + hi[0], out);
     }
   }
   return true;
@@ -36,7 +37,8 @@ bool ReferenceSolver::WriteStateBox(const int lo[3], const int hi[3], const doub
     for (int j = lo[1]; j < hi[1]; ++j)
     {
       const std::int64_t row = (static_cast<std::int64_t>(k) * n[1] + j) * n[0];
-      std::copy(in, in + width, this->Phi.begin() + row + lo[0]);
+      std::vector<double>& v = this->BoxTarget ? *this->BoxTarget : this->Phi;
+      std::copy(in, in + width, v.begin() + row + lo[0]);
       in += width;
     }
   }
@@ -207,14 +209,44 @@ bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyR
   std::fill(this->Phi.begin(), this->Phi.end(), 0.0);
   std::vector<double>& x = this->Phi;
   this->Apply(x, q, &diag);
+  // Distributed: sums over the owned points, added over the ranks; the direction's ghost
+  // points refreshed before each product (the rest of a ghost point's values are unused).
+  Distribution* dist = this->GetDistribution();
+  std::vector<char> mine(n, dist ? 0 : 1);
+  if (dist)
+  {
+    int lo[3], hi[3];
+    this->OwnedBox(lo, hi);
+    const int* nd = p.Dims;
+    for (int k = lo[2]; k < hi[2]; ++k)
+    {
+      for (int j = lo[1]; j < hi[1]; ++j)
+      {
+        const std::size_t row = (static_cast<std::size_t>(k) * nd[1] + j) * nd[0];
+        std::fill(mine.begin() + row + lo[0], mine.begin() + row + hi[0], 1);
+      }
+    }
+  }
+  auto global = [dist](double* v, int count) {
+    if (dist)
+    {
+      dist->SumAll(v, count);
+    }
+  };
   double bb = 0.0, rz = 0.0;
   for (std::size_t i = 0; i < n; ++i)
   {
     r[i] = b[i];
     z[i] = diag[i] > 0.0 ? r[i] / diag[i] : 0.0;
     d[i] = z[i];
-    bb += b[i] * b[i];
-    rz += r[i] * z[i];
+    bb += mine[i] ? b[i] * b[i] : 0.0;
+    rz += mine[i] ? r[i] * z[i] : 0.0;
+  }
+  {
+    double v[2] = { bb, rz };
+    global(v, 2);
+    bb = v[0];
+    rz = v[1];
   }
   const double bnorm = std::sqrt(bb);
   if (bnorm == 0.0)
@@ -226,12 +258,23 @@ bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyR
   const int interval = std::max(1, options.CheckInterval);
   for (int k = 1; k <= options.MaxIterations; ++k)
   {
+    if (dist)
+    {
+      this->BoxTarget = &d;
+      const bool ok = this->ExchangeGhosts(false, true);
+      this->BoxTarget = nullptr;
+      if (!ok)
+      {
+        return false;
+      }
+    }
     this->Apply(d, q, nullptr);
     double dq = 0.0;
     for (std::size_t i = 0; i < n; ++i)
     {
-      dq += d[i] * q[i];
+      dq += mine[i] ? d[i] * q[i] : 0.0;
     }
+    global(&dq, 1);
     const double alpha = dq > 0.0 ? rz / dq : 0.0;
     double rr = 0.0, rzNew = 0.0;
     for (std::size_t i = 0; i < n; ++i)
@@ -239,8 +282,14 @@ bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyR
       x[i] += alpha * d[i];
       r[i] -= alpha * q[i];
       z[i] = diag[i] > 0.0 ? r[i] / diag[i] : 0.0;
-      rr += r[i] * r[i];
-      rzNew += r[i] * z[i];
+      rr += mine[i] ? r[i] * r[i] : 0.0;
+      rzNew += mine[i] ? r[i] * z[i] : 0.0;
+    }
+    {
+      double v[2] = { rr, rzNew };
+      global(v, 2);
+      rr = v[0];
+      rzNew = v[1];
     }
     const double beta = rz > 0.0 ? rzNew / rz : 0.0;
     rz = rzNew;
@@ -255,7 +304,13 @@ bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyR
       result.Converged = true;
       break;
     }
-    if (k % interval == 0 && options.Progress && options.Progress(k))
+    double abort = 0.0;
+    if (k % interval == 0)
+    {
+      abort = options.Progress && options.Progress(k) ? 1.0 : 0.0;
+      global(&abort, 1);
+    }
+    if (abort > 0.0)
     {
       result.Aborted = true;
       break;

@@ -44,6 +44,8 @@ private:
   void Apply(const std::vector<double>& x, std::vector<double>& y, std::vector<double>* diag) const;
   std::vector<double> Phi;
   std::vector<double> Next;
+  /// What ReadStateBox/WriteStateBox address (Phi unless a CG vector is being exchanged).
+  std::vector<double>* BoxTarget = nullptr;
 };
 
 } // namespace ld

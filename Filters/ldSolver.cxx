@@ -19,14 +19,17 @@ void Solver::SetDistribution(Distribution* distribution, const Box& sources, dou
   this->GlobalMaximum = globalMaximum;
 }
 
-bool Solver::ExchangeGhosts(bool all)
+bool Solver::ExchangeGhosts(bool all, bool everywhere)
 {
   if (!this->Dist)
   {
     return true;
   }
-  int lo[3], hi[3];
-  this->ActiveBox(std::max(1, this->IterationsDone), lo, hi);
+  int lo[3] = { 0, 0, 0 }, hi[3] = { this->Scaled.Dims[0], this->Scaled.Dims[1], this->Scaled.Dims[2] };
+  if (!everywhere)
+  {
+    this->ActiveBox(std::max(1, this->IterationsDone), lo, hi);
+  }
   const Box& local = this->Dist->GetPartition().GetLocal(this->Dist->GetPartition().GetRank());
   Box active;
   for (int a = 0; a < 3; ++a)
@@ -140,6 +143,26 @@ void Solver::ActiveBox(int step, int lo[3], int hi[3]) const
   }
 }
 
+void Solver::OwnedBox(int lo[3], int hi[3]) const
+{
+  for (int a = 0; a < 3; ++a)
+  {
+    lo[a] = 0;
+    hi[a] = this->Scaled.Dims[a];
+  }
+  if (this->Dist)
+  {
+    const Partition& part = this->Dist->GetPartition();
+    const Box& local = part.GetLocal(part.GetRank());
+    const Box& owned = part.GetOwned(part.GetRank());
+    for (int a = 0; a < 3; ++a)
+    {
+      lo[a] = std::max(0, owned.Lo[a] - local.Lo[a]);
+      hi[a] = std::max(lo[a], std::min(hi[a], owned.Hi[a] - local.Lo[a]));
+    }
+  }
+}
+
 void Solver::MeasuredBox(int step, int lo[3], int hi[3]) const
 {
   this->ActiveBox(step, lo, hi);
@@ -242,11 +265,6 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
   result = SteadyResult();
   this->Error.clear();
   const Problem& p = this->Scaled;
-  if (this->Dist)
-  {
-    this->Error = "the steady-state solver runs on one process; under MPI use time stepping";
-    return false;
-  }
   if (p.EmissionKind != Emission::Continuous)
   {
     this->Error = "an impulse has no steady state; use continuous emission or time stepping";
@@ -263,18 +281,29 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
     this->Error = "the steady state does not depend on an initial fluence; switch it off";
     return false;
   }
+  double trapped = 0.0;
   for (const SourceVoxel& s : p.Sources)
   {
     // A source where light can neither spread nor be absorbed would grow without bound.
     const std::int64_t i = s.Index;
-    if (s.Rate > 0.0 && p.D(i) == 0.0 && p.Ka(i) == 0.0)
-    {
-      this->Error = "a source lies where D = 0 and Ka = 0: its light can go nowhere, so there "
-                    "is no steady state";
-      return false;
-    }
+    trapped += s.Rate > 0.0 && p.D(i) == 0.0 && p.Ka(i) == 0.0 ? 1.0 : 0.0;
+  }
+  if (this->Dist)
+  {
+    this->Dist->SumAll(&trapped, 1); // all ranks give up together
+  }
+  if (trapped > 0.0)
+  {
+    this->Error = "a source lies where D = 0 and Ka = 0: its light can go nowhere, so there "
+                  "is no steady state";
+    return false;
   }
   if (!this->RunConjugateGradient(options, result))
+  {
+    return false;
+  }
+  // Distributed, the backends leave the ghost points of the solution stale.
+  if (!this->ExchangeGhosts(true, true))
   {
     return false;
   }

@@ -195,6 +195,13 @@ protected:
   /// The active box after `step` restricted to the points this rank owns (all when serial):
   /// what measurements sum over, so that every point counts once over the ranks.
   void MeasuredBox(int step, int lo[3], int hi[3]) const;
+  /// The points this rank owns, in local indices (all when serial).
+  void OwnedBox(int lo[3], int hi[3]) const;
+  /// Null when serial.
+  Distribution* GetDistribution() const { return this->Dist; }
+  /// Refreshes the ghost points of the state that ReadStateBox and WriteStateBox address: the
+  /// GhostLayers next to the owned box, or all; within the active box, or everywhere.
+  bool ExchangeGhosts(bool all, bool everywhere = false);
 
 public:
   /// The problem being solved, with sources and initial fluence scaled to a unit maximum.
@@ -210,7 +217,6 @@ protected:
   int IterationsDone = 0;
 
 private:
-  bool ExchangeGhosts(bool all);
 
   Problem Scaled;
   Distribution* Dist = nullptr;

@@ -353,11 +353,10 @@ int vtkLightDiffusion::RequestData(
   }
   if (halo)
   {
-    if (this->Solver != SOLVER_TIME_STEPPING || this->ResolutionFactor > 1)
+    if (this->ResolutionFactor > 1)
     {
-      vtkErrorMacro("Running on several ranks needs Solver = Time Stepping and "
-                    "ResolutionFactor = 1 (the steady-state solver and the coarser grids run on "
-                    "one process): change them, or run serially.");
+      vtkErrorMacro("Running on several ranks needs ResolutionFactor = 1 (the coarser grids "
+                    "are solved on one process): change it, or run serially.");
       return 0;
     }
     vtkMultiProcessController* controller = this->Controller;

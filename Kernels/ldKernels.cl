@@ -481,3 +481,34 @@ __kernel void ld_energy_rows(__global const real* restrict before, __global cons
   partial[3 * r + 1] = absorbed;
   partial[3 * r + 2] = outflow;
 }
+
+// Distributed conjugate gradients: the sums of ld_dot_rows over the rows of one box (the
+// points a rank owns), one pair per row; the host adds them over rows and ranks.
+__kernel void ld_dot_box(__global const real* restrict a, __global const real* restrict b,
+  __global real* restrict partial, const int nx, const int ny, const int ox, const int oy,
+  const int oz, const int bx, const int by, const int bz, const int weighted)
+{
+  const int lj = get_global_id(0), lk = get_global_id(1);
+  if (lj >= by || lk >= bz)
+  {
+    return;
+  }
+  const long row = (long)ox + (long)(lj + oy) * nx + (long)(lk + oz) * nx * ny;
+  real s0 = (real)0, s1 = (real)0;
+  for (int i = 0; i < bx; ++i)
+  {
+    const real x = a[row + i];
+    if (weighted)
+    {
+      s0 += x * x * b[row + i];
+      s1 += x * x;
+    }
+    else
+    {
+      s0 += x * b[row + i];
+    }
+  }
+  const long r = lj + (long)lk * by;
+  partial[2 * r] = s0;
+  partial[2 * r + 1] = s1;
+}

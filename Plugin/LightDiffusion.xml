@@ -207,7 +207,8 @@
           points from its neighbours every this many iterations. The result is the same as a
           serial run for any value; larger values send fewer, larger messages and repeat a
           little work near piece boundaries (measured in Testing/Benchmarks/RESULTS.md). The
-          distributed run needs Solver = Time Stepping and Resolution Factor = Full.
+          distributed run needs Resolution Factor = Full; the steady-state solver exchanges one
+          layer per conjugate-gradient iteration.
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="ResolutionFactor" command="SetResolutionFactor" number_of_elements="1" default_values="1">

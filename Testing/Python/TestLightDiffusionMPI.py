@@ -9,11 +9,14 @@ the output with the serial result. The volume (a Wavelet, 37 x 29 x 23 points) s
 unevenly for every N > 1. Cases: seeds that exist on one rank only; seeds on every plane
 through the middle (so some lie on piece boundaries), the same on all ranks; one source
 whose radius crosses pieces, with 3 ghost layers per exchange and the energy history; a run
-that stops on a convergence tolerance; the C++ backend; a 3 x 2 image, where ranks beyond
+that stops on a convergence tolerance; the C++ backend; steady states (fp32, fp64, C++, seeds on
+one rank); a 3 x 2 image, where ranks beyond
 the third get an empty piece.
 
 Expected: Fluence and Irradiance bit-identical to the serial run (every point is updated by
-the same arithmetic in the same order). Only the global sums of the history and of the
+the same arithmetic in the same order), except for the fp32 steady state: conjugate gradients
+add their dot products over ranks in another order, so there relative L2 < 1e-6 (observed
+~1e-8; fp64 and the C++ backend, rounded to the float output, are bit-identical). Only the global sums of the history and of the
 convergence test are added in another order: they must agree to 1e-6 relative with OpenCL
 fp32 (partial sums per row in float) and 1e-12 with the C++ backend (double).
 """
@@ -69,6 +72,15 @@ def cases(wavelet):
               AbsorptionMode="Albedo", Albedo=0.9)),
         ("reference", dict(points=[[25.5, 7.2, 6.6]], only_rank=0),
          dict(NumberOfIterations=80, Backend="C++ Reference", GhostLayers=2, ComputeHistory=1)),
+        ("steady", dict(points=[[12.0, 15.0, 11.0], [27.0, 14.0, 12.0]]),
+         dict(Solver="Steady State", ConvergenceTolerance=1e-6, AbsorptionMode="Albedo",
+              Albedo=0.95)),
+        ("steady_fp64", dict(points=[[12.0, 15.0, 11.0]]),
+         dict(Solver="Steady State", ConvergenceTolerance=1e-9, Precision="Double",
+              AbsorptionMode="Albedo", Albedo=0.95)),
+        ("steady_reference", dict(points=[[20.0, 5.0, 11.0]], only_rank=-1),
+         dict(Solver="Steady State", ConvergenceTolerance=1e-9, Backend="C++ Reference",
+              AbsorptionMode="Albedo", Albedo=0.95)),
         # 3 x 2 points: with 3 or more ranks some get an empty piece and must still take part.
         ("tiny", dict(points=[[1.0, 0.0, 0.0]]), dict(NumberOfIterations=10, ComputeHistory=1),
          [0, 2, 0, 1, 0, 0]),
@@ -140,6 +152,14 @@ def compare(name, settings, wavelet, seeds, refdir, write):
         scale = float(np.abs(full).max()) or 1.0
         worst = (float(np.abs(local - piece).max()) / scale if local.size else 0.0) \
             if local.shape == piece.shape else np.inf
+        if name == "steady":
+            # fp32 conjugate gradients: the ranks add their dot products in another order, so
+            # the iterates differ by float rounding; the bound the issue sets is rel. L2 1e-6.
+            norm = float(np.linalg.norm(piece)) or 1.0
+            l2 = float(np.linalg.norm(local - piece)) / norm if local.shape == piece.shape else np.inf
+            check(l2 < 1e-6, "%s: %s on extent %s within rel. L2 %.3g < 1e-6 of serial (max %.3g)"
+                  % (name, array, list(ext), l2, worst))
+            continue
         check(same, "%s: %s on extent %s bit-identical to serial (max rel. diff %.3g, %d points)"
               % (name, array, list(ext), worst, local.size // comps))
     check(float(ref["Fluence"].max()) > 0.0, "%s: the serial fluence is not all zero" % name)
