@@ -63,7 +63,8 @@ struct vtkLightDiffusion::Internals
   int Factor = 1;        // resolution factor of the cached state
   int SolvedDims[3] = { 1, 1, 1 };
   vtkSmartPointer<vtkTable> History;
-  double BytesExchanged = 0.0; // by all ranks in the last execution
+  double BytesExchanged = 0.0;  // by all ranks in the last execution
+  double ExchangeSeconds = 0.0; // the slowest rank's time in exchanges
   // Distributed runs: the partition and the exchange, rebuilt when the pieces change.
   std::unique_ptr<vtkLightDiffusionHalo> Halo;
 };
@@ -1246,6 +1247,7 @@ int vtkLightDiffusion::RequestData(
     double totals[3] = { static_cast<double>(result.PointUpdates),
       static_cast<double>(this->LastStateBytes), static_cast<double>(halo->GetStateBytesSent()) };
     halo->SumAll(totals, 3);
+    this->Internal->ExchangeSeconds = halo->MaxAll(halo->GetExchangeSeconds());
     result.PointUpdates = static_cast<std::int64_t>(totals[0]);
     this->LastStateBytes = static_cast<vtkIdType>(totals[1]);
     this->Internal->BytesExchanged = totals[2];
@@ -1372,6 +1374,7 @@ int vtkLightDiffusion::RequestData(
     AddFieldValue(fd, "LightDiffusionRanks", this->LastNumberOfRanks);
     AddFieldValue(fd, "LightDiffusionGhostLayers", this->GhostLayers);
     AddFieldValue(fd, "LightDiffusionBytesExchanged", this->Internal->BytesExchanged);
+    AddFieldValue(fd, "LightDiffusionExchangeTime", this->Internal->ExchangeSeconds);
   }
   AddFieldValue(fd, "LightDiffusionIterations", result.Iterations);
   AddFieldValue(fd, "LightDiffusionTimeStep", dt);

@@ -5,6 +5,7 @@
 #include "vtkMultiProcessController.h"
 
 #include <algorithm>
+#include <chrono>
 
 namespace
 {
@@ -67,6 +68,13 @@ bool vtkLightDiffusionHalo::Exchange(ld::Solver& solver, const ld::Box& active, 
   const ld::Partition& p = this->Parts;
   const ld::Box& local = p.GetLocal(p.GetRank());
   ++this->Exchanges;
+  const auto start = std::chrono::steady_clock::now();
+  struct Clock
+  {
+    double& Total;
+    std::chrono::steady_clock::time_point Start;
+    ~Clock() { Total += std::chrono::duration<double>(std::chrono::steady_clock::now() - Start).count(); }
+  } clock{ this->Seconds, start };
   for (const ld::Partition::Transfer& t : all ? p.GetTransfers() : p.GetRefreshTransfers())
   {
     // Both sides cut the region by the same global active box, so they agree on its size.

@@ -44,7 +44,14 @@ public:
   /// Bytes this rank sent in ghost exchanges of the state, and how many exchanges ran.
   std::int64_t GetStateBytesSent() const { return this->StateBytes; }
   int GetExchanges() const { return this->Exchanges; }
-  void ResetCounters() { this->StateBytes = 0; this->Exchanges = 0; }
+  /// Wall time spent in state exchanges (device reads and writes, messages, waiting).
+  double GetExchangeSeconds() const { return this->Seconds; }
+  void ResetCounters()
+  {
+    this->StateBytes = 0;
+    this->Exchanges = 0;
+    this->Seconds = 0.0;
+  }
 
 private:
   vtkMultiProcessController* Controller;
@@ -52,6 +59,7 @@ private:
   std::vector<double> Buffer;
   std::int64_t StateBytes = 0;
   int Exchanges = 0;
+  double Seconds = 0.0;
 };
 
 #endif

@@ -61,6 +61,13 @@ if (LIGHTDIFFUSION_BUILD_PLUGIN)
       set_tests_properties(MPI.Ranks${ranks} PROPERTIES
         FIXTURES_REQUIRED MPIReference LABELS "mpi" TIMEOUT 300 RUN_SERIAL TRUE)
     endforeach ()
+    # The README's pvbatch example: the main job on 2 ranks, written as a .pvti.
+    add_test(NAME Examples.DistributedJob
+      COMMAND "${LIGHTDIFFUSION_MPIEXEC}" ${mpi_flags} -np 2 "${LIGHTDIFFUSION_PVBATCH}"
+              "${PROJECT_SOURCE_DIR}/Examples/distributed_job.py" --plugin "$<TARGET_FILE:LightDiffusion>"
+              --output "${CMAKE_CURRENT_BINARY_DIR}/distributed/fluence.pvti")
+    set_tests_properties(Examples.DistributedJob PROPERTIES LABELS "example;mpi" TIMEOUT 300
+      RUN_SERIAL TRUE PASS_REGULAR_EXPRESSION "on 2 rank\\(s\\): [0-9]+ CG iterations.*wrote .*fluence.pvti")
   else ()
     message(WARNING "pvbatch or mpiexec not found: the MPI tests are not registered.")
   endif ()

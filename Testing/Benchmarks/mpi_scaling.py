@@ -8,7 +8,7 @@ the volume so that the whole grid is active after a few iterations, it times run
 of one iteration without the set-up (medium, exchange of the input arrays, kernel build). The
 wall time is the slowest rank's (field data). Rank 0 prints one CSV row per ghost-layer count:
 ranks,size,ghost_layers,ms_per_iter_median,ms_min,ms_max,bytes_sent_per_iter_all_ranks,
-exchanges_per_iter,point_updates_per_iter
+exchanges_per_iter,point_updates_per_iter,exchange_ms_per_iter (slowest rank, median)
 """
 import statistics
 import sys
@@ -38,25 +38,27 @@ def main(plugin, size, ghosts, repeats):
     light.ComputeIrradiance = 0
     for g in ghosts:
         light.GhostLayers = g
-        per_iter, sent = [], None
+        per_iter, sent, exch = [], None, []
         for r in range(repeats + 1):
-            times = []
+            times, spent = [], []
             for iterations in (40, 240):
                 light.NumberOfIterations = iterations
                 light.UpdatePipeline()
                 image = light.GetClientSideObject().GetOutputDataObject(0)
                 times.append(field(image, "LightDiffusionWallTime"))
+                spent.append(field(image, "LightDiffusionExchangeTime"))
                 if iterations == 240:
                     exchanged = field(image, "LightDiffusionBytesExchanged")
                     updates = field(image, "LightDiffusionPointUpdates")
             if r > 0:  # the first round builds kernels and warms caches
                 per_iter.append((times[1] - times[0]) / 200.0 * 1e3)
+                exch.append((spent[1] - spent[0]) / 200.0 * 1e3)
             sent = exchanged / 240.0
         if rank == 0:
             exchanges = 1.0 / g if ranks > 1 else 0.0
-            print("%d,%d,%d,%.3f,%.3f,%.3f,%.0f,%.3f,%.0f" % (
+            print("%d,%d,%d,%.3f,%.3f,%.3f,%.0f,%.3f,%.0f,%.3f" % (
                 ranks, size, g, statistics.median(per_iter), min(per_iter), max(per_iter), sent,
-                exchanges, updates / 240.0), flush=True)
+                exchanges, updates / 240.0, statistics.median(exch)), flush=True)
 
 
 if __name__ == "__main__":

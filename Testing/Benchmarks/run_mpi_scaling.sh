@@ -14,7 +14,7 @@ out="$build/benchmarks"
 mkdir -p "$out"
 csv="$out/mpi-scaling.csv"
 script="$root/Testing/Benchmarks/mpi_scaling.py"
-echo "ranks,size,ghost_layers,ms_per_iter_median,ms_min,ms_max,bytes_sent_per_iter_all_ranks,exchanges_per_iter,point_updates_per_iter,pocl_threads_per_rank,load_before" > "$csv"
+echo "ranks,size,ghost_layers,ms_per_iter_median,ms_min,ms_max,bytes_sent_per_iter_all_ranks,exchanges_per_iter,point_updates_per_iter,exchange_ms_per_iter,pocl_threads_per_rank,load_before" > "$csv"
 run() {  # ranks threads ghosts
   local load
   load=$(cut -d' ' -f1 /proc/loadavg)
