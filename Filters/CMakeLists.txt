@@ -12,15 +12,18 @@ vtk_module_add_module(LightDiffusion::Filters
   CLASSES
     vtkLightDiffusion
   NOWRAP_CLASSES
+    ldAutoContrast
     ldCoarsening
     ldMedium
     ldOpenCLContext
     ldOpenCLSolver
     ldProblem
     ldReferenceSolver
+    ldRegion
     ldSolver
     ldTransferFunction
   SOURCES
+    vtkLightDiffusionRegions.cxx
     "${kernels_source}"
   PRIVATE_HEADERS
     "${kernels_header}")

@@ -1,0 +1,214 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ldAutoContrast.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ld
+{
+
+namespace
+{
+double Median(std::vector<double>& v)
+{
+  if (v.empty())
+  {
+    return 0.0;
+  }
+  auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+// |grad s| at point (i, j, k), central differences, one-sided on the faces (as ld::Medium).
+double GradientMagnitude(const double* s, const int dims[3], const double spacing[3], int i, int j, int k)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  const int idx[3] = { i, j, k };
+  const std::int64_t p = i + j * stride[1] + k * stride[2];
+  double g2 = 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (dims[a] < 2)
+    {
+      continue;
+    }
+    const std::int64_t lo = idx[a] > 0 ? p - stride[a] : p;
+    const std::int64_t hi = idx[a] < dims[a] - 1 ? p + stride[a] : p;
+    const double h = spacing[a] * static_cast<double>((hi - lo) / stride[a]);
+    const double g = (s[hi] - s[lo]) / h;
+    g2 += g * g;
+  }
+  return std::sqrt(g2);
+}
+}
+
+bool AutoContrast::Choose(const double* s, const int dims[3], const double spacing[3],
+  const std::vector<std::array<double, 3>>& seeds, double radius, double seedRadius, Estimate& est)
+{
+  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
+  if (!(radius > 0.0))
+  {
+    radius = 12.0 * hmin;
+  }
+  seedRadius = std::max(seedRadius, 1.01 * hmin);
+  const std::int64_t sy = dims[0], sz = static_cast<std::int64_t>(dims[0]) * dims[1];
+  // Every voxel within the radius of any seed, once.
+  std::vector<std::int64_t> ball, core;
+  for (const auto& c : seeds)
+  {
+    bool inside = true;
+    for (int a = 0; a < 3; ++a)
+    {
+      inside = inside && c[a] >= -0.5 && c[a] <= dims[a] - 0.5;
+    }
+    if (!inside)
+    {
+      continue;
+    }
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      const double reach = radius / spacing[a];
+      lo[a] = std::max(0, static_cast<int>(std::ceil(c[a] - reach)));
+      hi[a] = std::min(dims[a] - 1, static_cast<int>(std::floor(c[a] + reach)));
+    }
+    for (int k = lo[2]; k <= hi[2]; ++k)
+    {
+      for (int j = lo[1]; j <= hi[1]; ++j)
+      {
+        for (int i = lo[0]; i <= hi[0]; ++i)
+        {
+          const double dx = (i - c[0]) * spacing[0], dy = (j - c[1]) * spacing[1],
+                       dz = (k - c[2]) * spacing[2];
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          if (r2 <= radius * radius)
+          {
+            ball.push_back(i + j * sy + k * sz);
+          }
+          if (r2 <= seedRadius * seedRadius)
+          {
+            core.push_back(i + j * sy + k * sz);
+          }
+        }
+      }
+    }
+  }
+  std::sort(ball.begin(), ball.end());
+  ball.erase(std::unique(ball.begin(), ball.end()), ball.end());
+  std::sort(core.begin(), core.end());
+  core.erase(std::unique(core.begin(), core.end()), core.end());
+  if (ball.empty() || core.empty())
+  {
+    return false;
+  }
+  std::vector<double> g(ball.size());
+  for (std::size_t n = 0; n < ball.size(); ++n)
+  {
+    const std::int64_t p = ball[n];
+    const int i = static_cast<int>(p % sy), j = static_cast<int>((p / sy) % dims[1]),
+              k = static_cast<int>(p / sz);
+    g[n] = GradientMagnitude(s, dims, spacing, i, j, k);
+  }
+  std::vector<double> sorted = g;
+  std::sort(sorted.begin(), sorted.end());
+  const double gNoise = sorted[sorted.size() / 2];
+  const std::size_t top = std::min(sorted.size() - 1, static_cast<std::size_t>(0.9 * sorted.size()));
+  std::vector<double> upper(sorted.begin() + static_cast<std::ptrdiff_t>(top), sorted.end());
+  const double gEdge = Median(upper);
+  if (!(gEdge > 0.0))
+  {
+    return false;
+  }
+  // kappa = gNoise / 3: inside the structure D ~ 0.1 D0 (noise gradients), at walls
+  // D ~ (3 gNoise / gEdge)^2 D0 / 9... the ratio of the two is about (gNoise / gEdge)^2 for any
+  // kappa well below gNoise, so a smaller kappa only shortens the diffusion length inside.
+  const double kappa = (gNoise > 0.0 ? gNoise : 0.01 * gEdge) / 3.0;
+
+  std::vector<double> values;
+  values.reserve(core.size());
+  for (std::int64_t p : core)
+  {
+    values.push_back(s[p]);
+  }
+  const double seedValue = Median(values);
+  // The walls: the voxels of the ball whose gradient is at least the geometric mean of the
+  // noise and wall gradients. Every wall voxel lies between the structure and what surrounds
+  // it, so the median of their values is the partial-volume value of the nearest walls.
+  const double wall = std::sqrt(std::max(gNoise, 1e-12 * gEdge) * gEdge);
+  values.clear();
+  for (std::size_t n = 0; n < ball.size(); ++n)
+  {
+    if (g[n] >= wall)
+    {
+      values.push_back(s[ball[n]]);
+    }
+  }
+  const double edgeValue = values.empty() ? seedValue : Median(values);
+
+  est.Kappa = kappa;
+  est.NoiseGradient = gNoise;
+  est.EdgeGradient = gEdge;
+  est.WallGradient = wall;
+  est.SeedValue = seedValue;
+  est.EdgeValue = edgeValue;
+  est.Samples = static_cast<std::int64_t>(ball.size());
+  return true;
+}
+
+void AutoContrast::Absorption(const double* s, const int dims[3], const Estimate& est,
+  double kaInside, double kaOutside, std::vector<float>& ka)
+{
+  const std::int64_t n = static_cast<std::int64_t>(dims[0]) * dims[1] * dims[2];
+  // The value is read through a 3x3x3 median (clamped at the faces): noise would otherwise
+  // put absorbing holes inside a structure of low contrast, and a median keeps thin gaps.
+  std::vector<double> a(static_cast<std::size_t>(n));
+  {
+    double window[27];
+    for (int k = 0; k < dims[2]; ++k)
+    {
+      for (int j = 0; j < dims[1]; ++j)
+      {
+        for (int i = 0; i < dims[0]; ++i)
+        {
+          int m = 0;
+          for (int dk = -1; dk <= 1; ++dk)
+          {
+            const int kk = std::min(dims[2] - 1, std::max(0, k + dk));
+            for (int dj = -1; dj <= 1; ++dj)
+            {
+              const int jj = std::min(dims[1] - 1, std::max(0, j + dj));
+              for (int di = -1; di <= 1; ++di)
+              {
+                const int ii = std::min(dims[0] - 1, std::max(0, i + di));
+                window[m++] = s[ii + jj * static_cast<std::int64_t>(dims[0]) +
+                  kk * static_cast<std::int64_t>(dims[0]) * dims[1]];
+              }
+            }
+          }
+          std::nth_element(window, window + 13, window + 27);
+          a[i + j * static_cast<std::int64_t>(dims[0]) + k * static_cast<std::int64_t>(dims[0]) * dims[1]] =
+            window[13];
+        }
+      }
+    }
+  }
+  ka.resize(static_cast<std::size_t>(n));
+  const double w = std::abs(est.EdgeValue - est.SeedValue);
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    const double d = std::abs(a[i] - est.SeedValue);
+    double t;
+    if (!(w > 0.0))
+    {
+      t = d > 0.0 ? 1.0 : 0.0;
+    }
+    else
+    {
+      t = std::min(1.0, std::max(0.0, (d - w) / (0.5 * w)));
+    }
+    ka[i] = static_cast<float>(kaInside + t * (kaOutside - kaInside));
+  }
+}
+
+} // namespace ld

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   ld::AutoContrast
+ * @brief   Chooses the edge-stopping contrast kappa (and an absorption window) from the data
+ *          around the seeds.
+ *
+ * The paper's stated weakness is tuning (its Fig. 2c/2d): a kappa too large lets light cross
+ * the walls and flood the neighbours, one too small holds it back inside the structure it
+ * should fill. This class reads the scalar field in a ball around the seeds, where it sees
+ * both the inside of the seeded structure and its walls:
+ *
+ * - gNoise = the median of |grad s| over the ball: most of the ball is homogeneous (inside the
+ *   structure or around it), so this is the gradient of the noise;
+ * - gEdge = the median of |grad s| over the voxels above the 90th percentile: the walls;
+ * - kappa = gNoise / 3. The ratio of D inside (noise gradients) to D at the walls is about
+ *   (gEdge / gNoise)^2 for any kappa well below gNoise, so a kappa near the noise already
+ *   closes the walls as far as they can be closed; a smaller one only shortens the diffusion
+ *   length sqrt(D/Ka) inside the structure (the light stops short), a larger one opens the
+ *   walls (it overflows). Measured on the phantoms of Testing/Regions.
+ * - the walls: the voxels above sqrt(gNoise gEdge), the geometric mean of the two populations.
+ *
+ * It also estimates the seeded structure's value (the median of s within SeedRadius of the
+ * seeds) and the value at its walls (the median of s over the wall voxels), from which
+ * Absorption() builds an absorption field that is low for values like the seeded structure and
+ * high past its walls: light that leaks through a wall is then absorbed within about a voxel.
+ * VTK-free; the caller converts seeds to continuous voxel indices.
+ */
+#ifndef ldAutoContrast_h
+#define ldAutoContrast_h
+
+#include "LightDiffusionFiltersModule.h"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace ld
+{
+
+class LIGHTDIFFUSIONFILTERS_EXPORT AutoContrast
+{
+public:
+  struct Estimate
+  {
+    double Kappa = 0.0;       ///< chosen gradient contrast (scalar units per length)
+    double NoiseGradient = 0.0; ///< median |grad s| around the seeds
+    double EdgeGradient = 0.0;  ///< median |grad s| of the top decile around the seeds
+    double WallGradient = 0.0;  ///< sqrt(NoiseGradient EdgeGradient): voxels above are walls
+    double SeedValue = 0.0;   ///< median s within SeedRadius of the seeds
+    double EdgeValue = 0.0;   ///< median s over the wall voxels (|grad s| >= WallGradient)
+    std::int64_t Samples = 0; ///< voxels read
+  };
+
+  /**
+   * seeds: continuous voxel indices (0-based along each axis). radius: the neighbourhood, in
+   * world units (<= 0: 12 voxels of the smallest spacing). seedRadius: the ball giving the
+   * structure's value (world units; at least the nearest voxels). Returns false (and leaves
+   * est untouched) when no seed lies in the grid or the ball is homogeneous (no gradient).
+   */
+  static bool Choose(const double* scalars, const int dims[3], const double spacing[3],
+    const std::vector<std::array<double, 3>>& seeds, double radius, double seedRadius,
+    Estimate& est);
+
+  /**
+   * Ka per point: kaInside where |s - SeedValue| <= w, kaOutside where |s - SeedValue| >= 1.5 w
+   * (w = |EdgeValue - SeedValue|, the distance to the walls' partial-volume value), linear in
+   * between: the structure up to the middle of its walls keeps its light. The value is read
+   * through a 3x3x3 median, so that noise does not punch absorbing holes into it.
+   */
+  static void Absorption(const double* scalars, const int dims[3], const Estimate& est,
+    double kaInside, double kaOutside, std::vector<float>& ka);
+};
+
+} // namespace ld
+
+#endif
