@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkLightDiffusion.h"
 
+#include "ldAutoContrast.h"
 #include "ldCoarsening.h"
 #include "ldMedium.h"
 #include "ldOpenCLSolver.h"
@@ -147,6 +148,13 @@ int vtkLightDiffusion::GetNumberOfAbsorptionPoints() const
   return static_cast<int>(this->Internal->AbsorptionTF.GetNumberOfPoints());
 }
 
+void vtkLightDiffusion::CopyTransferFunctionsTo(vtkLightDiffusion* other)
+{
+  other->Internal->DiffusionTF = this->Internal->DiffusionTF;
+  other->Internal->AbsorptionTF = this->Internal->AbsorptionTF;
+  other->Modified();
+}
+
 int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
 {
   info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), port == 0 ? "vtkImageData" : "vtkPointSet");
@@ -244,6 +252,16 @@ vtkIdType CopyToDouble(vtkDataArray* array, std::vector<double>& out)
 int vtkLightDiffusion::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
+  // Regions and seed labels (vtkLightDiffusionRegions.cxx): with a seed label array, one inner
+  // run per label, assembled there; the solve below is then that of each inner run.
+  if (!this->CheckRegionSettings())
+  {
+    return 0;
+  }
+  if (!this->SeedLabelArray.empty())
+  {
+    return this->RequestDataPerLabel(inputVector, outputVector);
+  }
   const auto start = std::chrono::steady_clock::now();
   vtkImageData* input = vtkImageData::GetData(inputVector[0]);
   vtkPointSet* seeds = vtkPointSet::GetData(inputVector[1]);
@@ -318,7 +336,7 @@ int vtkLightDiffusion::RequestData(
   // it, the solver continues instead of starting again from tau = 0.
   std::vector<vtkMTimeType> key = { this->GetMTime(), seeds ? seeds->GetMTime() : 0 };
   const bool uses[4] = { this->DiffusionMode == DIFFUSION_GRADIENT ||
-      this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
+      this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION || this->AutomaticAbsorption ||
       this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
     this->DiffusionMode == DIFFUSION_ARRAY, this->AbsorptionMode == ABSORPTION_ARRAY,
     this->UseInitialFluence };
@@ -355,7 +373,7 @@ int vtkLightDiffusion::RequestData(
   this->Internal->Active = nullptr;
   // --- The medium -------------------------------------------------------------------------
   const bool needScalars = this->DiffusionMode == DIFFUSION_GRADIENT ||
-    this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
+    this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION || this->AutomaticAbsorption ||
     this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION;
   std::vector<double> scalars;
   if (needScalars)
@@ -433,6 +451,16 @@ int vtkLightDiffusion::RequestData(
                                              << "; it must be finite and >= 0.");
     return 0;
   }
+  this->LastGradientContrast = this->GradientContrast;
+  if ((this->AutomaticContrast && this->DiffusionMode == DIFFUSION_GRADIENT) ||
+    this->AutomaticAbsorption)
+  {
+    // Chooses kappa and the absorption window from the data around the seeds.
+    if (!this->ChooseAutomaticMedium(input, seeds, scalars.data()))
+    {
+      return 0;
+    }
+  }
   switch (this->DiffusionMode)
   {
     case DIFFUSION_CONSTANT:
@@ -446,7 +474,7 @@ int vtkLightDiffusion::RequestData(
         return 0;
       }
       ld::Medium::EdgeStopping(scalars.data(), problem.Dims, problem.Spacing,
-        this->DiffusionCoefficient, this->GradientContrast, problem.DField);
+        this->DiffusionCoefficient, this->LastGradientContrast, problem.DField);
       break;
     case DIFFUSION_TRANSFER_FUNCTION:
     {
@@ -470,6 +498,24 @@ int vtkLightDiffusion::RequestData(
       return 0;
   }
 
+  if (this->AutomaticAbsorption)
+  {
+    if (!IsFiniteNonNegative(this->AbsorptionCoefficient))
+    {
+      vtkErrorMacro("AbsorptionCoefficient is " << this->AbsorptionCoefficient
+                                                << "; it must be finite and >= 0.");
+      return 0;
+    }
+    const double hmin = std::min({ problem.Spacing[0], problem.Spacing[1], problem.Spacing[2] });
+    ld::AutoContrast::Estimate est;
+    est.SeedValue = this->LastSeedValue;
+    est.EdgeValue = this->LastEdgeValue;
+    problem.AbsorptionKind = ld::Absorption::Field;
+    ld::AutoContrast::Absorption(scalars.data(), problem.Dims, est, this->AbsorptionCoefficient,
+      std::max(this->AbsorptionCoefficient, 10.0 * this->DiffusionCoefficient / (hmin * hmin)),
+      problem.KaField);
+  }
+  else
   switch (this->AbsorptionMode)
   {
     case ABSORPTION_ALBEDO:
@@ -951,6 +997,12 @@ int vtkLightDiffusion::RequestData(
     output->GetPointData()->AddArray(irradiance);
     output->GetPointData()->SetActiveVectors("Irradiance");
   }
+  // Region of interest and its diagnostics (RegionThreshold > 0 only).
+  if (!this->AddRegionOutput(input, output, inputVector))
+  {
+    output->Initialize();
+    return 0;
+  }
 
   if (timed)
   {
@@ -1020,6 +1072,14 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ConvergenceCheckInterval: " << this->ConvergenceCheckInterval << "\n";
   os << indent << "ComputeIrradiance: " << this->ComputeIrradiance << "\n";
   os << indent << "UseInitialFluence: " << this->UseInitialFluence << "\n";
+  os << indent << "RegionThreshold: " << this->RegionThreshold << "\n";
+  os << indent << "RegionScale: " << this->RegionScale << "\n";
+  os << indent << "RegionDecades: " << this->RegionDecades << "\n";
+  os << indent << "AutomaticContrast: " << this->AutomaticContrast << "\n";
+  os << indent << "AutomaticAbsorption: " << this->AutomaticAbsorption << "\n";
+  os << indent << "AutomaticRadius: " << this->AutomaticRadius << "\n";
+  os << indent << "SeedLabelArray: \"" << this->SeedLabelArray << "\"\n";
+  os << indent << "LastGradientContrast: " << this->LastGradientContrast << "\n";
   os << indent << "LastIterations: " << this->LastIterations << "\n";
   os << indent << "LastTimeStep: " << this->LastTimeStep << "\n";
   os << indent << "LastStabilityLimit: " << this->LastStabilityLimit << "\n";

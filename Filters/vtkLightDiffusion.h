@@ -37,6 +37,9 @@
 #include "LightDiffusionFiltersModule.h"
 #include "vtkImageAlgorithm.h"
 
+class vtkImageData;
+class vtkPointSet;
+
 #include <memory>
 #include <string>
 
@@ -277,6 +280,63 @@ public:
   vtkBooleanMacro(ComputeHistory, bool);
   ///@}
 
+  ///@{
+  /// Region of interest (off by default: 0). With a threshold t in (0, 1], the output gets a
+  /// "Region" point array (unsigned char 0/1): the points whose normalised fluence reaches t,
+  /// and the field data LightDiffusionEdgeFlowFraction, ...OpenBoundaryFraction and
+  /// ...RegionAdvice (which way to turn the contrast; see ld::Region). Values outside [0, 1]
+  /// are refused.
+  vtkSetMacro(RegionThreshold, double);
+  vtkGetMacro(RegionThreshold, double);
+  ///@}
+
+  ///@{
+  /// How the fluence is normalised for the region: 0 linear (phi / max phi), 1 logarithmic
+  /// (default: 1 + log10(phi / max phi) / RegionDecades, clamped to [0, 1]).
+  vtkSetMacro(RegionScale, int);
+  vtkGetMacro(RegionScale, int);
+  vtkSetMacro(RegionDecades, double);
+  vtkGetMacro(RegionDecades, double);
+  ///@}
+
+  ///@{
+  /// Choose kappa (Gradient mode) from the data around the seeds instead of GradientContrast
+  /// (off by default; see ld::AutoContrast). The chosen value is in the field data
+  /// LightDiffusionGradientContrast and in GetLastGradientContrast().
+  vtkSetMacro(AutomaticContrast, bool);
+  vtkGetMacro(AutomaticContrast, bool);
+  vtkBooleanMacro(AutomaticContrast, bool);
+  ///@}
+
+  ///@{
+  /// Replace the absorption mode with a field chosen from the data around the seeds (off by
+  /// default): AbsorptionCoefficient for values like the seeded structure, D0 / h^2 (absorbed
+  /// within about a voxel) past the value of its walls, linear in between.
+  vtkSetMacro(AutomaticAbsorption, bool);
+  vtkGetMacro(AutomaticAbsorption, bool);
+  vtkBooleanMacro(AutomaticAbsorption, bool);
+  ///@}
+
+  ///@{
+  /// Radius (world units) of the neighbourhood of the seeds that the automatic choices read
+  /// (0, default: 12 voxels of the smallest spacing).
+  vtkSetMacro(AutomaticRadius, double);
+  vtkGetMacro(AutomaticRadius, double);
+  ///@}
+
+  ///@{
+  /// Name of an integer point array of the seeds (empty, default: none). When set, one
+  /// diffusion runs per distinct label (labels must be >= 1) and the output holds
+  /// "Fluence_<label>" per label, "Fluence" = their sum, and "DominantSeed" (int): the label
+  /// whose normalised fluence is the highest at each point, 0 where none reaches
+  /// RegionThreshold (or where no light arrives, when the threshold is off).
+  vtkSetStdStringFromCharMacro(SeedLabelArray);
+  vtkGetCharFromStdStringMacro(SeedLabelArray);
+  ///@}
+
+  /// The kappa used by the last execution (the chosen one with AutomaticContrast).
+  vtkGetMacro(LastGradientContrast, double);
+
   /// Times the solver was (re)started from tau = 0, and iterations it ran, since creation.
   vtkGetMacro(NumberOfSolverStarts, int);
   vtkGetMacro(TotalIterationsRun, vtkIdType);
@@ -310,6 +370,26 @@ protected:
   int RequestInformation(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
+
+  // Regions of interest, automatic medium and seed labels (vtkLightDiffusionRegions.cxx).
+  bool CheckRegionSettings();
+  int RequestDataPerLabel(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+  bool ChooseAutomaticMedium(vtkImageData* input, vtkPointSet* seeds, const double* scalars);
+  bool AddRegionOutput(vtkImageData* input, vtkImageData* output, vtkInformationVector** inputVector);
+  void CopySettingsTo(vtkLightDiffusion* other);
+  void CopyTransferFunctionsTo(vtkLightDiffusion* other);
+  double RegionThreshold = 0.0;
+  int RegionScale = 1;
+  double RegionDecades = 4.0;
+  bool AutomaticContrast = false;
+  bool AutomaticAbsorption = false;
+  double AutomaticRadius = 0.0;
+  std::string SeedLabelArray;
+  double LastGradientContrast = 0.0;
+  double LastSeedValue = 0.0;
+  double LastEdgeValue = 0.0;
+  double LastNoiseGradient = 0.0;
+  double LastEdgeGradient = 0.0;
 
   int Backend = BACKEND_OPENCL;
   std::string Device;

@@ -317,6 +317,82 @@
           stream lines). Off saves its memory and time.
         </Documentation>
       </IntVectorProperty>
+      <!-- automatic medium -->
+      <IntVectorProperty name="AutomaticContrast" command="SetAutomaticContrast" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Choose kappa (Gradient mode) from the data around the seeds instead of Gradient
+          Contrast: the geometric mean of the median gradient magnitude (the noise) and of the
+          median of the top decile (the walls) within Automatic Radius of the seeds, at least 3
+          times the noise gradient. The chosen value is in the output's field data
+          (LightDiffusionGradientContrast).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="1"/>
+        </Hints>
+      </IntVectorProperty>
+      <IntVectorProperty name="AutomaticAbsorption" command="SetAutomaticAbsorption" number_of_elements="1" default_values="0">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Replace the Absorption Mode with a field chosen from the data around the seeds: Ka is
+          the Absorption Coefficient for values like the seeded structure (the median within
+          Source Radius of the seeds) and D0/h^2 (light absorbed within about a voxel) past the
+          value of its walls (the median value of the high-gradient voxels near the seeds),
+          linear in between. Light that leaks through a wall then goes no further.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="AutomaticRadius" command="SetAutomaticRadius" number_of_elements="1"
+                            default_values="0" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Radius (world units) of the neighbourhood of the seeds read by Automatic Contrast and
+          Automatic Absorption; 0 takes 12 voxels of the smallest spacing. It should reach the
+          walls of the seeded structure.
+        </Documentation>
+      </DoubleVectorProperty>
+      <!-- region of interest -->
+      <DoubleVectorProperty name="RegionThreshold" command="SetRegionThreshold" number_of_elements="1" default_values="0">
+        <DoubleRangeDomain name="range" min="0" max="1"/>
+        <Documentation>
+          0 (default): no region. A value t in (0, 1]: add the point array Region (0/1), the
+          points whose normalised fluence reaches t, and diagnostics in the field data:
+          LightDiffusionEdgeFlowFraction (the share of the light flow that crosses edge faces,
+          where D is below D0/2), LightDiffusionOpenBoundaryFraction (the share of the
+          region's boundary that opens onto more of the seeded structure) and LightDiffusionRegionAdvice (which way to
+          turn Gradient Contrast).
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="RegionScale" command="SetRegionScale" number_of_elements="1" default_values="1">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Linear"/>
+          <Entry value="1" text="Logarithmic"/>
+        </EnumerationDomain>
+        <Documentation>
+          How the fluence is normalised before the threshold: Linear, phi / max(phi);
+          Logarithmic, 1 + log10(phi / max(phi)) / Region Decades, clamped to [0, 1].
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RegionThreshold" value="0" inverse="1"/>
+        </Hints>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="RegionDecades" command="SetRegionDecades" number_of_elements="1"
+                            default_values="4" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>Decades of fluence below the maximum that the logarithmic scale maps to [0, 1] (> 0).</Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RegionScale" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <StringVectorProperty name="SeedLabelArray" command="SetSeedLabelArray" number_of_elements="1"
+                            default_values="" panel_visibility="advanced">
+        <Documentation>
+          Name of an integer point array of the seeds (empty: none). When set, one diffusion
+          runs per distinct label (labels >= 1), and the output holds Fluence_label for each
+          label, Fluence (their sum) and DominantSeed: the label with the highest normalised
+          fluence at each point, 0 where none reaches Region Threshold (where no light arrives,
+          when the threshold is 0). Region is then the union. Each label costs about one more run.
+        </Documentation>
+      </StringVectorProperty>
       <!-- device -->
       <IntVectorProperty name="Backend" command="SetBackend" number_of_elements="1" default_values="0" panel_visibility="advanced">
         <EnumerationDomain name="enum">
@@ -370,6 +446,15 @@
         <Property name="AbsorptionCoefficient"/>
         <Property name="AbsorptionTransferFunction"/>
         <Property name="SelectAbsorptionArray"/>
+        <Property name="AutomaticContrast"/>
+        <Property name="AutomaticAbsorption"/>
+        <Property name="AutomaticRadius"/>
+      </PropertyGroup>
+      <PropertyGroup label="Region">
+        <Property name="RegionThreshold"/>
+        <Property name="RegionScale"/>
+        <Property name="RegionDecades"/>
+        <Property name="SeedLabelArray"/>
       </PropertyGroup>
       <PropertyGroup label="Solver">
         <Property name="Solver"/>
