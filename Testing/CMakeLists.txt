@@ -6,6 +6,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionFilter.cxx
   TestLightDiffusionOpticalModel.cxx
   TestLightDiffusionRandomized.cxx
+  TestLightDiffusionRegions.cxx
   TestLightDiffusionResolution.cxx
   TestLightDiffusionResume.cxx
   TestLightDiffusionTime.cxx
