@@ -28,6 +28,7 @@ foreach (test_file IN LISTS lightdiffusion_cxx_tests)
   add_test(NAME "Cxx.${test_name}" COMMAND LightDiffusionCxxTests "${test_name}")
   set_tests_properties("Cxx.${test_name}" PROPERTIES SKIP_RETURN_CODE 125 LABELS "cxx")
 endforeach ()
+set_property(TEST Cxx.TestLightDiffusionRegions APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionBackends APPEND PROPERTY LABELS opencl)
 
 # The plugin in pvpython, through paraview.simple.
@@ -37,6 +38,11 @@ if (LIGHTDIFFUSION_BUILD_PLUGIN)
     COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionPlugin.py"
             "$<TARGET_FILE:LightDiffusion>")
   set_tests_properties(Python.TestLightDiffusionPlugin PROPERTIES LABELS "python;plugin")
+  # Regions on phantoms with ground truth (Testing/Regions), DominantSeed, automatic contrast.
+  add_test(NAME Python.TestLightDiffusionRegions
+    COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionRegions.py"
+            "$<TARGET_FILE:LightDiffusion>" "${CMAKE_CURRENT_BINARY_DIR}/regions-test")
+  set_tests_properties(Python.TestLightDiffusionRegions PROPERTIES LABELS "python;plugin;regions" TIMEOUT 600)
 endif ()
 
 # find_package(LightDiffusion) from an installed tree, in a downstream project.

@@ -1,0 +1,90 @@
+"""Regions of interest on phantoms with ground truth, through paraview.simple.
+
+    pvpython TestLightDiffusionRegions.py PLUGIN WORK_DIR
+
+Generates two phantoms of Testing/Regions/make_phantoms.py (their Label volume is the
+independent reference) and checks, with the settings of the benchmark (REGIONS.md):
+  - Region: Dice >= 0.9 and leak <= 0.05 against the seeded tube (tube-vessel, touching-same);
+  - DominantSeed with one seed label per tube separates the two touching tubes (Dice >= 0.9 each);
+  - AutomaticContrast avoids both failure modes where a fixed kappa fails: kappa = 400 overflows
+    (leak >= 0.15, advice "overflow"), kappa = 1 stops short (Dice <= 0.7, leak <= 0.02), the
+    automatic one does neither (Dice >= 0.9, leak <= 0.05, advice "ok").
+"""
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(os.path.dirname(HERE), "Regions"))
+
+import numpy as np  # noqa: E402
+
+import ld_regions  # noqa: E402
+import make_phantoms  # noqa: E402
+
+failures = []
+SETTINGS = {"Solver": "Steady State", "AutomaticContrast": 1, "AutomaticAbsorption": 1, "SourceRadius": 2.0,
+            "ConvergenceTolerance": 1e-4, "ComputeIrradiance": 0, "BoundaryCondition": "Reflective",
+            "RegionThreshold": 0.2, "RegionScale": "Logarithmic", "RegionDecades": 4.0}
+
+
+def check(ok, what):
+    print(("ok  : " if ok else "FAIL: ") + what)
+    if not ok:
+        failures.append(what)
+
+
+def overlap(pred, truth):
+    p, t = pred > 0, truth > 0
+    return 2.0 * (p & t).sum() / (p.sum() + t.sum()), (p & ~t).sum() / max(1, p.sum())
+
+
+def main(plugin, work):
+    os.makedirs(work, exist_ok=True)
+    ld_regions.LoadPlugin(plugin, remote=False, ns=vars(ld_regions))
+    import subprocess
+    subprocess.run([sys.executable if os.path.basename(sys.executable).startswith("python") else "/usr/bin/python3",
+                    os.path.join(os.path.dirname(HERE), "Regions", "make_phantoms.py"), work,
+                    "--only", "tube-vessel", "touching-same"], check=True)
+    import json
+    with open(os.path.join(work, "phantoms.json")) as f:
+        info = json.load(f)
+    readers = {}
+
+    def run(name, settings, seeds=None, labels=None):
+        path = os.path.join(work, name + ".vti")
+        mask = os.path.join(work, "%s-mask.npy" % name)
+        out = ld_regions.run_job({"volume": path, "seeds": seeds or info[name]["seeds"], "labels": labels,
+                                  "settings": settings, "mask": mask, "repeat": 1}, readers)
+        return np.load(mask), out
+
+    for name in ("tube-vessel", "touching-same"):
+        truth = make_phantoms.read_vti(os.path.join(work, name + ".vti"))[0]["Label"]
+        region, out = run(name, SETTINGS)
+        dice, leak = overlap(region, truth == 1)
+        check(dice >= 0.9 and leak <= 0.05, "%s: Region Dice %.3f >= 0.9, leak %.3f <= 0.05 (kappa %.1f)"
+              % (name, dice, leak, out["kappa"]))
+        check(out["advice"].startswith("ok"), "%s: advice with the automatic kappa is ok: %s" % (name, out["advice"]))
+
+    name = "touching-same"
+    truth = make_phantoms.read_vti(os.path.join(work, name + ".vti"))[0]["Label"]
+    dominant, out = run(name, SETTINGS, seeds=info[name]["seeds"] + [info[name]["second_seed"]], labels=[1, 2])
+    for label in (1, 2):
+        dice, leak = overlap(dominant == label, truth == label)
+        check(dice >= 0.9, "two labels: DominantSeed == %d against tube %d: Dice %.3f >= 0.9 (leak %.3f)"
+              % (label, label, dice, leak))
+
+    over, out = run(name, dict(SETTINGS, AutomaticContrast=0, GradientContrast=400.0))
+    dice, leak = overlap(over, truth == 1)
+    check(leak >= 0.15 and out["advice"].startswith("overflow"),
+          "kappa 400 overflows: leak %.3f >= 0.15, advice \"%s\"" % (leak, out["advice"]))
+    short, out = run(name, dict(SETTINGS, AutomaticContrast=0, GradientContrast=1.0))
+    dice, leak = overlap(short, truth == 1)
+    check(dice <= 0.7 and leak <= 0.02, "kappa 1 stops short: Dice %.3f <= 0.7, leak %.3f <= 0.02 (advice \"%s\")"
+          % (dice, leak, out["advice"]))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1], sys.argv[2])
+    print("%d failure(s)" % len(failures))
+    sys.stdout.flush()
+    os._exit(1 if failures else 0)
