@@ -310,8 +310,8 @@ public:
 
   ///@{
   /// Replace the absorption mode with a field chosen from the data around the seeds (off by
-  /// default): AbsorptionCoefficient for values like the seeded structure, D0 / h^2 (absorbed
-  /// within about a voxel) past the value of its walls, linear in between.
+  /// default): AbsorptionCoefficient for values like the seeded structure, 10 D0 / h^2 (absorbed
+  /// within a fraction of a voxel) past the value of its walls, linear in between.
   vtkSetMacro(AutomaticAbsorption, bool);
   vtkGetMacro(AutomaticAbsorption, bool);
   vtkBooleanMacro(AutomaticAbsorption, bool);
@@ -390,6 +390,12 @@ protected:
   double LastEdgeValue = 0.0;
   double LastNoiseGradient = 0.0;
   double LastEdgeGradient = 0.0;
+  // The inner filter of the per-label runs, kept so its OpenCL context and kernels are reused.
+  struct InnerDeleter
+  {
+    void operator()(vtkLightDiffusion* inner) const;
+  };
+  std::unique_ptr<vtkLightDiffusion, InnerDeleter> LabelRunner;
 
   int Backend = BACKEND_OPENCL;
   std::string Device;

@@ -93,6 +93,11 @@ vtkDataArray* MediumScalars(vtkImageData* input, vtkDataArray* selected)
 }
 }
 
+void vtkLightDiffusion::InnerDeleter::operator()(vtkLightDiffusion* inner) const
+{
+  inner->Delete();
+}
+
 bool vtkLightDiffusion::CheckRegionSettings()
 {
   if (!(std::isfinite(this->RegionThreshold) && this->RegionThreshold >= 0.0 &&
@@ -381,11 +386,24 @@ int vtkLightDiffusion::RequestDataPerLabel(
     return 0;
   }
 
-  vtkNew<vtkLightDiffusion> inner;
+  if (!this->LabelRunner)
+  {
+    this->LabelRunner.reset(vtkLightDiffusion::New());
+  }
+  vtkLightDiffusion* inner = this->LabelRunner.get();
   this->CopySettingsTo(inner);
   vtkNew<vtkImageData> image;
   image->ShallowCopy(input);
   inner->SetInputData(0, image);
+  struct Release // drop the inner filter's references to this request's data on every return
+  {
+    vtkLightDiffusion* Inner;
+    ~Release()
+    {
+      this->Inner->SetInputData(0, nullptr);
+      this->Inner->SetInputData(1, nullptr);
+    }
+  } release{ inner };
   const vtkIdType n = input->GetNumberOfPoints();
   std::vector<double> sum(static_cast<std::size_t>(n), 0.0), irradiance;
   if (this->ComputeIrradiance)

@@ -336,7 +336,7 @@
         <Documentation>
           Replace the Absorption Mode with a field chosen from the data around the seeds: Ka is
           the Absorption Coefficient for values like the seeded structure (the median within
-          Source Radius of the seeds) and D0/h^2 (light absorbed within about a voxel) past the
+          Source Radius of the seeds) and 10 D0/h^2 (light absorbed within a fraction of a voxel) past the
           value of its walls (the median value of the high-gradient voxels near the seeds),
           linear in between. Light that leaks through a wall then goes no further.
         </Documentation>
