@@ -12,6 +12,7 @@ vtk_module_add_module(LightDiffusion::Filters
   CLASSES
     vtkLightDiffusion
   NOWRAP_CLASSES
+    ldAutoContrast
     ldCoarsening
     ldMedium
     ldOpenCLContext
@@ -19,10 +20,12 @@ vtk_module_add_module(LightDiffusion::Filters
     ldPartition
     ldProblem
     ldReferenceSolver
+    ldRegion
     ldSolver
     ldTransferFunction
     vtkLightDiffusionHalo
   SOURCES
+    vtkLightDiffusionRegions.cxx
     "${kernels_source}"
   PRIVATE_HEADERS
     "${kernels_header}")
