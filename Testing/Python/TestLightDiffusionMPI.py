@@ -194,6 +194,21 @@ def main(plugin, refdir, write):
             if proxy:
                 Delete(proxy)
 
+    if ranks > 1 and not write:
+        # Computed from one rank's data, so refused on several, on every rank, without a hang.
+        wavelet = Wavelet(WholeExtent=WHOLE)
+        seeds = seed_producer([[18.0, 14.0, 11.0]])
+        light = LightDiffusionWithCustomSource(Input=wavelet, SeedSource=seeds)
+        light.Scalars = ["POINTS", "RTData"]
+        light.NumberOfIterations = 5
+        light.RegionThreshold = 0.5
+        light.UpdatePipeline()
+        image = light.GetClientSideObject().GetOutputDataObject(0)
+        check(image.GetNumberOfPoints() == 0 or image.GetPointData().GetArray("Fluence") is None,
+              "RegionThreshold on %d ranks: refused (no output), and every rank got here" % ranks)
+        for proxy in (light, seeds, wavelet):
+            Delete(proxy)
+
     # Every rank ends with the same verdict.
     mine = vtkIntArray()
     mine.InsertNextValue(len(failures))
