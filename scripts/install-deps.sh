@@ -7,7 +7,7 @@ pkgs=(
   cmake g++ make git
   paraview paraview-dev python3-paraview python3-numpy
   pocl-opencl-icd ocl-icd-opencl-dev opencl-headers clinfo
-  xvfb xauth libqt5opengl5-dev valgrind
+  xvfb xauth libqt5opengl5-dev valgrind openmpi-bin
   qtbase5-dev qttools5-dev libqt5svg5-dev libqt5x11extras5-dev qtxmlpatterns5-dev-tools
   libhdf5-openmpi-dev libnetcdf-dev libgdal-dev libxml2-dev libjsoncpp-dev libglew-dev
   libfreetype-dev libexpat1-dev libtiff-dev libpng-dev libjpeg-dev liblz4-dev liblzma-dev
