@@ -9,7 +9,7 @@ the output with the serial result. The volume (a Wavelet, 37 x 29 x 23 points) s
 unevenly for every N > 1. Cases: seeds that exist on one rank only; seeds on every plane
 through the middle (so some lie on piece boundaries), the same on all ranks; one source
 whose radius crosses pieces, with 3 ghost layers per exchange and the energy history; a run
-that stops on a convergence tolerance; the C++ backend; steady states (fp32, fp64, C++, seeds on
+that stops on a convergence tolerance; the C++ backend; time steps (frames 30, 60, 90, each continuing the last); steady states (fp32, fp64, C++, seeds on
 one rank); a 3 x 2 image, where ranks beyond
 the third get an empty piece.
 
@@ -81,6 +81,9 @@ def cases(wavelet):
         ("steady_reference", dict(points=[[20.0, 5.0, 11.0]], only_rank=-1),
          dict(Solver="Steady State", ConvergenceTolerance=1e-9, Backend="C++ Reference",
               AbsorptionMode="Albedo", Albedo=0.95)),
+        ("frames", dict(points=[[30.0, 20.0, 5.0]], only_rank=-1),
+         dict(NumberOfIterations=90, IterationsPerTimeStep=30, frames=[30.0, 60.0, 90.0],
+              ComputeHistory=1)),
         # 3 x 2 points: with 3 or more ranks some get an empty piece and must still take part.
         ("tiny", dict(points=[[1.0, 0.0, 0.0]]), dict(NumberOfIterations=10, ComputeHistory=1),
          [0, 2, 0, 1, 0, 0]),
@@ -92,9 +95,13 @@ def run(wavelet, seeds, settings):
     light.Scalars = ["POINTS", "RTData"]
     light.GradientContrast = 8.0
     light.ConvergenceTolerance = 0.0
+    frames = settings.get("frames")
     for name, value in settings.items():
-        setattr(light, name, value)
-    light.UpdatePipeline()
+        if name != "frames":
+            setattr(light, name, value)
+    # Time steps: each later frame continues from the cached state of the one before.
+    for t in frames or [None]:
+        light.UpdatePipeline() if t is None else light.UpdatePipeline(t)
     algorithm = light.GetClientSideObject()
     image = algorithm.GetOutputDataObject(0)
     history = algorithm.GetOutputDataObject(1)
