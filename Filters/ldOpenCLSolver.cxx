@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <vector>
 
@@ -21,6 +22,73 @@ namespace
 std::size_t RoundUp(std::size_t v, std::size_t m)
 {
   return (v + m - 1) / m * m;
+}
+
+// IEEE binary16 from a double, rounded to nearest even or (truncate) toward zero. Exact
+// power-of-two scaling and nearbyint/trunc keep it obviously correct; speed is not critical
+// (once per upload). Subnormal halves (down to 2^-24) are kept; NaN becomes a quiet NaN.
+std::uint16_t ToHalf(double v, bool truncate)
+{
+  const std::uint16_t sign = std::signbit(v) ? 0x8000 : 0;
+  const double a = std::fabs(v);
+  if (std::isnan(v))
+  {
+    return 0x7e00;
+  }
+  if (a == 0.0)
+  {
+    return sign;
+  }
+  int e = 0;
+  std::frexp(a, &e); // a = f 2^e, f in [0.5, 1)
+  e -= 1;            // a = g 2^e, g in [1, 2)
+  auto round = [truncate](double x) { return truncate ? std::trunc(x) : std::nearbyint(x); };
+  if (e < -14)
+  {
+    // Subnormal: a multiple of 2^-24 (1024 is the smallest normal, whose bits are the same).
+    return static_cast<std::uint16_t>(sign | static_cast<std::uint16_t>(round(std::ldexp(a, 24))));
+  }
+  double m = round(std::ldexp(a, 10 - e)); // in [1024, 2048]
+  if (m >= 2048.0)
+  {
+    m = 1024.0;
+    ++e;
+  }
+  if (e > 15)
+  {
+    return static_cast<std::uint16_t>(sign | (truncate && std::isfinite(a) ? 0x7bff : 0x7c00));
+  }
+  return static_cast<std::uint16_t>(
+    sign | ((e + 15) << 10) | (static_cast<std::uint16_t>(m) - 1024));
+}
+
+double FromHalf(std::uint16_t h)
+{
+  const int e = (h >> 10) & 0x1f, m = h & 0x3ff;
+  const double s = (h & 0x8000) ? -1.0 : 1.0;
+  if (e == 0)
+  {
+    return s * std::ldexp(static_cast<double>(m), -24);
+  }
+  if (e == 31)
+  {
+    return m ? std::nan("") : s * HUGE_VAL;
+  }
+  return s * std::ldexp(static_cast<double>(1024 + m), e - 25);
+}
+
+// The largest finite value of a field (1 when there is none), by which half storage divides it.
+double FieldScale(const std::vector<float>& v)
+{
+  double m = 0.0;
+  for (float x : v)
+  {
+    if (std::isfinite(x))
+    {
+      m = std::max(m, static_cast<double>(x));
+    }
+  }
+  return m > 0.0 ? m : 1.0;
 }
 
 // x is the fastest axis: a long x run per work-group lets PoCL vectorise along it.
@@ -114,6 +182,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   }
   this->Real = precision;
   this->RealSize = precision == Precision::Double ? sizeof(double) : sizeof(float);
+  this->StoreSize = precision == Precision::Half ? 2 : this->RealSize;
   return true;
 }
 
@@ -197,7 +266,7 @@ std::uint64_t OpenCLSolver::RequiredBytes(const Problem& p) const
   std::uint64_t fields = 2; // the two fluence buffers
   fields += p.HasDField() ? 1 : 0;
   fields += p.AbsorptionKind == Absorption::Field ? 1 : 0;
-  return n * fields * this->RealSize +
+  return n * fields * this->StoreSize +
     p.Sources.size() * (sizeof(cl_long) + this->RealSize);
 }
 
@@ -213,7 +282,7 @@ bool OpenCLSolver::Initialize()
     const std::uint64_t need = this->RequiredBytes(p);
     const OpenCLDeviceInfo& dev = this->CL->GetDevice();
     const std::uint64_t limit = this->MemoryLimit > 0 ? this->MemoryLimit : dev.GlobalMemory;
-    const std::uint64_t field = static_cast<std::uint64_t>(p.NumberOfPoints()) * this->RealSize;
+    const std::uint64_t field = static_cast<std::uint64_t>(p.NumberOfPoints()) * this->StoreSize;
     if (need > limit || field > dev.MaxAllocation)
     {
       std::ostringstream os;
@@ -234,6 +303,7 @@ bool OpenCLSolver::Initialize()
   }
   std::ostringstream opts;
   opts << "-DLD_DOUBLE=" << (this->Real == Precision::Double ? 1 : 0)
+       << " -DLD_HALF=" << (this->Real == Precision::Half ? 1 : 0)
        << " -DLD_D_FIELD=" << (dfield ? 1 : 0) << " -DLD_KA_MODE=" << kaMode
        << " -DLD_VACUUM=" << (p.BoundaryKind == Boundary::Vacuum ? 1 : 0)
        << " -cl-denorms-are-zero";
@@ -274,11 +344,27 @@ bool OpenCLSolver::Initialize()
   {
     this->ReleaseBuffer(*b);
   }
-  // Converts a host field to the device's real type and uploads it.
-  auto uploadField = [&](Buffer& b, const std::vector<float>& v) {
+  // Half storage divides D and Ka by their maxima, so that both lie in [0, 1] (half's largest
+  // value is 65504, its smallest normal 6.1e-5); the sources and the initial fluence are
+  // already scaled to a unit maximum by SetProblem.
+  this->DScale = this->Real == Precision::Half && dfield ? FieldScale(p.DField) : 1.0;
+  this->KaScale = this->Real == Precision::Half && kaMode == 3 ? FieldScale(p.KaField) : 1.0;
+  // Converts a host field to the device's storage type (divided by scale) and uploads it.
+  // truncate rounds toward zero: used for D, so that the stored D never exceeds the D from
+  // which the stability limit was computed.
+  auto uploadField = [&](Buffer& b, const std::vector<float>& v, double scale, bool truncate) {
     if (this->Real == Precision::Single)
     {
       return this->Upload(b, v.data(), v.size() * sizeof(float));
+    }
+    if (this->Real == Precision::Half)
+    {
+      std::vector<std::uint16_t> h(v.size());
+      for (std::size_t i = 0; i < v.size(); ++i)
+      {
+        h[i] = ToHalf(static_cast<double>(v[i]) / scale, truncate);
+      }
+      return this->Upload(b, h.data(), h.size() * sizeof(std::uint16_t));
     }
     const std::vector<double> d(v.begin(), v.end());
     return this->Upload(b, d.data(), d.size() * sizeof(double));
@@ -288,14 +374,14 @@ bool OpenCLSolver::Initialize()
     Buffer& buffer = this->Phi[b];
     if (b == 0 && !p.InitialFluence.empty())
     {
-      if (!uploadField(buffer, p.InitialFluence))
+      if (!uploadField(buffer, p.InitialFluence, 1.0, false))
       {
         return false;
       }
     }
-    else if (!this->EnsureBuffer(buffer, n * this->RealSize) ||
-      !this->Check(clEnqueueFillBuffer(q, buffer.Mem, &zero, this->RealSize, 0,
-                     n * this->RealSize, 0, nullptr, nullptr),
+    else if (!this->EnsureBuffer(buffer, n * this->StoreSize) ||
+      !this->Check(clEnqueueFillBuffer(q, buffer.Mem, &zero, this->StoreSize, 0,
+                     n * this->StoreSize, 0, nullptr, nullptr),
         "clEnqueueFillBuffer"))
     {
       return false;
@@ -304,7 +390,7 @@ bool OpenCLSolver::Initialize()
   this->Current = 0;
   if (dfield)
   {
-    if (!uploadField(this->DBuffer, p.DField))
+    if (!uploadField(this->DBuffer, p.DField, this->DScale, true))
     {
       return false;
     }
@@ -315,7 +401,7 @@ bool OpenCLSolver::Initialize()
   }
   if (kaMode == 3)
   {
-    if (!uploadField(this->KaBuffer, p.KaField))
+    if (!uploadField(this->KaBuffer, p.KaField, this->KaScale, false))
     {
       return false;
     }
@@ -337,7 +423,7 @@ bool OpenCLSolver::Initialize()
       value[s] = impulse ? p.Sources[s].Rate : this->GetSourceIncrements()[s];
     }
     bool ok = this->Upload(this->SourceIndex, idx.data(), ns * sizeof(cl_long));
-    if (this->Real == Precision::Single)
+    if (this->Real != Precision::Double)
     {
       const std::vector<float> f(value.begin(), value.end());
       ok = ok && this->Upload(this->SourceValue, f.data(), ns * sizeof(float));
@@ -378,9 +464,9 @@ bool OpenCLSolver::Initialize()
   this->UseRows = this->KernelChoice == KernelShape::Rows;
   if (this->UseRows)
   {
-    const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->RealSize;
+    const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->StoreSize;
     if (!this->EnsureBuffer(this->ZeroRow, rowBytes) ||
-      !this->Check(clEnqueueFillBuffer(q, this->ZeroRow.Mem, &zero, this->RealSize, 0, rowBytes, 0,
+      !this->Check(clEnqueueFillBuffer(q, this->ZeroRow.Mem, &zero, this->StoreSize, 0, rowBytes, 0,
                      nullptr, nullptr),
         "clEnqueueFillBuffer"))
     {
@@ -404,10 +490,17 @@ bool OpenCLSolver::SetCommonKernels()
     (p.AbsorptionKind == Absorption::Constant ||
       (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()));
   const double ka = constantKa ? p.Ka(0) : 0.0;
+  // Half storage: the kernels see D / DScale and Ka / KaScale. The face D is homogeneous of
+  // degree 1 in the two D values, so multiplying dt/h^2 by DScale restores every flux (and
+  // the vacuum wall terms, dt/h^2 D_i); the albedo term D/(D + kalb) needs kalb / DScale, and
+  // the Ka field term dt Ka needs dt KaScale. Both neighbours of a face read the same stored
+  // D, so fluxes stay exactly antisymmetric: the scheme is the fp32 scheme for a medium
+  // rounded (toward zero) to half, stepped with half-rounded fluence.
+  const double ds = this->DScale;
   const double scalars[7] = { p.DConstant, 1.0 / (1.0 + dt * ka),
-    p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 : 0.0, dt,
-    dt * p.InverseSpacingSquared(0), dt * p.InverseSpacingSquared(1),
-    dt * p.InverseSpacingSquared(2) };
+    p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 / ds : 0.0,
+    dt * this->KaScale, dt * ds * p.InverseSpacingSquared(0),
+    dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
   cl_int err = CL_SUCCESS;
   for (cl_kernel k : { this->StepKernel, this->RowKernel })
   {
@@ -415,7 +508,7 @@ bool OpenCLSolver::SetCommonKernels()
     err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
     for (int i = 0; i < 7; ++i)
     {
-      if (this->Real == Precision::Single)
+      if (this->Real != Precision::Double)
       {
         const float f = static_cast<float>(scalars[i]);
         err |= clSetKernelArg(k, 4 + i, sizeof(float), &f);
@@ -521,6 +614,21 @@ void OpenCLSolver::OperatorScalars(double values[6]) const
   }
 }
 
+void OpenCLSolver::StorageScalars(double values[6]) const
+{
+  // See SetCommonKernels: half storage holds D / DScale and Ka / KaScale.
+  this->OperatorScalars(values);
+  if (this->Real == Precision::Half && this->GetProblem().AbsorptionKind == Absorption::Field)
+  {
+    values[1] = this->KaScale; // ld_absorption's field mode multiplies by ka0
+  }
+  values[2] /= this->DScale;
+  for (int a = 3; a < 6; ++a)
+  {
+    values[a] *= this->DScale;
+  }
+}
+
 bool OpenCLSolver::ReadPartials(std::size_t count, std::vector<double>& out)
 {
   out.resize(count);
@@ -559,14 +667,14 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
     return false;
   }
   double values[6];
-  this->OperatorScalars(values);
+  this->StorageScalars(values);
   const std::size_t rs = this->RealSize;
   float f[6];
   const void* real[6];
   for (int i = 0; i < 6; ++i)
   {
     f[i] = static_cast<float>(values[i]);
-    real[i] = this->Real == Precision::Single ? static_cast<const void*>(&f[i]) : &values[i];
+    real[i] = this->Real != Precision::Double ? static_cast<const void*>(&f[i]) : &values[i];
   }
   const cl_mem before = this->Phi[1 - this->Current].Mem, after = this->Phi[this->Current].Mem;
   const cl_mem dmem = this->DBuffer.Mem, kamem = this->KaBuffer.Mem;
@@ -669,6 +777,14 @@ bool OpenCLSolver::Launch(cl_kernel k, unsigned int dims, const std::size_t* glo
 
 bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
 {
+  if (this->Real == Precision::Half)
+  {
+    // CG's residual must fall far below half's 2^-11 relative precision, and its vectors
+    // would double the memory that half storage saves.
+    this->Error = "the steady-state solver needs single or double precision; half storage is "
+                  "for time stepping (choose Precision = Single, or the time-stepping solver)";
+    return false;
+  }
   const Problem& p = this->GetProblem();
   cl_command_queue q = this->CL->GetQueue();
   if (this->CGOptions != this->ProgramOptions)
@@ -886,7 +1002,7 @@ bool OpenCLSolver::ReadState(T* out, double scale)
   const std::size_t n = static_cast<std::size_t>(this->GetProblem().NumberOfPoints());
   cl_command_queue q = this->CL->GetQueue();
   cl_mem phi = this->Phi[this->Current].Mem;
-  if (sizeof(T) == this->RealSize)
+  if (sizeof(T) == this->StoreSize && this->Real != Precision::Half)
   {
     // Same type: read straight into the output, then scale in place.
     if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, 0, n * sizeof(T), out, 0, nullptr,
@@ -906,12 +1022,13 @@ bool OpenCLSolver::ReadState(T* out, double scale)
   }
   // Another type: convert slice by slice, so the host never holds a second full-size copy.
   const std::size_t slice = std::size_t(1) << 20;
-  std::vector<char> tmp(std::min(n, slice) * this->RealSize);
+  const std::size_t ss = this->StoreSize;
+  std::vector<char> tmp(std::min(n, slice) * ss);
   for (std::size_t first = 0; first < n; first += slice)
   {
     const std::size_t count = std::min(slice, n - first);
-    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, first * this->RealSize,
-                       count * this->RealSize, tmp.data(), 0, nullptr, nullptr),
+    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, first * ss, count * ss, tmp.data(), 0,
+                       nullptr, nullptr),
           "clEnqueueReadBuffer(fluence)"))
     {
       return false;
@@ -920,6 +1037,8 @@ bool OpenCLSolver::ReadState(T* out, double scale)
     {
       const double v = this->Real == Precision::Double
         ? reinterpret_cast<const double*>(tmp.data())[i]
+        : this->Real == Precision::Half
+        ? FromHalf(reinterpret_cast<const std::uint16_t*>(tmp.data())[i])
         : static_cast<double>(reinterpret_cast<const float*>(tmp.data())[i]);
       out[first + i] = static_cast<T>(scale * v);
     }
@@ -952,8 +1071,10 @@ bool OpenCLSolver::ReadIrradiance(float* out, double scale)
   err |= clSetKernelArg(k, 2, sizeof(cl_mem), &this->Scratch.Mem);
   for (int a = 0; a < 4; ++a)
   {
-    const double v = a == 0 ? p.DConstant : (p.Dims[a - 1] > 1 ? 1.0 / p.Spacing[a - 1] : 0.0);
-    if (this->Real == Precision::Single)
+    // Half storage: D / DScale is stored, and the flux is linear in the face D.
+    const double v =
+      a == 0 ? p.DConstant : (p.Dims[a - 1] > 1 ? this->DScale / p.Spacing[a - 1] : 0.0);
+    if (this->Real != Precision::Double)
     {
       const float f = static_cast<float>(v);
       err |= clSetKernelArg(k, 3 + a, sizeof(float), &f);

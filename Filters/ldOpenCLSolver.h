@@ -3,7 +3,8 @@
  * @class   ld::OpenCLSolver
  * @brief   The OpenCL backend (PoCL on the CPU, or any OpenCL GPU).
  *
- * Device memory holds exactly what the scene needs: two fluence buffers (ping-pong), a D
+ * Device memory holds exactly what the scene needs (per point: 4 bytes per field in single
+ * precision, 8 in double, 2 with half storage): two fluence buffers (ping-pong), a D
  * buffer only when D varies, a Ka buffer only when Ka is a per-point field (Ka from the albedo
  * is computed from D in the kernel), and a few bytes per source voxel. Buffers, kernels and
  * programs are kept across SetProblem calls while the grid and the scene's shape do not change.
@@ -30,10 +31,14 @@ namespace ld
 class LIGHTDIFFUSIONFILTERS_EXPORT OpenCLSolver : public Solver
 {
 public:
+  /// Half stores the per-point fields (fluence, D, Ka) as IEEE half and computes in single
+  /// precision: 2 bytes per field and point instead of 4. Time stepping only: the steady-state
+  /// solver refuses it (its vectors need more than half's 11 bits).
   enum class Precision : int
   {
     Single = 0,
-    Double = 1
+    Double = 1,
+    Half = 2
   };
 
   OpenCLSolver();
@@ -100,7 +105,15 @@ private:
 
   std::unique_ptr<OpenCLContext> CL;
   Precision Real = Precision::Single;
+  /// Bytes of the arithmetic type (scalars, sums) and of a stored per-point value.
   std::size_t RealSize = 4;
+  std::size_t StoreSize = 4;
+  /// Half storage holds D / DScale and Ka / KaScale (the maxima), so that both fit half's range;
+  /// the scales are folded into the kernels' scalar arguments. 1 otherwise.
+  double DScale = 1.0;
+  double KaScale = 1.0;
+  /// Scalars of the steady operator (OperatorScalars) as the kernels need them for this storage.
+  void StorageScalars(double values[6]) const;
   std::string ProgramOptions;
   cl_kernel StepKernel = nullptr;
   cl_kernel RowKernel = nullptr;

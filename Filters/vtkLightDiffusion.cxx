@@ -710,7 +710,8 @@ int vtkLightDiffusion::RequestData(
       }
       const auto precision = this->Precision == PRECISION_DOUBLE
         ? ld::OpenCLSolver::Precision::Double
-        : ld::OpenCLSolver::Precision::Single;
+        : this->Precision == PRECISION_HALF ? ld::OpenCLSolver::Precision::Half
+                                            : ld::OpenCLSolver::Precision::Single;
       if (!this->Internal->OpenCL->Configure(this->Device, precision))
       {
         vtkErrorMacro("OpenCL: " << this->Internal->OpenCL->GetError());
@@ -738,6 +739,13 @@ int vtkLightDiffusion::RequestData(
       this->Internal->Reference.reset(new ld::ReferenceSolver);
     }
     solver = this->Internal->Reference.get();
+  }
+  if (this->Precision == PRECISION_HALF && solver == this->Internal->Reference.get())
+  {
+    // The reference backend is the test oracle and stays double only; computing more
+    // accurately than asked for is a safe fallback, but the memory saving is not there.
+    vtkWarningMacro("Precision is Half (storage), which only the OpenCL backend has; the C++ "
+                    "reference backend computes in double precision (8 bytes per field and voxel).");
   }
   this->LastBackend = solver->GetBackendName();
   this->LastDevice = solver->GetDeviceName();

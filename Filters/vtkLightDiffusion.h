@@ -55,7 +55,9 @@ public:
   enum PrecisionType
   {
     PRECISION_SINGLE = 0,
-    PRECISION_DOUBLE = 1
+    PRECISION_DOUBLE = 1,
+    /// Fluence, D and Ka stored as IEEE half (2 bytes), arithmetic in single precision.
+    PRECISION_HALF = 2
   };
   enum DiffusionModeType
   {
@@ -118,6 +120,11 @@ public:
 
   ///@{
   /// Arithmetic and storage precision of the OpenCL backend (double needs cl_khr_fp64).
+  /// PRECISION_HALF stores the per-point fields as half (2 bytes each; arithmetic in single):
+  /// about 3 significant digits (relative rounding 4.9e-4 per step), values below 6e-8 of the
+  /// brightest source flush to 0, and D (Ka) below 6e-8 of its maximum becomes 0. For time
+  /// stepping only: the steady-state solver refuses it. The C++ reference backend has no half
+  /// mode and computes in double, with a warning.
   vtkSetMacro(Precision, int);
   vtkGetMacro(Precision, int);
   ///@}

@@ -4,6 +4,10 @@
 // The host specialises the program per scene with build options, so a kernel only reads the
 // buffers and evaluates the terms that the scene has:
 //   LD_DOUBLE      real is double (needs cl_khr_fp64), else float
+//   LD_HALF        fields (fluence, D, Ka) are stored as half and computed in float: vload_half
+//                  and vstore_half are core OpenCL 1.2, so no cl_khr_fp16 is needed. The host
+//                  stores D / max D and Ka / max Ka (both in [0, 1]) and folds the maxima into
+//                  the scalar arguments (see OpenCLSolver::SetCommonKernels)
 //   LD_D_FIELD     D varies per point (buffer), else the argument d0
 //   LD_KA_MODE     0: no absorption; 1: constant (argument kinv = 1/(1+dt Ka));
 //                  2: from the albedo, Ka = (1-albedo)/(3 D), computed from D (argument kalb = dt (1-albedo)/3);
@@ -18,6 +22,18 @@ typedef double real;
 typedef float real;
 #endif
 
+// `store` is the element type of the per-point buffers; LD_LD / LD_ST read and write them as real.
+#if LD_HALF
+typedef half store;
+#define LD_LD(b, i) vload_half((i), (b))
+// Round to nearest: unbiased, and monotone, so a value between two stored ones stays between them.
+#define LD_ST(b, i, v) vstore_half_rte((v), (i), (b))
+#else
+typedef real store;
+#define LD_LD(b, i) ((b)[i])
+#define LD_ST(b, i, v) ((b)[i] = (v))
+#endif
+
 // Harmonic mean, written as 2 min (max/(a+b)): no overflow for large D, and exactly symmetric
 // in a and b, so the flux leaving one point is bit for bit the flux entering its neighbour.
 inline real ld_face(real a, real b)
@@ -27,11 +43,11 @@ inline real ld_face(real a, real b)
 }
 
 #if LD_D_FIELD
-#define LD_D(p) dfield[p]
-#define LD_FLUX(dc, p, pc) (ld_face(dc, dfield[p]) * (phi[p] - pc))
+#define LD_D(p) LD_LD(dfield, p)
+#define LD_FLUX(dc, p, pc) (ld_face(dc, LD_LD(dfield, p)) * (LD_LD(phi, p) - pc))
 #else
 #define LD_D(p) d0
-#define LD_FLUX(dc, p, pc) (d0 * (phi[p] - pc))
+#define LD_FLUX(dc, p, pc) (d0 * (LD_LD(phi, p) - pc))
 #endif
 
 #if LD_VACUUM
@@ -42,8 +58,8 @@ inline real ld_face(real a, real b)
 
 // One FTCS step over the box [o, o + b) of an n[0] x n[1] x n[2] grid: out = step(phi).
 // c* = dt/h^2 per axis (0 for an axis with one point, which is then skipped).
-__kernel void ld_step(__global const real* restrict phi, __global real* restrict out,
-  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+__kernel void ld_step(__global const store* restrict phi, __global store* restrict out,
+  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
   const int nx, const int ny, const int nz, const int ox, const int oy, const int oz,
   const int bx, const int by, const int bz)
@@ -56,7 +72,7 @@ __kernel void ld_step(__global const real* restrict phi, __global real* restrict
   const int i = li + ox, j = lj + oy, k = lk + oz;
   const long sy = nx, sz = (long)nx * ny;
   const long p = i + j * sy + k * sz;
-  const real pc = phi[p];
+  const real pc = LD_LD(phi, p);
   const real dc = LD_D(p);
   real acc = (real)0;
   if (nx > 1)
@@ -87,20 +103,20 @@ __kernel void ld_step(__global const real* restrict phi, __global real* restrict
   // 1/(1 + dt Ka) with Ka = (1-albedo)/(3D), written so that D = 0 gives 0, not 0/0.
   v *= dc / (dc + kalb);
 #elif LD_KA_MODE == 3
-  v /= (real)1 + dt * kafield[p];
+  v /= (real)1 + dt * LD_LD(kafield, p);
 #endif
   // Under the limit v >= 0 exactly; rounding may leave -1 ulp, which must not show.
-  out[p] = fmax(v, (real)0);
+  LD_ST(out, p, fmax(v, (real)0));
 }
 
 // The same step with one work-item per x-row of the box, for CPUs: the loop over x has no
 // branches (the two ends are peeled; a missing y/z neighbour row is the zero row `zero` in
 // vacuum, or has weight 0 when reflective), so the compiler vectorises it along x.
-__kernel void ld_step_rows(__global const real* restrict phi, __global real* restrict out,
-  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+__kernel void ld_step_rows(__global const store* restrict phi, __global store* restrict out,
+  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
   const int nx, const int ny, const int nz, const int ox, const int oy, const int oz,
-  const int bx, const int by, const int bz, __global const real* restrict zero)
+  const int bx, const int by, const int bz, __global const store* restrict zero)
 {
   const int lj = get_global_id(0), lk = get_global_id(1);
   if (lj >= by || lk >= bz)
@@ -110,13 +126,13 @@ __kernel void ld_step_rows(__global const real* restrict phi, __global real* res
   const int j = lj + oy, k = lk + oz;
   const long sy = nx, sz = (long)nx * ny;
   const long row = j * sy + k * sz;
-  __global const real* pc = phi + row;
+  __global const store* pc = phi + row;
   // Neighbour rows and their weights; outside the grid: the zero row (vacuum) or weight 0.
   const bool ym = j > 0, yp = j < ny - 1, zm = k > 0, zp = k < nz - 1;
-  __global const real* pym = ym ? pc - sy : zero;
-  __global const real* pyp = yp ? pc + sy : zero;
-  __global const real* pzm = zm ? pc - sz : zero;
-  __global const real* pzp = zp ? pc + sz : zero;
+  __global const store* pym = ym ? pc - sy : zero;
+  __global const store* pyp = yp ? pc + sy : zero;
+  __global const store* pzm = zm ? pc - sz : zero;
+  __global const store* pzp = zp ? pc + sz : zero;
 #if LD_VACUUM
   const real wym = ny > 1 ? cy : (real)0, wyp = wym, wzm = nz > 1 ? cz : (real)0, wzp = wzm;
 #else
@@ -124,25 +140,28 @@ __kernel void ld_step_rows(__global const real* restrict phi, __global real* res
   const real wzm = zm ? cz : (real)0, wzp = zp ? cz : (real)0;
 #endif
 #if LD_D_FIELD
-  __global const real* dc = dfield + row;
+  __global const store* dc = dfield + row;
   // A missing neighbour's D is the point's own (vacuum: face D = D_i).
-  __global const real* dym = ym ? dc - sy : dc;
-  __global const real* dyp = yp ? dc + sy : dc;
-  __global const real* dzm = zm ? dc - sz : dc;
-  __global const real* dzp = zp ? dc + sz : dc;
+  __global const store* dym = ym ? dc - sy : dc;
+  __global const store* dyp = yp ? dc + sy : dc;
+  __global const store* dzm = zm ? dc - sz : dc;
+  __global const store* dzp = zp ? dc + sz : dc;
 #endif
-  __global real* o = out + row;
+  __global store* o = out + row;
   const int i0 = ox, i1 = ox + bx;
   for (int i = i0; i < i1; ++i)
   {
-    const real p = pc[i];
+    const real p = LD_LD(pc, i);
 #if LD_D_FIELD
-    const real d = dc[i];
-    const real fy = wym * ld_face(d, dym[i]) * (pym[i] - p) + wyp * ld_face(d, dyp[i]) * (pyp[i] - p);
-    const real fz = wzm * ld_face(d, dzm[i]) * (pzm[i] - p) + wzp * ld_face(d, dzp[i]) * (pzp[i] - p);
+    const real d = LD_LD(dc, i);
+    const real fy = wym * ld_face(d, LD_LD(dym, i)) * (LD_LD(pym, i) - p) +
+      wyp * ld_face(d, LD_LD(dyp, i)) * (LD_LD(pyp, i) - p);
+    const real fz = wzm * ld_face(d, LD_LD(dzm, i)) * (LD_LD(pzm, i) - p) +
+      wzp * ld_face(d, LD_LD(dzp, i)) * (LD_LD(pzp, i) - p);
     // x neighbours: inside the row, except at its ends.
-    const real xm = i > 0 ? pc[i - 1] : (real)0, xp = i < nx - 1 ? pc[i + 1] : (real)0;
-    const real dxm = i > 0 ? ld_face(d, dc[i - 1]) : d, dxp = i < nx - 1 ? ld_face(d, dc[i + 1]) : d;
+    const real xm = i > 0 ? LD_LD(pc, i - 1) : (real)0, xp = i < nx - 1 ? LD_LD(pc, i + 1) : (real)0;
+    const real dxm = i > 0 ? ld_face(d, LD_LD(dc, i - 1)) : d;
+    const real dxp = i < nx - 1 ? ld_face(d, LD_LD(dc, i + 1)) : d;
 #if LD_VACUUM
     const real wxm = nx > 1 ? cx : (real)0, wxp = wxm;
 #else
@@ -151,39 +170,41 @@ __kernel void ld_step_rows(__global const real* restrict phi, __global real* res
     real v = p + fy + fz + wxm * dxm * (xm - p) + wxp * dxp * (xp - p);
 #else
     const real d = d0;
-    const real xm = i > 0 ? pc[i - 1] : (real)0, xp = i < nx - 1 ? pc[i + 1] : (real)0;
+    const real xm = i > 0 ? LD_LD(pc, i - 1) : (real)0, xp = i < nx - 1 ? LD_LD(pc, i + 1) : (real)0;
 #if LD_VACUUM
     const real wxm = nx > 1 ? cx : (real)0, wxp = wxm;
 #else
     const real wxm = i > 0 ? cx : (real)0, wxp = i < nx - 1 ? cx : (real)0;
 #endif
-    real v = p + d0 * (wym * (pym[i] - p) + wyp * (pyp[i] - p) + wzm * (pzm[i] - p) +
-                        wzp * (pzp[i] - p) + wxm * (xm - p) + wxp * (xp - p));
+    real v = p + d0 * (wym * (LD_LD(pym, i) - p) + wyp * (LD_LD(pyp, i) - p) +
+                        wzm * (LD_LD(pzm, i) - p) + wzp * (LD_LD(pzp, i) - p) + wxm * (xm - p) +
+                        wxp * (xp - p));
 #endif
 #if LD_KA_MODE == 1
     v *= kinv;
 #elif LD_KA_MODE == 2
     v *= d / (d + kalb);
 #elif LD_KA_MODE == 3
-    v /= (real)1 + dt * kafield[row + i];
+    v /= (real)1 + dt * LD_LD(kafield, row + i);
 #endif
-    o[i] = fmax(v, (real)0);
+    LD_ST(o, i, fmax(v, (real)0));
   }
 }
 
 // Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the host).
-__kernel void ld_add_sources(__global real* restrict out, __global const long* restrict idx,
+__kernel void ld_add_sources(__global store* restrict out, __global const long* restrict idx,
   __global const real* restrict inc, const int count)
 {
   const int s = get_global_id(0);
   if (s < count)
   {
-    out[idx[s]] += inc[s];
+    const long p = idx[s];
+    LD_ST(out, p, LD_LD(out, p) + inc[s]);
   }
 }
 
 // Row sums over the box, one work-item per (j, k) row: sum (b - a)^2 and sum b^2.
-__kernel void ld_change_rows(__global const real* restrict a, __global const real* restrict b,
+__kernel void ld_change_rows(__global const store* restrict a, __global const store* restrict b,
   __global real* restrict partial, const int nx, const int ny, const int ox, const int oy,
   const int oz, const int bx, const int by, const int bz)
 {
@@ -196,8 +217,8 @@ __kernel void ld_change_rows(__global const real* restrict a, __global const rea
   real c2 = (real)0, n2 = (real)0;
   for (int i = 0; i < bx; ++i)
   {
-    const real vb = b[row + i];
-    const real d = vb - a[row + i];
+    const real vb = LD_LD(b, row + i);
+    const real d = vb - LD_LD(a, row + i);
     c2 += d * d;
     n2 += vb * vb;
   }
@@ -207,7 +228,7 @@ __kernel void ld_change_rows(__global const real* restrict a, __global const rea
 }
 
 // E = -D grad(phi) at every point, the mean of the two face fluxes per axis; ih* = 1/h (0: skip).
-__kernel void ld_irradiance(__global const real* restrict phi, __global const real* restrict dfield,
+__kernel void ld_irradiance(__global const store* restrict phi, __global const store* restrict dfield,
   __global float* restrict e, const real d0, const real ihx, const real ihy, const real ihz,
   const int nx, const int ny, const int nz)
 {
@@ -218,7 +239,7 @@ __kernel void ld_irradiance(__global const real* restrict phi, __global const re
   }
   const long sy = nx, sz = (long)nx * ny;
   const long p = i + j * sy + k * sz;
-  const real pc = phi[p];
+  const real pc = LD_LD(phi, p);
   const real dc = LD_D(p);
   const int idx[3] = { i, j, k };
   const int n[3] = { nx, ny, nz };
@@ -233,9 +254,9 @@ __kernel void ld_irradiance(__global const real* restrict phi, __global const re
       {
         const long m = p - stride[a];
 #if LD_D_FIELD
-        lower = -ld_face(dc, dfield[m]) * (pc - phi[m]) * ih[a];
+        lower = -ld_face(dc, LD_LD(dfield, m)) * (pc - LD_LD(phi, m)) * ih[a];
 #else
-        lower = -d0 * (pc - phi[m]) * ih[a];
+        lower = -d0 * (pc - LD_LD(phi, m)) * ih[a];
 #endif
       }
 #if LD_VACUUM
@@ -248,9 +269,9 @@ __kernel void ld_irradiance(__global const real* restrict phi, __global const re
       {
         const long m = p + stride[a];
 #if LD_D_FIELD
-        upper = -ld_face(dc, dfield[m]) * (phi[m] - pc) * ih[a];
+        upper = -ld_face(dc, LD_LD(dfield, m)) * (LD_LD(phi, m) - pc) * ih[a];
 #else
-        upper = -d0 * (phi[m] - pc) * ih[a];
+        upper = -d0 * (LD_LD(phi, m) - pc) * ih[a];
 #endif
       }
 #if LD_VACUUM
@@ -269,13 +290,16 @@ __kernel void ld_irradiance(__global const real* restrict phi, __global const re
 // kalb3 = (1 - albedo)/3, so that Ka = kalb3 / D in the albedo mode. Rows that nothing can reach
 // (no coupling and no absorption, or infinite Ka where D = 0) have invdiag = 0 and stay 0.
 
-inline real ld_absorption(const real dc, const long p, __global const real* restrict kafield,
+// With LD_HALF the Ka field holds Ka / max Ka and ka0 is max Ka.
+inline real ld_absorption(const real dc, const long p, __global const store* restrict kafield,
   const real ka0, const real kalb3)
 {
 #if LD_KA_MODE == 1
   return ka0;
 #elif LD_KA_MODE == 2
   return dc > (real)0 ? kalb3 / dc : (real)INFINITY;
+#elif LD_KA_MODE == 3 && LD_HALF
+  return LD_LD(kafield, p) * ka0;
 #elif LD_KA_MODE == 3
   return kafield[p];
 #else
@@ -285,7 +309,7 @@ inline real ld_absorption(const real dc, const long p, __global const real* rest
 
 // Either y = A x (diagonal == 0) or invdiag = 1 / diag(A) (diagonal == 1; x and y unused).
 __kernel void ld_apply(__global const real* restrict phi, __global real* restrict y,
-  __global const real* restrict dfield, __global const real* restrict kafield,
+  __global const store* restrict dfield, __global const store* restrict kafield,
   __global real* restrict invdiag, const real d0, const real ka0, const real kalb3, const real cx,
   const real cy, const real cz, const int nx, const int ny, const int nz, const int diagonal)
 {
@@ -445,8 +469,8 @@ __kernel void ld_clamp(__global real* restrict x, const long n)
 // Energy bookkeeping over the box, one work-item per row: sum phi', sum Ka phi' (absorption
 // rate) and the outflow rate through vacuum faces, sum_faces D phi / h^2, from the state before
 // the step (c* = 1/h^2 here). Three values per row.
-__kernel void ld_energy_rows(__global const real* restrict before, __global const real* restrict after,
-  __global const real* restrict dfield, __global const real* restrict kafield,
+__kernel void ld_energy_rows(__global const store* restrict before, __global const store* restrict after,
+  __global const store* restrict dfield, __global const store* restrict kafield,
   __global real* restrict partial, const real d0, const real ka0, const real kalb3, const real cx,
   const real cy, const real cz, const int nx, const int ny, const int nz, const int ox,
   const int oy, const int oz, const int bx, const int by, const int bz)
@@ -464,7 +488,7 @@ __kernel void ld_energy_rows(__global const real* restrict before, __global cons
   for (int i = ox; i < ox + bx; ++i)
   {
     const long p = row + i;
-    const real pn = after[p];
+    const real pn = LD_LD(after, p);
     const real dc = LD_D(p);
     total += pn;
     if (pn > (real)0)
@@ -473,7 +497,7 @@ __kernel void ld_energy_rows(__global const real* restrict before, __global cons
     }
 #if LD_VACUUM
     const real w = wyz + (nx > 1 ? cx * ((i == 0) + (i == nx - 1)) : (real)0);
-    outflow += w * dc * before[p];
+    outflow += w * dc * LD_LD(before, p);
 #endif
   }
   const long r = lj + (long)lk * by;

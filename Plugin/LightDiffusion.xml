@@ -343,10 +343,16 @@
         <EnumerationDomain name="enum">
           <Entry value="0" text="Single"/>
           <Entry value="1" text="Double"/>
+          <Entry value="2" text="Half (storage)"/>
         </EnumerationDomain>
         <Documentation>
           Arithmetic and storage precision of the OpenCL backend. Double needs a device with
-          cl_khr_fp64 and twice the memory.
+          cl_khr_fp64 and twice the memory. Half (storage) keeps the fluence, D and Ka as
+          16-bit halves and computes in single precision: half the memory of Single (6 bytes
+          per voxel with a D field instead of 12), about 3 significant digits, and fluence
+          below 6e-8 of the brightest source's scale becomes 0. For time stepping only (the
+          Steady State solver refuses it); the C++ reference backend ignores it and computes
+          in double, with a warning.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Backend" value="0"/>

@@ -4,6 +4,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionBadInput.cxx
   TestLightDiffusionDevices.cxx
   TestLightDiffusionFilter.cxx
+  TestLightDiffusionHalf.cxx
   TestLightDiffusionOpticalModel.cxx
   TestLightDiffusionRandomized.cxx
   TestLightDiffusionResolution.cxx

@@ -4,7 +4,7 @@
 // whole grid is active from the first timed iteration (the warm-up covers the growth).
 //
 //   ldBenchmark [--sizes 64,128,256] [--iterations N] [--repeats R] [--csv FILE] [--device S]
-//               [--constant-d] [--precision single|double|both] [--bandwidth-csv FILE]
+//               [--constant-d] [--precision single|double|half|both|all] [--bandwidth-csv FILE]
 //               [--initial-fluence zero|uniform] [--kernels points|rows|both] [--no-reference]
 //               [--dump-fluence FILE [--dump-iterations K]]
 //
@@ -16,7 +16,9 @@
 // Prints, per size: ms per iteration (median of the repeats, and min..max), voxel updates per
 // second, the device memory the solver holds per voxel (GetStateBytes), the bandwidth achieved
 // for the bytes one step must move (read phi, read D when it varies, write phi': 12 bytes per
-// voxel in single precision with a D field, 8 with a constant D), and that bandwidth as a
+// voxel in single precision with a D field, 8 with a constant D; half storage moves half of
+// that, 6 and 4 bytes: "half" is the solver's half-storage mode, arithmetic in single
+// precision), and that bandwidth as a
 // fraction of the copy bandwidth measured on the same OpenCL device for a buffer of the size
 // of one fluence array (the better of clEnqueueCopyBuffer and a copy kernel, counted as read +
 // write). A 2-read-1-write kernel (c = (a + b)/2, the traffic pattern of the D-field step) is
@@ -380,13 +382,21 @@ int main(int argc, char* argv[])
       {
         precisions.push_back(ld::OpenCLSolver::Precision::Single);
       }
-      if (p == "double" || p == "both")
+      if (p == "double" || p == "both" || p == "all")
       {
         precisions.push_back(ld::OpenCLSolver::Precision::Double);
       }
+      if (p == "half" || p == "all")
+      {
+        precisions.push_back(ld::OpenCLSolver::Precision::Half);
+      }
+      if (p == "all")
+      {
+        precisions.insert(precisions.begin(), ld::OpenCLSolver::Precision::Single);
+      }
       if (precisions.empty())
       {
-        std::fprintf(stderr, "--precision takes single, double or both\n");
+        std::fprintf(stderr, "--precision takes single, double, half, both (single and double) or all\n");
         return 2;
       }
       ++a;
@@ -596,8 +606,10 @@ int main(int argc, char* argv[])
     for (auto precision : precisions)
     {
       const bool isDouble = precision == ld::OpenCLSolver::Precision::Double;
-      const std::size_t realSize = isDouble ? 8 : 4;
-      const char* precisionName = isDouble ? "double" : "single";
+      const bool isHalf = precision == ld::OpenCLSolver::Precision::Half;
+      // Bytes of one stored value: the copy reference uses buffers of one fluence array.
+      const std::size_t realSize = isDouble ? 8 : (isHalf ? 2 : 4);
+      const char* precisionName = isDouble ? "double" : (isHalf ? "half" : "single");
       const double copy = measureBandwidth(n, realSize);
       // Read phi (and D where it varies), write phi'. Ka is a constant, the source is 1 voxel.
       const double moved = static_cast<double>(realSize) * (field ? 3 : 2);

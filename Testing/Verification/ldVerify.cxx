@@ -35,7 +35,18 @@ struct Backend
   std::string Name;
   bool Double;
   std::function<std::unique_ptr<ld::Solver>()> Make;
+  /// OpenCL half storage (fp32 arithmetic): only the cases marked for it run, with tolerances
+  /// derived from half's unit roundoff u = 2^-11 = 4.9e-4 (epsilon 2^-10 = 9.8e-4).
+  bool Half = false;
 };
+
+const double HalfU = 1.0 / 2048.0;
+
+// The tolerance for the backend's precision.
+double Tol(const Backend& b, double dbl, double single, double half)
+{
+  return b.Double ? dbl : (b.Half ? half : single);
+}
 
 struct Row
 {
@@ -181,7 +192,9 @@ void CaseEigenmodeDiscrete(const Backend& b)
   const double d = 0.7, ka = 0.01;
   const ld::Problem p = Eigenmode(24, 20, 16, h, d, ka, kmode, lambda);
   const double dt = 0.9 * p.StabilityLimit();
-  const int n = 1000;
+  // g^1000 = 4.6e-6 lies in half's subnormal range (below 6.1e-5, spacing 6e-8), where its
+  // relative precision is gone (4 % here); half storage runs 300 steps (g^300 = 0.025).
+  const int n = b.Half ? 300 : 1000;
   const double g = (1.0 - dt * lambda) / (1.0 + dt * ka);
   std::vector<double> expect(p.InitialFluence.size());
   for (std::size_t i = 0; i < expect.size(); ++i)
@@ -190,8 +203,11 @@ void CaseEigenmodeDiscrete(const Backend& b)
   }
   const std::vector<double> phi = Run(b, p, dt, n);
   // The initial state is stored in float32, so double precision is held to its rounding.
+  // Half: each of the n + 1 roundings (the initial state, then every step) is at most u
+  // relative; as independent errors they grow like sqrt(n + 1) u.
   Add("eigenmode, exact discrete", b,
-    "phi0 * g^1000, g = (1 - dt lambda_h)/(1 + dt Ka)", RelL2(phi, expect), b.Double ? 1e-7 : 3e-5);
+    std::string("phi0 * g^") + (b.Half ? "300" : "1000") + ", g = (1 - dt lambda_h)/(1 + dt Ka)",
+    RelL2(phi, expect), Tol(b, 1e-7, 3e-5, std::sqrt(n + 1.0) * HalfU));
 }
 
 void CaseEigenmodeContinuum(const Backend& b)
@@ -238,7 +254,11 @@ void PointSourceStudy(const Backend& b, bool steadySolver)
   // Diffusion length sqrt(D/Ka) = 2 coarse voxels; the box reaches 6 lengths past the samples.
   const double half = 12.0, d = 1.0, ka = 0.25, S = 1.0;
   const double hs[3] = { 1.0, 0.5, 0.25 };
-  std::vector<double> rms(3), worst(3);
+  std::vector<double> rms(3), worst(3), dts(3);
+  // Half storage stops converging where an update falls below half an ulp: a relative error
+  // that decays by dt Ka per step freezes at about u / (2 dt Ka), 0.1 at h/4 (more than the
+  // discretisation error there), so half runs h and h/2 and is held to that floor.
+  const int grids = b.Half ? 2 : 3;
   // Sample points (physical offsets from the source) common to all three grids, r in [3, 6].
   std::vector<std::array<int, 3>> samples;
   for (int x = 0; x <= 6; ++x)
@@ -251,7 +271,7 @@ void PointSourceStudy(const Backend& b, bool steadySolver)
           samples.push_back({ x, y, z });
         }
       }
-  for (int g = 0; g < 3; ++g)
+  for (int g = 0; g < grids; ++g)
   {
     const double h = hs[g];
     const int n = static_cast<int>(std::lround(2 * half / h)) + 1;
@@ -263,6 +283,7 @@ void PointSourceStudy(const Backend& b, bool steadySolver)
     p.KaConstant = ka;
     p.Sources.push_back({ Index(p, c, c, c), S / (h * h * h) });
     const double dt = 0.9 * p.StabilityLimit();
+    dts[g] = dt;
     const int steps = static_cast<int>(std::ceil(16.0 / ka / dt)); // 16 relaxation times
     const std::vector<double> phi =
       steadySolver ? RunSteady(b, p, b.Double ? 1e-10 : 1e-6) : Run(b, p, dt, steps);
@@ -280,8 +301,19 @@ void PointSourceStudy(const Backend& b, bool steadySolver)
     rms[g] = std::sqrt(sum / samples.size());
     worst[g] = mx;
   }
-  const double p12 = std::log2(rms[0] / rms[1]), p23 = std::log2(rms[1] / rms[2]);
   const std::string tag = steadySolver ? " (CG)" : " (FTCS)";
+  if (b.Half)
+  {
+    const double floor0 = HalfU / (2 * dts[0] * ka), floor1 = HalfU / (2 * dts[1] * ka);
+    Add("steady point source" + tag, b,
+      "as above, h = L/2; tolerance 0.05 + u/(2 dt Ka)", rms[0], 0.05 + floor0,
+      " (max " + Fmt(worst[0]) + ")");
+    Add("point source refinement" + tag, b,
+      "h/2: second order from h, plus u/(2 dt Ka)", rms[1], rms[0] / 4 + floor1,
+      " (max " + Fmt(worst[1]) + "; floor " + Fmt(floor1) + ")");
+    return;
+  }
+  const double p12 = std::log2(rms[0] / rms[1]), p23 = std::log2(rms[1] / rms[2]);
   Add("steady point source" + tag, b,
     "S exp(-r sqrt(Ka/D))/(4 pi D r), rms over 3 <= r/h <= 6, h = L/2", rms[0], 0.05,
     " (max " + Fmt(worst[0]) + "; at h/2: rms " + Fmt(rms[1]) + ", max " + Fmt(worst[1]) + ")");
@@ -465,8 +497,11 @@ void CaseConservation(const Backend& b)
     }
     return std::abs(sum * dv - injectedRate * dt * step) / (injectedRate * dt * step);
   });
+  // Half: the fluxes are still exactly antisymmetric (both sides read the same stored D), so
+  // only the storage rounding (<= u per voxel and step, both signs) changes the sum; as
+  // independent relative errors per step they grow like sqrt(steps + 1) u.
   Add("conservation, reflective", b, "sum(phi) dV = S tau at each of 300 steps", e1,
-    b.Double ? 1e-12 : 1e-6);
+    Tol(b, 1e-12, 1e-6, std::sqrt(301.0) * HalfU));
 
   const ld::Problem q = Heterogeneous(ld::Boundary::Reflective, false, ld::Emission::Impulse);
   double e0 = 0.0;
@@ -483,7 +518,7 @@ void CaseConservation(const Backend& b)
     return std::abs(sum * dv - e0) / e0;
   });
   Add("conservation, impulse", b, "sum(phi) dV = injected energy at each of 300 steps", e2,
-    b.Double ? 1e-12 : 1e-6);
+    Tol(b, 1e-12, 1e-6, std::sqrt(301.0) * HalfU));
 }
 
 void CaseAbsorptionBalance(const Backend& b)
@@ -506,7 +541,9 @@ void CaseAbsorptionBalance(const Backend& b)
     return std::abs(change - dt * (q - absorbed)) / (dt * q);
   });
   Add("energy balance, Ka > 0", b,
-    "sum phi' - sum phi = dt (sum q - sum Ka phi'), each of 300 steps", e, b.Double ? 1e-10 : 1e-5);
+    "sum phi' - sum phi = dt (sum q - sum Ka phi'), each of 300 steps", e,
+    // Half: one step's storage rounding is at most u sum(phi') <= u 300 dt q, relative to dt q.
+    Tol(b, 1e-10, 1e-5, 300 * HalfU));
 }
 
 void CaseOutflow(const Backend& b)
@@ -812,15 +849,17 @@ struct Case
 {
   const char* Name;
   void (*Run)(const Backend&);
+  /// Also run with OpenCL half storage (its tolerances are in the case).
+  bool Half = false;
 };
-const Case Cases[] = { { "eigenmode", CaseEigenmodeDiscrete },
-  { "eigenmode-continuum", CaseEigenmodeContinuum }, { "point-source", CasePointSource },
+const Case Cases[] = { { "eigenmode", CaseEigenmodeDiscrete, true },
+  { "eigenmode-continuum", CaseEigenmodeContinuum }, { "point-source", CasePointSource, true },
   { "point-source-cg", CasePointSourceCG }, { "steady-agreement", CaseSteadyAgreement },
-  { "impulse", CaseImpulse }, { "conservation", CaseConservation },
-  { "absorption-balance", CaseAbsorptionBalance }, { "outflow", CaseOutflow },
+  { "impulse", CaseImpulse }, { "conservation", CaseConservation, true },
+  { "absorption-balance", CaseAbsorptionBalance, true }, { "outflow", CaseOutflow },
   { "interface", CaseInterface }, { "wall", CaseWall }, { "anisotropic", CaseAnisotropic },
-  { "at-limit", CaseAtLimit }, { "extreme-media", CaseExtremeMedia }, { "shapes", CaseShapes },
-  { "strengths", CaseStrengths }, { "determinism", CaseDeterminism } };
+  { "at-limit", CaseAtLimit, true }, { "extreme-media", CaseExtremeMedia }, { "shapes", CaseShapes },
+  { "strengths", CaseStrengths }, { "determinism", CaseDeterminism, true } };
 }
 
 int main(int argc, char* argv[])
@@ -853,6 +892,15 @@ int main(int argc, char* argv[])
                           s->Configure("", precision);
                           return std::unique_ptr<ld::Solver>(s);
                         } });
+    if (!dbl)
+    {
+      backends.push_back({ "OpenCL half storage", false, []() {
+                            auto s = new ld::OpenCLSolver;
+                            s->Configure("", ld::OpenCLSolver::Precision::Half);
+                            return std::unique_ptr<ld::Solver>(s);
+                          },
+        true });
+    }
   }
   const auto t0 = std::chrono::steady_clock::now();
   bool found = only.empty();
@@ -862,7 +910,8 @@ int main(int argc, char* argv[])
       continue;
     found = true;
     for (const Backend& b : backends)
-      c.Run(b);
+      if (!b.Half || c.Half)
+        c.Run(b);
   }
   if (!found)
   {
