@@ -103,6 +103,25 @@ void LocalSize(const int box[3], std::size_t local[3])
   local[1] = box[1] > 1 ? std::min<std::size_t>(4, 256 / lx) : 1;
   local[2] = 1;
 }
+
+// The split kernels' work-groups. Measured on PoCL 3.1 (RESULTS.md): 16 x 16 runs the interior
+// kernel 1.7x faster at 64^3 and 128^3 than LocalSize's 64 x 4, and the same at 256^3 (the
+// point kernel, on the contrary, is 1.3x slower with it); a slab one point thick in x (the
+// split's x faces) gets a long y run instead.
+void SplitLocalSize(const int box[3], std::size_t local[3])
+{
+  auto pow2 = [](int n, std::size_t cap) {
+    std::size_t v = 1;
+    while (v < static_cast<std::size_t>(n) && v < cap)
+    {
+      v *= 2;
+    }
+    return v;
+  };
+  local[0] = pow2(box[0], 16);
+  local[1] = pow2(box[1], std::min<std::size_t>(64, 256 / local[0]));
+  local[2] = 1;
+}
 }
 
 OpenCLSolver::OpenCLSolver()
@@ -113,7 +132,7 @@ OpenCLSolver::OpenCLSolver()
 OpenCLSolver::~OpenCLSolver()
 {
   for (cl_kernel k : { this->StepKernel, this->RowKernel, this->SourceKernel, this->ChangeKernel,
-         this->IrradianceKernel, this->EnergyKernel })
+         this->IrradianceKernel, this->EnergyKernel, this->InteriorKernel })
   {
     if (k)
     {
@@ -148,7 +167,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   {
     // Kernels and buffers belong to the old context.
     for (cl_kernel* k : { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
-           &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel })
+           &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel })
     {
       if (*k)
       {
@@ -315,10 +334,10 @@ bool OpenCLSolver::Initialize()
       return false;
     }
     cl_kernel* kernels[] = { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
-      &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel };
+      &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel };
     const char* names[] = { "ld_step", "ld_step_rows", "ld_add_sources", "ld_change_rows",
-      "ld_irradiance", "ld_energy_rows" };
-    for (int i = 0; i < 6; ++i)
+      "ld_irradiance", "ld_energy_rows", "ld_step_interior" };
+    for (int i = 0; i < 7; ++i)
     {
       if (*kernels[i])
       {
@@ -459,9 +478,11 @@ bool OpenCLSolver::Initialize()
     this->ReleaseBuffer(this->SourceIndex);
     this->ReleaseBuffer(this->SourceValue);
   }
-  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): the point kernel is as fast or faster
-  // on CPUs too, so it is the default everywhere; rows stays selectable for benchmarks.
+  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): split is the fastest, so it is the
+  // default; points and rows stay selectable for benchmarks and comparisons.
   this->UseRows = this->KernelChoice == KernelShape::Rows;
+  this->UseSplit =
+    this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split;
   if (this->UseRows)
   {
     const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->StoreSize;
@@ -502,7 +523,7 @@ bool OpenCLSolver::SetCommonKernels()
     dt * this->KaScale, dt * ds * p.InverseSpacingSquared(0),
     dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
   cl_int err = CL_SUCCESS;
-  for (cl_kernel k : { this->StepKernel, this->RowKernel })
+  for (cl_kernel k : { this->StepKernel, this->RowKernel, this->InteriorKernel })
   {
     err |= clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
     err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
@@ -526,6 +547,7 @@ bool OpenCLSolver::SetCommonKernels()
   }
   err |= clSetKernelArg(
     this->RowKernel, 20, sizeof(cl_mem), this->ZeroRow.Mem ? &this->ZeroRow.Mem : nullptr);
+
   return this->Check(err, "clSetKernelArg(ld_step)");
 }
 
@@ -543,7 +565,65 @@ bool OpenCLSolver::Iterate(int n)
     const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
     cl_mem in = this->Phi[this->Current].Mem;
     cl_mem out = this->Phi[1 - this->Current].Mem;
-    if (box[0] > 0 && box[1] > 0 && box[2] > 0)
+    if (box[0] > 0 && box[1] > 0 && box[2] > 0 && this->UseSplit)
+    {
+      // The interior (all six neighbours inside the grid; an axis with one point has none)
+      // without boundary tests, then the slabs of the box at the grid's faces with them:
+      // z slabs over the whole box, y slabs between them, x slabs between those.
+      int ilo[3], ihi[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        ilo[a] = p.Dims[a] > 1 ? std::max(lo[a], 1) : lo[a];
+        ihi[a] = p.Dims[a] > 1 ? std::min(hi[a], p.Dims[a] - 1) : hi[a];
+      }
+      cl_int err = CL_SUCCESS;
+      for (cl_kernel k : { this->StepKernel, this->InteriorKernel })
+      {
+        err |= clSetKernelArg(k, 0, sizeof(cl_mem), &in);
+        err |= clSetKernelArg(k, 1, sizeof(cl_mem), &out);
+      }
+      if (!this->Check(err, "clSetKernelArg(ld_step)"))
+      {
+        return false;
+      }
+      if (ilo[0] >= ihi[0] || ilo[1] >= ihi[1] || ilo[2] >= ihi[2])
+      {
+        if (!this->LaunchStep(this->StepKernel, lo, box))
+        {
+          return false;
+        }
+      }
+      else
+      {
+        const int inner[3] = { ihi[0] - ilo[0], ihi[1] - ilo[1], ihi[2] - ilo[2] };
+        if (!this->LaunchStep(this->InteriorKernel, ilo, inner))
+        {
+          return false;
+        }
+        for (int a = 2; a >= 0; --a)
+        {
+          // Along axis a: [lo, ilo) and [ihi, hi); the axes above a span the interior, those
+          // below the whole box.
+          int o[3], b[3];
+          for (int c = 0; c < 3; ++c)
+          {
+            o[c] = c < a ? lo[c] : ilo[c];
+            b[c] = c < a ? box[c] : inner[c];
+          }
+          const int ends[2][2] = { { lo[a], ilo[a] }, { ihi[a], hi[a] } };
+          for (const auto& e : ends)
+          {
+            o[a] = e[0];
+            b[a] = e[1] - e[0];
+            if (b[a] > 0 && !this->LaunchStep(this->StepKernel, o, b))
+            {
+              return false;
+            }
+          }
+        }
+      }
+    }
+    else if (box[0] > 0 && box[1] > 0 && box[2] > 0)
     {
       cl_kernel k = this->UseRows ? this->RowKernel : this->StepKernel;
       cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in);
@@ -597,6 +677,25 @@ bool OpenCLSolver::Iterate(int n)
     this->Current = 1 - this->Current;
   }
   return this->Check(clFinish(q), "clFinish");
+}
+
+bool OpenCLSolver::LaunchStep(cl_kernel k, const int o[3], const int b[3])
+{
+  cl_int err = CL_SUCCESS;
+  for (int a = 0; a < 3; ++a)
+  {
+    const cl_int oa = o[a], ba = b[a];
+    err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &oa);
+    err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &ba);
+  }
+  std::size_t local[3], global[3];
+  SplitLocalSize(b, local);
+  for (int a = 0; a < 3; ++a)
+  {
+    global[a] = RoundUp(static_cast<std::size_t>(b[a]), local[a]);
+  }
+  return this->Check(err, "clSetKernelArg(ld_step)") &&
+    this->Launch(k, 3, global, local, "ld_step");
 }
 
 void OpenCLSolver::OperatorScalars(double values[6]) const

@@ -52,12 +52,15 @@ public:
   std::int64_t GetStateBytes() const override;
   const OpenCLContext& GetContext() const { return *this->CL; }
 
-  /// Which step kernel runs: one work-item per point (the default) or one per x-row.
+  /// Which step kernel runs: one work-item per point, one per x-row, or (split, the default)
+  /// a point kernel without boundary tests on the interior of the box plus the point kernel
+  /// on the slabs at the grid's faces.
   enum class KernelShape : int
   {
     Automatic = 0,
     Points = 1,
-    Rows = 2
+    Rows = 2,
+    Split = 3
   };
   void SetKernelShape(KernelShape k) { this->KernelChoice = k; }
   /// Device memory the solver may hold, in bytes (0: the device's own limits). A problem that
@@ -66,8 +69,11 @@ public:
   /// Bytes of device memory the time-stepping state of a problem needs.
   std::uint64_t RequiredBytes(const Problem& p) const;
 
-  /// The kernel the last SetProblem chose ("points" or "rows").
-  const char* GetStepKernelName() const { return this->UseRows ? "rows" : "points"; }
+  /// The kernel the last SetProblem chose ("points", "rows" or "split").
+  const char* GetStepKernelName() const
+  {
+    return this->UseRows ? "rows" : (this->UseSplit ? "split" : "points");
+  }
 
 protected:
   bool Initialize() override;
@@ -120,6 +126,10 @@ private:
   cl_kernel EnergyKernel = nullptr;
   KernelShape KernelChoice = KernelShape::Automatic;
   bool UseRows = false;
+  bool UseSplit = false;
+  cl_kernel InteriorKernel = nullptr;
+  /// Enqueues the step kernel k on the box [o, o + b).
+  bool LaunchStep(cl_kernel k, const int o[3], const int b[3]);
   std::uint64_t MemoryLimit = 0;
   cl_kernel SourceKernel = nullptr;
   cl_kernel ChangeKernel = nullptr;

@@ -36,6 +36,12 @@ typedef real store;
 
 // Harmonic mean, written as 2 min (max/(a+b)): no overflow for large D, and exactly symmetric
 // in a and b, so the flux leaving one point is bit for bit the flux entering its neighbour.
+// LD_MIN/LD_MAX (used by ld_face_half) are comparisons, not fmin/fmax: D is never NaN, and
+// fmin/fmax's NaN rules cost a compare and a blend each per vector on PoCL; for a == b both
+// orders agree. Measured (RESULTS.md): 10 % faster in ld_step_interior, but 20 % slower in
+// ld_step, whose masked boundary code PoCL then blends, so ld_step keeps fmin/fmax.
+#define LD_MIN(a, b) ((a) < (b) ? (a) : (b))
+#define LD_MAX(a, b) ((a) < (b) ? (b) : (a))
 inline real ld_face(real a, real b)
 {
   const real s = a + b, lo = fmin(a, b), hi = fmax(a, b);
@@ -189,6 +195,64 @@ __kernel void ld_step_rows(__global const store* restrict phi, __global store* r
 #endif
     LD_ST(o, i, fmax(v, (real)0));
   }
+}
+
+// The same step for points whose six neighbours all lie inside the grid (the host launches it
+// on the interior of the box, and ld_step on the boundary slabs): no per-side selects or masks,
+// which are most of the point kernel's instructions once PoCL vectorises it. Bit for bit the
+// result of ld_step: the factor 2 of every face is taken out once per axis (exact), and
+// fmax(s, FLT_MIN) is s whenever s > 0 (denormals are zero) and makes 0/0 a 0.
+inline real ld_face_half(real a, real b)
+{
+  const real s = a + b, lo = LD_MIN(a, b), hi = LD_MAX(a, b);
+  return lo * (hi / fmax(s, (real)FLT_MIN));
+}
+#if LD_D_FIELD
+#define LD_FLUX_IN(dc, p, pc) (ld_face_half(dc, LD_LD(dfield, p)) * (LD_LD(phi, p) - pc))
+#define LD_TWO(c) ((c) + (c))
+#else
+#define LD_FLUX_IN(dc, p, pc) LD_FLUX(dc, p, pc)
+#define LD_TWO(c) (c)
+#endif
+__kernel void ld_step_interior(__global const store* restrict phi, __global store* restrict out,
+  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
+  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
+  const int nx, const int ny, const int nz, const int ox, const int oy, const int oz,
+  const int bx, const int by, const int bz)
+{
+  const int li = get_global_id(0), lj = get_global_id(1), lk = get_global_id(2);
+  if (li >= bx || lj >= by || lk >= bz)
+  {
+    return;
+  }
+  const int i = li + ox, j = lj + oy, k = lk + oz;
+  const long sy = nx, sz = (long)nx * ny;
+  const long p = i + j * sy + k * sz;
+  const real pc = LD_LD(phi, p);
+  const real dc = LD_D(p);
+  real acc = (real)0;
+  // An axis with one point has no neighbours (the same for every work-item: no divergence).
+  if (nx > 1)
+  {
+    acc += LD_TWO(cx) * (LD_FLUX_IN(dc, p - 1, pc) + LD_FLUX_IN(dc, p + 1, pc));
+  }
+  if (ny > 1)
+  {
+    acc += LD_TWO(cy) * (LD_FLUX_IN(dc, p - sy, pc) + LD_FLUX_IN(dc, p + sy, pc));
+  }
+  if (nz > 1)
+  {
+    acc += LD_TWO(cz) * (LD_FLUX_IN(dc, p - sz, pc) + LD_FLUX_IN(dc, p + sz, pc));
+  }
+  real v = pc + acc;
+#if LD_KA_MODE == 1
+  v *= kinv;
+#elif LD_KA_MODE == 2
+  v *= dc / (dc + kalb);
+#elif LD_KA_MODE == 3
+  v /= (real)1 + dt * LD_LD(kafield, p);
+#endif
+  LD_ST(out, p, fmax(v, (real)0));
 }
 
 // Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the host).

@@ -4,8 +4,9 @@
 // whole grid is active from the first timed iteration (the warm-up covers the growth).
 //
 //   ldBenchmark [--sizes 64,128,256] [--iterations N] [--repeats R] [--csv FILE] [--device S]
-//               [--constant-d] [--precision single|double|half|both|all] [--bandwidth-csv FILE]
-//               [--initial-fluence zero|uniform] [--kernels points|rows|both] [--no-reference]
+//               [--constant-d] [--precision single,double,half|both|all] [--bandwidth-csv FILE]
+//               [--initial-fluence zero|uniform] [--kernels split,points,rows|both|all]
+//               [--no-reference] [--cpu-time]
 //               [--dump-fluence FILE [--dump-iterations K]]
 //
 // The state starts at 0 (the default: the lit region grows from the source, and the warm-up of
@@ -38,6 +39,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -92,16 +94,32 @@ Stats Summarise(const std::vector<double>& v)
   return s;
 }
 
+// --cpu-time: time as the CPU time of the whole process (all PoCL threads) instead of the wall
+// clock. On a machine shared with other jobs, a thread that waits for a core then costs
+// nothing, so A/B comparisons of kernels (with POCL_MAX_PTHREAD_COUNT=1) stay meaningful;
+// it is not the time a user waits.
+bool UseCpuTime = false;
+
+double ProcessCpuMs()
+{
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
 double TimeIterations(ld::Solver& solver, int iterations)
 {
   ld::RunOptions options;
   options.Iterations = iterations;
   options.CheckInterval = iterations; // one synchronisation at the end
   ld::RunResult result;
+  const double c0 = ProcessCpuMs();
   const auto t0 = std::chrono::steady_clock::now();
   solver.Advance(options, result);
   const auto t1 = std::chrono::steady_clock::now();
-  return std::chrono::duration<double, std::milli>(t1 - t0).count() / iterations;
+  const double c1 = ProcessCpuMs();
+  return (UseCpuTime ? c1 - c0 : std::chrono::duration<double, std::milli>(t1 - t0).count()) /
+    iterations;
 }
 
 const char* const BandwidthSource = R"CLC(
@@ -324,8 +342,8 @@ int main(int argc, char* argv[])
   std::string csv, bandwidthCsv, device, dump;
   bool field = true, uniformStart = false, reference = true;
   std::vector<ld::OpenCLSolver::Precision> precisions = { ld::OpenCLSolver::Precision::Single };
-  std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Points,
-    ld::OpenCLSolver::KernelShape::Rows };
+  std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Split,
+    ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Rows };
   for (int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -376,23 +394,32 @@ int main(int argc, char* argv[])
     }
     else if (arg == "--precision")
     {
-      const std::string p = next;
+      // A comma-separated list of single, double, half; both = single,double; all = all three.
+      std::string p = next;
+      if (p == "both")
+      {
+        p = "single,double";
+      }
+      else if (p == "all")
+      {
+        p = "single,double,half";
+      }
       precisions.clear();
-      if (p == "single" || p == "both")
+      std::stringstream list(p);
+      std::string item;
+      while (std::getline(list, item, ','))
       {
-        precisions.push_back(ld::OpenCLSolver::Precision::Single);
-      }
-      if (p == "double" || p == "both" || p == "all")
-      {
-        precisions.push_back(ld::OpenCLSolver::Precision::Double);
-      }
-      if (p == "half" || p == "all")
-      {
-        precisions.push_back(ld::OpenCLSolver::Precision::Half);
-      }
-      if (p == "all")
-      {
-        precisions.insert(precisions.begin(), ld::OpenCLSolver::Precision::Single);
+        if (item == "single")
+          precisions.push_back(ld::OpenCLSolver::Precision::Single);
+        else if (item == "double")
+          precisions.push_back(ld::OpenCLSolver::Precision::Double);
+        else if (item == "half")
+          precisions.push_back(ld::OpenCLSolver::Precision::Half);
+        else
+        {
+          precisions.clear();
+          break;
+        }
       }
       if (precisions.empty())
       {
@@ -412,21 +439,41 @@ int main(int argc, char* argv[])
       uniformStart = v == "uniform";
       ++a;
     }
+    else if (arg == "--cpu-time")
+    {
+      UseCpuTime = true;
+    }
     else if (arg == "--kernels")
     {
-      const std::string k = next;
-      shapes.clear();
-      if (k == "points" || k == "both")
+      // A comma-separated list of split, points, rows; both = points,rows; all = all three.
+      std::string k = next;
+      if (k == "both")
       {
-        shapes.push_back(ld::OpenCLSolver::KernelShape::Points);
+        k = "points,rows";
       }
-      if (k == "rows" || k == "both")
+      else if (k == "all")
       {
-        shapes.push_back(ld::OpenCLSolver::KernelShape::Rows);
+        k = "split,points,rows";
+      }
+      shapes.clear();
+      std::stringstream list(k);
+      std::string item;
+      while (std::getline(list, item, ','))
+      {
+        if (item == "points")
+          shapes.push_back(ld::OpenCLSolver::KernelShape::Points);
+        else if (item == "rows")
+          shapes.push_back(ld::OpenCLSolver::KernelShape::Rows);
+        else if (item == "split")
+          shapes.push_back(ld::OpenCLSolver::KernelShape::Split);
+        else
+          shapes.clear();
+        if (shapes.empty())
+          break;
       }
       if (shapes.empty())
       {
-        std::fprintf(stderr, "--kernels takes points, rows or both\n");
+        std::fprintf(stderr, "--kernels takes a list of points, rows, split, or both or all\n");
         return 2;
       }
       ++a;
@@ -622,9 +669,11 @@ int main(int argc, char* argv[])
           std::printf("OpenCL (%s) unavailable: %s\n", precisionName, cl.GetError().c_str());
           break;
         }
-        const bool rows = kernel == ld::OpenCLSolver::KernelShape::Rows;
-        report(cl, precisionName, rows ? "OpenCL rows" : "OpenCL points", rows ? "rows" : "points",
-          moved, copy);
+        const char* kname = kernel == ld::OpenCLSolver::KernelShape::Rows ? "rows"
+          : kernel == ld::OpenCLSolver::KernelShape::Split                ? "split"
+                                                                          : "points";
+        const std::string label = std::string("OpenCL ") + kname;
+        report(cl, precisionName, label.c_str(), kname, moved, copy);
       }
     }
     if (reference && n <= 64)

@@ -5,8 +5,8 @@
       --peers FILE --meta FILE --primary LABEL --csv OUT.csv --markdown OUT.md
 
 Every --ld file is one ldBenchmark run (LABEL describes its medium and start, e.g.
-"D field, phi0 = 1"); --primary names the run whose "OpenCL points, single" rows are "our OpenCL
-time" in the ratios. --meta holds key<TAB>value lines (machine, command, load averages) that head
+"D field, phi0 = 1"); --primary names the run whose "OpenCL split, single" rows (the default kernel;
+"points" for runs that have no split rows) are "our OpenCL time" in the ratios. --meta holds key<TAB>value lines (machine, command, load averages) that head
 the Markdown. Only the standard library is used.
 """
 
@@ -102,10 +102,12 @@ def main():
                 copy_GBps=None, fraction_of_copy=None, notes=r.get("notes", ""),
                 load_at_start=metad.get("load average (1, 5, 15 min) before: peers", "")))
 
-    # Our OpenCL time per size: the primary run, points kernel (the default), single precision.
+    # Our OpenCL time per size: the primary run, single precision, the default kernel (split;
+    # points in runs made before it existed).
     ours = {}
+    kernel = "split" if any(r["variant"] == "split" for r in rows) else "points"
     for r in rows:
-        if (r["medium"] == args.primary and r["backend"] == "OpenCL" and r["variant"] == "points"
+        if (r["medium"] == args.primary and r["backend"] == "OpenCL" and r["variant"] == kernel
                 and r["precision"] == "single" and r["ms_median"]):
             ours[r["size"]] = r["ms_median"]
     for r in rows:
@@ -137,8 +139,9 @@ def main():
             md.append("| %s | %s |" % (k, v.replace("|", "\\|")))
         md.append("")
     md.append("All times are per iteration: the median of the repeats, with min–max. "
-              "\"t_OpenCL/t\" is the time of our OpenCL step (points kernel, single precision, "
-              "run \"%s\") divided by the row's time: below 1, ours is faster." % args.primary)
+              "\"t_OpenCL/t\" is the time of our OpenCL step (%s kernel, single precision, "
+              "run \"%s\") divided by the row's time: below 1, ours is faster."
+              % (kernel, args.primary))
     md.append("")
     md.append("| size | precision | backend | variant | medium | device | ms/iter | min–max | "
               "Mvox/s | B/voxel held | moved B/voxel | GB/s | % of copy | t_OpenCL/t |")

@@ -126,7 +126,7 @@ run_ld() { # label tag extra-args...
 merge_args=()
 
 primary="D field, phi0 = 1"
-run_ld "$primary" field-uniform --initial-fluence uniform
+run_ld "$primary" field-uniform --initial-fluence uniform --precision single,half
 run_ld "constant D, phi0 = 1" const-uniform --initial-fluence uniform --constant-d
 run_ld "D field, phi0 = 0" field-zero
 

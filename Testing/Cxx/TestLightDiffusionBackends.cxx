@@ -122,7 +122,8 @@ int TestLightDiffusionBackends(int, char*[])
         reference.GetIrradiance(refE.data());
 
         for (auto precision : { ld::OpenCLSolver::Precision::Single, ld::OpenCLSolver::Precision::Double })
-        for (auto shape : { ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Rows })
+        for (auto shape : { ld::OpenCLSolver::KernelShape::Split, ld::OpenCLSolver::KernelShape::Points,
+               ld::OpenCLSolver::KernelShape::Rows })
         {
           ld::OpenCLSolver cl;
           cl.SetKernelShape(shape);
@@ -140,7 +141,10 @@ int TestLightDiffusionBackends(int, char*[])
                << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective") << ", "
                << (e == ld::Emission::Continuous ? "continuous" : "impulse") << ", "
                << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64") << ", "
-               << (shape == ld::OpenCLSolver::KernelShape::Rows ? "row" : "point") << " kernel";
+               << (shape == ld::OpenCLSolver::KernelShape::Rows
+                      ? "row"
+                      : (shape == ld::OpenCLSolver::KernelShape::Split ? "split" : "point"))
+               << " kernel";
           if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
           {
             continue;
