@@ -662,6 +662,12 @@ int main(int argc, char* argv[])
       const double moved = static_cast<double>(realSize) * (field ? 3 : 2);
       for (auto kernel : shapes)
       {
+        if (isHalf && kernel == ld::OpenCLSolver::KernelShape::Rows)
+        {
+          // Its x loop of vload_half is not vectorised: 60 ms at 128^3 (RESULTS.md), 10x the
+          // others, and nothing to learn from it at larger sizes.
+          continue;
+        }
         ld::OpenCLSolver cl;
         cl.SetKernelShape(kernel);
         if (!cl.Configure(device, precision))
