@@ -478,11 +478,13 @@ bool OpenCLSolver::Initialize()
     this->ReleaseBuffer(this->SourceIndex);
     this->ReleaseBuffer(this->SourceValue);
   }
-  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): split is the fastest, so it is the
-  // default; points and rows stay selectable for benchmarks and comparisons.
+  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): split is the fastest in single and
+  // double precision, so it is the default; points and rows stay selectable for benchmarks.
+  // Half storage always runs points: PoCL does not vectorise the interior kernel's 16-wide
+  // vload_half work-groups (5.5x slower than points at 128^3).
   this->UseRows = this->KernelChoice == KernelShape::Rows;
-  this->UseSplit =
-    this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split;
+  this->UseSplit = this->Real != Precision::Half &&
+    (this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split);
   if (this->UseRows)
   {
     const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->StoreSize;

@@ -54,7 +54,7 @@ public:
 
   /// Which step kernel runs: one work-item per point, one per x-row, or (split, the default)
   /// a point kernel without boundary tests on the interior of the box plus the point kernel
-  /// on the slabs at the grid's faces.
+  /// on the slabs at the grid's faces. Half storage runs points for Automatic and Split.
   enum class KernelShape : int
   {
     Automatic = 0,

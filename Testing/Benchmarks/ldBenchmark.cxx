@@ -662,10 +662,10 @@ int main(int argc, char* argv[])
       const double moved = static_cast<double>(realSize) * (field ? 3 : 2);
       for (auto kernel : shapes)
       {
-        if (isHalf && kernel == ld::OpenCLSolver::KernelShape::Rows)
+        if (isHalf && kernel != ld::OpenCLSolver::KernelShape::Points)
         {
-          // Its x loop of vload_half is not vectorised: 60 ms at 128^3 (RESULTS.md), 10x the
-          // others, and nothing to learn from it at larger sizes.
+          // Half storage runs the point kernel for split too (GetStepKernelName); its rows
+          // kernel's x loop of vload_half is not vectorised (60 ms at 128^3, RESULTS.md).
           continue;
         }
         ld::OpenCLSolver cl;
