@@ -483,7 +483,12 @@ bool OpenCLSolver::Initialize()
   // Half storage always runs points: PoCL does not vectorise the interior kernel's 16-wide
   // vload_half work-groups (5.5x slower than points at 128^3).
   this->UseRows = this->KernelChoice == KernelShape::Rows;
-  this->UseSplit = this->Real != Precision::Half &&
+  // Split also needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit the
+  // 2 MiB L2 of the machine measured: at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows
+  // each, were 1.7x slower than points, and in 64 x 4 work-groups still 6 % slower.
+  const bool planesFit =
+    6.0 * p.Dims[0] * p.Dims[1] * static_cast<double>(this->StoreSize) <= 2.0 * 1024 * 1024;
+  this->UseSplit = this->Real != Precision::Half && planesFit &&
     (this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split);
   if (this->UseRows)
   {

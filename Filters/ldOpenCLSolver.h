@@ -54,7 +54,8 @@ public:
 
   /// Which step kernel runs: one work-item per point, one per x-row, or (split, the default)
   /// a point kernel without boundary tests on the interior of the box plus the point kernel
-  /// on the slabs at the grid's faces. Half storage runs points for Automatic and Split.
+  /// on the slabs at the grid's faces. Half storage, and grids whose x-y plane exceeds 1/6 of
+  /// 2 MiB (e.g. 512^2 in single), run points for Automatic and Split (measured slower there).
   enum class KernelShape : int
   {
     Automatic = 0,

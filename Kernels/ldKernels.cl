@@ -14,6 +14,11 @@
 //                  3: per-point buffer
 //   LD_VACUUM      phi = 0 one spacing outside the grid, else reflective (no flux)
 // Indices are 64-bit so that grids over 2^31 points work.
+//
+// Step kernels: ld_step (one work-item per point, any box), ld_step_interior (the same for
+// points whose six neighbours exist, without boundary tests; the host runs it on the interior
+// of the box and ld_step on the slabs at the grid's faces: the default "split") and
+// ld_step_rows (one work-item per x-row, for comparisons).
 
 #if LD_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
