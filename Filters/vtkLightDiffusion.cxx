@@ -1005,7 +1005,12 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Backend: " << this->Backend << "\n";
   os << indent << "Device: \"" << this->Device << "\"\n";
-  os << indent << "Precision: " << this->Precision << "\n";
+  os << indent << "Precision: " << this->Precision
+     << (this->Precision == PRECISION_SINGLE ? " (single)"
+           : this->Precision == PRECISION_DOUBLE ? " (double)"
+           : this->Precision == PRECISION_HALF   ? " (half storage)"
+                                                 : " (unknown)")
+     << "\n";
   os << indent << "DiffusionMode: " << this->DiffusionMode << "\n";
   os << indent << "DiffusionCoefficient: " << this->DiffusionCoefficient << "\n";
   os << indent << "GradientContrast: " << this->GradientContrast << "\n";

@@ -2,7 +2,8 @@
 // Numerical verification of the FTCS solver against references that do not come from the code
 // under test: exact discrete solutions, analytic solutions, conservation laws, and invariants
 // at the extremes. Every case runs on every backend and precision available (C++ reference in
-// double; OpenCL in single and double precision).
+// double; OpenCL in single and double precision), and the cases marked in Cases also with
+// OpenCL half storage, with tolerances derived from half's unit roundoff.
 //
 //   ldVerify [--case NAME] [--markdown FILE]
 //
@@ -931,7 +932,9 @@ int main(int argc, char* argv[])
           "(the same program runs in ctest, label `verification`). Backends: C++ reference in "
           "double; OpenCL on "
        << (device.empty() ? std::string("(none)") : device)
-       << " in single and double precision. Every reference is independent of the solver: "
+       << " in single and double precision, and in half storage for the cases marked so in "
+          "ldVerify.cxx (tolerances from half's unit roundoff u = 2^-11). Every reference is "
+          "independent of the solver: "
           "exact discrete solutions, analytic solutions, conservation laws, or invariants.\n\n"
        << "| case | backend | reference | measured | tolerance | result |\n"
           "|---|---|---|---|---|---|\n";
