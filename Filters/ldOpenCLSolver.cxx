@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <vector>
 
@@ -21,6 +22,73 @@ namespace
 std::size_t RoundUp(std::size_t v, std::size_t m)
 {
   return (v + m - 1) / m * m;
+}
+
+// IEEE binary16 from a double, rounded to nearest even or (truncate) toward zero. Exact
+// power-of-two scaling and nearbyint/trunc keep it obviously correct; speed is not critical
+// (once per upload). Subnormal halves (down to 2^-24) are kept; NaN becomes a quiet NaN.
+std::uint16_t ToHalf(double v, bool truncate)
+{
+  const std::uint16_t sign = std::signbit(v) ? 0x8000 : 0;
+  const double a = std::fabs(v);
+  if (std::isnan(v))
+  {
+    return 0x7e00;
+  }
+  if (a == 0.0)
+  {
+    return sign;
+  }
+  int e = 0;
+  std::frexp(a, &e); // a = f 2^e, f in [0.5, 1)
+  e -= 1;            // a = g 2^e, g in [1, 2)
+  auto round = [truncate](double x) { return truncate ? std::trunc(x) : std::nearbyint(x); };
+  if (e < -14)
+  {
+    // Subnormal: a multiple of 2^-24 (1024 is the smallest normal, whose bits are the same).
+    return static_cast<std::uint16_t>(sign | static_cast<std::uint16_t>(round(std::ldexp(a, 24))));
+  }
+  double m = round(std::ldexp(a, 10 - e)); // in [1024, 2048]
+  if (m >= 2048.0)
+  {
+    m = 1024.0;
+    ++e;
+  }
+  if (e > 15)
+  {
+    return static_cast<std::uint16_t>(sign | (truncate && std::isfinite(a) ? 0x7bff : 0x7c00));
+  }
+  return static_cast<std::uint16_t>(
+    sign | ((e + 15) << 10) | (static_cast<std::uint16_t>(m) - 1024));
+}
+
+double FromHalf(std::uint16_t h)
+{
+  const int e = (h >> 10) & 0x1f, m = h & 0x3ff;
+  const double s = (h & 0x8000) ? -1.0 : 1.0;
+  if (e == 0)
+  {
+    return s * std::ldexp(static_cast<double>(m), -24);
+  }
+  if (e == 31)
+  {
+    return m ? std::nan("") : s * HUGE_VAL;
+  }
+  return s * std::ldexp(static_cast<double>(1024 + m), e - 25);
+}
+
+// The largest finite value of a field (1 when there is none), by which half storage divides it.
+double FieldScale(const std::vector<float>& v)
+{
+  double m = 0.0;
+  for (float x : v)
+  {
+    if (std::isfinite(x))
+    {
+      m = std::max(m, static_cast<double>(x));
+    }
+  }
+  return m > 0.0 ? m : 1.0;
 }
 
 // x is the fastest axis: a long x run per work-group lets PoCL vectorise along it.
@@ -35,6 +103,25 @@ void LocalSize(const int box[3], std::size_t local[3])
   local[1] = box[1] > 1 ? std::min<std::size_t>(4, 256 / lx) : 1;
   local[2] = 1;
 }
+
+// The split kernels' work-groups. Measured on PoCL 3.1 (RESULTS.md): 16 x 16 runs the interior
+// kernel 1.7x faster at 64^3 and 128^3 than LocalSize's 64 x 4, and the same at 256^3 (the
+// point kernel, on the contrary, is 1.3x slower with it); a slab one point thick in x (the
+// split's x faces) gets a long y run instead.
+void SplitLocalSize(const int box[3], std::size_t local[3])
+{
+  auto pow2 = [](int n, std::size_t cap) {
+    std::size_t v = 1;
+    while (v < static_cast<std::size_t>(n) && v < cap)
+    {
+      v *= 2;
+    }
+    return v;
+  };
+  local[0] = pow2(box[0], 16);
+  local[1] = pow2(box[1], std::min<std::size_t>(64, 256 / local[0]));
+  local[2] = 1;
+}
 }
 
 OpenCLSolver::OpenCLSolver()
@@ -45,7 +132,7 @@ OpenCLSolver::OpenCLSolver()
 OpenCLSolver::~OpenCLSolver()
 {
   for (cl_kernel k : { this->StepKernel, this->RowKernel, this->SourceKernel, this->ChangeKernel,
-         this->IrradianceKernel, this->EnergyKernel })
+         this->IrradianceKernel, this->EnergyKernel, this->InteriorKernel })
   {
     if (k)
     {
@@ -80,7 +167,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   {
     // Kernels and buffers belong to the old context.
     for (cl_kernel* k : { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
-           &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel })
+           &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel })
     {
       if (*k)
       {
@@ -114,6 +201,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   }
   this->Real = precision;
   this->RealSize = precision == Precision::Double ? sizeof(double) : sizeof(float);
+  this->StoreSize = precision == Precision::Half ? 2 : this->RealSize;
   return true;
 }
 
@@ -197,7 +285,7 @@ std::uint64_t OpenCLSolver::RequiredBytes(const Problem& p) const
   std::uint64_t fields = 2; // the two fluence buffers
   fields += p.HasDField() ? 1 : 0;
   fields += p.AbsorptionKind == Absorption::Field ? 1 : 0;
-  return n * fields * this->RealSize +
+  return n * fields * this->StoreSize +
     p.Sources.size() * (sizeof(cl_long) + this->RealSize);
 }
 
@@ -213,7 +301,7 @@ bool OpenCLSolver::Initialize()
     const std::uint64_t need = this->RequiredBytes(p);
     const OpenCLDeviceInfo& dev = this->CL->GetDevice();
     const std::uint64_t limit = this->MemoryLimit > 0 ? this->MemoryLimit : dev.GlobalMemory;
-    const std::uint64_t field = static_cast<std::uint64_t>(p.NumberOfPoints()) * this->RealSize;
+    const std::uint64_t field = static_cast<std::uint64_t>(p.NumberOfPoints()) * this->StoreSize;
     if (need > limit || field > dev.MaxAllocation)
     {
       std::ostringstream os;
@@ -234,6 +322,7 @@ bool OpenCLSolver::Initialize()
   }
   std::ostringstream opts;
   opts << "-DLD_DOUBLE=" << (this->Real == Precision::Double ? 1 : 0)
+       << " -DLD_HALF=" << (this->Real == Precision::Half ? 1 : 0)
        << " -DLD_D_FIELD=" << (dfield ? 1 : 0) << " -DLD_KA_MODE=" << kaMode
        << " -DLD_VACUUM=" << (p.BoundaryKind == Boundary::Vacuum ? 1 : 0)
        << " -cl-denorms-are-zero";
@@ -245,10 +334,10 @@ bool OpenCLSolver::Initialize()
       return false;
     }
     cl_kernel* kernels[] = { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
-      &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel };
+      &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel };
     const char* names[] = { "ld_step", "ld_step_rows", "ld_add_sources", "ld_change_rows",
-      "ld_irradiance", "ld_energy_rows" };
-    for (int i = 0; i < 6; ++i)
+      "ld_irradiance", "ld_energy_rows", "ld_step_interior" };
+    for (int i = 0; i < 7; ++i)
     {
       if (*kernels[i])
       {
@@ -274,11 +363,27 @@ bool OpenCLSolver::Initialize()
   {
     this->ReleaseBuffer(*b);
   }
-  // Converts a host field to the device's real type and uploads it.
-  auto uploadField = [&](Buffer& b, const std::vector<float>& v) {
+  // Half storage divides D and Ka by their maxima, so that both lie in [0, 1] (half's largest
+  // value is 65504, its smallest normal 6.1e-5); the sources and the initial fluence are
+  // already scaled to a unit maximum by SetProblem.
+  this->DScale = this->Real == Precision::Half && dfield ? FieldScale(p.DField) : 1.0;
+  this->KaScale = this->Real == Precision::Half && kaMode == 3 ? FieldScale(p.KaField) : 1.0;
+  // Converts a host field to the device's storage type (divided by scale) and uploads it.
+  // truncate rounds toward zero: used for D, so that the stored D never exceeds the D from
+  // which the stability limit was computed.
+  auto uploadField = [&](Buffer& b, const std::vector<float>& v, double scale, bool truncate) {
     if (this->Real == Precision::Single)
     {
       return this->Upload(b, v.data(), v.size() * sizeof(float));
+    }
+    if (this->Real == Precision::Half)
+    {
+      std::vector<std::uint16_t> h(v.size());
+      for (std::size_t i = 0; i < v.size(); ++i)
+      {
+        h[i] = ToHalf(static_cast<double>(v[i]) / scale, truncate);
+      }
+      return this->Upload(b, h.data(), h.size() * sizeof(std::uint16_t));
     }
     const std::vector<double> d(v.begin(), v.end());
     return this->Upload(b, d.data(), d.size() * sizeof(double));
@@ -288,14 +393,14 @@ bool OpenCLSolver::Initialize()
     Buffer& buffer = this->Phi[b];
     if (b == 0 && !p.InitialFluence.empty())
     {
-      if (!uploadField(buffer, p.InitialFluence))
+      if (!uploadField(buffer, p.InitialFluence, 1.0, false))
       {
         return false;
       }
     }
-    else if (!this->EnsureBuffer(buffer, n * this->RealSize) ||
-      !this->Check(clEnqueueFillBuffer(q, buffer.Mem, &zero, this->RealSize, 0,
-                     n * this->RealSize, 0, nullptr, nullptr),
+    else if (!this->EnsureBuffer(buffer, n * this->StoreSize) ||
+      !this->Check(clEnqueueFillBuffer(q, buffer.Mem, &zero, this->StoreSize, 0,
+                     n * this->StoreSize, 0, nullptr, nullptr),
         "clEnqueueFillBuffer"))
     {
       return false;
@@ -304,7 +409,7 @@ bool OpenCLSolver::Initialize()
   this->Current = 0;
   if (dfield)
   {
-    if (!uploadField(this->DBuffer, p.DField))
+    if (!uploadField(this->DBuffer, p.DField, this->DScale, true))
     {
       return false;
     }
@@ -315,7 +420,7 @@ bool OpenCLSolver::Initialize()
   }
   if (kaMode == 3)
   {
-    if (!uploadField(this->KaBuffer, p.KaField))
+    if (!uploadField(this->KaBuffer, p.KaField, this->KaScale, false))
     {
       return false;
     }
@@ -337,7 +442,7 @@ bool OpenCLSolver::Initialize()
       value[s] = impulse ? p.Sources[s].Rate : this->GetSourceIncrements()[s];
     }
     bool ok = this->Upload(this->SourceIndex, idx.data(), ns * sizeof(cl_long));
-    if (this->Real == Precision::Single)
+    if (this->Real != Precision::Double)
     {
       const std::vector<float> f(value.begin(), value.end());
       ok = ok && this->Upload(this->SourceValue, f.data(), ns * sizeof(float));
@@ -373,14 +478,23 @@ bool OpenCLSolver::Initialize()
     this->ReleaseBuffer(this->SourceIndex);
     this->ReleaseBuffer(this->SourceValue);
   }
-  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): the point kernel is as fast or faster
-  // on CPUs too, so it is the default everywhere; rows stays selectable for benchmarks.
+  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): split is the fastest in single and
+  // double precision, so it is the default; points and rows stay selectable for benchmarks.
+  // Half storage always runs points: PoCL does not vectorise the interior kernel's 16-wide
+  // vload_half work-groups (5.5x slower than points at 128^3).
   this->UseRows = this->KernelChoice == KernelShape::Rows;
+  // Split also needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit the
+  // 2 MiB L2 of the machine measured: at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows
+  // each, were 1.7x slower than points, and in 64 x 4 work-groups still 6 % slower.
+  const bool planesFit =
+    6.0 * p.Dims[0] * p.Dims[1] * static_cast<double>(this->StoreSize) <= 2.0 * 1024 * 1024;
+  this->UseSplit = this->Real != Precision::Half && planesFit &&
+    (this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split);
   if (this->UseRows)
   {
-    const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->RealSize;
+    const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->StoreSize;
     if (!this->EnsureBuffer(this->ZeroRow, rowBytes) ||
-      !this->Check(clEnqueueFillBuffer(q, this->ZeroRow.Mem, &zero, this->RealSize, 0, rowBytes, 0,
+      !this->Check(clEnqueueFillBuffer(q, this->ZeroRow.Mem, &zero, this->StoreSize, 0, rowBytes, 0,
                      nullptr, nullptr),
         "clEnqueueFillBuffer"))
     {
@@ -404,18 +518,25 @@ bool OpenCLSolver::SetCommonKernels()
     (p.AbsorptionKind == Absorption::Constant ||
       (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()));
   const double ka = constantKa ? p.Ka(0) : 0.0;
+  // Half storage: the kernels see D / DScale and Ka / KaScale. The face D is homogeneous of
+  // degree 1 in the two D values, so multiplying dt/h^2 by DScale restores every flux (and
+  // the vacuum wall terms, dt/h^2 D_i); the albedo term D/(D + kalb) needs kalb / DScale, and
+  // the Ka field term dt Ka needs dt KaScale. Both neighbours of a face read the same stored
+  // D, so fluxes stay exactly antisymmetric: the scheme is the fp32 scheme for a medium
+  // rounded (toward zero) to half, stepped with half-rounded fluence.
+  const double ds = this->DScale;
   const double scalars[7] = { p.DConstant, 1.0 / (1.0 + dt * ka),
-    p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 : 0.0, dt,
-    dt * p.InverseSpacingSquared(0), dt * p.InverseSpacingSquared(1),
-    dt * p.InverseSpacingSquared(2) };
+    p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 / ds : 0.0,
+    dt * this->KaScale, dt * ds * p.InverseSpacingSquared(0),
+    dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
   cl_int err = CL_SUCCESS;
-  for (cl_kernel k : { this->StepKernel, this->RowKernel })
+  for (cl_kernel k : { this->StepKernel, this->RowKernel, this->InteriorKernel })
   {
     err |= clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
     err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
     for (int i = 0; i < 7; ++i)
     {
-      if (this->Real == Precision::Single)
+      if (this->Real != Precision::Double)
       {
         const float f = static_cast<float>(scalars[i]);
         err |= clSetKernelArg(k, 4 + i, sizeof(float), &f);
@@ -433,6 +554,7 @@ bool OpenCLSolver::SetCommonKernels()
   }
   err |= clSetKernelArg(
     this->RowKernel, 20, sizeof(cl_mem), this->ZeroRow.Mem ? &this->ZeroRow.Mem : nullptr);
+
   return this->Check(err, "clSetKernelArg(ld_step)");
 }
 
@@ -450,7 +572,65 @@ bool OpenCLSolver::Iterate(int n)
     const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
     cl_mem in = this->Phi[this->Current].Mem;
     cl_mem out = this->Phi[1 - this->Current].Mem;
-    if (box[0] > 0 && box[1] > 0 && box[2] > 0)
+    if (box[0] > 0 && box[1] > 0 && box[2] > 0 && this->UseSplit)
+    {
+      // The interior (all six neighbours inside the grid; an axis with one point has none)
+      // without boundary tests, then the slabs of the box at the grid's faces with them:
+      // z slabs over the whole box, y slabs between them, x slabs between those.
+      int ilo[3], ihi[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        ilo[a] = p.Dims[a] > 1 ? std::max(lo[a], 1) : lo[a];
+        ihi[a] = p.Dims[a] > 1 ? std::min(hi[a], p.Dims[a] - 1) : hi[a];
+      }
+      cl_int err = CL_SUCCESS;
+      for (cl_kernel k : { this->StepKernel, this->InteriorKernel })
+      {
+        err |= clSetKernelArg(k, 0, sizeof(cl_mem), &in);
+        err |= clSetKernelArg(k, 1, sizeof(cl_mem), &out);
+      }
+      if (!this->Check(err, "clSetKernelArg(ld_step)"))
+      {
+        return false;
+      }
+      if (ilo[0] >= ihi[0] || ilo[1] >= ihi[1] || ilo[2] >= ihi[2])
+      {
+        if (!this->LaunchStep(this->StepKernel, lo, box))
+        {
+          return false;
+        }
+      }
+      else
+      {
+        const int inner[3] = { ihi[0] - ilo[0], ihi[1] - ilo[1], ihi[2] - ilo[2] };
+        if (!this->LaunchStep(this->InteriorKernel, ilo, inner))
+        {
+          return false;
+        }
+        for (int a = 2; a >= 0; --a)
+        {
+          // Along axis a: [lo, ilo) and [ihi, hi); the axes above a span the interior, those
+          // below the whole box.
+          int o[3], b[3];
+          for (int c = 0; c < 3; ++c)
+          {
+            o[c] = c < a ? lo[c] : ilo[c];
+            b[c] = c < a ? box[c] : inner[c];
+          }
+          const int ends[2][2] = { { lo[a], ilo[a] }, { ihi[a], hi[a] } };
+          for (const auto& e : ends)
+          {
+            o[a] = e[0];
+            b[a] = e[1] - e[0];
+            if (b[a] > 0 && !this->LaunchStep(this->StepKernel, o, b))
+            {
+              return false;
+            }
+          }
+        }
+      }
+    }
+    else if (box[0] > 0 && box[1] > 0 && box[2] > 0)
     {
       cl_kernel k = this->UseRows ? this->RowKernel : this->StepKernel;
       cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in);
@@ -506,6 +686,25 @@ bool OpenCLSolver::Iterate(int n)
   return this->Check(clFinish(q), "clFinish");
 }
 
+bool OpenCLSolver::LaunchStep(cl_kernel k, const int o[3], const int b[3])
+{
+  cl_int err = CL_SUCCESS;
+  for (int a = 0; a < 3; ++a)
+  {
+    const cl_int oa = o[a], ba = b[a];
+    err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &oa);
+    err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &ba);
+  }
+  std::size_t local[3], global[3];
+  SplitLocalSize(b, local);
+  for (int a = 0; a < 3; ++a)
+  {
+    global[a] = RoundUp(static_cast<std::size_t>(b[a]), local[a]);
+  }
+  return this->Check(err, "clSetKernelArg(ld_step)") &&
+    this->Launch(k, 3, global, local, "ld_step");
+}
+
 void OpenCLSolver::OperatorScalars(double values[6]) const
 {
   const Problem& p = this->GetProblem();
@@ -518,6 +717,21 @@ void OpenCLSolver::OperatorScalars(double values[6]) const
   for (int a = 0; a < 3; ++a)
   {
     values[3 + a] = p.InverseSpacingSquared(a);
+  }
+}
+
+void OpenCLSolver::StorageScalars(double values[6]) const
+{
+  // See SetCommonKernels: half storage holds D / DScale and Ka / KaScale.
+  this->OperatorScalars(values);
+  if (this->Real == Precision::Half && this->GetProblem().AbsorptionKind == Absorption::Field)
+  {
+    values[1] = this->KaScale; // ld_absorption's field mode multiplies by ka0
+  }
+  values[2] /= this->DScale;
+  for (int a = 3; a < 6; ++a)
+  {
+    values[a] *= this->DScale;
   }
 }
 
@@ -559,14 +773,14 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
     return false;
   }
   double values[6];
-  this->OperatorScalars(values);
+  this->StorageScalars(values);
   const std::size_t rs = this->RealSize;
   float f[6];
   const void* real[6];
   for (int i = 0; i < 6; ++i)
   {
     f[i] = static_cast<float>(values[i]);
-    real[i] = this->Real == Precision::Single ? static_cast<const void*>(&f[i]) : &values[i];
+    real[i] = this->Real != Precision::Double ? static_cast<const void*>(&f[i]) : &values[i];
   }
   const cl_mem before = this->Phi[1 - this->Current].Mem, after = this->Phi[this->Current].Mem;
   const cl_mem dmem = this->DBuffer.Mem, kamem = this->KaBuffer.Mem;
@@ -669,6 +883,14 @@ bool OpenCLSolver::Launch(cl_kernel k, unsigned int dims, const std::size_t* glo
 
 bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
 {
+  if (this->Real == Precision::Half)
+  {
+    // CG's residual must fall far below half's 2^-11 relative precision, and its vectors
+    // would double the memory that half storage saves.
+    this->Error = "the steady-state solver needs single or double precision; half storage is "
+                  "for time stepping (choose Precision = Single, or the time-stepping solver)";
+    return false;
+  }
   const Problem& p = this->GetProblem();
   cl_command_queue q = this->CL->GetQueue();
   if (this->CGOptions != this->ProgramOptions)
@@ -957,7 +1179,7 @@ bool OpenCLSolver::ReadState(T* out, double scale)
   const std::size_t n = static_cast<std::size_t>(this->GetProblem().NumberOfPoints());
   cl_command_queue q = this->CL->GetQueue();
   cl_mem phi = this->Phi[this->Current].Mem;
-  if (sizeof(T) == this->RealSize)
+  if (sizeof(T) == this->StoreSize && this->Real != Precision::Half)
   {
     // Same type: read straight into the output, then scale in place.
     if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, 0, n * sizeof(T), out, 0, nullptr,
@@ -977,12 +1199,13 @@ bool OpenCLSolver::ReadState(T* out, double scale)
   }
   // Another type: convert slice by slice, so the host never holds a second full-size copy.
   const std::size_t slice = std::size_t(1) << 20;
-  std::vector<char> tmp(std::min(n, slice) * this->RealSize);
+  const std::size_t ss = this->StoreSize;
+  std::vector<char> tmp(std::min(n, slice) * ss);
   for (std::size_t first = 0; first < n; first += slice)
   {
     const std::size_t count = std::min(slice, n - first);
-    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, first * this->RealSize,
-                       count * this->RealSize, tmp.data(), 0, nullptr, nullptr),
+    if (!this->Check(clEnqueueReadBuffer(q, phi, CL_TRUE, first * ss, count * ss, tmp.data(), 0,
+                       nullptr, nullptr),
           "clEnqueueReadBuffer(fluence)"))
     {
       return false;
@@ -991,6 +1214,8 @@ bool OpenCLSolver::ReadState(T* out, double scale)
     {
       const double v = this->Real == Precision::Double
         ? reinterpret_cast<const double*>(tmp.data())[i]
+        : this->Real == Precision::Half
+        ? FromHalf(reinterpret_cast<const std::uint16_t*>(tmp.data())[i])
         : static_cast<double>(reinterpret_cast<const float*>(tmp.data())[i]);
       out[first + i] = static_cast<T>(scale * v);
     }
@@ -1002,13 +1227,13 @@ void OpenCLSolver::BoxRect(const int lo[3], const int hi[3], std::size_t origin[
   std::size_t region[3], std::size_t pitch[2]) const
 {
   const int* n = this->GetProblem().Dims;
-  origin[0] = static_cast<std::size_t>(lo[0]) * this->RealSize;
+  origin[0] = static_cast<std::size_t>(lo[0]) * this->StoreSize;
   origin[1] = static_cast<std::size_t>(lo[1]);
   origin[2] = static_cast<std::size_t>(lo[2]);
-  region[0] = static_cast<std::size_t>(hi[0] - lo[0]) * this->RealSize;
+  region[0] = static_cast<std::size_t>(hi[0] - lo[0]) * this->StoreSize;
   region[1] = static_cast<std::size_t>(hi[1] - lo[1]);
   region[2] = static_cast<std::size_t>(hi[2] - lo[2]);
-  pitch[0] = static_cast<std::size_t>(n[0]) * this->RealSize;
+  pitch[0] = static_cast<std::size_t>(n[0]) * this->StoreSize;
   pitch[1] = pitch[0] * static_cast<std::size_t>(n[1]);
 }
 
@@ -1016,7 +1241,7 @@ bool OpenCLSolver::ReadStateBox(const int lo[3], const int hi[3], double* out)
 {
   std::size_t origin[3], region[3], pitch[2];
   this->BoxRect(lo, hi, origin, region, pitch);
-  const std::size_t count = region[0] / this->RealSize * region[1] * region[2];
+  const std::size_t count = region[0] / this->StoreSize * region[1] * region[2];
   if (count == 0)
   {
     return true;
@@ -1025,9 +1250,10 @@ bool OpenCLSolver::ReadStateBox(const int lo[3], const int hi[3], double* out)
   void* target = out;
   if (this->Real != Precision::Double)
   {
-    this->BoxBytes.resize(count * this->RealSize);
+    this->BoxBytes.resize(count * this->StoreSize);
     target = this->BoxBytes.data();
   }
+  // Half values are exact in double, and back (ToHalf of a half value is that value).
   if (!this->Check(clEnqueueReadBufferRect(this->CL->GetQueue(),
                      this->BoxTarget ? this->BoxTarget : this->Phi[this->Current].Mem,
                      CL_TRUE, origin, host, region, pitch[0], pitch[1], region[0],
@@ -1036,10 +1262,15 @@ bool OpenCLSolver::ReadStateBox(const int lo[3], const int hi[3], double* out)
   {
     return false;
   }
-  if (this->Real != Precision::Double)
+  if (this->Real == Precision::Single)
   {
     const float* f = reinterpret_cast<const float*>(this->BoxBytes.data());
     std::copy(f, f + count, out);
+  }
+  else if (this->Real == Precision::Half)
+  {
+    const std::uint16_t* h = reinterpret_cast<const std::uint16_t*>(this->BoxBytes.data());
+    std::transform(h, h + count, out, [](std::uint16_t v) { return FromHalf(v); });
   }
   return true;
 }
@@ -1048,7 +1279,7 @@ bool OpenCLSolver::WriteStateBox(const int lo[3], const int hi[3], const double*
 {
   std::size_t origin[3], region[3], pitch[2];
   this->BoxRect(lo, hi, origin, region, pitch);
-  const std::size_t count = region[0] / this->RealSize * region[1] * region[2];
+  const std::size_t count = region[0] / this->StoreSize * region[1] * region[2];
   if (count == 0)
   {
     return true;
@@ -1058,11 +1289,16 @@ bool OpenCLSolver::WriteStateBox(const int lo[3], const int hi[3], const double*
   if (this->Real != Precision::Double)
   {
     // The values came from another rank's state of the same precision: exact.
-    this->BoxBytes.resize(count * this->RealSize);
-    float* f = reinterpret_cast<float*>(this->BoxBytes.data());
-    for (std::size_t i = 0; i < count; ++i)
+    this->BoxBytes.resize(count * this->StoreSize);
+    if (this->Real == Precision::Half)
     {
-      f[i] = static_cast<float>(in[i]);
+      std::uint16_t* h = reinterpret_cast<std::uint16_t*>(this->BoxBytes.data());
+      std::transform(in, in + count, h, [](double v) { return ToHalf(v, false); });
+    }
+    else
+    {
+      float* f = reinterpret_cast<float*>(this->BoxBytes.data());
+      std::transform(in, in + count, f, [](double v) { return static_cast<float>(v); });
     }
     source = this->BoxBytes.data();
   }
@@ -1098,8 +1334,10 @@ bool OpenCLSolver::ReadIrradiance(float* out, double scale)
   err |= clSetKernelArg(k, 2, sizeof(cl_mem), &this->Scratch.Mem);
   for (int a = 0; a < 4; ++a)
   {
-    const double v = a == 0 ? p.DConstant : (p.Dims[a - 1] > 1 ? 1.0 / p.Spacing[a - 1] : 0.0);
-    if (this->Real == Precision::Single)
+    // Half storage: D / DScale is stored, and the flux is linear in the face D.
+    const double v =
+      a == 0 ? p.DConstant : (p.Dims[a - 1] > 1 ? this->DScale / p.Spacing[a - 1] : 0.0);
+    if (this->Real != Precision::Double)
     {
       const float f = static_cast<float>(v);
       err |= clSetKernelArg(k, 3 + a, sizeof(float), &f);

@@ -3,7 +3,8 @@
  * @class   ld::OpenCLSolver
  * @brief   The OpenCL backend (PoCL on the CPU, or any OpenCL GPU).
  *
- * Device memory holds exactly what the scene needs: two fluence buffers (ping-pong), a D
+ * Device memory holds exactly what the scene needs (per point: 4 bytes per field in single
+ * precision, 8 in double, 2 with half storage): two fluence buffers (ping-pong), a D
  * buffer only when D varies, a Ka buffer only when Ka is a per-point field (Ka from the albedo
  * is computed from D in the kernel), and a few bytes per source voxel. Buffers, kernels and
  * programs are kept across SetProblem calls while the grid and the scene's shape do not change.
@@ -30,10 +31,14 @@ namespace ld
 class LIGHTDIFFUSIONFILTERS_EXPORT OpenCLSolver : public Solver
 {
 public:
+  /// Half stores the per-point fields (fluence, D, Ka) as IEEE half and computes in single
+  /// precision: 2 bytes per field and point instead of 4. Time stepping only: the steady-state
+  /// solver refuses it (its vectors need more than half's 11 bits).
   enum class Precision : int
   {
     Single = 0,
-    Double = 1
+    Double = 1,
+    Half = 2
   };
 
   OpenCLSolver();
@@ -49,12 +54,16 @@ public:
   bool WriteStateBox(const int lo[3], const int hi[3], const double* in) override;
   const OpenCLContext& GetContext() const { return *this->CL; }
 
-  /// Which step kernel runs: one work-item per point (the default) or one per x-row.
+  /// Which step kernel runs: one work-item per point, one per x-row, or (split, the default)
+  /// a point kernel without boundary tests on the interior of the box plus the point kernel
+  /// on the slabs at the grid's faces. Half storage, and grids whose x-y plane exceeds 1/6 of
+  /// 2 MiB (e.g. 512^2 in single), run points for Automatic and Split (measured slower there).
   enum class KernelShape : int
   {
     Automatic = 0,
     Points = 1,
-    Rows = 2
+    Rows = 2,
+    Split = 3
   };
   void SetKernelShape(KernelShape k) { this->KernelChoice = k; }
   /// Device memory the solver may hold, in bytes (0: the device's own limits). A problem that
@@ -63,8 +72,11 @@ public:
   /// Bytes of device memory the time-stepping state of a problem needs.
   std::uint64_t RequiredBytes(const Problem& p) const;
 
-  /// The kernel the last SetProblem chose ("points" or "rows").
-  const char* GetStepKernelName() const { return this->UseRows ? "rows" : "points"; }
+  /// The kernel the last SetProblem chose ("points", "rows" or "split").
+  const char* GetStepKernelName() const
+  {
+    return this->UseRows ? "rows" : (this->UseSplit ? "split" : "points");
+  }
 
 protected:
   bool Initialize() override;
@@ -108,13 +120,25 @@ private:
 
   std::unique_ptr<OpenCLContext> CL;
   Precision Real = Precision::Single;
+  /// Bytes of the arithmetic type (scalars, sums) and of a stored per-point value.
   std::size_t RealSize = 4;
+  std::size_t StoreSize = 4;
+  /// Half storage holds D / DScale and Ka / KaScale (the maxima), so that both fit half's range;
+  /// the scales are folded into the kernels' scalar arguments. 1 otherwise.
+  double DScale = 1.0;
+  double KaScale = 1.0;
+  /// Scalars of the steady operator (OperatorScalars) as the kernels need them for this storage.
+  void StorageScalars(double values[6]) const;
   std::string ProgramOptions;
   cl_kernel StepKernel = nullptr;
   cl_kernel RowKernel = nullptr;
   cl_kernel EnergyKernel = nullptr;
   KernelShape KernelChoice = KernelShape::Automatic;
   bool UseRows = false;
+  bool UseSplit = false;
+  cl_kernel InteriorKernel = nullptr;
+  /// Enqueues the step kernel k on the box [o, o + b).
+  bool LaunchStep(cl_kernel k, const int o[3], const int b[3]);
   std::uint64_t MemoryLimit = 0;
   cl_kernel SourceKernel = nullptr;
   cl_kernel ChangeKernel = nullptr;

@@ -386,6 +386,12 @@ int vtkLightDiffusion::RequestData(
                     "automatic medium are computed on one process): change them, or run serially.");
       return 0;
     }
+    if (this->Precision == PRECISION_HALF && this->Backend == BACKEND_OPENCL)
+    {
+      // Half storage scales D and Ka by their maxima, which would be each rank's own.
+      vtkErrorMacro("Precision = Half is not supported on several ranks yet: use Single.");
+      return 0;
+    }
     vtkMultiProcessController* controller = this->Controller;
     const ld::Partition& part = halo->GetPartition();
     const int rank = part.GetRank();
@@ -1049,7 +1055,8 @@ int vtkLightDiffusion::RequestData(
       }
       const auto precision = this->Precision == PRECISION_DOUBLE
         ? ld::OpenCLSolver::Precision::Double
-        : ld::OpenCLSolver::Precision::Single;
+        : this->Precision == PRECISION_HALF ? ld::OpenCLSolver::Precision::Half
+                                            : ld::OpenCLSolver::Precision::Single;
       if (!this->Internal->OpenCL->Configure(this->Device, precision))
       {
         vtkErrorMacro("OpenCL: " << this->Internal->OpenCL->GetError());
@@ -1077,6 +1084,13 @@ int vtkLightDiffusion::RequestData(
       this->Internal->Reference.reset(new ld::ReferenceSolver);
     }
     solver = this->Internal->Reference.get();
+  }
+  if (this->Precision == PRECISION_HALF && solver == this->Internal->Reference.get())
+  {
+    // The reference backend is the test oracle and stays double only; computing more
+    // accurately than asked for is a safe fallback, but the memory saving is not there.
+    vtkWarningMacro("Precision is Half (storage), which only the OpenCL backend has; the C++ "
+                    "reference backend computes in double precision (8 bytes per field and voxel).");
   }
   this->LastBackend = solver->GetBackendName();
   this->LastDevice = solver->GetDeviceName();
@@ -1462,7 +1476,12 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Backend: " << this->Backend << "\n";
   os << indent << "Device: \"" << this->Device << "\"\n";
-  os << indent << "Precision: " << this->Precision << "\n";
+  os << indent << "Precision: " << this->Precision
+     << (this->Precision == PRECISION_SINGLE ? " (single)"
+           : this->Precision == PRECISION_DOUBLE ? " (double)"
+           : this->Precision == PRECISION_HALF   ? " (half storage)"
+                                                 : " (unknown)")
+     << "\n";
   os << indent << "DiffusionMode: " << this->DiffusionMode << "\n";
   os << indent << "DiffusionCoefficient: " << this->DiffusionCoefficient << "\n";
   os << indent << "GradientContrast: " << this->GradientContrast << "\n";

@@ -4,6 +4,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionBadInput.cxx
   TestLightDiffusionDevices.cxx
   TestLightDiffusionFilter.cxx
+  TestLightDiffusionHalf.cxx
   TestLightDiffusionOpticalModel.cxx
   TestLightDiffusionPartition.cxx
   TestLightDiffusionRandomized.cxx
