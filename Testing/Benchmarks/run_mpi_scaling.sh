@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Strong scaling of the distributed filter: 1 rank with both cores against 2 ranks with one
 # core each (PoCL threads pinned by POCL_MAX_PTHREAD_COUNT), same volume, same iterations.
+# --bind-to none: with 2 or fewer ranks Open MPI binds each rank to one core, and PoCL's
+# threads would then share it (1 rank with 2 threads measured as slow as 1 thread).
 # Builds nothing: needs the plugin in build/. Writes build/benchmarks/mpi-scaling.csv.
 #   Testing/Benchmarks/run_mpi_scaling.sh [SIZE] [REPEATS]
 set -euo pipefail
@@ -18,7 +20,7 @@ echo "ranks,size,ghost_layers,ms_per_iter_median,ms_min,ms_max,bytes_sent_per_it
 run() {  # ranks threads ghosts
   local load
   load=$(cut -d' ' -f1 /proc/loadavg)
-  POCL_MAX_PTHREAD_COUNT=$2 mpirun --allow-run-as-root --oversubscribe -x POCL_MAX_PTHREAD_COUNT \
+  POCL_MAX_PTHREAD_COUNT=$2 mpirun --allow-run-as-root --oversubscribe --bind-to none -x POCL_MAX_PTHREAD_COUNT \
     -np "$1" pvbatch --symmetric "$script" "$plugin" "$size" "$3" "$repeats" 2>>"$out/mpi-scaling.log" |
     grep -E '^[0-9]+,' | sed "s/\$/,$2,$load/" | tee -a "$csv"
 }
