@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ldAutoContrast.h"
+#include "ldMedium.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,26 +21,10 @@ double Median(std::vector<double>& v)
   return *mid;
 }
 
-// |grad s| at point (i, j, k), central differences, one-sided on the faces (as ld::Medium).
+// |grad s| at point (i, j, k), as ld::Medium computes it for the edge-stopping D.
 double GradientMagnitude(const double* s, const int dims[3], const double spacing[3], int i, int j, int k)
 {
-  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
-  const int idx[3] = { i, j, k };
-  const std::int64_t p = i + j * stride[1] + k * stride[2];
-  double g2 = 0.0;
-  for (int a = 0; a < 3; ++a)
-  {
-    if (dims[a] < 2)
-    {
-      continue;
-    }
-    const std::int64_t lo = idx[a] > 0 ? p - stride[a] : p;
-    const std::int64_t hi = idx[a] < dims[a] - 1 ? p + stride[a] : p;
-    const double h = spacing[a] * static_cast<double>((hi - lo) / stride[a]);
-    const double g = (s[hi] - s[lo]) / h;
-    g2 += g * g;
-  }
-  return std::sqrt(g2);
+  return std::sqrt(Medium::GradientSquared(s, dims, spacing, i, j, k));
 }
 }
 

@@ -21,25 +21,34 @@ void Medium::EdgeStopping(const double* s, const int dims[3], const double spaci
     {
       for (int i = 0; i < nx; ++i)
       {
-        const int idx[3] = { i, j, k };
         const std::int64_t p = i + j * stride[1] + k * stride[2];
-        double g2 = 0.0;
-        for (int a = 0; a < 3; ++a)
-        {
-          if (dims[a] < 2)
-          {
-            continue;
-          }
-          const std::int64_t lo = idx[a] > 0 ? p - stride[a] : p;
-          const std::int64_t hi = idx[a] < dims[a] - 1 ? p + stride[a] : p;
-          const double h = spacing[a] * static_cast<double>((hi - lo) / stride[a]);
-          const double g = (s[hi] - s[lo]) / h;
-          g2 += g * g;
-        }
+        const double g2 = GradientSquared(s, dims, spacing, i, j, k);
         d[p] = static_cast<float>(d0 / (1.0 + g2 * inv2k2));
       }
     }
   }
+}
+
+double Medium::GradientSquared(
+  const double* s, const int dims[3], const double spacing[3], int i, int j, int k)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  const int idx[3] = { i, j, k };
+  const std::int64_t p = i + j * stride[1] + k * stride[2];
+  double g2 = 0.0;
+  for (int a = 0; a < 3; ++a)
+  {
+    if (dims[a] < 2)
+    {
+      continue;
+    }
+    const std::int64_t lo = idx[a] > 0 ? p - stride[a] : p;
+    const std::int64_t hi = idx[a] < dims[a] - 1 ? p + stride[a] : p;
+    const double h = spacing[a] * static_cast<double>((hi - lo) / stride[a]);
+    const double g = (s[hi] - s[lo]) / h;
+    g2 += g * g;
+  }
+  return g2;
 }
 
 void Medium::Map(

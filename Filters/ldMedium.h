@@ -27,6 +27,11 @@ public:
   static void EdgeStopping(const double* scalars, const int dims[3], const double spacing[3],
     double d0, double kappa, std::vector<float>& d);
 
+  /// |grad s|^2 at point (i, j, k): central differences, one-sided on the faces, and no term
+  /// for an axis with a single point.
+  static double GradientSquared(
+    const double* s, const int dims[3], const double spacing[3], int i, int j, int k);
+
   /// out[i] = tf(scalars[i]).
   static void Map(
     const double* scalars, std::int64_t n, const TransferFunction& tf, std::vector<float>& out);

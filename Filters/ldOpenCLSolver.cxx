@@ -1223,90 +1223,73 @@ bool OpenCLSolver::ReadState(T* out, double scale)
   return true;
 }
 
-void OpenCLSolver::BoxRect(const int lo[3], const int hi[3], std::size_t origin[3],
-  std::size_t region[3], std::size_t pitch[2]) const
+bool OpenCLSolver::TransferBox(const int lo[3], const int hi[3], void* host, bool write)
 {
   const int* n = this->GetProblem().Dims;
-  origin[0] = static_cast<std::size_t>(lo[0]) * this->StoreSize;
-  origin[1] = static_cast<std::size_t>(lo[1]);
-  origin[2] = static_cast<std::size_t>(lo[2]);
-  region[0] = static_cast<std::size_t>(hi[0] - lo[0]) * this->StoreSize;
-  region[1] = static_cast<std::size_t>(hi[1] - lo[1]);
-  region[2] = static_cast<std::size_t>(hi[2] - lo[2]);
-  pitch[0] = static_cast<std::size_t>(n[0]) * this->StoreSize;
-  pitch[1] = pitch[0] * static_cast<std::size_t>(n[1]);
+  const std::size_t ss = this->StoreSize;
+  const std::size_t origin[3] = { static_cast<std::size_t>(lo[0]) * ss,
+    static_cast<std::size_t>(lo[1]), static_cast<std::size_t>(lo[2]) };
+  const std::size_t region[3] = { static_cast<std::size_t>(hi[0] - lo[0]) * ss,
+    static_cast<std::size_t>(hi[1] - lo[1]), static_cast<std::size_t>(hi[2] - lo[2]) };
+  const std::size_t row = static_cast<std::size_t>(n[0]) * ss, slice = row * static_cast<std::size_t>(n[1]);
+  const std::size_t zero[3] = { 0, 0, 0 };
+  cl_mem m = this->BoxTarget ? this->BoxTarget : this->Phi[this->Current].Mem;
+  cl_command_queue q = this->CL->GetQueue();
+  const cl_int err = write
+    ? clEnqueueWriteBufferRect(q, m, CL_TRUE, origin, zero, region, row, slice, region[0],
+        region[0] * region[1], host, 0, nullptr, nullptr)
+    : clEnqueueReadBufferRect(q, m, CL_TRUE, origin, zero, region, row, slice, region[0],
+        region[0] * region[1], host, 0, nullptr, nullptr);
+  return this->Check(err, write ? "clEnqueueWriteBufferRect(ghost points)"
+                                : "clEnqueueReadBufferRect(ghost points)");
 }
 
+// Ghost values travel as doubles; single and half values are exact in double and back (ToHalf
+// of a half value is that value), so the ranks' states stay bit-identical to a serial one.
 bool OpenCLSolver::ReadStateBox(const int lo[3], const int hi[3], double* out)
 {
-  std::size_t origin[3], region[3], pitch[2];
-  this->BoxRect(lo, hi, origin, region, pitch);
-  const std::size_t count = region[0] / this->StoreSize * region[1] * region[2];
-  if (count == 0)
+  const std::size_t count = static_cast<std::size_t>(hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+  if (count == 0 || this->Real == Precision::Double)
   {
-    return true;
+    return count == 0 || this->TransferBox(lo, hi, out, false);
   }
-  const std::size_t host[3] = { 0, 0, 0 };
-  void* target = out;
-  if (this->Real != Precision::Double)
-  {
-    this->BoxBytes.resize(count * this->StoreSize);
-    target = this->BoxBytes.data();
-  }
-  // Half values are exact in double, and back (ToHalf of a half value is that value).
-  if (!this->Check(clEnqueueReadBufferRect(this->CL->GetQueue(),
-                     this->BoxTarget ? this->BoxTarget : this->Phi[this->Current].Mem,
-                     CL_TRUE, origin, host, region, pitch[0], pitch[1], region[0],
-                     region[0] * region[1], target, 0, nullptr, nullptr),
-        "clEnqueueReadBufferRect(ghost points)"))
+  this->BoxBytes.resize(count * this->StoreSize);
+  if (!this->TransferBox(lo, hi, this->BoxBytes.data(), false))
   {
     return false;
   }
-  if (this->Real == Precision::Single)
-  {
-    const float* f = reinterpret_cast<const float*>(this->BoxBytes.data());
-    std::copy(f, f + count, out);
-  }
-  else if (this->Real == Precision::Half)
+  if (this->Real == Precision::Half)
   {
     const std::uint16_t* h = reinterpret_cast<const std::uint16_t*>(this->BoxBytes.data());
     std::transform(h, h + count, out, [](std::uint16_t v) { return FromHalf(v); });
+  }
+  else
+  {
+    const float* f = reinterpret_cast<const float*>(this->BoxBytes.data());
+    std::copy(f, f + count, out);
   }
   return true;
 }
 
 bool OpenCLSolver::WriteStateBox(const int lo[3], const int hi[3], const double* in)
 {
-  std::size_t origin[3], region[3], pitch[2];
-  this->BoxRect(lo, hi, origin, region, pitch);
-  const std::size_t count = region[0] / this->StoreSize * region[1] * region[2];
-  if (count == 0)
+  const std::size_t count = static_cast<std::size_t>(hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+  if (count == 0 || this->Real == Precision::Double)
   {
-    return true;
+    return count == 0 || this->TransferBox(lo, hi, const_cast<double*>(in), true);
   }
-  const std::size_t host[3] = { 0, 0, 0 };
-  const void* source = in;
-  if (this->Real != Precision::Double)
+  this->BoxBytes.resize(count * this->StoreSize);
+  if (this->Real == Precision::Half)
   {
-    // The values came from another rank's state of the same precision: exact.
-    this->BoxBytes.resize(count * this->StoreSize);
-    if (this->Real == Precision::Half)
-    {
-      std::uint16_t* h = reinterpret_cast<std::uint16_t*>(this->BoxBytes.data());
-      std::transform(in, in + count, h, [](double v) { return ToHalf(v, false); });
-    }
-    else
-    {
-      float* f = reinterpret_cast<float*>(this->BoxBytes.data());
-      std::transform(in, in + count, f, [](double v) { return static_cast<float>(v); });
-    }
-    source = this->BoxBytes.data();
+    std::uint16_t* h = reinterpret_cast<std::uint16_t*>(this->BoxBytes.data());
+    std::transform(in, in + count, h, [](double v) { return ToHalf(v, false); });
   }
-  return this->Check(clEnqueueWriteBufferRect(this->CL->GetQueue(),
-                       this->BoxTarget ? this->BoxTarget : this->Phi[this->Current].Mem,
-                       CL_TRUE, origin, host, region, pitch[0], pitch[1], region[0],
-                       region[0] * region[1], source, 0, nullptr, nullptr),
-    "clEnqueueWriteBufferRect(ghost points)");
+  else
+  {
+    float* f = reinterpret_cast<float*>(this->BoxBytes.data());
+    std::transform(in, in + count, f, [](double v) { return static_cast<float>(v); });
+  }
+  return this->TransferBox(lo, hi, this->BoxBytes.data(), true);
 }
 
 bool OpenCLSolver::ReadFluence(float* out, double scale)

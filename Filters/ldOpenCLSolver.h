@@ -111,9 +111,8 @@ private:
   /// Reads the state in slices of the device's type and converts it to T, times scale.
   template <typename T>
   bool ReadState(T* out, double scale);
-  /// Offsets and pitches (bytes) of a box of the state, for clEnqueue{Read,Write}BufferRect.
-  void BoxRect(const int lo[3], const int hi[3], std::size_t origin[3], std::size_t region[3],
-    std::size_t pitch[2]) const;
+  /// Reads or writes a box of the state (BoxTarget, else the fluence) in its storage type.
+  bool TransferBox(const int lo[3], const int hi[3], void* host, bool write);
   std::vector<char> BoxBytes;
   /// What ReadStateBox/WriteStateBox address (the fluence unless a CG vector is exchanged).
   cl_mem BoxTarget = nullptr;

@@ -324,49 +324,10 @@ bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyR
   return true;
 }
 
-bool ReferenceSolver::MeasureEnergy(EnergySums& sums)
+template <typename F>
+void ReferenceSolver::ForEachMeasured(F f) const
 {
-  const Problem& p = this->GetProblem();
-  const int n[3] = { p.Dims[0], p.Dims[1], p.Dims[2] };
-  const double c[3] = { p.InverseSpacingSquared(0), p.InverseSpacingSquared(1),
-    p.InverseSpacingSquared(2) };
-  const bool vacuum = p.BoundaryKind == Boundary::Vacuum;
-  sums = EnergySums();
-  int lo[3], hi[3];
-  this->MeasuredBox(std::numeric_limits<int>::max() / 2, lo, hi);
-  for (int k = lo[2]; k < hi[2]; ++k)
-  {
-    for (int j = lo[1]; j < hi[1]; ++j)
-    {
-      for (int i = lo[0]; i < hi[0]; ++i)
-      {
-        const std::int64_t q = i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k);
-        const double now = this->Phi[q];
-        sums.Total += now;
-        if (now > 0.0)
-        {
-          sums.AbsorptionRate += p.Ka(q) * now;
-        }
-        if (vacuum)
-        {
-          const int idx[3] = { i, j, k };
-          double w = 0.0;
-          for (int a = 0; a < 3; ++a)
-          {
-            w += n[a] > 1 ? c[a] * ((idx[a] == 0) + (idx[a] == n[a] - 1)) : 0.0;
-          }
-          // Next holds the state before the last step.
-          sums.OutflowRate += w * p.D(q) * this->Next[q];
-        }
-      }
-    }
-  }
-  return true;
-}
-
-bool ReferenceSolver::MeasureLastStep(double& change2, double& norm2)
-{
-  change2 = norm2 = 0.0;
+  // The whole grid can be non-zero here (no active box): only ownership restricts.
   const int* n = this->GetProblem().Dims;
   int lo[3], hi[3];
   this->MeasuredBox(std::numeric_limits<int>::max() / 2, lo, hi);
@@ -376,13 +337,50 @@ bool ReferenceSolver::MeasureLastStep(double& change2, double& norm2)
     {
       for (int i = lo[0]; i < hi[0]; ++i)
       {
-        const std::int64_t q = i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k);
-        const double d = this->Phi[q] - this->Next[q];
-        change2 += d * d;
-        norm2 += this->Phi[q] * this->Phi[q];
+        f(i, j, k, i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k));
       }
     }
   }
+}
+
+bool ReferenceSolver::MeasureEnergy(EnergySums& sums)
+{
+  const Problem& p = this->GetProblem();
+  const int n[3] = { p.Dims[0], p.Dims[1], p.Dims[2] };
+  const double c[3] = { p.InverseSpacingSquared(0), p.InverseSpacingSquared(1),
+    p.InverseSpacingSquared(2) };
+  const bool vacuum = p.BoundaryKind == Boundary::Vacuum;
+  sums = EnergySums();
+  this->ForEachMeasured([&](int i, int j, int k, std::int64_t q) {
+    const double now = this->Phi[q];
+    sums.Total += now;
+    if (now > 0.0)
+    {
+      sums.AbsorptionRate += p.Ka(q) * now;
+    }
+    if (vacuum)
+    {
+      const int idx[3] = { i, j, k };
+      double w = 0.0;
+      for (int a = 0; a < 3; ++a)
+      {
+        w += n[a] > 1 ? c[a] * ((idx[a] == 0) + (idx[a] == n[a] - 1)) : 0.0;
+      }
+      // Next holds the state before the last step.
+      sums.OutflowRate += w * p.D(q) * this->Next[q];
+    }
+  });
+  return true;
+}
+
+bool ReferenceSolver::MeasureLastStep(double& change2, double& norm2)
+{
+  change2 = norm2 = 0.0;
+  this->ForEachMeasured([&](int, int, int, std::int64_t q) {
+    const double d = this->Phi[q] - this->Next[q];
+    change2 += d * d;
+    norm2 += this->Phi[q] * this->Phi[q];
+  });
   return true;
 }
 

@@ -39,6 +39,9 @@ protected:
 private:
   template <typename T>
   void CopyFluence(T* out, double scale) const;
+  /// Calls f(i, j, k, index) for every point that measurements sum over (ld::Solver::MeasuredBox).
+  template <typename F>
+  void ForEachMeasured(F f) const;
   void Step();
   /// y = A x (the steady operator); diag receives A's diagonal when not null.
   void Apply(const std::vector<double>& x, std::vector<double>& y, std::vector<double>* diag) const;
