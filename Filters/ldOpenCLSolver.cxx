@@ -132,7 +132,7 @@ OpenCLSolver::OpenCLSolver()
 OpenCLSolver::~OpenCLSolver()
 {
   for (cl_kernel k : { this->StepKernel, this->RowKernel, this->SourceKernel, this->ChangeKernel,
-         this->IrradianceKernel, this->EnergyKernel, this->InteriorKernel })
+         this->IrradianceKernel, this->EnergyKernel, this->InteriorKernel, this->PackKernel })
   {
     if (k)
     {
@@ -142,7 +142,7 @@ OpenCLSolver::~OpenCLSolver()
   for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
          &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch, &this->ZeroRow,
          &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag, &this->CGScalars, &this->CGPartial,
-         &this->SourceRate })
+         &this->SourceRate, &this->Packed })
   {
     this->ReleaseBuffer(*b);
   }
@@ -167,7 +167,8 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   {
     // Kernels and buffers belong to the old context.
     for (cl_kernel* k : { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
-           &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel })
+           &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel,
+           &this->PackKernel })
     {
       if (*k)
       {
@@ -178,7 +179,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
     for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
            &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch,
            &this->ZeroRow, &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag,
-           &this->CGScalars, &this->CGPartial, &this->SourceRate })
+           &this->CGScalars, &this->CGPartial, &this->SourceRate, &this->Packed })
     {
       this->ReleaseBuffer(*b);
     }
@@ -192,6 +193,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
     }
     this->ProgramOptions.clear();
     this->CGOptions.clear();
+    this->PackOptions.clear();
   }
   if (precision == Precision::Double && !this->CL->GetDevice().HasDouble)
   {
@@ -1235,6 +1237,62 @@ bool OpenCLSolver::TransferBox(const int lo[3], const int hi[3], void* host, boo
   const std::size_t zero[3] = { 0, 0, 0 };
   cl_mem m = this->BoxTarget ? this->BoxTarget : this->Phi[this->Current].Mem;
   cl_command_queue q = this->CL->GetQueue();
+  const std::size_t count = region[0] / ss * region[1] * region[2];
+  if (region[0] / ss < 8 && count >= 64)
+  {
+    // A y-z face: a rect transfer would copy one short row per (y, z), which dominated the
+    // exchange (5 ms per 256^2 face on PoCL); pack it on the device and move it in one piece.
+    if (this->PackOptions != this->ProgramOptions || !this->PackKernel)
+    {
+      cl_program program = this->CL->GetProgram(this->ProgramOptions, this->Error);
+      if (!program)
+      {
+        return false;
+      }
+      if (this->PackKernel)
+      {
+        clReleaseKernel(this->PackKernel);
+      }
+      cl_int err = CL_SUCCESS;
+      this->PackKernel = clCreateKernel(program, "ld_pack_box", &err);
+      if (err != CL_SUCCESS)
+      {
+        this->PackKernel = nullptr;
+        return this->Check(err, "clCreateKernel(ld_pack_box)");
+      }
+      this->PackOptions = this->ProgramOptions;
+    }
+    if (!this->EnsureBuffer(this->Packed, count * ss))
+    {
+      return false;
+    }
+    const cl_int ints[9] = { n[0], n[1], lo[0], lo[1], lo[2], hi[0] - lo[0], hi[1] - lo[1],
+      hi[2] - lo[2], static_cast<cl_int>(ss / 2) };
+    const cl_int unpack = write ? 1 : 0;
+    const std::size_t global[3] = { region[0] / ss, region[1], region[2] };
+    auto pack = [&]() {
+      return this->SetArgs(this->PackKernel,
+               { { sizeof(cl_mem), &m }, { sizeof(cl_mem), &this->Packed.Mem },
+                 { sizeof(cl_int), &ints[0] }, { sizeof(cl_int), &ints[1] },
+                 { sizeof(cl_int), &ints[2] }, { sizeof(cl_int), &ints[3] },
+                 { sizeof(cl_int), &ints[4] }, { sizeof(cl_int), &ints[5] },
+                 { sizeof(cl_int), &ints[6] }, { sizeof(cl_int), &ints[7] },
+                 { sizeof(cl_int), &ints[8] }, { sizeof(cl_int), &unpack } },
+               "clSetKernelArg(ld_pack_box)") &&
+        this->Launch(this->PackKernel, 3, global, nullptr, "ld_pack_box");
+    };
+    if (write)
+    {
+      return this->Check(clEnqueueWriteBuffer(q, this->Packed.Mem, CL_TRUE, 0, count * ss, host,
+                           0, nullptr, nullptr),
+               "clEnqueueWriteBuffer(ghost points)") &&
+        pack();
+    }
+    return pack() &&
+      this->Check(clEnqueueReadBuffer(q, this->Packed.Mem, CL_TRUE, 0, count * ss, host, 0,
+                    nullptr, nullptr),
+        "clEnqueueReadBuffer(ghost points)");
+  }
   const cl_int err = write
     ? clEnqueueWriteBufferRect(q, m, CL_TRUE, origin, zero, region, row, slice, region[0],
         region[0] * region[1], host, 0, nullptr, nullptr)

@@ -116,6 +116,10 @@ private:
   std::vector<char> BoxBytes;
   /// What ReadStateBox/WriteStateBox address (the fluence unless a CG vector is exchanged).
   cl_mem BoxTarget = nullptr;
+  /// Packs boxes thin in x before they cross to the host (ld_pack_box), and its buffer.
+  cl_kernel PackKernel = nullptr;
+  std::string PackOptions;
+  Buffer Packed;
 
   std::unique_ptr<OpenCLContext> CL;
   Precision Real = Precision::Single;

@@ -605,3 +605,30 @@ __kernel void ld_dot_box(__global const real* restrict a, __global const real* r
   partial[2 * r] = s0;
   partial[2 * r + 1] = s1;
 }
+
+// Distributed runs: copies a box of a per-point buffer to (unpack = 0) or from a contiguous
+// buffer, so that a face one point thick in x (a y-z plane) crosses to the host in one transfer
+// instead of one per row. Raw elements of `units` 16-bit words (1 half, 2 floats, 4 doubles).
+__kernel void ld_pack_box(__global ushort* restrict grid, __global ushort* restrict packed,
+  const int nx, const int ny, const int ox, const int oy, const int oz, const int bx,
+  const int by, const int bz, const int units, const int unpack)
+{
+  const int li = get_global_id(0), lj = get_global_id(1), lk = get_global_id(2);
+  if (li >= bx || lj >= by || lk >= bz)
+  {
+    return;
+  }
+  const long p = ((long)(li + ox) + (long)(lj + oy) * nx + (long)(lk + oz) * nx * ny) * units;
+  const long q = ((long)li + (long)lj * bx + (long)lk * bx * by) * units;
+  for (int u = 0; u < units; ++u)
+  {
+    if (unpack)
+    {
+      grid[p + u] = packed[q + u];
+    }
+    else
+    {
+      packed[q + u] = grid[p + u];
+    }
+  }
+}
