@@ -1057,9 +1057,22 @@ int vtkLightDiffusion::RequestData(
         ? ld::OpenCLSolver::Precision::Double
         : this->Precision == PRECISION_HALF ? ld::OpenCLSolver::Precision::Half
                                             : ld::OpenCLSolver::Precision::Single;
-      if (!this->Internal->OpenCL->Configure(this->Device, precision))
+      const bool configured = this->Internal->OpenCL->Configure(this->Device, precision);
+      if (!configured)
       {
         vtkErrorMacro("OpenCL: " << this->Internal->OpenCL->GetError());
+      }
+      // A device that one rank lacks: all ranks stop here, none waits for it.
+      if (halo && !halo->AllTrue(configured))
+      {
+        if (configured)
+        {
+          vtkErrorMacro("Another rank could not set up its OpenCL device (see its error).");
+        }
+        return 0;
+      }
+      if (!configured)
+      {
         return 0;
       }
       if (!(std::isfinite(this->DeviceMemoryLimit) && this->DeviceMemoryLimit >= 0.0))
@@ -1169,6 +1182,12 @@ int vtkLightDiffusion::RequestData(
     this->Internal->InjectedAtStart = sums[1] + (impulse ? sums[0] : 0.0);
   }
   solver->SetDistribution(halo, sourceBox, maximum);
+  // Distributed, a copy in case another rank has to fall back to the C++ backend (below).
+  ld::Problem spare;
+  if (halo && solver == this->Internal->OpenCL.get())
+  {
+    spare = problem;
+  }
   if (solver == this->Internal->OpenCL.get())
   {
     const std::uint64_t need = this->Internal->OpenCL->RequiredBytes(problem);
@@ -1192,9 +1211,50 @@ int vtkLightDiffusion::RequestData(
       problem = ld::Problem(); // the solver holds its own copy
     }
   }
-  if (solver != this->Internal->OpenCL.get() && !solver->SetProblem(std::move(problem), dt))
+  bool ready = solver == this->Internal->OpenCL.get() || solver->SetProblem(std::move(problem), dt);
+  if (!ready)
   {
     vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+  }
+  if (halo)
+  {
+    // The backends differ in when they test convergence: all ranks must run the same one,
+    // so if one fell back to the C++ backend (no OpenCL there, or too little device memory),
+    // all do.
+    if (!halo->AllTrue(ready))
+    {
+      if (ready)
+      {
+        vtkErrorMacro("Another rank could not set up its solver (see its error).");
+      }
+      return 0;
+    }
+    const bool opencl = solver == this->Internal->OpenCL.get();
+    if (!halo->AllTrue(opencl) && opencl)
+    {
+      vtkWarningMacro("Another rank runs the C++ reference backend: this one does too, so that "
+                      "all ranks iterate alike.");
+      if (!this->Internal->Reference)
+      {
+        this->Internal->Reference.reset(new ld::ReferenceSolver);
+      }
+      solver = this->Internal->Reference.get();
+      solver->SetDistribution(halo, sourceBox, maximum);
+      this->LastBackend = solver->GetBackendName();
+      this->LastDevice = solver->GetDeviceName();
+      ready = solver->SetProblem(std::move(spare), dt);
+      if (!ready)
+      {
+        vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
+      }
+    }
+    if (!halo->AllTrue(ready))
+    {
+      return 0;
+    }
+  }
+  else if (!ready)
+  {
     return 0;
   }
   this->LastStateBytes = solver->GetStateBytes();

@@ -428,6 +428,19 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Backend" value="0"/>
         </Hints>
       </StringVectorProperty>
+      <DoubleVectorProperty name="DeviceMemoryLimit" command="SetDeviceMemoryLimit" number_of_elements="1"
+                            default_values="0" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Device memory (MiB) the OpenCL backend may hold for the state and the medium; 0 uses
+          the device's own limits. A problem that needs more runs on the C++ reference backend
+          instead, with a warning that gives the bytes needed (same result, slower). On several
+          MPI ranks, if any rank falls back, all do.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Backend" value="0"/>
+        </Hints>
+      </DoubleVectorProperty>
       <IntVectorProperty name="Precision" command="SetPrecision" number_of_elements="1" default_values="0" panel_visibility="advanced">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Single"/>
@@ -495,6 +508,7 @@
       <PropertyGroup label="Device">
         <Property name="Backend"/>
         <Property name="Device"/>
+        <Property name="DeviceMemoryLimit"/>
         <Property name="Precision"/>
       </PropertyGroup>
     </SourceProxy>

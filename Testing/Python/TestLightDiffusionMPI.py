@@ -84,6 +84,10 @@ def cases(wavelet):
         ("frames", dict(points=[[30.0, 20.0, 5.0]], only_rank=-1),
          dict(NumberOfIterations=90, IterationsPerTimeStep=30, frames=[30.0, 60.0, 90.0],
               ComputeHistory=1)),
+        # A device memory limit between the ranks' needs (3 ranks: 117 vs 124 KiB): some
+        # would fall back to the C++ backend alone; all ranks must then run the same one.
+        ("fallback", dict(points=[[20.0, 14.0, 11.0]]),
+         dict(NumberOfIterations=40, DeviceMemoryLimit=0.117)),
         # 3 x 2 points: with 3 or more ranks some get an empty piece and must still take part.
         ("tiny", dict(points=[[1.0, 0.0, 0.0]]), dict(NumberOfIterations=10, ComputeHistory=1),
          [0, 2, 0, 1, 0, 0]),
@@ -159,6 +163,13 @@ def compare(name, settings, wavelet, seeds, refdir, write):
         scale = float(np.abs(full).max()) or 1.0
         worst = (float(np.abs(local - piece).max()) / scale if local.size else 0.0) \
             if local.shape == piece.shape else np.inf
+        if name == "fallback":
+            # The serial run falls back (it needs 296 KB); a split one may fit on every rank.
+            norm = float(np.linalg.norm(piece)) or 1.0
+            l2 = float(np.linalg.norm(local - piece)) / norm if local.shape == piece.shape else np.inf
+            check(l2 < 1e-5, "%s: %s on extent %s within rel. L2 %.3g < 1e-5 of serial"
+                  % (name, array, list(ext), l2))
+            continue
         if name == "steady":
             # fp32 conjugate gradients: the ranks add their dot products in another order, so
             # the iterates differ by float rounding; the bound the issue sets is rel. L2 1e-6.
@@ -170,6 +181,13 @@ def compare(name, settings, wavelet, seeds, refdir, write):
         check(same, "%s: %s on extent %s bit-identical to serial (max rel. diff %.3g, %d points)"
               % (name, array, list(ext), worst, local.size // comps))
     check(float(ref["Fluence"].max()) > 0.0, "%s: the serial fluence is not all zero" % name)
+    backend = image.GetFieldData().GetAbstractArray("LightDiffusionBackend")
+    uses_cpp = vtkIntArray()
+    uses_cpp.InsertNextValue(1 if backend and backend.GetValue(0).startswith("C++") else 0)
+    total = vtkIntArray()
+    controller.AllReduce(uses_cpp, total, vtkCommunicator.SUM_OP)
+    check(total.GetValue(0) in (0, ranks), "%s: every rank ran the same backend (%d of %d the C++ one)"
+          % (name, total.GetValue(0), ranks))
     expected = np.load(os.path.join(refdir, name + "-history.npy"))
     got = history_table(history)
     if rank == 0:
