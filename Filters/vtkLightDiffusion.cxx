@@ -329,6 +329,13 @@ int vtkLightDiffusion::RequestData(
 
   // Before the seeds may be replaced by their gathered copy.
   const vtkMTimeType seedsTime = seeds ? seeds->GetMTime() : 0;
+  // The input arrays the scene reads (indices of SetInputArrayToProcess): scalars, D, Ka,
+  // initial fluence.
+  const bool uses[4] = { this->DiffusionMode == DIFFUSION_GRADIENT ||
+      this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION || this->AutomaticAbsorption ||
+      this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
+    this->DiffusionMode == DIFFUSION_ARRAY, this->AbsorptionMode == ABSORPTION_ARRAY,
+    this->UseInitialFluence };
 
   // --- Pieces (several ranks) -------------------------------------------------------------
   // Distributed, this rank builds its problem on its local box (its owned points and the
@@ -405,25 +412,17 @@ int vtkLightDiffusion::RequestData(
       localExtent[2 * a + 1] = whole[2 * a] + box.Hi[a] - 1;
     }
     localImage = vtkSmartPointer<vtkImageData>::New();
-    localImage->SetExtent(idle ? whole : localExtent);
-    if (idle)
-    {
-      localImage->SetExtent(0, 0, 0, 0, 0, 0);
-    }
+    int standIn[6] = { 0, 0, 0, 0, 0, 0 }; // one point, for a rank that owns none
+    localImage->SetExtent(idle ? standIn : localExtent);
     localImage->SetOrigin(input->GetOrigin());
     localImage->SetSpacing(input->GetSpacing());
     localImage->SetDirectionMatrix(input->GetDirectionMatrix());
 
     // The arrays the medium and the initial fluence are built from, over the local box.
-    const bool wanted[4] = { this->DiffusionMode == DIFFUSION_GRADIENT ||
-        this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION ||
-        this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
-      this->DiffusionMode == DIFFUSION_ARRAY, this->AbsorptionMode == ABSORPTION_ARRAY,
-      this->UseInitialFluence };
     const vtkIdType piecePoints = input->GetNumberOfPoints();
     for (int index = 0; index < 4; ++index)
     {
-      if (!wanted[index])
+      if (!uses[index])
       {
         continue;
       }
@@ -512,6 +511,27 @@ int vtkLightDiffusion::RequestData(
     }
   }
   vtkImageData* image = localImage ? localImage.Get() : input;
+  // Distributed, a step that failed on one rank fails on all, so that none waits in a
+  // collective for it; the failed rank gave its own error, the others say why they stop.
+  auto agree = [&](bool ok, const char* what) {
+    if (halo && !halo->AllTrue(ok))
+    {
+      if (ok)
+      {
+        vtkErrorMacro("Another rank could not " << what << " (see its error).");
+      }
+      return false;
+    }
+    return ok;
+  };
+  // The C++ backend, when OpenCL is missing, too small, or not used on another rank.
+  auto useReference = [&]() {
+    if (!this->Internal->Reference)
+    {
+      this->Internal->Reference.reset(new ld::ReferenceSolver);
+    }
+    return this->Internal->Reference.get();
+  };
   auto arrayToProcess = [&](int index) -> vtkDataArray* {
     return localImage ? localArrays[index] : this->GetInputArrayToProcess(index, inputVector);
   };
@@ -573,11 +593,6 @@ int vtkLightDiffusion::RequestData(
   // What the cached state was computed from: if nothing changed and the request is at or after
   // it, the solver continues instead of starting again from tau = 0.
   std::vector<vtkMTimeType> key = { this->GetMTime(), seedsTime };
-  const bool uses[4] = { this->DiffusionMode == DIFFUSION_GRADIENT ||
-      this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION || this->AutomaticAbsorption ||
-      this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
-    this->DiffusionMode == DIFFUSION_ARRAY, this->AbsorptionMode == ABSORPTION_ARRAY,
-    this->UseInitialFluence };
   for (int index = 0; index < 4; ++index)
   {
     vtkDataArray* a = uses[index] ? this->GetInputArrayToProcess(index, inputVector) : nullptr;
@@ -617,11 +632,8 @@ int vtkLightDiffusion::RequestData(
   // Builds this rank's problem; distributed, the ranks then agree that all of them succeeded.
   auto build = [&]() -> bool {
   // --- The medium -------------------------------------------------------------------------
-  const bool needScalars = this->DiffusionMode == DIFFUSION_GRADIENT ||
-    this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION || this->AutomaticAbsorption ||
-    this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION;
   std::vector<double> scalars;
-  if (needScalars)
+  if (uses[0])
   {
     vtkDataArray* array = arrayToProcess(0);
     if (!array)
@@ -952,16 +964,7 @@ int vtkLightDiffusion::RequestData(
   std::copy(problem.Dims, problem.Dims + 3, this->Internal->SolvedDims);
   return true;
   };
-  const bool built = build();
-  if (halo && !halo->AllTrue(built))
-  {
-    if (built)
-    {
-      vtkErrorMacro("Another rank could not set up its piece of the problem (see its error).");
-    }
-    return 0;
-  }
-  if (!built)
+  if (!agree(build(), "set up its piece of the problem"))
   {
     return 0;
   }
@@ -1062,16 +1065,7 @@ int vtkLightDiffusion::RequestData(
       {
         vtkErrorMacro("OpenCL: " << this->Internal->OpenCL->GetError());
       }
-      // A device that one rank lacks: all ranks stop here, none waits for it.
-      if (halo && !halo->AllTrue(configured))
-      {
-        if (configured)
-        {
-          vtkErrorMacro("Another rank could not set up its OpenCL device (see its error).");
-        }
-        return 0;
-      }
-      if (!configured)
+      if (!agree(configured, "set up its OpenCL device"))
       {
         return 0;
       }
@@ -1092,11 +1086,7 @@ int vtkLightDiffusion::RequestData(
   }
   if (!solver)
   {
-    if (!this->Internal->Reference)
-    {
-      this->Internal->Reference.reset(new ld::ReferenceSolver);
-    }
-    solver = this->Internal->Reference.get();
+    solver = useReference();
   }
   if (this->Precision == PRECISION_HALF && solver == this->Internal->Reference.get())
   {
@@ -1197,11 +1187,7 @@ int vtkLightDiffusion::RequestData(
       // memory instead, single-threaded and slower, but correct.
       vtkWarningMacro("OpenCL cannot hold this problem (" << solver->GetError() << "; " << need
                                                          << " bytes); using the C++ reference backend instead.");
-      if (!this->Internal->Reference)
-      {
-        this->Internal->Reference.reset(new ld::ReferenceSolver);
-      }
-      solver = this->Internal->Reference.get();
+      solver = useReference();
       solver->SetDistribution(halo, sourceBox, maximum);
       this->LastBackend = solver->GetBackendName();
       this->LastDevice = solver->GetDeviceName();
@@ -1221,12 +1207,8 @@ int vtkLightDiffusion::RequestData(
     // The backends differ in when they test convergence: all ranks must run the same one,
     // so if one fell back to the C++ backend (no OpenCL there, or too little device memory),
     // all do.
-    if (!halo->AllTrue(ready))
+    if (!agree(ready, "set up its solver"))
     {
-      if (ready)
-      {
-        vtkErrorMacro("Another rank could not set up its solver (see its error).");
-      }
       return 0;
     }
     const bool opencl = solver == this->Internal->OpenCL.get();
@@ -1234,11 +1216,7 @@ int vtkLightDiffusion::RequestData(
     {
       vtkWarningMacro("Another rank runs the C++ reference backend: this one does too, so that "
                       "all ranks iterate alike.");
-      if (!this->Internal->Reference)
-      {
-        this->Internal->Reference.reset(new ld::ReferenceSolver);
-      }
-      solver = this->Internal->Reference.get();
+      solver = useReference();
       solver->SetDistribution(halo, sourceBox, maximum);
       this->LastBackend = solver->GetBackendName();
       this->LastDevice = solver->GetDeviceName();
@@ -1248,12 +1226,8 @@ int vtkLightDiffusion::RequestData(
         vtkErrorMacro(<< this->LastBackend << ": " << solver->GetError());
       }
     }
-    if (!halo->AllTrue(ready))
-    {
-      return 0;
-    }
   }
-  else if (!ready)
+  if (!agree(ready, "set up its solver"))
   {
     return 0;
   }
