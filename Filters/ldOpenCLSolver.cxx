@@ -1042,6 +1042,7 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
                          0, nullptr, nullptr),
       "clEnqueueWriteBuffer(scalars)");
   };
+  std::vector<char> raw(2 * orows * rs); // the owned rows' partial sums, read every iteration
   auto dotOwned = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {
     double sums[2] = { 0.0, 0.0 };
     if (orows > 0 && obox[0] > 0)
@@ -1058,7 +1059,6 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
       {
         return false;
       }
-      std::vector<char> raw(2 * orows * rs);
       if (!this->Check(clEnqueueReadBuffer(q, this->CGPartial.Mem, CL_TRUE, 0, raw.size(), raw.data(),
                          0, nullptr, nullptr),
             "clEnqueueReadBuffer(partial sums)"))

@@ -8,6 +8,31 @@
 namespace ld
 {
 
+template <typename F>
+void ReferenceSolver::ForEachPoint(const int lo[3], const int hi[3], F f) const
+{
+  const int* n = this->GetProblem().Dims;
+  for (int k = lo[2]; k < hi[2]; ++k)
+  {
+    for (int j = lo[1]; j < hi[1]; ++j)
+    {
+      for (int i = lo[0]; i < hi[0]; ++i)
+      {
+        f(i, j, k, i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k));
+      }
+    }
+  }
+}
+
+template <typename F>
+void ReferenceSolver::ForEachMeasured(F f) const
+{
+  // The whole grid is updated here (no active box): only ownership restricts.
+  int lo[3], hi[3];
+  this->OwnedBox(lo, hi);
+  this->ForEachPoint(lo, hi, f);
+}
+
 std::int64_t ReferenceSolver::GetStateBytes() const
 {
   return static_cast<std::int64_t>((this->Phi.size() + this->Next.size()) * sizeof(double));
@@ -76,52 +101,45 @@ void ReferenceSolver::Step()
   const bool vacuum = p.BoundaryKind == Boundary::Vacuum;
   const bool absorbs = p.HasAbsorption();
 
-  for (int k = 0; k < n[2]; ++k)
-  {
-    for (int j = 0; j < n[1]; ++j)
+  const int all[3] = { 0, 0, 0 };
+  this->ForEachPoint(all, n, [&](int i, int j, int k, std::int64_t q) {
+    const int idx[3] = { i, j, k };
+    const double pc = this->Phi[q];
+    const double dc = p.D(q);
+    double acc = 0.0;
+    for (int a = 0; a < 3; ++a)
     {
-      for (int i = 0; i < n[0]; ++i)
+      if (n[a] < 2)
       {
-        const int idx[3] = { i, j, k };
-        const std::int64_t q = i + j * stride[1] + k * stride[2];
-        const double pc = this->Phi[q];
-        const double dc = p.D(q);
-        double acc = 0.0;
-        for (int a = 0; a < 3; ++a)
-        {
-          if (n[a] < 2)
-          {
-            continue;
-          }
-          if (idx[a] > 0)
-          {
-            const std::int64_t m = q - stride[a];
-            acc += c[a] * Problem::FaceD(dc, p.D(m)) * (this->Phi[m] - pc);
-          }
-          else if (vacuum)
-          {
-            acc -= c[a] * dc * pc;
-          }
-          if (idx[a] < n[a] - 1)
-          {
-            const std::int64_t m = q + stride[a];
-            acc += c[a] * Problem::FaceD(dc, p.D(m)) * (this->Phi[m] - pc);
-          }
-          else if (vacuum)
-          {
-            acc -= c[a] * dc * pc;
-          }
-        }
-        double v = pc + acc;
-        if (absorbs)
-        {
-          const double ka = p.Ka(q);
-          v = std::isinf(ka) ? 0.0 : v / (1.0 + dt * ka);
-        }
-        this->Next[q] = std::max(v, 0.0);
+        continue;
+      }
+      if (idx[a] > 0)
+      {
+        const std::int64_t m = q - stride[a];
+        acc += c[a] * Problem::FaceD(dc, p.D(m)) * (this->Phi[m] - pc);
+      }
+      else if (vacuum)
+      {
+        acc -= c[a] * dc * pc;
+      }
+      if (idx[a] < n[a] - 1)
+      {
+        const std::int64_t m = q + stride[a];
+        acc += c[a] * Problem::FaceD(dc, p.D(m)) * (this->Phi[m] - pc);
+      }
+      else if (vacuum)
+      {
+        acc -= c[a] * dc * pc;
       }
     }
-  }
+    double v = pc + acc;
+    if (absorbs)
+    {
+      const double ka = p.Ka(q);
+      v = std::isinf(ka) ? 0.0 : v / (1.0 + dt * ka);
+    }
+    this->Next[q] = std::max(v, 0.0);
+  });
   const std::vector<double>& inc = this->GetSourceIncrements();
   if (p.EmissionKind == Emission::Continuous)
   {
@@ -151,50 +169,43 @@ void ReferenceSolver::Apply(
   const double c[3] = { p.InverseSpacingSquared(0), p.InverseSpacingSquared(1),
     p.InverseSpacingSquared(2) };
   const bool vacuum = p.BoundaryKind == Boundary::Vacuum;
-  for (int k = 0; k < n[2]; ++k)
-  {
-    for (int j = 0; j < n[1]; ++j)
+  const int all[3] = { 0, 0, 0 };
+  this->ForEachPoint(all, n, [&](int i, int j, int k, std::int64_t q) {
+    const int idx[3] = { i, j, k };
+    const double dc = p.D(q);
+    double d = 0.0, off = 0.0;
+    for (int a = 0; a < 3; ++a)
     {
-      for (int i = 0; i < n[0]; ++i)
+      if (n[a] < 2)
       {
-        const int idx[3] = { i, j, k };
-        const std::int64_t q = i + j * stride[1] + k * stride[2];
-        const double dc = p.D(q);
-        double d = 0.0, off = 0.0;
-        for (int a = 0; a < 3; ++a)
+        continue;
+      }
+      for (int side = -1; side <= 1; side += 2)
+      {
+        const bool inside = side < 0 ? idx[a] > 0 : idx[a] < n[a] - 1;
+        if (inside)
         {
-          if (n[a] < 2)
-          {
-            continue;
-          }
-          for (int side = -1; side <= 1; side += 2)
-          {
-            const bool inside = side < 0 ? idx[a] > 0 : idx[a] < n[a] - 1;
-            if (inside)
-            {
-              const std::int64_t m = q + side * stride[a];
-              const double f = c[a] * Problem::FaceD(dc, p.D(m));
-              d += f;
-              off += f * x[m];
-            }
-            else if (vacuum)
-            {
-              d += c[a] * dc;
-            }
-          }
+          const std::int64_t m = q + side * stride[a];
+          const double f = c[a] * Problem::FaceD(dc, p.D(m));
+          d += f;
+          off += f * x[m];
         }
-        const double ka = p.Ka(q);
-        // Rows nothing can reach (no coupling, no or infinite absorption) are held at 0.
-        const bool decoupled = std::isinf(ka) || d + ka == 0.0;
-        d += decoupled ? 0.0 : ka;
-        y[q] = decoupled ? 0.0 : d * x[q] - off;
-        if (diag)
+        else if (vacuum)
         {
-          (*diag)[q] = decoupled ? 0.0 : d;
+          d += c[a] * dc;
         }
       }
     }
-  }
+    const double ka = p.Ka(q);
+    // Rows nothing can reach (no coupling, no or infinite absorption) are held at 0.
+    const bool decoupled = std::isinf(ka) || d + ka == 0.0;
+    d += decoupled ? 0.0 : ka;
+    y[q] = decoupled ? 0.0 : d * x[q] - off;
+    if (diag)
+    {
+      (*diag)[q] = decoupled ? 0.0 : d;
+    }
+  });
 }
 
 bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
@@ -324,25 +335,6 @@ bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyR
   return true;
 }
 
-template <typename F>
-void ReferenceSolver::ForEachMeasured(F f) const
-{
-  // The whole grid can be non-zero here (no active box): only ownership restricts.
-  const int* n = this->GetProblem().Dims;
-  int lo[3], hi[3];
-  this->MeasuredBox(std::numeric_limits<int>::max() / 2, lo, hi);
-  for (int k = lo[2]; k < hi[2]; ++k)
-  {
-    for (int j = lo[1]; j < hi[1]; ++j)
-    {
-      for (int i = lo[0]; i < hi[0]; ++i)
-      {
-        f(i, j, k, i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k));
-      }
-    }
-  }
-}
-
 bool ReferenceSolver::MeasureEnergy(EnergySums& sums)
 {
   const Problem& p = this->GetProblem();
@@ -411,49 +403,42 @@ bool ReferenceSolver::ReadIrradiance(float* out, double scale)
   const int n[3] = { p.Dims[0], p.Dims[1], p.Dims[2] };
   const std::int64_t stride[3] = { 1, n[0], static_cast<std::int64_t>(n[0]) * n[1] };
   const bool vacuum = p.BoundaryKind == Boundary::Vacuum;
-  for (int k = 0; k < n[2]; ++k)
-  {
-    for (int j = 0; j < n[1]; ++j)
+  const int all[3] = { 0, 0, 0 };
+  this->ForEachPoint(all, n, [&](int i, int j, int k, std::int64_t q) {
+    const int idx[3] = { i, j, k };
+    const double pc = this->Phi[q];
+    const double dc = p.D(q);
+    for (int a = 0; a < 3; ++a)
     {
-      for (int i = 0; i < n[0]; ++i)
+      double e = 0.0;
+      if (n[a] > 1)
       {
-        const int idx[3] = { i, j, k };
-        const std::int64_t q = i + j * stride[1] + k * stride[2];
-        const double pc = this->Phi[q];
-        const double dc = p.D(q);
-        for (int a = 0; a < 3; ++a)
+        // Face fluxes -D_f (phi_+ - phi_-)/h on both sides, averaged onto the point.
+        const double ih = 1.0 / p.Spacing[a];
+        double lower = 0.0, upper = 0.0;
+        if (idx[a] > 0)
         {
-          double e = 0.0;
-          if (n[a] > 1)
-          {
-            // Face fluxes -D_f (phi_+ - phi_-)/h on both sides, averaged onto the point.
-            const double ih = 1.0 / p.Spacing[a];
-            double lower = 0.0, upper = 0.0;
-            if (idx[a] > 0)
-            {
-              const std::int64_t m = q - stride[a];
-              lower = -Problem::FaceD(dc, p.D(m)) * (pc - this->Phi[m]) * ih;
-            }
-            else if (vacuum)
-            {
-              lower = -dc * pc * ih;
-            }
-            if (idx[a] < n[a] - 1)
-            {
-              const std::int64_t m = q + stride[a];
-              upper = -Problem::FaceD(dc, p.D(m)) * (this->Phi[m] - pc) * ih;
-            }
-            else if (vacuum)
-            {
-              upper = dc * pc * ih;
-            }
-            e = 0.5 * (lower + upper);
-          }
-          out[3 * q + a] = static_cast<float>(scale * e);
+          const std::int64_t m = q - stride[a];
+          lower = -Problem::FaceD(dc, p.D(m)) * (pc - this->Phi[m]) * ih;
         }
+        else if (vacuum)
+        {
+          lower = -dc * pc * ih;
+        }
+        if (idx[a] < n[a] - 1)
+        {
+          const std::int64_t m = q + stride[a];
+          upper = -Problem::FaceD(dc, p.D(m)) * (this->Phi[m] - pc) * ih;
+        }
+        else if (vacuum)
+        {
+          upper = dc * pc * ih;
+        }
+        e = 0.5 * (lower + upper);
       }
+      out[3 * q + a] = static_cast<float>(scale * e);
     }
-  }
+  });
   return true;
 }
 

@@ -39,7 +39,10 @@ protected:
 private:
   template <typename T>
   void CopyFluence(T* out, double scale) const;
-  /// Calls f(i, j, k, index) for every point that measurements sum over (ld::Solver::MeasuredBox).
+  /// Calls f(i, j, k, index) for every point of the box [lo, hi), x fastest.
+  template <typename F>
+  void ForEachPoint(const int lo[3], const int hi[3], F f) const;
+  /// The same for the points that measurements sum over: those this rank owns.
   template <typename F>
   void ForEachMeasured(F f) const;
   void Step();

@@ -13,23 +13,38 @@ namespace
 constexpr int StateTag = 47301;
 constexpr int FieldTag = 47302;
 
-// Copies box `b` (global indices) between a buffer and an array over box `frame`.
-template <typename From, typename To>
-void CopyBox(const ld::Box& b, const ld::Box& frame, int components, From from, To to)
+// Calls row(offset in frame, offset in the packed box, length) for each x-row of box `b`
+// (global indices) inside an array laid out over box `frame`, `components` values per point.
+template <typename Row>
+void ForEachRow(const ld::Box& b, const ld::Box& frame, int components, Row row)
 {
   const std::int64_t nx = frame.Hi[0] - frame.Lo[0], ny = frame.Hi[1] - frame.Lo[1];
+  const std::int64_t length = static_cast<std::int64_t>(b.Hi[0] - b.Lo[0]) * components;
   std::int64_t packed = 0;
   for (int k = b.Lo[2]; k < b.Hi[2]; ++k)
   {
     for (int j = b.Lo[1]; j < b.Hi[1]; ++j)
     {
-      const std::int64_t row =
-        ((k - frame.Lo[2]) * ny + (j - frame.Lo[1])) * nx + (b.Lo[0] - frame.Lo[0]);
-      const std::int64_t count = static_cast<std::int64_t>(b.Hi[0] - b.Lo[0]) * components;
-      to(row * components, packed, count, from);
-      packed += count;
+      const std::int64_t at = ((k - frame.Lo[2]) * ny + (j - frame.Lo[1])) * nx + (b.Lo[0] - frame.Lo[0]);
+      row(at * components, packed, length);
+      packed += length;
     }
   }
+}
+
+// Box `b` of an array over `frame` into a contiguous buffer, and back.
+void Pack(const ld::Box& b, const ld::Box& frame, int components, const double* from, double* to)
+{
+  ForEachRow(b, frame, components, [&](std::int64_t at, std::int64_t packed, std::int64_t n) {
+    std::copy(from + at, from + at + n, to + packed);
+  });
+}
+
+void Unpack(const ld::Box& b, const ld::Box& frame, int components, const double* from, double* to)
+{
+  ForEachRow(b, frame, components, [&](std::int64_t at, std::int64_t packed, std::int64_t n) {
+    std::copy(from + packed, from + packed + n, to + at);
+  });
 }
 }
 
@@ -40,8 +55,8 @@ vtkLightDiffusionHalo::vtkLightDiffusionHalo(vtkMultiProcessController* controll
 
 void vtkLightDiffusionHalo::SumAll(double* values, int count)
 {
-  std::vector<double> in(values, values + count);
-  this->Controller->AllReduce(in.data(), values, count, vtkCommunicator::SUM_OP);
+  this->Sums.assign(values, values + count);
+  this->Controller->AllReduce(this->Sums.data(), values, count, vtkCommunicator::SUM_OP);
 }
 
 double vtkLightDiffusionHalo::MinAll(double value)
@@ -117,23 +132,10 @@ void vtkLightDiffusionHalo::ExchangeField(
   const ld::Box& pieceBox = p.GetPiece(p.GetRank());
   local.assign(static_cast<std::size_t>(mine.Size()) * components, 0.0);
   // What this rank holds itself needs no message.
-  {
-    const ld::Box both = pieceBox.Intersect(mine);
-    const std::int64_t pnx = pieceBox.Hi[0] - pieceBox.Lo[0], pny = pieceBox.Hi[1] - pieceBox.Lo[1];
-    const std::int64_t lnx = mine.Hi[0] - mine.Lo[0], lny = mine.Hi[1] - mine.Lo[1];
-    for (int k = both.Lo[2]; k < both.Hi[2]; ++k)
-    {
-      for (int j = both.Lo[1]; j < both.Hi[1]; ++j)
-      {
-        const std::int64_t src =
-          ((k - pieceBox.Lo[2]) * pny + (j - pieceBox.Lo[1])) * pnx + (both.Lo[0] - pieceBox.Lo[0]);
-        const std::int64_t dst =
-          ((k - mine.Lo[2]) * lny + (j - mine.Lo[1])) * lnx + (both.Lo[0] - mine.Lo[0]);
-        std::copy(piece + src * components, piece + (src + both.Hi[0] - both.Lo[0]) * components,
-          local.begin() + dst * components);
-      }
-    }
-  }
+  const ld::Box both = pieceBox.Intersect(mine);
+  this->Buffer.resize(static_cast<std::size_t>(both.Size()) * components);
+  Pack(both, pieceBox, components, piece, this->Buffer.data());
+  Unpack(both, mine, components, this->Buffer.data(), local.data());
   for (const ld::Partition::Transfer& t : p.GetTransfers())
   {
     const ld::Box& region = t.Region;
@@ -142,19 +144,13 @@ void vtkLightDiffusionHalo::ExchangeField(
     if (t.Send)
     {
       // The owned box lies inside the piece.
-      CopyBox(region, pieceBox, components, piece,
-        [&](std::int64_t at, std::int64_t packed, std::int64_t n, const double* from) {
-          std::copy(from + at, from + at + n, this->Buffer.begin() + packed);
-        });
+      Pack(region, pieceBox, components, piece, this->Buffer.data());
       this->Controller->Send(this->Buffer.data(), count, t.Peer, FieldTag);
     }
     else
     {
       this->Controller->Receive(this->Buffer.data(), count, t.Peer, FieldTag);
-      CopyBox(region, mine, components, this->Buffer.data(),
-        [&](std::int64_t at, std::int64_t packed, std::int64_t n, const double* from) {
-          std::copy(from + packed, from + packed + n, local.begin() + at);
-        });
+      Unpack(region, mine, components, this->Buffer.data(), local.data());
     }
   }
 }

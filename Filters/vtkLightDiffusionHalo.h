@@ -57,6 +57,7 @@ private:
   vtkMultiProcessController* Controller;
   ld::Partition Parts;
   std::vector<double> Buffer;
+  std::vector<double> Sums; // AllReduce needs separate send and receive buffers
   std::int64_t StateBytes = 0;
   int Exchanges = 0;
   double Seconds = 0.0;
