@@ -24,31 +24,6 @@
 
 namespace
 {
-// A CT-like volume: a tube of "air" (-1000) through "tissue" (40), anisotropic spacing.
-vtkSmartPointer<vtkImageData> MakeVolume()
-{
-  auto image = vtkSmartPointer<vtkImageData>::New();
-  image->SetExtent(0, 31, 0, 27, 0, 19);
-  image->SetSpacing(0.8, 0.8, 1.5);
-  image->SetOrigin(-10.0, 5.0, 2.0);
-  vtkNew<vtkShortArray> ct;
-  ct->SetName("CT");
-  ct->SetNumberOfTuples(image->GetNumberOfPoints());
-  for (int k = 0; k < 20; ++k)
-  {
-    for (int j = 0; j < 28; ++j)
-    {
-      for (int i = 0; i < 32; ++i)
-      {
-        const double r2 = (i - 15.5) * (i - 15.5) + (j - 13.5) * (j - 13.5);
-        ct->SetValue(i + 32 * (j + 28 * k), r2 < 25.0 ? -1000 : 40);
-      }
-    }
-  }
-  image->GetPointData()->SetScalars(ct);
-  return image;
-}
-
 double FieldValue(vtkImageData* image, const char* name)
 {
   vtkDataArray* a = vtkDataArray::SafeDownCast(image->GetFieldData()->GetAbstractArray(name));
@@ -71,7 +46,7 @@ double TotalEnergy(vtkImageData* image)
 int TestLightDiffusionFilter(int, char*[])
 {
   int failures = 0;
-  vtkSmartPointer<vtkImageData> image = MakeVolume();
+  vtkSmartPointer<vtkImageData> image = ldtest::TubeVolume(-10.0, 5.0, 2.0);
   vtkNew<vtkPoints> points;
   // Centre of the tube, in world coordinates.
   points->InsertNextPoint(-10.0 + 15.5 * 0.8, 5.0 + 13.5 * 0.8, 2.0 + 10 * 1.5);

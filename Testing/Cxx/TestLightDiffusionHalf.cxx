@@ -22,30 +22,6 @@
 
 namespace
 {
-// A tube of low values through a brighter block: the gradient mode makes D vary ~50x.
-vtkSmartPointer<vtkImageData> MakeVolume()
-{
-  auto image = vtkSmartPointer<vtkImageData>::New();
-  image->SetExtent(0, 31, 0, 27, 0, 19);
-  image->SetSpacing(0.8, 0.8, 1.5);
-  vtkNew<vtkShortArray> ct;
-  ct->SetName("CT");
-  ct->SetNumberOfTuples(image->GetNumberOfPoints());
-  for (int k = 0; k < 20; ++k)
-  {
-    for (int j = 0; j < 28; ++j)
-    {
-      for (int i = 0; i < 32; ++i)
-      {
-        const double r2 = (i - 15.5) * (i - 15.5) + (j - 13.5) * (j - 13.5);
-        ct->SetValue(i + 32 * (j + 28 * k), r2 < 25.0 ? -1000 : 40);
-      }
-    }
-  }
-  image->GetPointData()->SetScalars(ct);
-  return image;
-}
-
 std::vector<double> Values(vtkImageData* image, const char* name)
 {
   vtkDataArray* a = image->GetPointData()->GetArray(name);
@@ -80,7 +56,7 @@ int TestLightDiffusionHalf(int, char*[])
     return ldtest::Skip;
   }
   int failures = 0;
-  vtkSmartPointer<vtkImageData> image = MakeVolume();
+  vtkSmartPointer<vtkImageData> image = ldtest::TubeVolume();
   vtkNew<vtkPoints> points;
   points->InsertNextPoint(15.5 * 0.8, 13.5 * 0.8, 10 * 1.5);
   vtkNew<vtkPolyData> seeds;

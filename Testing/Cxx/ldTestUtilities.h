@@ -4,7 +4,12 @@
 #define ldTestUtilities_h
 
 #include "vtkCommand.h"
+#include "vtkImageData.h"
+#include "vtkNew.h"
 #include "vtkObject.h"
+#include "vtkPointData.h"
+#include "vtkShortArray.h"
+#include "vtkSmartPointer.h"
 
 #include <cmath>
 #include <cstdio>
@@ -28,6 +33,32 @@ double RelativeL2(const A& a, const B& b)
     n += static_cast<double>(b[i]) * static_cast<double>(b[i]);
   }
   return n > 0.0 ? std::sqrt(d / n) : std::sqrt(d);
+}
+
+/// A CT-like volume: a tube of "air" (-1000) through "tissue" (40) along z, 32 x 28 x 20
+/// points with anisotropic spacing 0.8 x 0.8 x 1.5; the gradient mode makes D vary ~50x.
+inline vtkSmartPointer<vtkImageData> TubeVolume(double x0 = 0.0, double y0 = 0.0, double z0 = 0.0)
+{
+  auto image = vtkSmartPointer<vtkImageData>::New();
+  image->SetExtent(0, 31, 0, 27, 0, 19);
+  image->SetSpacing(0.8, 0.8, 1.5);
+  image->SetOrigin(x0, y0, z0);
+  vtkNew<vtkShortArray> ct;
+  ct->SetName("CT");
+  ct->SetNumberOfTuples(image->GetNumberOfPoints());
+  for (int k = 0; k < 20; ++k)
+  {
+    for (int j = 0; j < 28; ++j)
+    {
+      for (int i = 0; i < 32; ++i)
+      {
+        const double r2 = (i - 15.5) * (i - 15.5) + (j - 13.5) * (j - 13.5);
+        ct->SetValue(i + 32 * (j + 28 * k), r2 < 25.0 ? -1000 : 40);
+      }
+    }
+  }
+  image->GetPointData()->SetScalars(ct);
+  return image;
 }
 
 /// Records the error and warning messages an object emits.
