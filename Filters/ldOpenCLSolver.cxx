@@ -132,7 +132,8 @@ OpenCLSolver::OpenCLSolver()
 OpenCLSolver::~OpenCLSolver()
 {
   for (cl_kernel k : { this->StepKernel, this->RowKernel, this->SourceKernel, this->ChangeKernel,
-         this->IrradianceKernel, this->EnergyKernel, this->InteriorKernel, this->PackKernel })
+         this->IrradianceKernel, this->EnergyKernel, this->InteriorKernel, this->PackKernel,
+         this->VectorKernel })
   {
     if (k)
     {
@@ -168,7 +169,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
     // Kernels and buffers belong to the old context.
     for (cl_kernel* k : { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
            &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel,
-           &this->PackKernel })
+           &this->PackKernel, &this->VectorKernel })
     {
       if (*k)
       {
@@ -327,7 +328,7 @@ bool OpenCLSolver::Initialize()
        << " -DLD_HALF=" << (this->Real == Precision::Half ? 1 : 0)
        << " -DLD_D_FIELD=" << (dfield ? 1 : 0) << " -DLD_KA_MODE=" << kaMode
        << " -DLD_VACUUM=" << (p.BoundaryKind == Boundary::Vacuum ? 1 : 0)
-       << " -cl-denorms-are-zero";
+       << " -DLD_VW=" << this->VectorWidth() << " -cl-denorms-are-zero";
   if (opts.str() != this->ProgramOptions || !this->StepKernel)
   {
     cl_program program = this->CL->GetProgram(opts.str(), this->Error);
@@ -336,10 +337,11 @@ bool OpenCLSolver::Initialize()
       return false;
     }
     cl_kernel* kernels[] = { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
-      &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel };
+      &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel,
+      &this->VectorKernel };
     const char* names[] = { "ld_step", "ld_step_rows", "ld_add_sources", "ld_change_rows",
-      "ld_irradiance", "ld_energy_rows", "ld_step_interior" };
-    for (int i = 0; i < 7; ++i)
+      "ld_irradiance", "ld_energy_rows", "ld_step_interior", "ld_step_vector" };
+    for (int i = 0; i < 8; ++i)
     {
       if (*kernels[i])
       {
@@ -490,8 +492,14 @@ bool OpenCLSolver::Initialize()
   // each, were 1.7x slower than points, and in 64 x 4 work-groups still 6 % slower.
   const bool planesFit =
     6.0 * p.Dims[0] * p.Dims[1] * static_cast<double>(this->StoreSize) <= 2.0 * 1024 * 1024;
+  // Vector (the default on CPUs) keeps only a few planes in use at a time, so it needs no
+  // such condition. GPUs get split: one float16 and a z-march per work-item is a CPU layout.
+  this->UseVector = this->Real != Precision::Half &&
+    (this->KernelChoice == KernelShape::Vector ||
+      (this->KernelChoice == KernelShape::Automatic && !this->CL->GetDevice().IsGPU));
   this->UseSplit = this->Real != Precision::Half && planesFit &&
-    (this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split);
+    (this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split ||
+      this->UseVector);
   if (this->UseRows)
   {
     const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->StoreSize;
@@ -532,7 +540,7 @@ bool OpenCLSolver::SetCommonKernels()
     dt * this->KaScale, dt * ds * p.InverseSpacingSquared(0),
     dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
   cl_int err = CL_SUCCESS;
-  for (cl_kernel k : { this->StepKernel, this->RowKernel, this->InteriorKernel })
+  for (cl_kernel k : { this->StepKernel, this->RowKernel, this->InteriorKernel, this->VectorKernel })
   {
     err |= clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
     err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
@@ -556,6 +564,8 @@ bool OpenCLSolver::SetCommonKernels()
   }
   err |= clSetKernelArg(
     this->RowKernel, 20, sizeof(cl_mem), this->ZeroRow.Mem ? &this->ZeroRow.Mem : nullptr);
+  const cl_int kseg = VectorPlanes;
+  err |= clSetKernelArg(this->VectorKernel, 20, sizeof(cl_int), &kseg);
 
   return this->Check(err, "clSetKernelArg(ld_step)");
 }
@@ -574,7 +584,19 @@ bool OpenCLSolver::Iterate(int n)
     const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
     cl_mem in = this->Phi[this->Current].Mem;
     cl_mem out = this->Phi[1 - this->Current].Mem;
-    if (box[0] > 0 && box[1] > 0 && box[2] > 0 && this->UseSplit)
+    if (this->UseVector && box[0] >= this->VectorWidth() && box[1] > 0 && box[2] > 0)
+    {
+      // One launch for the whole box, grid faces included.
+      cl_kernel k = this->VectorKernel;
+      if (!this->Check(clSetKernelArg(k, 0, sizeof(cl_mem), &in) |
+              clSetKernelArg(k, 1, sizeof(cl_mem), &out),
+            "clSetKernelArg(ld_step_vector)") ||
+        !this->LaunchVector(lo, box))
+      {
+        return false;
+      }
+    }
+    else if (box[0] > 0 && box[1] > 0 && box[2] > 0 && this->UseSplit)
     {
       // The interior (all six neighbours inside the grid; an axis with one point has none)
       // without boundary tests, then the slabs of the box at the grid's faces with them:
@@ -705,6 +727,28 @@ bool OpenCLSolver::LaunchStep(cl_kernel k, const int o[3], const int b[3])
   }
   return this->Check(err, "clSetKernelArg(ld_step)") &&
     this->Launch(k, 3, global, local, "ld_step");
+}
+
+bool OpenCLSolver::LaunchVector(const int o[3], const int b[3])
+{
+  cl_kernel k = this->VectorKernel;
+  cl_int err = CL_SUCCESS;
+  for (int a = 0; a < 3; ++a)
+  {
+    const cl_int oa = o[a], ba = b[a];
+    err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &oa);
+    err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &ba);
+  }
+  // One work-item per chunk of VectorWidth() points of a row and per VectorPlanes planes; a
+  // work-group is (up to 64 chunks of) one row, so the rows next to it in y are still in L1
+  // when the next work-group of the same thread reads them (RESULTS.md, "Vector kernel").
+  const std::size_t chunks = (static_cast<std::size_t>(b[0]) + this->VectorWidth() - 1) /
+    static_cast<std::size_t>(this->VectorWidth());
+  std::size_t local[3] = { std::min<std::size_t>(chunks, 64), 1, 1 };
+  std::size_t global[3] = { RoundUp(chunks, local[0]), static_cast<std::size_t>(b[1]),
+    (static_cast<std::size_t>(b[2]) + VectorPlanes - 1) / VectorPlanes };
+  return this->Check(err, "clSetKernelArg(ld_step_vector)") &&
+    this->Launch(k, 3, global, local, "ld_step_vector");
 }
 
 void OpenCLSolver::OperatorScalars(double values[6]) const

@@ -54,16 +54,19 @@ public:
   bool WriteStateBox(const int lo[3], const int hi[3], const double* in) override;
   const OpenCLContext& GetContext() const { return *this->CL; }
 
-  /// Which step kernel runs: one work-item per point, one per x-row, or (split, the default)
-  /// a point kernel without boundary tests on the interior of the box plus the point kernel
-  /// on the slabs at the grid's faces. Half storage, and grids whose x-y plane exceeds 1/6 of
-  /// 2 MiB (e.g. 512^2 in single), run points for Automatic and Split (measured slower there).
+  /// Which step kernel runs: one work-item per point, one per x-row, split (a point kernel
+  /// without boundary tests on the interior of the box plus the point kernel on the slabs at
+  /// the grid's faces), or vector (split with an explicitly vectorised interior kernel that
+  /// marches up z; the default on CPU devices, split on GPUs). Half storage runs points; grids
+  /// whose x-y plane exceeds 1/6 of 2 MiB (e.g. 512^2 in single) run points for Split
+  /// (measured slower there). All give the same values bit for bit in the interior.
   enum class KernelShape : int
   {
     Automatic = 0,
     Points = 1,
     Rows = 2,
-    Split = 3
+    Split = 3,
+    Vector = 4
   };
   void SetKernelShape(KernelShape k) { this->KernelChoice = k; }
   /// Device memory the solver may hold, in bytes (0: the device's own limits). A problem that
@@ -75,7 +78,8 @@ public:
   /// The kernel the last SetProblem chose ("points", "rows" or "split").
   const char* GetStepKernelName() const
   {
-    return this->UseRows ? "rows" : (this->UseSplit ? "split" : "points");
+    return this->UseRows ? "rows"
+                         : (this->UseVector ? "vector" : (this->UseSplit ? "split" : "points"));
   }
 
 protected:
@@ -140,6 +144,12 @@ private:
   bool UseRows = false;
   bool UseSplit = false;
   cl_kernel InteriorKernel = nullptr;
+  /// ld_step_vector: explicit vectors of VectorWidth() points marching VectorPlanes z-planes.
+  cl_kernel VectorKernel = nullptr;
+  bool UseVector = false;
+  static constexpr int VectorPlanes = 4;
+  int VectorWidth() const { return this->Real == Precision::Double ? 8 : 16; }
+  bool LaunchVector(const int o[3], const int b[3]);
   /// Enqueues the step kernel k on the box [o, o + b).
   bool LaunchStep(cl_kernel k, const int o[3], const int b[3]);
   std::uint64_t MemoryLimit = 0;

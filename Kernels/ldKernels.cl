@@ -260,6 +260,167 @@ __kernel void ld_step_interior(__global const store* restrict phi, __global stor
   LD_ST(out, p, fmax(v, (real)0));
 }
 
+// The step with explicit vectors, for CPUs (the default there): one work-item takes LD_VW
+// consecutive points of an x-row and marches them up a segment of kseg z-planes, so the
+// fluence, D and z face of the plane below stay in registers (one of the six faces and two
+// of the seven fluence loads per point are saved), and PoCL does not have to vectorise across
+// work-items. The x- faces of a chunk, shifted by one lane, are its x+ faces (one more face
+// saved). It covers the whole box, grid faces included, in one launch: a missing neighbour
+// is replaced by the point itself (its difference, hence its flux, is exactly 0) and, in
+// vacuum, the wall term c D phi is subtracted; which sides are missing is the same for all
+// lanes in y and z and known per lane in x, so there are no masked loads. For a chunk with
+// all six neighbours the expressions are ld_step_interior's, so the result is bit for bit
+// the same there. Needs bx >= LD_VW: the last chunk of a row is shifted back to end at the
+// box's end and recomputes (and writes the same values to) a few points of its neighbour.
+#ifndef LD_VW
+#define LD_VW 16
+#endif
+#define LD_VCAT2(a, b) a##b
+#define LD_VCAT(a, b) LD_VCAT2(a, b)
+#if LD_DOUBLE
+#define realv LD_VCAT(double, LD_VW)
+#define intv LD_VCAT(long, LD_VW)
+#else
+#define realv LD_VCAT(float, LD_VW)
+#define intv LD_VCAT(int, LD_VW)
+#endif
+#define LD_VLOAD(b, i) LD_VCAT(vload, LD_VW)(0, (b) + (i))
+#define LD_VSTORE(b, i, v) LD_VCAT(vstore, LD_VW)((v), 0, (b) + (i))
+// LD_SHIFTL(v, x) = (v[1], ..., v[W-1], x); LD_SHIFTR(x, v) = (x, v[0], ..., v[W-2]): one
+// permute each on AVX-512 through clang's builtin (PoCL and most OpenCL compilers), else shuffle2.
+#if LD_VW == 16
+#define LD_IDX_L 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16
+#define LD_IDX_R 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14
+#define LD_LANES 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15
+#define LD_LAST(v) (v).sf
+#else
+#define LD_IDX_L 1, 2, 3, 4, 5, 6, 7, 8
+#define LD_IDX_R 8, 0, 1, 2, 3, 4, 5, 6
+#define LD_LANES 0, 1, 2, 3, 4, 5, 6, 7
+#define LD_LAST(v) (v).s7
+#endif
+#if defined(__clang__)
+#define LD_SHIFTL(v, x) __builtin_shufflevector((v), (realv)(x), LD_IDX_L)
+#define LD_SHIFTR(x, v) __builtin_shufflevector((v), (realv)(x), LD_IDX_R)
+#else
+#define LD_SHIFTL(v, x) shuffle2((v), (realv)(x), (LD_VCAT(uint, LD_VW))(LD_IDX_L))
+#define LD_SHIFTR(x, v) shuffle2((v), (realv)(x), (LD_VCAT(uint, LD_VW))(LD_IDX_R))
+#endif
+inline realv ld_face_half_v(realv a, realv b)
+{
+  const realv s = a + b, lo = a < b ? a : b, hi = a < b ? b : a;
+  return lo * (hi / fmax(s, (realv)FLT_MIN));
+}
+#if LD_D_FIELD
+#define LD_DV(i) LD_VLOAD(dfield, i)
+#define LD_FACEV(dc, d) ld_face_half_v(dc, d)
+#else
+#define LD_DV(i) ((realv)d0)
+#define LD_FACEV(dc, d) ((realv)d0)
+#endif
+__kernel void ld_step_vector(__global const real* restrict phi, __global real* restrict out,
+  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
+  const int nx, const int ny, const int nz, const int ox, const int oy, const int oz,
+  const int bx, const int by, const int bz, const int kseg)
+{
+  const int c = get_global_id(0), lj = get_global_id(1), s = get_global_id(2);
+  const int k0 = s * kseg;
+  if (c * LD_VW >= bx || lj >= by || k0 >= bz)
+  {
+    return;
+  }
+  const int i0 = min(c * LD_VW, bx - LD_VW) + ox, j = lj + oy;
+  const int kend = min(k0 + kseg, bz) + oz;
+  const long sy = nx, sz = (long)nx * ny;
+  // Missing neighbours: x per lane (first and last chunk of the grid only), y and z for all.
+  const bool xlo = i0 == 0, xhi = i0 + LD_VW == nx, ylo = j == 0, yhi = j == ny - 1;
+  realv wallxy = (realv)0; // sum of c over the missing sides of each lane (vacuum walls)
+#if LD_VACUUM
+  if (xlo || xhi)
+  {
+    const intv lane = (intv)(LD_LANES);
+    wallxy = select(wallxy, wallxy + cx, (lane == 0) & (intv)(xlo ? -1 : 0));
+    wallxy = select(wallxy, wallxy + cx, (lane == LD_VW - 1) & (intv)(xhi ? -1 : 0));
+  }
+  wallxy += (ylo ? cy : (real)0) + (yhi ? cy : (real)0);
+#endif
+  int k = k0 + oz;
+  long p = i0 + j * sy + k * sz;
+  realv pc = LD_VLOAD(phi, p);
+  realv dc = LD_DV(p);
+  realv pm = pc, fzm = dc;
+  if (k > 0)
+  {
+    pm = LD_VLOAD(phi, p - sz);
+    fzm = LD_FACEV(dc, LD_DV(p - sz));
+  }
+  for (; k < kend; ++k, p += sz)
+  {
+    realv pp = pc, dp = dc, fzp = dc;
+    if (k < nz - 1)
+    {
+      pp = LD_VLOAD(phi, p + sz);
+      dp = LD_DV(p + sz);
+      fzp = LD_FACEV(dc, dp);
+    }
+    realv xm, xp, fxm, fxp;
+    if (!xlo && !xhi)
+    {
+      xm = LD_VLOAD(phi, p - 1);
+      xp = LD_VLOAD(phi, p + 1);
+#if LD_D_FIELD
+      // x faces: the x- face of lane l is the x+ face of lane l - 1, so one vector of faces and
+      // one scalar face (the chunk's last x+ face) give both sides.
+      fxm = ld_face_half_v(dc, LD_DV(p - 1));
+      const real dl = dfield[p + LD_VW - 1], dr = dfield[p + LD_VW];
+      const real sl = dl + dr;
+      fxp = LD_SHIFTL(fxm, LD_MIN(dl, dr) * (LD_MAX(dl, dr) / fmax(sl, (real)FLT_MIN)));
+#else
+      fxm = fxp = (realv)d0;
+#endif
+    }
+    else
+    {
+      // A lane at the grid's x face sees itself there (difference 0); loads stay in the row.
+      xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_VLOAD(phi, p - 1);
+      xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_VLOAD(phi, p + 1);
+#if LD_D_FIELD
+      fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LD_DV(p - 1));
+      fxp = ld_face_half_v(dc, xhi ? LD_SHIFTL(dc, LD_LAST(dc)) : LD_DV(p + 1));
+#else
+      fxm = fxp = (realv)d0;
+#endif
+    }
+    const realv ym = ylo ? pc : LD_VLOAD(phi, p - sy), yp = yhi ? pc : LD_VLOAD(phi, p + sy);
+    const realv fym = ylo ? dc : LD_FACEV(dc, LD_DV(p - sy));
+    const realv fyp = yhi ? dc : LD_FACEV(dc, LD_DV(p + sy));
+    realv acc = LD_TWO(cx) * (fxm * (xm - pc) + fxp * (xp - pc));
+    acc += LD_TWO(cy) * (fym * (ym - pc) + fyp * (yp - pc));
+    acc += LD_TWO(cz) * (fzm * (pm - pc) + fzp * (pp - pc));
+#if LD_VACUUM
+    const real wallz = (k == 0 ? cz : (real)0) + (k == nz - 1 ? cz : (real)0);
+    if (xlo || xhi || ylo || yhi || wallz != (real)0)
+    {
+      acc -= (wallxy + wallz) * dc * pc;
+    }
+#endif
+    realv v = pc + acc;
+#if LD_KA_MODE == 1
+    v *= kinv;
+#elif LD_KA_MODE == 2
+    v *= dc / (dc + kalb);
+#elif LD_KA_MODE == 3
+    v /= (real)1 + dt * LD_VLOAD(kafield, p);
+#endif
+    LD_VSTORE(out, p, fmax(v, (realv)0));
+    pm = pc;
+    pc = pp;
+    dc = dp;
+    fzm = fzp;
+  }
+}
+
 // Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the host).
 __kernel void ld_add_sources(__global store* restrict out, __global const long* restrict idx,
   __global const real* restrict inc, const int count)

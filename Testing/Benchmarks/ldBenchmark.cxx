@@ -5,7 +5,7 @@
 //
 //   ldBenchmark [--sizes 64,128,256] [--iterations N] [--repeats R] [--csv FILE] [--device S]
 //               [--constant-d] [--precision single,double,half|both|all] [--bandwidth-csv FILE]
-//               [--initial-fluence zero|uniform] [--kernels split,points,rows|both|all]
+//               [--initial-fluence zero|uniform] [--kernels vector,split,points,rows|both|all]
 //               [--no-reference] [--cpu-time]
 //               [--dump-fluence FILE [--dump-iterations K]]
 //
@@ -342,7 +342,8 @@ int main(int argc, char* argv[])
   std::string csv, bandwidthCsv, device, dump;
   bool field = true, uniformStart = false, reference = true;
   std::vector<ld::OpenCLSolver::Precision> precisions = { ld::OpenCLSolver::Precision::Single };
-  std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Split,
+  std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Vector,
+    ld::OpenCLSolver::KernelShape::Split,
     ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Rows };
   for (int a = 1; a < argc; ++a)
   {
@@ -445,7 +446,7 @@ int main(int argc, char* argv[])
     }
     else if (arg == "--kernels")
     {
-      // A comma-separated list of split, points, rows; both = points,rows; all = all three.
+      // A comma-separated list of vector, split, points, rows; both = points,rows; all = all four.
       std::string k = next;
       if (k == "both")
       {
@@ -453,7 +454,7 @@ int main(int argc, char* argv[])
       }
       else if (k == "all")
       {
-        k = "split,points,rows";
+        k = "vector,split,points,rows";
       }
       shapes.clear();
       std::stringstream list(k);
@@ -466,6 +467,8 @@ int main(int argc, char* argv[])
           shapes.push_back(ld::OpenCLSolver::KernelShape::Rows);
         else if (item == "split")
           shapes.push_back(ld::OpenCLSolver::KernelShape::Split);
+        else if (item == "vector")
+          shapes.push_back(ld::OpenCLSolver::KernelShape::Vector);
         else
           shapes.clear();
         if (shapes.empty())
@@ -473,7 +476,7 @@ int main(int argc, char* argv[])
       }
       if (shapes.empty())
       {
-        std::fprintf(stderr, "--kernels takes a list of points, rows, split, or both or all\n");
+        std::fprintf(stderr, "--kernels takes a list of vector, split, points, rows, or both or all\n");
         return 2;
       }
       ++a;
@@ -677,6 +680,7 @@ int main(int argc, char* argv[])
         }
         const char* kname = kernel == ld::OpenCLSolver::KernelShape::Rows ? "rows"
           : kernel == ld::OpenCLSolver::KernelShape::Split                ? "split"
+          : kernel == ld::OpenCLSolver::KernelShape::Vector               ? "vector"
                                                                           : "points";
         const std::string label = std::string("OpenCL ") + kname;
         report(cl, precisionName, label.c_str(), kname, moved, copy);

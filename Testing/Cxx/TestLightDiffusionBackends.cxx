@@ -121,9 +121,10 @@ int TestLightDiffusionBackends(int, char*[])
         reference.GetFluence(refPhi.data());
         reference.GetIrradiance(refE.data());
 
+        std::vector<float> splitPhi;
         for (auto precision : { ld::OpenCLSolver::Precision::Single, ld::OpenCLSolver::Precision::Double })
         for (auto shape : { ld::OpenCLSolver::KernelShape::Split, ld::OpenCLSolver::KernelShape::Points,
-               ld::OpenCLSolver::KernelShape::Rows })
+               ld::OpenCLSolver::KernelShape::Rows, ld::OpenCLSolver::KernelShape::Vector })
         {
           ld::OpenCLSolver cl;
           cl.SetKernelShape(shape);
@@ -141,10 +142,7 @@ int TestLightDiffusionBackends(int, char*[])
                << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective") << ", "
                << (e == ld::Emission::Continuous ? "continuous" : "impulse") << ", "
                << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64") << ", "
-               << (shape == ld::OpenCLSolver::KernelShape::Rows
-                      ? "row"
-                      : (shape == ld::OpenCLSolver::KernelShape::Split ? "split" : "point"))
-               << " kernel";
+               << cl.GetStepKernelName() << " kernel";
           if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
           {
             continue;
@@ -160,6 +158,22 @@ int TestLightDiffusionBackends(int, char*[])
           msg << what.str() << ": rel. L2 fluence " << ePhi << ", irradiance " << eE
               << " (max phi " << maxPhi << ")";
           ldtest::Check(ePhi < 1e-5 && eE < 1e-5 && maxPhi > 0.0, msg.str(), failures);
+          // The vector kernel evaluates the split interior kernel's expressions where all six
+          // neighbours exist, and the same terms in another order at the grid's faces, so the
+          // two differ by rounding only (shape order: split runs first in each precision).
+          if (shape == ld::OpenCLSolver::KernelShape::Split)
+          {
+            splitPhi = phi;
+          }
+          else if (shape == ld::OpenCLSolver::KernelShape::Vector)
+          {
+            const double eSplit = ldtest::RelativeL2(phi, splitPhi);
+            const double tol = precision == ld::OpenCLSolver::Precision::Single ? 1e-6 : 1e-12;
+            std::ostringstream m;
+            m << what.str() << ": rel. L2 from split " << eSplit;
+            ldtest::Check(
+              eSplit <= tol && std::string(cl.GetStepKernelName()) == "vector", m.str(), failures);
+          }
         }
       }
     }
