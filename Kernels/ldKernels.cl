@@ -299,7 +299,8 @@ __kernel void ld_step_interior(__global const store* restrict phi, __global stor
 #define LD_LANES 0, 1, 2, 3, 4, 5, 6, 7
 #define LD_LAST(v) (v).s7
 #endif
-#if defined(__clang__)
+// LD_PORTABLE_SHUFFLE forces the OpenCL shuffle2 path (tested on PoCL against the builtin).
+#if defined(__clang__) && !defined(LD_PORTABLE_SHUFFLE)
 #define LD_SHIFTL(v, x) __builtin_shufflevector((v), (realv)(x), LD_IDX_L)
 #define LD_SHIFTR(x, v) __builtin_shufflevector((v), (realv)(x), LD_IDX_R)
 #else
