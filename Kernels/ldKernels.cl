@@ -67,8 +67,29 @@ inline real ld_face(real a, real b)
 #define LD_WALL(c, dc, pc)
 #endif
 
+// Half the harmonic mean of a and b: lo (hi / (a + b)). The factor 2 of every face is taken
+// out once per axis (exact); fmax(s, FLT_MIN) is s whenever s > 0 (denormals are zero) and
+// makes 0/0 a 0; symmetric in a and b, so both points of a face compute the same bits.
+inline real ld_face_half(real a, real b)
+{
+  const real s = a + b, lo = LD_MIN(a, b), hi = LD_MAX(a, b);
+  return lo * (hi / fmax(s, (real)FLT_MIN));
+}
+#if LD_D_FIELD
+#define LD_FLUX_IN(dc, p, pc) (ld_face_half(dc, LD_LD(dfield, p)) * (LD_LD(phi, p) - pc))
+#define LD_TWO(c) ((c) + (c))
+#else
+#define LD_FLUX_IN(dc, p, pc) LD_FLUX(dc, p, pc)
+#define LD_TWO(c) (c)
+#endif
+
 // One FTCS step over the box [o, o + b) of an n[0] x n[1] x n[2] grid: out = step(phi).
-// c* = dt/h^2 per axis (0 for an axis with one point, which is then skipped).
+// c* = dt/h^2 per axis (0 for an axis with one point). A missing neighbour (outside the grid)
+// is the point itself, so its difference and flux are exactly 0, and in vacuum the wall term
+// c D phi of each missing side is subtracted once, after the fluxes. These are, expression
+// for expression, the arithmetic of ld_step_interior and ld_step_vector, so every step kernel
+// but rows gives the same bits at every point: which kernel runs where (the split's slabs, a
+// box too narrow for the vector kernel, a rank's piece) never changes the result.
 __kernel void ld_step(__global const store* restrict phi, __global store* restrict out,
   __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
@@ -85,28 +106,33 @@ __kernel void ld_step(__global const store* restrict phi, __global store* restri
   const long p = i + j * sy + k * sz;
   const real pc = LD_LD(phi, p);
   const real dc = LD_D(p);
-  real acc = (real)0;
-  if (nx > 1)
+  const bool xl = i > 0, xr = i < nx - 1, yl = j > 0, yr = j < ny - 1, zl = k > 0, zr = k < nz - 1;
+  const real xm = xl ? LD_LD(phi, p - 1) : pc, xp = xr ? LD_LD(phi, p + 1) : pc;
+  const real ym = yl ? LD_LD(phi, p - sy) : pc, yp = yr ? LD_LD(phi, p + sy) : pc;
+  const real zm = zl ? LD_LD(phi, p - sz) : pc, zp = zr ? LD_LD(phi, p + sz) : pc;
+#if LD_D_FIELD
+  const real fxm = ld_face_half(dc, xl ? LD_LD(dfield, p - 1) : dc);
+  const real fxp = ld_face_half(dc, xr ? LD_LD(dfield, p + 1) : dc);
+  const real fym = ld_face_half(dc, yl ? LD_LD(dfield, p - sy) : dc);
+  const real fyp = ld_face_half(dc, yr ? LD_LD(dfield, p + sy) : dc);
+  const real fzm = ld_face_half(dc, zl ? LD_LD(dfield, p - sz) : dc);
+  const real fzp = ld_face_half(dc, zr ? LD_LD(dfield, p + sz) : dc);
+#else
+  const real fxm = d0, fxp = d0, fym = d0, fyp = d0, fzm = d0, fzp = d0;
+#endif
+  real acc = LD_TWO(cx) * (fxm * (xm - pc) + fxp * (xp - pc));
+  acc += LD_TWO(cy) * (fym * (ym - pc) + fyp * (yp - pc));
+  acc += LD_TWO(cz) * (fzm * (zm - pc) + fzp * (zp - pc));
+#if LD_VACUUM
+  if (!xl || !xr || !yl || !yr || !zl || !zr)
   {
-    real f = (real)0;
-    if (i > 0) f += LD_FLUX(dc, p - 1, pc); else LD_WALL(cx, dc, pc);
-    if (i < nx - 1) f += LD_FLUX(dc, p + 1, pc); else LD_WALL(cx, dc, pc);
-    acc += cx * f;
+    // The sum in ld_step_vector's order: x sides, then (y low + y high), then (z low + z high).
+    real w = xl ? (real)0 : (real)0 + cx;
+    w = xr ? w : w + cx;
+    w += (yl ? (real)0 : cy) + (yr ? (real)0 : cy);
+    acc -= (w + ((zl ? (real)0 : cz) + (zr ? (real)0 : cz))) * dc * pc;
   }
-  if (ny > 1)
-  {
-    real f = (real)0;
-    if (j > 0) f += LD_FLUX(dc, p - sy, pc); else LD_WALL(cy, dc, pc);
-    if (j < ny - 1) f += LD_FLUX(dc, p + sy, pc); else LD_WALL(cy, dc, pc);
-    acc += cy * f;
-  }
-  if (nz > 1)
-  {
-    real f = (real)0;
-    if (k > 0) f += LD_FLUX(dc, p - sz, pc); else LD_WALL(cz, dc, pc);
-    if (k < nz - 1) f += LD_FLUX(dc, p + sz, pc); else LD_WALL(cz, dc, pc);
-    acc += cz * f;
-  }
+#endif
   real v = pc + acc;
 #if LD_KA_MODE == 1
   v *= kinv;
@@ -205,20 +231,7 @@ __kernel void ld_step_rows(__global const store* restrict phi, __global store* r
 // The same step for points whose six neighbours all lie inside the grid (the host launches it
 // on the interior of the box, and ld_step on the boundary slabs): no per-side selects or masks,
 // which are most of the point kernel's instructions once PoCL vectorises it. Bit for bit the
-// result of ld_step: the factor 2 of every face is taken out once per axis (exact), and
-// fmax(s, FLT_MIN) is s whenever s > 0 (denormals are zero) and makes 0/0 a 0.
-inline real ld_face_half(real a, real b)
-{
-  const real s = a + b, lo = LD_MIN(a, b), hi = LD_MAX(a, b);
-  return lo * (hi / fmax(s, (real)FLT_MIN));
-}
-#if LD_D_FIELD
-#define LD_FLUX_IN(dc, p, pc) (ld_face_half(dc, LD_LD(dfield, p)) * (LD_LD(phi, p) - pc))
-#define LD_TWO(c) ((c) + (c))
-#else
-#define LD_FLUX_IN(dc, p, pc) LD_FLUX(dc, p, pc)
-#define LD_TWO(c) (c)
-#endif
+// result of ld_step (same expressions, with no missing neighbour).
 __kernel void ld_step_interior(__global const store* restrict phi, __global store* restrict out,
   __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,

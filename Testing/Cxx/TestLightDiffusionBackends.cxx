@@ -158,21 +158,25 @@ int TestLightDiffusionBackends(int, char*[])
           msg << what.str() << ": rel. L2 fluence " << ePhi << ", irradiance " << eE
               << " (max phi " << maxPhi << ")";
           ldtest::Check(ePhi < 1e-5 && eE < 1e-5 && maxPhi > 0.0, msg.str(), failures);
-          // The vector kernel evaluates the split interior kernel's expressions where all six
-          // neighbours exist, and the same terms in another order at the grid's faces, so the
-          // two differ by rounding only (shape order: split runs first in each precision).
+          // Split, points and vector evaluate the same expressions at every point (a missing
+          // neighbour is the point itself), so they must agree bit for bit (shape order: split
+          // runs first in each precision); rows sums in another order.
           if (shape == ld::OpenCLSolver::KernelShape::Split)
           {
             splitPhi = phi;
           }
-          else if (shape == ld::OpenCLSolver::KernelShape::Vector)
+          else if (shape != ld::OpenCLSolver::KernelShape::Rows)
           {
-            const double eSplit = ldtest::RelativeL2(phi, splitPhi);
-            const double tol = precision == ld::OpenCLSolver::Precision::Single ? 1e-6 : 1e-12;
-            std::ostringstream m;
-            m << what.str() << ": rel. L2 from split " << eSplit;
-            ldtest::Check(
-              eSplit <= tol && std::string(cl.GetStepKernelName()) == "vector", m.str(), failures);
+            std::size_t differ = 0;
+            for (std::size_t q = 0; q < n; ++q)
+            {
+              differ += phi[q] != splitPhi[q] ? 1 : 0;
+            }
+            const bool named = shape != ld::OpenCLSolver::KernelShape::Vector ||
+              std::string(cl.GetStepKernelName()) == "vector";
+            ldtest::Check(differ == 0 && named,
+              what.str() + ": bit-identical to split (" + std::to_string(differ) + " points differ)",
+              failures);
           }
         }
       }
