@@ -59,7 +59,7 @@ public:
   /// the grid's faces), or vector (split with an explicitly vectorised interior kernel that
   /// marches up z; the default on CPU devices, split on GPUs). Half storage runs points; grids
   /// whose x-y plane exceeds 1/6 of 2 MiB (e.g. 512^2 in single) run points for Split
-  /// (measured slower there). All give the same values bit for bit in the interior.
+  /// (measured slower there). All but rows give the same bits at every point.
   enum class KernelShape : int
   {
     Automatic = 0,

@@ -15,10 +15,12 @@
 //   LD_VACUUM      phi = 0 one spacing outside the grid, else reflective (no flux)
 // Indices are 64-bit so that grids over 2^31 points work.
 //
-// Step kernels: ld_step (one work-item per point, any box), ld_step_interior (the same for
-// points whose six neighbours exist, without boundary tests; the host runs it on the interior
-// of the box and ld_step on the slabs at the grid's faces: the default "split") and
-// ld_step_rows (one work-item per x-row, for comparisons).
+// Step kernels: ld_step_vector (explicit vectors marching up z, the whole box in one launch:
+// the default on CPUs), ld_step (one work-item per point, any box), ld_step_interior (the same
+// for points whose six neighbours exist, without boundary tests; the host runs it on the
+// interior of the box and ld_step on the slabs at the grid's faces: "split", the default on
+// GPUs) and ld_step_rows (one work-item per x-row, for comparisons). All but rows give the
+// same bits at every point.
 
 #if LD_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
