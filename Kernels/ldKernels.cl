@@ -69,6 +69,19 @@ inline real ld_face(real a, real b)
 #define LD_WALL(c, dc, pc)
 #endif
 
+// The linearly implicit absorption of the new value v at a point with D dc; ka (an expression
+// for the point's Ka) is evaluated in the Ka-field mode only.
+#if LD_KA_MODE == 1
+#define LD_ABSORB(v, dc, ka) (v) *= kinv
+#elif LD_KA_MODE == 2
+// 1/(1 + dt Ka) with Ka = (1-albedo)/(3D), written so that D = 0 gives 0, not 0/0.
+#define LD_ABSORB(v, dc, ka) (v) *= (dc) / ((dc) + kalb)
+#elif LD_KA_MODE == 3
+#define LD_ABSORB(v, dc, ka) (v) /= (real)1 + dt * (ka)
+#else
+#define LD_ABSORB(v, dc, ka)
+#endif
+
 // Half the harmonic mean of a and b: lo (hi / (a + b)). The factor 2 of every face is taken
 // out once per axis (exact); fmax(s, FLT_MIN) is s whenever s > 0 (denormals are zero) and
 // makes 0/0 a 0; symmetric in a and b, so both points of a face compute the same bits.
@@ -136,14 +149,7 @@ __kernel void ld_step(__global const store* restrict phi, __global store* restri
   }
 #endif
   real v = pc + acc;
-#if LD_KA_MODE == 1
-  v *= kinv;
-#elif LD_KA_MODE == 2
-  // 1/(1 + dt Ka) with Ka = (1-albedo)/(3D), written so that D = 0 gives 0, not 0/0.
-  v *= dc / (dc + kalb);
-#elif LD_KA_MODE == 3
-  v /= (real)1 + dt * LD_LD(kafield, p);
-#endif
+  LD_ABSORB(v, dc, LD_LD(kafield, p));
   // Under the limit v >= 0 exactly; rounding may leave -1 ulp, which must not show.
   LD_ST(out, p, fmax(v, (real)0));
 }
@@ -219,13 +225,7 @@ __kernel void ld_step_rows(__global const store* restrict phi, __global store* r
                         wzm * (LD_LD(pzm, i) - p) + wzp * (LD_LD(pzp, i) - p) + wxm * (xm - p) +
                         wxp * (xp - p));
 #endif
-#if LD_KA_MODE == 1
-    v *= kinv;
-#elif LD_KA_MODE == 2
-    v *= d / (d + kalb);
-#elif LD_KA_MODE == 3
-    v /= (real)1 + dt * LD_LD(kafield, row + i);
-#endif
+    LD_ABSORB(v, d, LD_LD(kafield, row + i));
     LD_ST(o, i, fmax(v, (real)0));
   }
 }
@@ -265,13 +265,7 @@ __kernel void ld_step_interior(__global const store* restrict phi, __global stor
     acc += LD_TWO(cz) * (LD_FLUX_IN(dc, p - sz, pc) + LD_FLUX_IN(dc, p + sz, pc));
   }
   real v = pc + acc;
-#if LD_KA_MODE == 1
-  v *= kinv;
-#elif LD_KA_MODE == 2
-  v *= dc / (dc + kalb);
-#elif LD_KA_MODE == 3
-  v /= (real)1 + dt * LD_LD(kafield, p);
-#endif
+  LD_ABSORB(v, dc, LD_LD(kafield, p));
   LD_ST(out, p, fmax(v, (real)0));
 }
 
@@ -422,13 +416,7 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
     }
 #endif
     realv v = pc + acc;
-#if LD_KA_MODE == 1
-    v *= kinv;
-#elif LD_KA_MODE == 2
-    v *= dc / (dc + kalb);
-#elif LD_KA_MODE == 3
-    v /= (real)1 + dt * LD_VLOAD(kafield, p);
-#endif
+    LD_ABSORB(v, dc, LD_VLOAD(kafield, p));
     LD_VSTORE(out, p, fmax(v, (realv)0));
     pm = pc;
     pc = pp;
