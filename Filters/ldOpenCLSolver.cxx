@@ -122,6 +122,19 @@ void SplitLocalSize(const int box[3], std::size_t local[3])
   local[1] = pow2(box[1], std::min<std::size_t>(64, 256 / local[0]));
   local[2] = 1;
 }
+
+// The box arguments (origin o, size b) that every step kernel takes at 14..19.
+cl_int SetBoxArgs(cl_kernel k, const int o[3], const int b[3])
+{
+  cl_int err = CL_SUCCESS;
+  for (int a = 0; a < 3; ++a)
+  {
+    const cl_int oa = o[a], ba = b[a];
+    err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &oa);
+    err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &ba);
+  }
+  return err;
+}
 }
 
 OpenCLSolver::OpenCLSolver()
@@ -659,12 +672,7 @@ bool OpenCLSolver::Iterate(int n)
       cl_kernel k = this->UseRows ? this->RowKernel : this->StepKernel;
       cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in);
       err |= clSetKernelArg(k, 1, sizeof(cl_mem), &out);
-      for (int a = 0; a < 3; ++a)
-      {
-        const cl_int o = lo[a], b = box[a];
-        err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &o);
-        err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &b);
-      }
+      err |= SetBoxArgs(k, lo, box);
       std::size_t local[3], global[3];
       cl_uint dims = 3;
       if (this->UseRows)
@@ -712,13 +720,7 @@ bool OpenCLSolver::Iterate(int n)
 
 bool OpenCLSolver::LaunchStep(cl_kernel k, const int o[3], const int b[3])
 {
-  cl_int err = CL_SUCCESS;
-  for (int a = 0; a < 3; ++a)
-  {
-    const cl_int oa = o[a], ba = b[a];
-    err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &oa);
-    err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &ba);
-  }
+  const cl_int err = SetBoxArgs(k, o, b);
   std::size_t local[3], global[3];
   SplitLocalSize(b, local);
   for (int a = 0; a < 3; ++a)
@@ -732,13 +734,7 @@ bool OpenCLSolver::LaunchStep(cl_kernel k, const int o[3], const int b[3])
 bool OpenCLSolver::LaunchVector(const int o[3], const int b[3])
 {
   cl_kernel k = this->VectorKernel;
-  cl_int err = CL_SUCCESS;
-  for (int a = 0; a < 3; ++a)
-  {
-    const cl_int oa = o[a], ba = b[a];
-    err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &oa);
-    err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &ba);
-  }
+  const cl_int err = SetBoxArgs(k, o, b);
   // One work-item per chunk of VectorWidth() points of a row and per VectorPlanes planes; a
   // work-group is (up to 64 chunks of) one row, so the rows next to it in y are still in L1
   // when the next work-group of the same thread reads them (RESULTS.md, "Vector kernel").

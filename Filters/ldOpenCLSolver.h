@@ -56,8 +56,9 @@ public:
 
   /// Which step kernel runs: one work-item per point, one per x-row, split (a point kernel
   /// without boundary tests on the interior of the box plus the point kernel on the slabs at
-  /// the grid's faces), or vector (split with an explicitly vectorised interior kernel that
-  /// marches up z; the default on CPU devices, split on GPUs). Half storage runs points; grids
+  /// the grid's faces), or vector (explicit 16-wide vectors marching up z over the whole box,
+  /// grid faces included, in one launch; the default on CPU devices, split on GPUs; a box
+  /// narrower than 16 points runs split). Half storage runs points; grids
   /// whose x-y plane exceeds 1/6 of 2 MiB (e.g. 512^2 in single) run points for Split
   /// (measured slower there). All but rows give the same bits at every point.
   enum class KernelShape : int
@@ -75,7 +76,7 @@ public:
   /// Bytes of device memory the time-stepping state of a problem needs.
   std::uint64_t RequiredBytes(const Problem& p) const;
 
-  /// The kernel the last SetProblem chose ("points", "rows" or "split").
+  /// The kernel the last SetProblem chose ("points", "rows", "split" or "vector").
   const char* GetStepKernelName() const
   {
     return this->UseRows ? "rows"

@@ -45,8 +45,8 @@ typedef real store;
 // in a and b, so the flux leaving one point is bit for bit the flux entering its neighbour.
 // LD_MIN/LD_MAX (used by ld_face_half) are comparisons, not fmin/fmax: D is never NaN, and
 // fmin/fmax's NaN rules cost a compare and a blend each per vector on PoCL; for a == b both
-// orders agree. Measured (RESULTS.md): 10 % faster in ld_step_interior, but 20 % slower in
-// ld_step, whose masked boundary code PoCL then blends, so ld_step keeps fmin/fmax.
+// orders agree. Measured (RESULTS.md): 10 % faster in ld_step_interior. ld_face (fmin/fmax)
+// stays for the rows, irradiance and steady-state kernels; the step kernels use ld_face_half.
 #define LD_MIN(a, b) ((a) < (b) ? (a) : (b))
 #define LD_MAX(a, b) ((a) < (b) ? (b) : (a))
 inline real ld_face(real a, real b)
@@ -61,12 +61,6 @@ inline real ld_face(real a, real b)
 #else
 #define LD_D(p) d0
 #define LD_FLUX(dc, p, pc) (d0 * (LD_LD(phi, p) - pc))
-#endif
-
-#if LD_VACUUM
-#define LD_WALL(c, dc, pc) acc -= (c) * (dc) * (pc)
-#else
-#define LD_WALL(c, dc, pc)
 #endif
 
 // The linearly implicit absorption of the new value v at a point with D dc; ka (an expression
