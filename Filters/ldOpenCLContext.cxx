@@ -126,6 +126,11 @@ bool OpenCLContext::ListDevices(std::vector<OpenCLDeviceInfo>& devices, std::str
       info.GlobalMemory = mem;
       clGetDeviceInfo(d, CL_DEVICE_MAX_MEM_ALLOC_SIZE, sizeof(mem), &mem, nullptr);
       info.MaxAllocation = mem;
+      clGetDeviceInfo(d, CL_DEVICE_LOCAL_MEM_SIZE, sizeof(mem), &mem, nullptr);
+      info.LocalMemory = mem;
+      cl_uint units = 1;
+      clGetDeviceInfo(d, CL_DEVICE_MAX_COMPUTE_UNITS, sizeof(units), &units, nullptr);
+      info.ComputeUnits = units > 0 ? units : 1;
       devices.push_back(info);
     }
   }

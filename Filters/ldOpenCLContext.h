@@ -36,6 +36,9 @@ struct OpenCLDeviceInfo
   bool HasDouble = false;
   std::uint64_t GlobalMemory = 0;
   std::uint64_t MaxAllocation = 0;
+  /// Local memory per work-group, and compute units (PoCL: threads).
+  std::uint64_t LocalMemory = 0;
+  unsigned int ComputeUnits = 1;
   /// "Platform / Device (GPU|CPU|...)"
   std::string Describe() const;
 };

@@ -146,7 +146,7 @@ OpenCLSolver::~OpenCLSolver()
 {
   for (cl_kernel k : { this->StepKernel, this->RowKernel, this->SourceKernel, this->ChangeKernel,
          this->IrradianceKernel, this->EnergyKernel, this->InteriorKernel, this->PackKernel,
-         this->VectorKernel })
+         this->VectorKernel, this->FusedKernel })
   {
     if (k)
     {
@@ -156,7 +156,7 @@ OpenCLSolver::~OpenCLSolver()
   for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
          &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch, &this->ZeroRow,
          &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag, &this->CGScalars, &this->CGPartial,
-         &this->SourceRate, &this->Packed })
+         &this->SourceRate, &this->Packed, &this->PlaneStart })
   {
     this->ReleaseBuffer(*b);
   }
@@ -182,7 +182,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
     // Kernels and buffers belong to the old context.
     for (cl_kernel* k : { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
            &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel,
-           &this->PackKernel, &this->VectorKernel })
+           &this->PackKernel, &this->VectorKernel, &this->FusedKernel })
     {
       if (*k)
       {
@@ -193,7 +193,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
     for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
            &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch,
            &this->ZeroRow, &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag,
-           &this->CGScalars, &this->CGPartial, &this->SourceRate, &this->Packed })
+           &this->CGScalars, &this->CGPartial, &this->SourceRate, &this->Packed, &this->PlaneStart })
     {
       this->ReleaseBuffer(*b);
     }
@@ -232,7 +232,7 @@ std::int64_t OpenCLSolver::GetStateBytes() const
   for (const Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
          &this->SourceIndex, &this->SourceValue, &this->Partial, &this->ZeroRow, &this->CGR,
          &this->CGP, &this->CGQ, &this->CGInvDiag, &this->CGScalars, &this->CGPartial,
-         &this->SourceRate })
+         &this->SourceRate, &this->PlaneStart })
   {
     total += static_cast<std::int64_t>(b->Bytes);
   }
@@ -351,10 +351,10 @@ bool OpenCLSolver::Initialize()
     }
     cl_kernel* kernels[] = { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
       &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel,
-      &this->VectorKernel };
+      &this->VectorKernel, &this->FusedKernel };
     const char* names[] = { "ld_step", "ld_step_rows", "ld_add_sources", "ld_change_rows",
-      "ld_irradiance", "ld_energy_rows", "ld_step_interior", "ld_step_vector" };
-    for (int i = 0; i < 8; ++i)
+      "ld_irradiance", "ld_energy_rows", "ld_step_interior", "ld_step_vector", "ld_step2_vector" };
+    for (int i = 0; i < 9; ++i)
     {
       if (*kernels[i])
       {
@@ -453,10 +453,20 @@ bool OpenCLSolver::Initialize()
     std::vector<cl_long> idx(ns);
     std::vector<double> value(ns);
     const bool impulse = p.EmissionKind == Emission::Impulse;
+    // Sorted by index (one entry per voxel, so the order changes no sum), so that the sources
+    // of each z-plane are consecutive for the fused kernel.
+    std::vector<std::size_t> order(ns);
     for (std::size_t s = 0; s < ns; ++s)
     {
-      idx[s] = p.Sources[s].Index;
-      value[s] = impulse ? p.Sources[s].Rate : this->GetSourceIncrements()[s];
+      order[s] = s;
+    }
+    std::sort(order.begin(), order.end(),
+      [&](std::size_t a, std::size_t b) { return p.Sources[a].Index < p.Sources[b].Index; });
+    for (std::size_t s = 0; s < ns; ++s)
+    {
+      const std::size_t o = order[s];
+      idx[s] = p.Sources[o].Index;
+      value[s] = impulse ? p.Sources[o].Rate : this->GetSourceIncrements()[o];
     }
     bool ok = this->Upload(this->SourceIndex, idx.data(), ns * sizeof(cl_long));
     if (this->Real != Precision::Double)
@@ -508,11 +518,38 @@ bool OpenCLSolver::Initialize()
   // Vector (the default on CPUs) keeps only a few planes in use at a time, so it needs no
   // such condition. GPUs get split: one float16 and a z-march per work-item is a CPU layout.
   this->UseVector = this->Real != Precision::Half &&
-    (this->KernelChoice == KernelShape::Vector ||
+    (this->KernelChoice == KernelShape::Vector || this->KernelChoice == KernelShape::Fused ||
       (this->KernelChoice == KernelShape::Automatic && !this->CL->GetDevice().IsGPU));
   this->UseSplit = this->Real != Precision::Half && planesFit &&
     (this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split ||
       this->UseVector);
+  this->ChooseFusedTile();
+  const bool continuous = p.EmissionKind == Emission::Continuous && ns > 0;
+  if (this->UseFused && continuous)
+  {
+    // planestart[k]: the first source (in index order, as uploaded) in z-plane k.
+    std::vector<std::int64_t> sorted;
+    for (const SourceVoxel& s : p.Sources)
+    {
+      sorted.push_back(s.Index);
+    }
+    std::sort(sorted.begin(), sorted.end());
+    const std::int64_t sz = static_cast<std::int64_t>(p.Dims[0]) * p.Dims[1];
+    std::vector<cl_int> start(static_cast<std::size_t>(p.Dims[2]) + 1);
+    for (int k = 0; k <= p.Dims[2]; ++k)
+    {
+      start[k] = static_cast<cl_int>(
+        std::lower_bound(sorted.begin(), sorted.end(), k * sz) - sorted.begin());
+    }
+    if (!this->Upload(this->PlaneStart, start.data(), start.size() * sizeof(cl_int)))
+    {
+      return false;
+    }
+  }
+  else
+  {
+    this->ReleaseBuffer(this->PlaneStart);
+  }
   if (this->UseRows)
   {
     const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->StoreSize;
@@ -529,6 +566,57 @@ bool OpenCLSolver::Initialize()
     this->ReleaseBuffer(this->ZeroRow);
   }
   return this->SetCommonKernels() && this->Check(clFinish(q), "clFinish");
+}
+
+void OpenCLSolver::ChooseFusedTile()
+{
+  const Problem& p = this->GetProblem();
+  const int* n = p.Dims;
+  const OpenCLDeviceInfo& dev = this->CL->GetDevice();
+  this->UseFused = this->UseVector && n[0] >= this->VectorWidth() &&
+    (this->KernelChoice == KernelShape::Fused ||
+      (this->KernelChoice == KernelShape::Automatic && !dev.IsGPU));
+  if (!this->UseFused)
+  {
+    return;
+  }
+  // Planes of (rows + 3) x nx values in the ring (see ld_step2_vector).
+  const std::size_t ringPlanes = p.HasDField() ? 10 : 3;
+  auto ringBytes = [&](int rows) {
+    return ringPlanes * static_cast<std::size_t>(rows + 3) * static_cast<std::size_t>(n[0]) *
+      this->RealSize;
+  };
+  int rows = this->FusedRowsRequest;
+  if (rows <= 0)
+  {
+    rows = 32;
+    while (rows > 4 && ringBytes(rows) > 384 * 1024)
+    {
+      rows /= 2;
+    }
+  }
+  rows = std::max(1, std::min(rows, n[1]));
+  const int ytiles = (n[1] + rows - 1) / rows;
+  int planes = this->FusedPlanesRequest;
+  if (planes <= 0)
+  {
+    // At least four tiles per compute unit, so that the threads stay busy to the end.
+    const int want = 4 * static_cast<int>(dev.ComputeUnits);
+    const int zsplit = std::max(1, (want + ytiles - 1) / ytiles);
+    planes = (n[2] + zsplit - 1) / zsplit;
+  }
+  planes = std::max(1, std::min(planes, n[2]));
+  const std::size_t bytes = ringBytes(rows);
+  if (bytes > dev.LocalMemory)
+  {
+    this->UseFused = false;
+    return;
+  }
+  this->FusedRows = rows;
+  this->FusedPlanes = planes;
+  this->FusedYTiles = ytiles;
+  this->FusedTiles = ytiles * ((n[2] + planes - 1) / planes);
+  this->FusedRingBytes = bytes;
 }
 
 bool OpenCLSolver::SetCommonKernels()
@@ -553,7 +641,8 @@ bool OpenCLSolver::SetCommonKernels()
     dt * this->KaScale, dt * ds * p.InverseSpacingSquared(0),
     dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
   cl_int err = CL_SUCCESS;
-  for (cl_kernel k : { this->StepKernel, this->RowKernel, this->InteriorKernel, this->VectorKernel })
+  for (cl_kernel k :
+    { this->StepKernel, this->RowKernel, this->InteriorKernel, this->VectorKernel, this->FusedKernel })
   {
     err |= clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
     err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
@@ -579,6 +668,21 @@ bool OpenCLSolver::SetCommonKernels()
     this->RowKernel, 20, sizeof(cl_mem), this->ZeroRow.Mem ? &this->ZeroRow.Mem : nullptr);
   const cl_int kseg = VectorPlanes;
   err |= clSetKernelArg(this->VectorKernel, 20, sizeof(cl_int), &kseg);
+  if (this->UseFused)
+  {
+    cl_kernel k = this->FusedKernel;
+    const cl_int tile[3] = { this->FusedRows, this->FusedPlanes, this->FusedYTiles };
+    for (int i = 0; i < 3; ++i)
+    {
+      err |= clSetKernelArg(k, 14 + i, sizeof(cl_int), &tile[i]);
+    }
+    const cl_int sources = this->PlaneStart.Mem ? 1 : 0;
+    err |= clSetKernelArg(k, 17, sizeof(cl_mem), sources ? &this->SourceIndex.Mem : nullptr);
+    err |= clSetKernelArg(k, 18, sizeof(cl_mem), sources ? &this->SourceValue.Mem : nullptr);
+    err |= clSetKernelArg(k, 19, sizeof(cl_mem), sources ? &this->PlaneStart.Mem : nullptr);
+    err |= clSetKernelArg(k, 20, sizeof(cl_int), &sources);
+    err |= clSetKernelArg(k, 21, this->FusedRingBytes, nullptr);
+  }
 
   return this->Check(err, "clSetKernelArg(ld_step)");
 }
@@ -597,7 +701,20 @@ bool OpenCLSolver::Iterate(int n)
     const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
     cl_mem in = this->Phi[this->Current].Mem;
     cl_mem out = this->Phi[1 - this->Current].Mem;
-    if (this->UseVector && box[0] >= this->VectorWidth() && box[1] > 0 && box[2] > 0)
+    // Steps s and s + 1 in one pass, once the active box is the whole grid (then it stays so),
+    // unless s + 1 is the last step and its previous state is to be measured.
+    const bool whole = box[0] == p.Dims[0] && box[1] == p.Dims[1] && box[2] == p.Dims[2];
+    const bool fuse =
+      this->UseFused && whole && s < n && !(s + 1 == n && this->PreviousStateNeeded);
+    if (fuse)
+    {
+      if (!this->LaunchFused(in, out))
+      {
+        return false;
+      }
+      ++s;
+    }
+    else if (this->UseVector && box[0] >= this->VectorWidth() && box[1] > 0 && box[2] > 0)
     {
       // One launch for the whole box, grid faces included.
       cl_kernel k = this->VectorKernel;
@@ -745,6 +862,17 @@ bool OpenCLSolver::LaunchVector(const int o[3], const int b[3])
     (static_cast<std::size_t>(b[2]) + VectorPlanes - 1) / VectorPlanes };
   return this->Check(err, "clSetKernelArg(ld_step_vector)") &&
     this->Launch(k, 3, global, local, "ld_step_vector");
+}
+
+bool OpenCLSolver::LaunchFused(cl_mem in, cl_mem out)
+{
+  cl_kernel k = this->FusedKernel;
+  const cl_int err =
+    clSetKernelArg(k, 0, sizeof(cl_mem), &in) | clSetKernelArg(k, 1, sizeof(cl_mem), &out);
+  // A work-group of one work-item per tile: it sweeps its tile alone, through its own ring.
+  const std::size_t global = static_cast<std::size_t>(this->FusedTiles), local = 1;
+  return this->Check(err, "clSetKernelArg(ld_step2_vector)") &&
+    this->Launch(k, 1, &global, &local, "ld_step2_vector");
 }
 
 void OpenCLSolver::OperatorScalars(double values[6]) const

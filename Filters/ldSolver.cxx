@@ -207,6 +207,7 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
     for (int s = 0; s < chunk;)
     {
       const int n = std::min(width, chunk - s);
+      this->PreviousStateNeeded = measure && s + n == chunk;
       if (!this->Iterate(n))
       {
         return false;

@@ -215,6 +215,9 @@ protected:
 
   std::string Error;
   int IterationsDone = 0;
+  /// Whether MeasureLastStep follows the next Iterate call, so that the state before its last
+  /// step must exist: a backend that fuses steps (two per pass) leaves that step unfused.
+  bool PreviousStateNeeded = true;
 
 private:
 

@@ -322,6 +322,66 @@ inline realv ld_face_half_v(realv a, realv b)
 #define LD_DV(i) ((realv)d0)
 #define LD_FACEV(dc, d) ((realv)d0)
 #endif
+// The sum of c over the missing sides of each lane of a chunk (its vacuum walls): in x only
+// lane 0 (at the grid's x = 0) and the last lane (at x = nx - 1), in y all lanes alike.
+inline realv ld_wall_xy(bool xlo, bool xhi, bool ylo, bool yhi, real cx, real cy)
+{
+  realv w = (realv)0;
+  if (xlo || xhi)
+  {
+    const intv lane = (intv)(LD_LANES);
+    w = select(w, w + cx, (lane == 0) & (intv)(xlo ? -1 : 0));
+    w = select(w, w + cx, (lane == LD_VW - 1) & (intv)(xhi ? -1 : 0));
+  }
+  return w + ((ylo ? cy : (real)0) + (yhi ? cy : (real)0));
+}
+// The new value of a chunk before absorption, from its neighbours' fluence and its faces, in
+// ld_step's order of operations; `walls`: some side is missing (vacuum subtracts the wall term).
+// Every vector step evaluates it through this one function, so that they agree bit for bit.
+inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, realv fxp, realv ym,
+  realv yp, realv fym, realv fyp, realv pm, realv pp, realv fzm, realv fzp, real cx, real cy,
+  real cz, realv wallxy, real wallz, bool walls)
+{
+  realv acc = LD_TWO(cx) * (fxm * (xm - pc) + fxp * (xp - pc));
+  acc += LD_TWO(cy) * (fym * (ym - pc) + fyp * (yp - pc));
+  acc += LD_TWO(cz) * (fzm * (pm - pc) + fzp * (pp - pc));
+#if LD_VACUUM
+  if (walls)
+  {
+    acc -= (wallxy + wallz) * dc * pc;
+  }
+#endif
+  return pc + acc;
+}
+// The x neighbours of the chunk at phi[p] (global) and its x faces. Inside the grid they are
+// loads one point to either side, and the x- faces shifted one lane are the x+ faces (with one
+// scalar face for the last lane); a lane at the grid's x face sees itself there (difference 0),
+// and loads stay in the row.
+#if LD_D_FIELD
+#define LD_X_FACES_INNER(fxm, fxp)                                                                 \
+  fxm = ld_face_half_v(dc, LD_DV(p - 1));                                                          \
+  fxp = LD_SHIFTL(fxm, ld_face_half(dfield[p + LD_VW - 1], dfield[p + LD_VW]))
+#define LD_X_FACES_EDGE(fxm, fxp)                                                                  \
+  fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LD_DV(p - 1));                             \
+  fxp = ld_face_half_v(dc, xhi ? LD_SHIFTL(dc, LD_LAST(dc)) : LD_DV(p + 1))
+#else
+#define LD_X_FACES_INNER(fxm, fxp) fxm = fxp = (realv)d0
+#define LD_X_FACES_EDGE(fxm, fxp) fxm = fxp = (realv)d0
+#endif
+#define LD_X_NEIGHBOURS(xm, xp, fxm, fxp)                                                          \
+  if (!xlo && !xhi)                                                                                \
+  {                                                                                                \
+    xm = LD_VLOAD(phi, p - 1);                                                                     \
+    xp = LD_VLOAD(phi, p + 1);                                                                     \
+    LD_X_FACES_INNER(fxm, fxp);                                                                    \
+  }                                                                                                \
+  else                                                                                             \
+  {                                                                                                \
+    xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_VLOAD(phi, p - 1);                                        \
+    xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_VLOAD(phi, p + 1);                                  \
+    LD_X_FACES_EDGE(fxm, fxp);                                                                     \
+  }
+
 __kernel void ld_step_vector(__global const real* restrict phi, __global real* restrict out,
   __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
@@ -339,16 +399,7 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
   const long sy = nx, sz = (long)nx * ny;
   // Missing neighbours: x per lane (first and last chunk of the grid only), y and z for all.
   const bool xlo = i0 == 0, xhi = i0 + LD_VW == nx, ylo = j == 0, yhi = j == ny - 1;
-  realv wallxy = (realv)0; // sum of c over the missing sides of each lane (vacuum walls)
-#if LD_VACUUM
-  if (xlo || xhi)
-  {
-    const intv lane = (intv)(LD_LANES);
-    wallxy = select(wallxy, wallxy + cx, (lane == 0) & (intv)(xlo ? -1 : 0));
-    wallxy = select(wallxy, wallxy + cx, (lane == LD_VW - 1) & (intv)(xhi ? -1 : 0));
-  }
-  wallxy += (ylo ? cy : (real)0) + (yhi ? cy : (real)0);
-#endif
+  const realv wallxy = ld_wall_xy(xlo, xhi, ylo, yhi, cx, cy);
   int k = k0 + oz;
   long p = i0 + j * sy + k * sz;
   realv pc = LD_VLOAD(phi, p);
@@ -369,53 +420,257 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
       fzp = LD_FACEV(dc, dp);
     }
     realv xm, xp, fxm, fxp;
-    if (!xlo && !xhi)
-    {
-      xm = LD_VLOAD(phi, p - 1);
-      xp = LD_VLOAD(phi, p + 1);
-#if LD_D_FIELD
-      // x faces: the x- face of lane l is the x+ face of lane l - 1, so one vector of faces and
-      // one scalar face (the chunk's last x+ face) give both sides.
-      fxm = ld_face_half_v(dc, LD_DV(p - 1));
-      const real dl = dfield[p + LD_VW - 1], dr = dfield[p + LD_VW];
-      const real sl = dl + dr;
-      fxp = LD_SHIFTL(fxm, LD_MIN(dl, dr) * (LD_MAX(dl, dr) / fmax(sl, (real)FLT_MIN)));
-#else
-      fxm = fxp = (realv)d0;
-#endif
-    }
-    else
-    {
-      // A lane at the grid's x face sees itself there (difference 0); loads stay in the row.
-      xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_VLOAD(phi, p - 1);
-      xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_VLOAD(phi, p + 1);
-#if LD_D_FIELD
-      fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LD_DV(p - 1));
-      fxp = ld_face_half_v(dc, xhi ? LD_SHIFTL(dc, LD_LAST(dc)) : LD_DV(p + 1));
-#else
-      fxm = fxp = (realv)d0;
-#endif
-    }
+    LD_X_NEIGHBOURS(xm, xp, fxm, fxp)
     const realv ym = ylo ? pc : LD_VLOAD(phi, p - sy), yp = yhi ? pc : LD_VLOAD(phi, p + sy);
     const realv fym = ylo ? dc : LD_FACEV(dc, LD_DV(p - sy));
     const realv fyp = yhi ? dc : LD_FACEV(dc, LD_DV(p + sy));
-    realv acc = LD_TWO(cx) * (fxm * (xm - pc) + fxp * (xp - pc));
-    acc += LD_TWO(cy) * (fym * (ym - pc) + fyp * (yp - pc));
-    acc += LD_TWO(cz) * (fzm * (pm - pc) + fzp * (pp - pc));
-#if LD_VACUUM
     const real wallz = (k == 0 ? cz : (real)0) + (k == nz - 1 ? cz : (real)0);
-    if (xlo || xhi || ylo || yhi || wallz != (real)0)
-    {
-      acc -= (wallxy + wallz) * dc * pc;
-    }
-#endif
-    realv v = pc + acc;
+    realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy,
+      cz, wallxy, wallz, xlo || xhi || ylo || yhi || wallz != (real)0);
     LD_ABSORB(v, dc, LD_VLOAD(kafield, p));
     LD_VSTORE(out, p, fmax(v, (realv)0));
     pm = pc;
     pc = pp;
     dc = dp;
     fzm = fzp;
+  }
+}
+
+// Two steps per pass through the cache (temporal blocking), for CPUs, over the whole grid:
+// out = step(step(phi)), with the continuous sources added between the two steps (the host
+// adds them after the second, as after any step). One work-item (a work-group of one) takes a
+// tile of `rows` rows and `planes` planes of the output and sweeps it up z: it computes the
+// first step on plane k + 1 of the tile grown by one row and one plane on every side (what the
+// second step reads) into a ring of three planes in local memory, then the second step on
+// plane k from the ring. So phi and D stream from memory once for two steps, and the first
+// step's faces (the divisions) are stored in the ring and read again by the second: D does not
+// change between the steps. Each step is ld_step_vector's arithmetic (ld_update_v, the same
+// faces), so two steps here give the same bits as two launches of it.
+//
+// The ring holds, per plane of the grown tile ((rows + 3) x nx values; the extra row is the y-
+// face of the row above the tile): the first step's fluence (3 planes) and, with a D field, its
+// x- and y- faces (2 planes each) and z- faces (3 planes). A missing neighbour (outside the
+// grid) is the point itself, read through a zero offset, so that the inner loops have no
+// branches; its face is then face(D, D), finite, and multiplies a zero difference, as in
+// ld_step_vector. Sources: the continuous sources sorted by index, planestart[k] the first one
+// in plane k. Needs nx >= LD_VW.
+#if LD_D_FIELD
+#define LD_RING_PLANES 10
+#else
+#define LD_RING_PLANES 3
+#endif
+// Unaligned vector loads and stores as single instructions (PoCL splits vstore16 into pieces).
+typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
+#define LD_GL(a) (*(__global const realv_u*)(a))
+#define LD_LL(a) (*(__local const realv_u*)(a))
+#define LD_GS(a, v) (*(__global realv_u*)(a) = (v))
+#define LD_LS(a, v) (*(__local realv_u*)(a) = (v))
+
+// The first step on the chunk at point p (offsets to its y and z neighbours: 0 where missing),
+// into the ring at P (fluence), FX (x- faces), FY (its y- faces, read; the row above's, written)
+// and FZm/FZp (its z- faces, read; the plane above's, written).
+inline void ld_first_chunk(__global const real* restrict phi, __global const real* restrict dfield,
+  __global const real* restrict kafield, const long p, const long oym, const long oyp,
+  const long ozm, const long ozp, __local real* restrict P, __local real* restrict FX,
+  __local real* restrict FY, __local real* restrict FZm, __local real* restrict FZp, const int nx,
+  const real d0, const real kinv, const real kalb, const real dt, const real cx, const real cy,
+  const real cz, const realv wallxy, const real wallz, const bool walls, const bool xlo,
+  const bool xhi)
+{
+  __global const real* c = phi + p;
+  const realv pc = LD_GL(c);
+  const realv pm = LD_GL(c + ozm), pp = LD_GL(c + ozp), ym = LD_GL(c + oym), yp = LD_GL(c + oyp);
+  const realv xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_GL(c - 1);
+  const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_GL(c + 1);
+#if LD_D_FIELD
+  __global const real* d = dfield + p;
+  const realv dc = LD_GL(d);
+  realv fxm, fxp;
+  if (!xlo && !xhi)
+  {
+    fxm = ld_face_half_v(dc, LD_GL(d - 1));
+    fxp = LD_SHIFTL(fxm, ld_face_half(d[LD_VW - 1], d[LD_VW]));
+  }
+  else
+  {
+    fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LD_GL(d - 1));
+    fxp = ld_face_half_v(dc, xhi ? LD_SHIFTL(dc, LD_LAST(dc)) : LD_GL(d + 1));
+  }
+  const realv fym = LD_LL(FY), fzm = LD_LL(FZm);
+  const realv fyp = ld_face_half_v(dc, LD_GL(d + oyp)), fzp = ld_face_half_v(dc, LD_GL(d + ozp));
+  LD_LS(FX, fxm);
+  LD_LS(FY + nx, fyp);
+  LD_LS(FZp, fzp);
+#else
+  const realv dc = (realv)d0, fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc;
+#endif
+  realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy, cz,
+    wallxy, wallz, walls);
+  LD_ABSORB(v, dc, LD_GL(kafield + p));
+  LD_LS(P, fmax(v, (realv)0));
+}
+
+// The second step on the chunk at c in the ring (point p of the grid), from the first step's
+// fluence (zm, zp: the planes below and above; oym, oyp: offsets to the rows, 0 where missing)
+// and faces, into out.
+inline void ld_second_chunk(__local const real* restrict c, __local const real* restrict zm,
+  __local const real* restrict zp, const int oym, const int oyp, __local const real* restrict FX,
+  __local const real* restrict FY, __local const real* restrict FZm,
+  __local const real* restrict FZp, const int nx, __global const real* restrict dfield,
+  __global const real* restrict kafield, __global real* restrict out, const long p,
+  const real d0, const real kinv, const real kalb, const real dt, const real cx, const real cy,
+  const real cz, const realv wallxy, const real wallz, const bool walls, const bool xlo,
+  const bool xhi)
+{
+  const realv pc = LD_LL(c);
+  const realv pm = LD_LL(zm), pp = LD_LL(zp), ym = LD_LL(c + oym), yp = LD_LL(c + oyp);
+  const realv xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_LL(c - 1);
+  const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_LL(c + 1);
+#if LD_D_FIELD
+  const realv dc = LD_GL(dfield + p);
+  const realv fxm = LD_LL(FX);
+  const realv fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(fxm)) : LD_LL(FX + 1);
+  const realv fym = LD_LL(FY), fyp = LD_LL(FY + nx), fzm = LD_LL(FZm), fzp = LD_LL(FZp);
+#else
+  const realv dc = (realv)d0, fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc;
+#endif
+  realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy, cz,
+    wallxy, wallz, walls);
+  LD_ABSORB(v, dc, LD_GL(kafield + p));
+  LD_GS(out + p, fmax(v, (realv)0));
+}
+
+__kernel void ld_step2_vector(__global const real* restrict phi, __global real* restrict out,
+  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
+  const int nx, const int ny, const int nz, const int rows, const int planes, const int ytiles,
+  __global const long* restrict srcidx, __global const real* restrict srcinc,
+  __global const int* restrict planestart, const int sources, __local real* restrict ring)
+{
+  const int t = get_global_id(0);
+  const int ja = (t % ytiles) * rows, ka = (t / ytiles) * planes;
+  if (ja >= ny || ka >= nz)
+  {
+    return;
+  }
+  const int jb = min(ja + rows, ny), kb = min(ka + planes, nz);
+  const int r0 = max(ja - 1, 0), r1 = min(jb + 1, ny), q0 = max(ka - 1, 0), q1 = min(kb + 1, nz);
+  const long sy = nx, sz = (long)nx * ny;
+  const int chunks = (nx + LD_VW - 1) / LD_VW, slot = (rows + 3) * nx, last = nx - LD_VW;
+  // The walls of the chunks at the grid's x faces (the first, and the last; one chunk: both).
+  const bool one = chunks == 1;
+  // kk: the plane of the first step; kk - 1: that of the second (one more round for the last).
+  for (int kk = q0; kk <= q1; ++kk)
+  {
+    if (kk < q1)
+    {
+      __local real* P = ring + (kk % 3) * slot;
+      __local real* FX = ring + (3 + kk % 2) * slot;
+      __local real* FY = ring + (5 + kk % 2) * slot;
+      __local real* FZm = ring + (7 + kk % 3) * slot;
+      __local real* FZp = ring + (7 + (kk + 1) % 3) * slot;
+      const bool zlo = kk == 0, zhi = kk == nz - 1;
+      const long ozm = zlo ? 0 : -sz, ozp = zhi ? 0 : sz;
+      const real wallz = (zlo ? cz : (real)0) + (zhi ? cz : (real)0);
+#if LD_D_FIELD
+      // The faces that no earlier row or plane of the sweep computed: the y- faces of its first
+      // row and, on its first plane, the z- faces.
+      for (int j = r0; j < (kk == q0 ? r1 : r0 + 1); ++j)
+      {
+        const long oym = j == 0 ? 0 : -sy;
+        for (int c = 0; c < chunks; ++c)
+        {
+          const int i0 = min(c * LD_VW, last), l = (j - r0) * nx + i0;
+          const long p = i0 + j * sy + kk * sz;
+          const realv dc = LD_GL(dfield + p);
+          if (j == r0)
+          {
+            LD_LS(FY + l, ld_face_half_v(dc, LD_GL(dfield + p + oym)));
+          }
+          if (kk == q0)
+          {
+            LD_LS(FZm + l, ld_face_half_v(dc, LD_GL(dfield + p + ozm)));
+          }
+        }
+      }
+#endif
+      for (int j = r0; j < r1; ++j)
+      {
+        const bool ylo = j == 0, yhi = j == ny - 1;
+        const long oym = ylo ? 0 : -sy, oyp = yhi ? 0 : sy, pr = j * sy + kk * sz;
+        const int lr = (j - r0) * nx;
+        const realv wall = ld_wall_xy(false, false, ylo, yhi, cx, cy);
+        const bool walls = ylo || yhi || wallz != (real)0;
+        for (int c = 1; c < chunks - 1; ++c)
+        {
+          const int i = c * LD_VW;
+          ld_first_chunk(phi, dfield, kafield, pr + i, oym, oyp, ozm, ozp, P + lr + i, FX + lr + i,
+            FY + lr + i, FZm + lr + i, FZp + lr + i, nx, d0, kinv, kalb, dt, cx, cy, cz, wall,
+            wallz, walls, false, false);
+        }
+        ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, P + lr, FX + lr, FY + lr,
+          FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
+          ld_wall_xy(true, one, ylo, yhi, cx, cy), wallz, true, true, one);
+        if (!one)
+        {
+          ld_first_chunk(phi, dfield, kafield, pr + last, oym, oyp, ozm, ozp, P + lr + last,
+            FX + lr + last, FY + lr + last, FZm + lr + last, FZp + lr + last, nx, d0, kinv, kalb,
+            dt, cx, cy, cz, ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true);
+        }
+      }
+      if (sources)
+      {
+        // ld_add_sources between the steps, for the sources in this plane of the grown tile.
+        for (int s = planestart[kk]; s < planestart[kk + 1]; ++s)
+        {
+          const long q = srcidx[s] - kk * sz;
+          const int j = (int)(q / nx);
+          if (j >= r0 && j < r1)
+          {
+            const int l = (j - r0) * nx + (int)(q - (long)j * nx);
+            P[l] = P[l] + srcinc[s];
+          }
+        }
+      }
+    }
+    const int m = kk - 1;
+    if (m >= ka && m < kb && (kk < q1 || m == nz - 1))
+    {
+      const bool zlo = m == 0, zhi = m == nz - 1;
+      __local const real* Pc = ring + (m % 3) * slot;
+      __local const real* Pm = zlo ? Pc : ring + ((m + 2) % 3) * slot;
+      __local const real* Pp = zhi ? Pc : ring + ((m + 1) % 3) * slot;
+      __local const real* FX = ring + (3 + m % 2) * slot;
+      __local const real* FY = ring + (5 + m % 2) * slot;
+      __local const real* FZm = ring + (7 + m % 3) * slot;
+      __local const real* FZp = ring + (7 + (m + 1) % 3) * slot;
+      const real wallz = (zlo ? cz : (real)0) + (zhi ? cz : (real)0);
+      for (int j = ja; j < jb; ++j)
+      {
+        const bool ylo = j == 0, yhi = j == ny - 1;
+        const int oym = ylo ? 0 : -nx, oyp = yhi ? 0 : nx, lr = (j - r0) * nx;
+        const long pr = j * sy + m * sz;
+        const realv wall = ld_wall_xy(false, false, ylo, yhi, cx, cy);
+        const bool walls = ylo || yhi || wallz != (real)0;
+        for (int c = 1; c < chunks - 1; ++c)
+        {
+          const int l = lr + c * LD_VW;
+          ld_second_chunk(Pc + l, Pm + l, Pp + l, oym, oyp, FX + l, FY + l, FZm + l, FZp + l, nx,
+            dfield, kafield, out, pr + c * LD_VW, d0, kinv, kalb, dt, cx, cy, cz, wall, wallz,
+            walls, false, false);
+        }
+        ld_second_chunk(Pc + lr, Pm + lr, Pp + lr, oym, oyp, FX + lr, FY + lr, FZm + lr, FZp + lr,
+          nx, dfield, kafield, out, pr, d0, kinv, kalb, dt, cx, cy, cz,
+          ld_wall_xy(true, one, ylo, yhi, cx, cy), wallz, true, true, one);
+        if (!one)
+        {
+          const int l = lr + last;
+          ld_second_chunk(Pc + l, Pm + l, Pp + l, oym, oyp, FX + l, FY + l, FZm + l, FZp + l, nx,
+            dfield, kafield, out, pr + last, d0, kinv, kalb, dt, cx, cy, cz,
+            ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true);
+        }
+      }
+    }
   }
 }
 

@@ -5,7 +5,8 @@
 //
 //   ldBenchmark [--sizes 64,128,256] [--iterations N] [--repeats R] [--csv FILE] [--device S]
 //               [--constant-d] [--precision single,double,half|both|all] [--bandwidth-csv FILE]
-//               [--initial-fluence zero|uniform] [--kernels vector,split,points,rows|both|all]
+//               [--initial-fluence zero|uniform]
+//               [--kernels fused,vector,split,points,rows|both|all] [--fused-tile ROWS,PLANES]
 //               [--no-reference] [--cpu-time]
 //               [--dump-fluence FILE [--dump-iterations K]]
 //
@@ -341,9 +342,10 @@ int main(int argc, char* argv[])
   int iterations = 50, repeats = 7, dumpIterations = 100;
   std::string csv, bandwidthCsv, device, dump;
   bool field = true, uniformStart = false, reference = true;
+  int fusedRows = 0, fusedPlanes = 0;
   std::vector<ld::OpenCLSolver::Precision> precisions = { ld::OpenCLSolver::Precision::Single };
-  std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Vector,
-    ld::OpenCLSolver::KernelShape::Split,
+  std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Fused,
+    ld::OpenCLSolver::KernelShape::Vector, ld::OpenCLSolver::KernelShape::Split,
     ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Rows };
   for (int a = 1; a < argc; ++a)
   {
@@ -444,9 +446,20 @@ int main(int argc, char* argv[])
     {
       UseCpuTime = true;
     }
+    else if (arg == "--fused-tile")
+    {
+      // rows,planes of the fused kernel's tile (0: the solver's choice).
+      if (std::sscanf(next, "%d,%d", &fusedRows, &fusedPlanes) != 2)
+      {
+        std::fprintf(stderr, "--fused-tile takes rows,planes\n");
+        return 2;
+      }
+      ++a;
+    }
     else if (arg == "--kernels")
     {
-      // A comma-separated list of vector, split, points, rows; both = points,rows; all = all four.
+      // A comma-separated list of fused, vector, split, points, rows; both = points,rows; all =
+      // all five.
       std::string k = next;
       if (k == "both")
       {
@@ -454,7 +467,7 @@ int main(int argc, char* argv[])
       }
       else if (k == "all")
       {
-        k = "vector,split,points,rows";
+        k = "fused,vector,split,points,rows";
       }
       shapes.clear();
       std::stringstream list(k);
@@ -469,6 +482,8 @@ int main(int argc, char* argv[])
           shapes.push_back(ld::OpenCLSolver::KernelShape::Split);
         else if (item == "vector")
           shapes.push_back(ld::OpenCLSolver::KernelShape::Vector);
+        else if (item == "fused")
+          shapes.push_back(ld::OpenCLSolver::KernelShape::Fused);
         else
           shapes.clear();
         if (shapes.empty())
@@ -476,7 +491,7 @@ int main(int argc, char* argv[])
       }
       if (shapes.empty())
       {
-        std::fprintf(stderr, "--kernels takes a list of vector, split, points, rows, or both or all\n");
+        std::fprintf(stderr, "--kernels takes a list of fused, vector, split, points, rows, or both or all\n");
         return 2;
       }
       ++a;
@@ -673,6 +688,7 @@ int main(int argc, char* argv[])
         }
         ld::OpenCLSolver cl;
         cl.SetKernelShape(kernel);
+        cl.SetFusedTile(fusedRows, fusedPlanes);
         if (!cl.Configure(device, precision))
         {
           std::printf("OpenCL (%s) unavailable: %s\n", precisionName, cl.GetError().c_str());
@@ -681,6 +697,7 @@ int main(int argc, char* argv[])
         const char* kname = kernel == ld::OpenCLSolver::KernelShape::Rows ? "rows"
           : kernel == ld::OpenCLSolver::KernelShape::Split                ? "split"
           : kernel == ld::OpenCLSolver::KernelShape::Vector               ? "vector"
+          : kernel == ld::OpenCLSolver::KernelShape::Fused                ? "fused"
                                                                           : "points";
         const std::string label = std::string("OpenCL ") + kname;
         report(cl, precisionName, label.c_str(), kname, moved, copy);

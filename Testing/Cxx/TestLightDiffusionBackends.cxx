@@ -124,10 +124,18 @@ int TestLightDiffusionBackends(int, char*[])
         std::vector<float> splitPhi;
         for (auto precision : { ld::OpenCLSolver::Precision::Single, ld::OpenCLSolver::Precision::Double })
         for (auto shape : { ld::OpenCLSolver::KernelShape::Split, ld::OpenCLSolver::KernelShape::Points,
-               ld::OpenCLSolver::KernelShape::Rows, ld::OpenCLSolver::KernelShape::Vector })
+               ld::OpenCLSolver::KernelShape::Rows, ld::OpenCLSolver::KernelShape::Vector,
+               ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Automatic })
         {
           ld::OpenCLSolver cl;
           cl.SetKernelShape(shape);
+          // Fused: tiles of 4 rows and 5 planes (8 x 5 of them, the last ones partial), so
+          // that tile edges, sweep starts and the sources between the steps are all exercised;
+          // Automatic: the solver's own tile (one tile in y here).
+          if (shape == ld::OpenCLSolver::KernelShape::Fused)
+          {
+            cl.SetFusedTile(4, 5);
+          }
           if (!cl.Configure("", precision))
           {
             std::printf("note: %s\n", cl.GetError().c_str());
@@ -158,7 +166,7 @@ int TestLightDiffusionBackends(int, char*[])
           msg << what.str() << ": rel. L2 fluence " << ePhi << ", irradiance " << eE
               << " (max phi " << maxPhi << ")";
           ldtest::Check(ePhi < 1e-5 && eE < 1e-5 && maxPhi > 0.0, msg.str(), failures);
-          // Split, points and vector evaluate the same expressions at every point (a missing
+          // Split, points, vector and fused evaluate the same expressions at every point (a missing
           // neighbour is the point itself), so they must agree bit for bit (shape order: split
           // runs first in each precision); rows sums in another order.
           if (shape == ld::OpenCLSolver::KernelShape::Split)
@@ -172,8 +180,10 @@ int TestLightDiffusionBackends(int, char*[])
             {
               differ += phi[q] != splitPhi[q] ? 1 : 0;
             }
-            const bool named = shape != ld::OpenCLSolver::KernelShape::Vector ||
-              std::string(cl.GetStepKernelName()) == "vector";
+            const std::string name = cl.GetStepKernelName();
+            const bool named = (shape != ld::OpenCLSolver::KernelShape::Vector || name == "vector") &&
+              (shape != ld::OpenCLSolver::KernelShape::Fused ||
+                (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5));
             ldtest::Check(differ == 0 && named,
               what.str() + ": bit-identical to split (" + std::to_string(differ) + " points differ)",
               failures);
