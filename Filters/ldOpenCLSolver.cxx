@@ -815,7 +815,7 @@ bool OpenCLSolver::Iterate(int n)
         return false;
       }
     }
-    if (continuous)
+    if (continuous && !fuse)
     {
       cl_kernel k = this->SourceKernel;
       cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &out);

@@ -437,8 +437,8 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
 }
 
 // Two steps per pass through the cache (temporal blocking), for CPUs, over the whole grid:
-// out = step(step(phi)), with the continuous sources added between the two steps (the host
-// adds them after the second, as after any step). One work-item (a work-group of one) takes a
+// out = step(step(phi)), with the continuous sources added after each step (as ld_add_sources
+// does after a single step, so no launch of it follows). One work-item (a work-group of one) takes a
 // tile of `rows` rows and `planes` planes of the output and sweeps it up z: it computes the
 // first step on plane k + 1 of the tile grown by one row and one plane on every side (what the
 // second step reads) into a ring of three planes in local memory, then the second step on
@@ -668,6 +668,20 @@ __kernel void ld_step2_vector(__global const real* restrict phi, __global real* 
           ld_second_chunk(Pc + l, Pm + l, Pp + l, oym, oyp, FX + l, FY + l, FZm + l, FZp + l, nx,
             dfield, kafield, out, pr + last, d0, kinv, kalb, dt, cx, cy, cz,
             ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true);
+        }
+      }
+      if (sources)
+      {
+        // And ld_add_sources after the second step, on this plane of the tile (written above
+        // by this work-item only).
+        for (int s = planestart[m]; s < planestart[m + 1]; ++s)
+        {
+          const long q = srcidx[s];
+          const int j = (int)((q - m * sz) / nx);
+          if (j >= ja && j < jb)
+          {
+            out[q] = out[q] + srcinc[s];
+          }
         }
       }
     }
