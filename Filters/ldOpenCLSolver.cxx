@@ -353,7 +353,7 @@ bool OpenCLSolver::Initialize()
       &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel,
       &this->VectorKernel, &this->FusedKernel };
     const char* names[] = { "ld_step", "ld_step_rows", "ld_add_sources", "ld_change_rows",
-      "ld_irradiance", "ld_energy_rows", "ld_step_interior", "ld_step_vector", "ld_step2_vector" };
+      "ld_irradiance", "ld_energy_rows", "ld_step_interior", "ld_step_vector", "ld_step_fused" };
     for (int i = 0; i < 9; ++i)
     {
       if (*kernels[i])
@@ -580,17 +580,23 @@ void OpenCLSolver::ChooseFusedTile()
   {
     return;
   }
-  // Planes of (rows + 3) x nx values in the ring (see ld_step2_vector).
-  const std::size_t ringPlanes = p.HasDField() ? 10 : 3;
+  // Three steps per pass (RESULTS.md, log rows 21-24): 10-20 % faster than two at 64^3 and
+  // 256^3 with 32-row tiles, the same at 512^3; four were no better than three.
+  const int steps = this->FusedStepsRequest >= 2 ? this->FusedStepsRequest : 3;
+  // Planes of (rows + 2 (steps - 1) + 1) x nx values in the ring (see ld_step_fused).
+  const std::size_t ringPlanes =
+    static_cast<std::size_t>(p.HasDField() ? 6 * steps - 2 : 3 * (steps - 1));
   auto ringBytes = [&](int rows) {
-    return ringPlanes * static_cast<std::size_t>(rows + 3) * static_cast<std::size_t>(n[0]) *
-      this->RealSize;
+    return ringPlanes * static_cast<std::size_t>(rows + 2 * steps - 1) *
+      static_cast<std::size_t>(n[0]) * this->RealSize;
   };
   int rows = this->FusedRowsRequest;
   if (rows <= 0)
   {
+    // The ring and the planes of phi and D that the sweep reads share a 2 MiB L2: 32 rows
+    // where the ring fits in 768 KiB (up to 256 points wide with 3 steps), else fewer.
     rows = 32;
-    while (rows > 4 && ringBytes(rows) > 384 * 1024)
+    while (rows > 4 && ringBytes(rows) > 768 * 1024)
     {
       rows /= 2;
     }
@@ -614,6 +620,7 @@ void OpenCLSolver::ChooseFusedTile()
   }
   this->FusedRows = rows;
   this->FusedPlanes = planes;
+  this->FusedSteps = steps;
   this->FusedYTiles = ytiles;
   this->FusedTiles = ytiles * ((n[2] + planes - 1) / planes);
   this->FusedRingBytes = bytes;
@@ -701,18 +708,20 @@ bool OpenCLSolver::Iterate(int n)
     const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
     cl_mem in = this->Phi[this->Current].Mem;
     cl_mem out = this->Phi[1 - this->Current].Mem;
-    // Steps s and s + 1 in one pass, once the active box is the whole grid (then it stays so),
-    // unless s + 1 is the last step and its previous state is to be measured.
+    // Up to FusedSteps steps in one pass, once the active box is the whole grid (then it stays
+    // so); the last step stays apart when the state before it is to be measured.
     const bool whole = box[0] == p.Dims[0] && box[1] == p.Dims[1] && box[2] == p.Dims[2];
-    const bool fuse =
-      this->UseFused && whole && s < n && !(s + 1 == n && this->PreviousStateNeeded);
+    const int fused = this->UseFused && whole
+      ? std::min(this->FusedSteps, n - s + 1 - (this->PreviousStateNeeded ? 1 : 0))
+      : 0;
+    const bool fuse = fused >= 2;
     if (fuse)
     {
-      if (!this->LaunchFused(in, out))
+      if (!this->LaunchFused(in, out, fused))
       {
         return false;
       }
-      ++s;
+      s += fused - 1;
     }
     else if (this->UseVector && box[0] >= this->VectorWidth() && box[1] > 0 && box[2] > 0)
     {
@@ -864,15 +873,16 @@ bool OpenCLSolver::LaunchVector(const int o[3], const int b[3])
     this->Launch(k, 3, global, local, "ld_step_vector");
 }
 
-bool OpenCLSolver::LaunchFused(cl_mem in, cl_mem out)
+bool OpenCLSolver::LaunchFused(cl_mem in, cl_mem out, int steps)
 {
   cl_kernel k = this->FusedKernel;
-  const cl_int err =
-    clSetKernelArg(k, 0, sizeof(cl_mem), &in) | clSetKernelArg(k, 1, sizeof(cl_mem), &out);
+  const cl_int K = steps;
+  const cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in) |
+    clSetKernelArg(k, 1, sizeof(cl_mem), &out) | clSetKernelArg(k, 22, sizeof(cl_int), &K);
   // A work-group of one work-item per tile: it sweeps its tile alone, through its own ring.
   const std::size_t global = static_cast<std::size_t>(this->FusedTiles), local = 1;
-  return this->Check(err, "clSetKernelArg(ld_step2_vector)") &&
-    this->Launch(k, 1, &global, &local, "ld_step2_vector");
+  return this->Check(err, "clSetKernelArg(ld_step_fused)") &&
+    this->Launch(k, 1, &global, &local, "ld_step_fused");
 }
 
 void OpenCLSolver::OperatorScalars(double values[6]) const

@@ -58,8 +58,8 @@ public:
   /// without boundary tests on the interior of the box plus the point kernel on the slabs at
   /// the grid's faces), vector (explicit 16-wide vectors marching up z over the whole box,
   /// grid faces included, in one launch; a box narrower than 16 points runs split), or fused
-  /// (vector, and two steps per pass through the cache once the active box is the whole grid:
-  /// the default on CPU devices; split on GPUs). Half storage runs points; grids
+  /// (vector, and several steps per pass through the cache once the active box is the whole
+  /// grid: the default on CPU devices; split on GPUs). Half storage runs points; grids
   /// whose x-y plane exceeds 1/6 of 2 MiB (e.g. 512^2 in single) run points for Split
   /// (measured slower there). All but rows give the same bits at every point.
   enum class KernelShape : int
@@ -72,16 +72,18 @@ public:
     Fused = 5
   };
   void SetKernelShape(KernelShape k) { this->KernelChoice = k; }
-  /// The tile of the fused kernel: rows (y) and planes (z) of the output per work-item; 0
-  /// chooses (the default). For tests and benchmarks.
-  void SetFusedTile(int rows, int planes)
+  /// The tile of the fused kernel: rows (y) and planes (z) of the output per work-item, and the
+  /// steps per pass (2 or more); 0 chooses (the default). For tests and benchmarks.
+  void SetFusedTile(int rows, int planes, int steps = 0)
   {
     this->FusedRowsRequest = rows;
     this->FusedPlanesRequest = planes;
+    this->FusedStepsRequest = steps;
   }
   /// The fused kernel's tile after SetProblem (0 when it does not run), and its local memory.
   int GetFusedRows() const { return this->UseFused ? this->FusedRows : 0; }
   int GetFusedPlanes() const { return this->UseFused ? this->FusedPlanes : 0; }
+  int GetFusedSteps() const { return this->UseFused ? this->FusedSteps : 0; }
   std::size_t GetFusedRingBytes() const { return this->UseFused ? this->FusedRingBytes : 0; }
   /// Device memory the solver may hold, in bytes (0: the device's own limits). A problem that
   /// needs more is refused by SetProblem with a message that gives both numbers.
@@ -166,16 +168,16 @@ private:
   static constexpr int VectorPlanes = 4;
   int VectorWidth() const { return this->Real == Precision::Double ? 8 : 16; }
   bool LaunchVector(const int o[3], const int b[3]);
-  /// ld_step2_vector: two steps over the whole grid per launch, in tiles of FusedRows x
-  /// FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
+  /// ld_step_fused: up to FusedSteps steps over the whole grid per launch, in tiles of FusedRows
+  /// x FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
   cl_kernel FusedKernel = nullptr;
   bool UseFused = false;
-  int FusedRowsRequest = 0, FusedPlanesRequest = 0;
-  int FusedRows = 0, FusedPlanes = 0, FusedYTiles = 0, FusedTiles = 0;
+  int FusedRowsRequest = 0, FusedPlanesRequest = 0, FusedStepsRequest = 0;
+  int FusedRows = 0, FusedPlanes = 0, FusedYTiles = 0, FusedTiles = 0, FusedSteps = 0;
   std::size_t FusedRingBytes = 0;
   /// Chooses the tile and sets UseFused (false where the kernel cannot run).
   void ChooseFusedTile();
-  bool LaunchFused(cl_mem in, cl_mem out);
+  bool LaunchFused(cl_mem in, cl_mem out, int steps);
   /// The index of the first continuous source in each z-plane (nz + 1 entries; the sources
   /// are uploaded sorted by index), for the sources the fused kernel adds between its steps.
   Buffer PlaneStart;

@@ -436,29 +436,24 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
   }
 }
 
-// Two steps per pass through the cache (temporal blocking), for CPUs, over the whole grid:
-// out = step(step(phi)), with the continuous sources added after each step (as ld_add_sources
-// does after a single step, so no launch of it follows). One work-item (a work-group of one) takes a
-// tile of `rows` rows and `planes` planes of the output and sweeps it up z: it computes the
-// first step on plane k + 1 of the tile grown by one row and one plane on every side (what the
-// second step reads) into a ring of three planes in local memory, then the second step on
-// plane k from the ring. So phi and D stream from memory once for two steps, and the first
-// step's faces (the divisions) are stored in the ring and read again by the second: D does not
-// change between the steps. Each step is ld_step_vector's arithmetic (ld_update_v, the same
-// faces), so two steps here give the same bits as two launches of it.
+// K steps per pass through the cache (temporal blocking), for CPUs, over the whole grid:
+// out = step^K(phi), with the continuous sources added after each step (as ld_add_sources does
+// after a single step, so no launch of it follows). One work-item (a work-group of one) takes a
+// tile of `rows` rows and `planes` planes of the output and sweeps it up z, K planes deep: when
+// step 1 computes plane k, step s computes plane k - s + 1. Step s covers the tile grown by
+// K - s rows and planes on every side (what step s + 1 reads), into a ring of three planes in
+// local memory (step K writes out). So phi and D stream from memory once for K steps, and the
+// first step's faces (the divisions) are stored in the ring and read again by the later steps:
+// D does not change between them. Each step is ld_step_vector's arithmetic (ld_update_v, the
+// same faces), so K steps here give the same bits as K launches of it.
 //
-// The ring holds, per plane of the grown tile ((rows + 3) x nx values; the extra row is the y-
-// face of the row above the tile): the first step's fluence (3 planes) and, with a D field, its
-// x- and y- faces (2 planes each) and z- faces (3 planes). A missing neighbour (outside the
-// grid) is the point itself, read through a zero offset, so that the inner loops have no
-// branches; its face is then face(D, D), finite, and multiplies a zero difference, as in
-// ld_step_vector. Sources: the continuous sources sorted by index, planestart[k] the first one
-// in plane k. Needs nx >= LD_VW.
-#if LD_D_FIELD
-#define LD_RING_PLANES 10
-#else
-#define LD_RING_PLANES 3
-#endif
+// The ring, in planes of the grown tile ((rows + 2 (K - 1) + 1) x nx values; the extra row is
+// the y- face of the row above): the fluence of steps 1 .. K - 1 (3 planes each) and, with a D
+// field, the first step's x- faces and y- faces (K planes each) and z- faces (K + 1 planes). A
+// missing neighbour (outside the grid) is the point itself, read through a zero offset, so that
+// the inner loops have no branches; its face is then face(D, D), finite, and multiplies a zero
+// difference, as in ld_step_vector. Sources: the continuous sources sorted by index,
+// planestart[k] the first one in plane k. Needs nx >= LD_VW.
 // Unaligned vector loads and stores as single instructions (PoCL splits vstore16 into pieces).
 typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
 #define LD_GL(a) (*(__global const realv_u*)(a))
@@ -466,16 +461,15 @@ typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
 #define LD_GS(a, v) (*(__global realv_u*)(a) = (v))
 #define LD_LS(a, v) (*(__local realv_u*)(a) = (v))
 
-// The first step on the chunk at point p (offsets to its y and z neighbours: 0 where missing),
-// into the ring at P (fluence), FX (x- faces), FY (its y- faces, read; the row above's, written)
-// and FZm/FZp (its z- faces, read; the plane above's, written).
-inline void ld_first_chunk(__global const real* restrict phi, __global const real* restrict dfield,
+// The first step on the chunk at point p of phi (offsets to its y and z neighbours: 0 where
+// missing). Stores its faces in the ring: FX (x-), FY + nx (the y- face of the row above) and
+// FZp (the z- face of the plane above); reads FY and FZm (its own y- and z- faces).
+inline realv ld_first_chunk(__global const real* restrict phi, __global const real* restrict dfield,
   __global const real* restrict kafield, const long p, const long oym, const long oyp,
-  const long ozm, const long ozp, __local real* restrict P, __local real* restrict FX,
-  __local real* restrict FY, __local real* restrict FZm, __local real* restrict FZp, const int nx,
-  const real d0, const real kinv, const real kalb, const real dt, const real cx, const real cy,
-  const real cz, const realv wallxy, const real wallz, const bool walls, const bool xlo,
-  const bool xhi)
+  const long ozm, const long ozp, __local real* restrict FX, __local real* restrict FY,
+  __local real* restrict FZm, __local real* restrict FZp, const int nx, const real d0,
+  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
+  const realv wallxy, const real wallz, const bool walls, const bool xlo, const bool xhi)
 {
   __global const real* c = phi + p;
   const realv pc = LD_GL(c);
@@ -507,20 +501,19 @@ inline void ld_first_chunk(__global const real* restrict phi, __global const rea
   realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy, cz,
     wallxy, wallz, walls);
   LD_ABSORB(v, dc, LD_GL(kafield + p));
-  LD_LS(P, fmax(v, (realv)0));
+  return fmax(v, (realv)0);
 }
 
-// The second step on the chunk at c in the ring (point p of the grid), from the first step's
+// A later step on the chunk at c in the ring (point p of the grid), from the previous step's
 // fluence (zm, zp: the planes below and above; oym, oyp: offsets to the rows, 0 where missing)
-// and faces, into out.
-inline void ld_second_chunk(__local const real* restrict c, __local const real* restrict zm,
+// and the first step's faces.
+inline realv ld_next_chunk(__local const real* restrict c, __local const real* restrict zm,
   __local const real* restrict zp, const int oym, const int oyp, __local const real* restrict FX,
   __local const real* restrict FY, __local const real* restrict FZm,
   __local const real* restrict FZp, const int nx, __global const real* restrict dfield,
-  __global const real* restrict kafield, __global real* restrict out, const long p,
-  const real d0, const real kinv, const real kalb, const real dt, const real cx, const real cy,
-  const real cz, const realv wallxy, const real wallz, const bool walls, const bool xlo,
-  const bool xhi)
+  __global const real* restrict kafield, const long p, const real d0, const real kinv,
+  const real kalb, const real dt, const real cx, const real cy, const real cz, const realv wallxy,
+  const real wallz, const bool walls, const bool xlo, const bool xhi)
 {
   const realv pc = LD_LL(c);
   const realv pm = LD_LL(zm), pp = LD_LL(zp), ym = LD_LL(c + oym), yp = LD_LL(c + oyp);
@@ -537,15 +530,45 @@ inline void ld_second_chunk(__local const real* restrict c, __local const real* 
   realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy, cz,
     wallxy, wallz, walls);
   LD_ABSORB(v, dc, LD_GL(kafield + p));
-  LD_GS(out + p, fmax(v, (realv)0));
+  return fmax(v, (realv)0);
 }
 
-__kernel void ld_step2_vector(__global const real* restrict phi, __global real* restrict out,
+// The rows [j0, j1) of plane m for step 2 .. K: the chunks inside the grid in x (no branches),
+// then the two at its x faces (one chunk: both). STORE stores v (chunk at ring offset l, point p).
+#define LD_NEXT_CHUNK(i0, wxy, ws, xlo, xhi, STORE)                                                \
+  {                                                                                                \
+    const int l = lr + (i0);                                                                       \
+    const long p = pr + (i0);                                                                      \
+    const realv v = ld_next_chunk(Pc + l, Pm + l, Pp + l, oym, oyp, FX + l, FY + l, FZm + l,       \
+      FZp + l, nx, dfield, kafield, p, d0, kinv, kalb, dt, cx, cy, cz, wxy, wallz, ws, xlo, xhi);  \
+    STORE;                                                                                         \
+  }
+#define LD_NEXT_ROWS(STORE)                                                                        \
+  for (int j = j0; j < j1; ++j)                                                                    \
+  {                                                                                                \
+    const bool ylo = j == 0, yhi = j == ny - 1;                                                    \
+    const int oym = ylo ? 0 : -nx, oyp = yhi ? 0 : nx, lr = (j - r0) * nx;                         \
+    const long pr = j * sy + m * sz;                                                               \
+    const realv wall = ld_wall_xy(false, false, ylo, yhi, cx, cy);                                 \
+    const bool walls = ylo || yhi || wallz != (real)0;                                             \
+    for (int c = 1; c < chunks - 1; ++c)                                                           \
+    {                                                                                              \
+      LD_NEXT_CHUNK(c * LD_VW, wall, walls, false, false, STORE)                                   \
+    }                                                                                              \
+    LD_NEXT_CHUNK(0, ld_wall_xy(true, one, ylo, yhi, cx, cy), true, true, one, STORE)              \
+    if (!one)                                                                                      \
+    {                                                                                              \
+      LD_NEXT_CHUNK(last, ld_wall_xy(false, true, ylo, yhi, cx, cy), true, false, true, STORE)     \
+    }                                                                                              \
+  }
+
+__kernel void ld_step_fused(__global const real* restrict phi, __global real* restrict out,
   __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
   const int nx, const int ny, const int nz, const int rows, const int planes, const int ytiles,
   __global const long* restrict srcidx, __global const real* restrict srcinc,
-  __global const int* restrict planestart, const int sources, __local real* restrict ring)
+  __global const int* restrict planestart, const int sources, __local real* restrict ring,
+  const int K)
 {
   const int t = get_global_id(0);
   const int ja = (t % ytiles) * rows, ka = (t / ytiles) * planes;
@@ -553,134 +576,118 @@ __kernel void ld_step2_vector(__global const real* restrict phi, __global real* 
   {
     return;
   }
-  const int jb = min(ja + rows, ny), kb = min(ka + planes, nz);
-  const int r0 = max(ja - 1, 0), r1 = min(jb + 1, ny), q0 = max(ka - 1, 0), q1 = min(kb + 1, nz);
+  const int jb = min(ja + rows, ny), kb = min(ka + planes, nz), g = K - 1;
+  // r0: the first row of step 1 (the ring's row 0).
+  const int r0 = max(ja - g, 0);
   const long sy = nx, sz = (long)nx * ny;
-  const int chunks = (nx + LD_VW - 1) / LD_VW, slot = (rows + 3) * nx, last = nx - LD_VW;
-  // The walls of the chunks at the grid's x faces (the first, and the last; one chunk: both).
+  const int chunks = (nx + LD_VW - 1) / LD_VW, last = nx - LD_VW;
+  const int slot = (rows + 2 * g + 1) * nx;
   const bool one = chunks == 1;
-  // kk: the plane of the first step; kk - 1: that of the second (one more round for the last).
-  for (int kk = q0; kk <= q1; ++kk)
+  __local real* faces = ring + 3 * g * slot;
+  // kk: the plane of step 1; then K - 1 more rounds for the later steps' last planes.
+  const int kend = min(kb + g, nz) + g;
+  for (int kk = max(ka - g, 0); kk < kend; ++kk)
   {
-    if (kk < q1)
+    for (int st = 1; st <= K; ++st)
     {
-      __local real* P = ring + (kk % 3) * slot;
-      __local real* FX = ring + (3 + kk % 2) * slot;
-      __local real* FY = ring + (5 + kk % 2) * slot;
-      __local real* FZm = ring + (7 + kk % 3) * slot;
-      __local real* FZp = ring + (7 + (kk + 1) % 3) * slot;
-      const bool zlo = kk == 0, zhi = kk == nz - 1;
-      const long ozm = zlo ? 0 : -sz, ozp = zhi ? 0 : sz;
-      const real wallz = (zlo ? cz : (real)0) + (zhi ? cz : (real)0);
-#if LD_D_FIELD
-      // The faces that no earlier row or plane of the sweep computed: the y- faces of its first
-      // row and, on its first plane, the z- faces.
-      for (int j = r0; j < (kk == q0 ? r1 : r0 + 1); ++j)
+      // Step st on plane m, over the tile grown by h = K - st rows and planes.
+      const int m = kk - st + 1, h = K - st;
+      if (m < max(ka - h, 0) || m >= min(kb + h, nz))
       {
-        const long oym = j == 0 ? 0 : -sy;
-        for (int c = 0; c < chunks; ++c)
-        {
-          const int i0 = min(c * LD_VW, last), l = (j - r0) * nx + i0;
-          const long p = i0 + j * sy + kk * sz;
-          const realv dc = LD_GL(dfield + p);
-          if (j == r0)
-          {
-            LD_LS(FY + l, ld_face_half_v(dc, LD_GL(dfield + p + oym)));
-          }
-          if (kk == q0)
-          {
-            LD_LS(FZm + l, ld_face_half_v(dc, LD_GL(dfield + p + ozm)));
-          }
-        }
+        continue;
       }
-#endif
-      for (int j = r0; j < r1; ++j)
-      {
-        const bool ylo = j == 0, yhi = j == ny - 1;
-        const long oym = ylo ? 0 : -sy, oyp = yhi ? 0 : sy, pr = j * sy + kk * sz;
-        const int lr = (j - r0) * nx;
-        const realv wall = ld_wall_xy(false, false, ylo, yhi, cx, cy);
-        const bool walls = ylo || yhi || wallz != (real)0;
-        for (int c = 1; c < chunks - 1; ++c)
-        {
-          const int i = c * LD_VW;
-          ld_first_chunk(phi, dfield, kafield, pr + i, oym, oyp, ozm, ozp, P + lr + i, FX + lr + i,
-            FY + lr + i, FZm + lr + i, FZp + lr + i, nx, d0, kinv, kalb, dt, cx, cy, cz, wall,
-            wallz, walls, false, false);
-        }
-        ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, P + lr, FX + lr, FY + lr,
-          FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
-          ld_wall_xy(true, one, ylo, yhi, cx, cy), wallz, true, true, one);
-        if (!one)
-        {
-          ld_first_chunk(phi, dfield, kafield, pr + last, oym, oyp, ozm, ozp, P + lr + last,
-            FX + lr + last, FY + lr + last, FZm + lr + last, FZp + lr + last, nx, d0, kinv, kalb,
-            dt, cx, cy, cz, ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true);
-        }
-      }
-      if (sources)
-      {
-        // ld_add_sources between the steps, for the sources in this plane of the grown tile.
-        for (int s = planestart[kk]; s < planestart[kk + 1]; ++s)
-        {
-          const long q = srcidx[s] - kk * sz;
-          const int j = (int)(q / nx);
-          if (j >= r0 && j < r1)
-          {
-            const int l = (j - r0) * nx + (int)(q - (long)j * nx);
-            P[l] = P[l] + srcinc[s];
-          }
-        }
-      }
-    }
-    const int m = kk - 1;
-    if (m >= ka && m < kb && (kk < q1 || m == nz - 1))
-    {
+      const int j0 = max(ja - h, 0), j1 = min(jb + h, ny);
+      __local real* FX = faces + (m % K) * slot;
+      __local real* FY = faces + (K + m % K) * slot;
+      __local real* FZm = faces + (2 * K + m % (K + 1)) * slot;
+      __local real* FZp = faces + (2 * K + (m + 1) % (K + 1)) * slot;
+      __local real* P = ring + (3 * (st - 1) + m % 3) * slot; // the output ring (st < K)
       const bool zlo = m == 0, zhi = m == nz - 1;
-      __local const real* Pc = ring + (m % 3) * slot;
-      __local const real* Pm = zlo ? Pc : ring + ((m + 2) % 3) * slot;
-      __local const real* Pp = zhi ? Pc : ring + ((m + 1) % 3) * slot;
-      __local const real* FX = ring + (3 + m % 2) * slot;
-      __local const real* FY = ring + (5 + m % 2) * slot;
-      __local const real* FZm = ring + (7 + m % 3) * slot;
-      __local const real* FZp = ring + (7 + (m + 1) % 3) * slot;
       const real wallz = (zlo ? cz : (real)0) + (zhi ? cz : (real)0);
-      for (int j = ja; j < jb; ++j)
+      if (st == 1)
       {
-        const bool ylo = j == 0, yhi = j == ny - 1;
-        const int oym = ylo ? 0 : -nx, oyp = yhi ? 0 : nx, lr = (j - r0) * nx;
-        const long pr = j * sy + m * sz;
-        const realv wall = ld_wall_xy(false, false, ylo, yhi, cx, cy);
-        const bool walls = ylo || yhi || wallz != (real)0;
-        for (int c = 1; c < chunks - 1; ++c)
+        const long ozm = zlo ? 0 : -sz, ozp = zhi ? 0 : sz;
+#if LD_D_FIELD
+        // The faces that no earlier row or plane of the sweep computed: the y- faces of its
+        // first row and, on its first plane, the z- faces.
+        for (int j = j0; j < (m == max(ka - h, 0) ? j1 : j0 + 1); ++j)
         {
-          const int l = lr + c * LD_VW;
-          ld_second_chunk(Pc + l, Pm + l, Pp + l, oym, oyp, FX + l, FY + l, FZm + l, FZp + l, nx,
-            dfield, kafield, out, pr + c * LD_VW, d0, kinv, kalb, dt, cx, cy, cz, wall, wallz,
-            walls, false, false);
+          const long oym = j == 0 ? 0 : -sy;
+          for (int c = 0; c < chunks; ++c)
+          {
+            const int i0 = min(c * LD_VW, last), l = (j - r0) * nx + i0;
+            const long p = i0 + j * sy + m * sz;
+            const realv dc = LD_GL(dfield + p);
+            if (j == j0)
+            {
+              LD_LS(FY + l, ld_face_half_v(dc, LD_GL(dfield + p + oym)));
+            }
+            if (m == max(ka - h, 0))
+            {
+              LD_LS(FZm + l, ld_face_half_v(dc, LD_GL(dfield + p + ozm)));
+            }
+          }
         }
-        ld_second_chunk(Pc + lr, Pm + lr, Pp + lr, oym, oyp, FX + lr, FY + lr, FZm + lr, FZp + lr,
-          nx, dfield, kafield, out, pr, d0, kinv, kalb, dt, cx, cy, cz,
-          ld_wall_xy(true, one, ylo, yhi, cx, cy), wallz, true, true, one);
-        if (!one)
+#endif
+        for (int j = j0; j < j1; ++j)
         {
-          const int l = lr + last;
-          ld_second_chunk(Pc + l, Pm + l, Pp + l, oym, oyp, FX + l, FY + l, FZm + l, FZp + l, nx,
-            dfield, kafield, out, pr + last, d0, kinv, kalb, dt, cx, cy, cz,
-            ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true);
+          const bool ylo = j == 0, yhi = j == ny - 1;
+          const long oym = ylo ? 0 : -sy, oyp = yhi ? 0 : sy, pr = j * sy + m * sz;
+          const int lr = (j - r0) * nx;
+          const realv wall = ld_wall_xy(false, false, ylo, yhi, cx, cy);
+          const bool walls = ylo || yhi || wallz != (real)0;
+          for (int c = 1; c < chunks - 1; ++c)
+          {
+            const int l = lr + c * LD_VW;
+            LD_LS(P + l, ld_first_chunk(phi, dfield, kafield, pr + c * LD_VW, oym, oyp, ozm, ozp,
+                           FX + l, FY + l, FZm + l, FZp + l, nx, d0, kinv, kalb, dt, cx, cy, cz,
+                           wall, wallz, walls, false, false));
+          }
+          LD_LS(P + lr, ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
+                          FY + lr, FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
+                          ld_wall_xy(true, one, ylo, yhi, cx, cy), wallz, true, true, one));
+          if (!one)
+          {
+            const int l = lr + last;
+            LD_LS(P + l, ld_first_chunk(phi, dfield, kafield, pr + last, oym, oyp, ozm, ozp,
+                           FX + l, FY + l, FZm + l, FZp + l, nx, d0, kinv, kalb, dt, cx, cy, cz,
+                           ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true));
+          }
+        }
+      }
+      else
+      {
+        __local const real* in = ring + 3 * (st - 2) * slot;
+        __local const real* Pc = in + (m % 3) * slot;
+        __local const real* Pm = zlo ? Pc : in + ((m + 2) % 3) * slot;
+        __local const real* Pp = zhi ? Pc : in + ((m + 1) % 3) * slot;
+        if (st < K)
+        {
+          LD_NEXT_ROWS(LD_LS(P + l, v))
+        }
+        else
+        {
+          LD_NEXT_ROWS(LD_GS(out + p, v))
         }
       }
       if (sources)
       {
-        // And ld_add_sources after the second step, on this plane of the tile (written above
-        // by this work-item only).
+        // ld_add_sources after this step, for the sources in the rows it computed.
         for (int s = planestart[m]; s < planestart[m + 1]; ++s)
         {
           const long q = srcidx[s];
           const int j = (int)((q - m * sz) / nx);
-          if (j >= ja && j < jb)
+          if (j >= j0 && j < j1)
           {
-            out[q] = out[q] + srcinc[s];
+            if (st < K)
+            {
+              const int l = (j - r0) * nx + (int)(q - m * sz - (long)j * nx);
+              P[l] = P[l] + srcinc[s];
+            }
+            else
+            {
+              out[q] = out[q] + srcinc[s];
+            }
           }
         }
       }

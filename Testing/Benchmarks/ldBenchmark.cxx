@@ -6,7 +6,7 @@
 //   ldBenchmark [--sizes 64,128,256] [--iterations N] [--repeats R] [--csv FILE] [--device S]
 //               [--constant-d] [--precision single,double,half|both|all] [--bandwidth-csv FILE]
 //               [--initial-fluence zero|uniform]
-//               [--kernels fused,vector,split,points,rows|both|all] [--fused-tile ROWS,PLANES]
+//               [--kernels fused,vector,split,points,rows|both|all] [--fused-tile ROWS,PLANES[,STEPS]]
 //               [--no-reference] [--cpu-time]
 //               [--dump-fluence FILE [--dump-iterations K]]
 //
@@ -342,7 +342,7 @@ int main(int argc, char* argv[])
   int iterations = 50, repeats = 7, dumpIterations = 100;
   std::string csv, bandwidthCsv, device, dump;
   bool field = true, uniformStart = false, reference = true;
-  int fusedRows = 0, fusedPlanes = 0;
+  int fusedRows = 0, fusedPlanes = 0, fusedSteps = 0;
   std::vector<ld::OpenCLSolver::Precision> precisions = { ld::OpenCLSolver::Precision::Single };
   std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Fused,
     ld::OpenCLSolver::KernelShape::Vector, ld::OpenCLSolver::KernelShape::Split,
@@ -448,10 +448,10 @@ int main(int argc, char* argv[])
     }
     else if (arg == "--fused-tile")
     {
-      // rows,planes of the fused kernel's tile (0: the solver's choice).
-      if (std::sscanf(next, "%d,%d", &fusedRows, &fusedPlanes) != 2)
+      // rows,planes[,steps] of the fused kernel's tile (0: the solver's choice).
+      if (std::sscanf(next, "%d,%d,%d", &fusedRows, &fusedPlanes, &fusedSteps) < 2)
       {
-        std::fprintf(stderr, "--fused-tile takes rows,planes\n");
+        std::fprintf(stderr, "--fused-tile takes rows,planes[,steps]\n");
         return 2;
       }
       ++a;
@@ -688,7 +688,7 @@ int main(int argc, char* argv[])
         }
         ld::OpenCLSolver cl;
         cl.SetKernelShape(kernel);
-        cl.SetFusedTile(fusedRows, fusedPlanes);
+        cl.SetFusedTile(fusedRows, fusedPlanes, fusedSteps);
         if (!cl.Configure(device, precision))
         {
           std::printf("OpenCL (%s) unavailable: %s\n", precisionName, cl.GetError().c_str());

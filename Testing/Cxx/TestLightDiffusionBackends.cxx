@@ -122,19 +122,24 @@ int TestLightDiffusionBackends(int, char*[])
         reference.GetIrradiance(refE.data());
 
         std::vector<float> splitPhi;
+        int fusedRuns = 0;
         for (auto precision : { ld::OpenCLSolver::Precision::Single, ld::OpenCLSolver::Precision::Double })
         for (auto shape : { ld::OpenCLSolver::KernelShape::Split, ld::OpenCLSolver::KernelShape::Points,
                ld::OpenCLSolver::KernelShape::Rows, ld::OpenCLSolver::KernelShape::Vector,
-               ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Automatic })
+               ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Fused,
+               ld::OpenCLSolver::KernelShape::Automatic })
         {
           ld::OpenCLSolver cl;
           cl.SetKernelShape(shape);
           // Fused: tiles of 4 rows and 5 planes (8 x 5 of them, the last ones partial), so
-          // that tile edges, sweep starts and the sources between the steps are all exercised;
-          // Automatic: the solver's own tile (one tile in y here).
-          if (shape == ld::OpenCLSolver::KernelShape::Fused)
+          // that tile edges, sweep starts and the sources between the steps are all exercised,
+          // with 2 and then 4 steps per pass (37 steps per check: shorter passes at the end);
+          // Automatic: the solver's own tile (one tile in y here) and steps (3).
+          const bool fused = shape == ld::OpenCLSolver::KernelShape::Fused;
+          const int steps = fused ? (fusedRuns++ % 2 == 0 ? 2 : 4) : 0;
+          if (fused)
           {
-            cl.SetFusedTile(4, 5);
+            cl.SetFusedTile(4, 5, steps);
           }
           if (!cl.Configure("", precision))
           {
@@ -183,13 +188,51 @@ int TestLightDiffusionBackends(int, char*[])
             const std::string name = cl.GetStepKernelName();
             const bool named = (shape != ld::OpenCLSolver::KernelShape::Vector || name == "vector") &&
               (shape != ld::OpenCLSolver::KernelShape::Fused ||
-                (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5));
+                (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
+                  cl.GetFusedSteps() == steps));
             ldtest::Check(differ == 0 && named,
               what.str() + ": bit-identical to split (" + std::to_string(differ) + " points differ)",
               failures);
           }
         }
       }
+    }
+  }
+
+  // The convergence measure compares the last step with the state before it, so the fused
+  // kernel must leave that step unfused: the recorded relative changes (every 7 steps, the
+  // first ones while the active box still grows) must be those of the vector kernel, bit for bit.
+  {
+    const ld::Problem problem =
+      MakeProblem(true, ld::Absorption::Constant, ld::Boundary::Vacuum, ld::Emission::Continuous);
+    const double dt = 0.95 * problem.StabilityLimit();
+    std::vector<std::vector<double>> changes;
+    for (auto shape : { ld::OpenCLSolver::KernelShape::Vector, ld::OpenCLSolver::KernelShape::Fused })
+    {
+      ld::OpenCLSolver cl;
+      cl.SetKernelShape(shape);
+      if (!cl.Configure("", ld::OpenCLSolver::Precision::Single))
+      {
+        break;
+      }
+      std::vector<double> record;
+      ld::RunOptions options;
+      options.Iterations = 200;
+      options.CheckInterval = 7;
+      options.Tolerance = 1e-30; // measured, never reached
+      options.Record = [&](int, double change, int) { record.push_back(change); };
+      ld::RunResult result;
+      const bool ran = cl.SetProblem(problem, dt) && cl.Advance(options, result);
+      ldtest::Check(ran, std::string("measured run with the ") + cl.GetStepKernelName() + " kernel",
+        failures);
+      changes.push_back(record);
+    }
+    if (changes.size() == 2)
+    {
+      std::ostringstream msg;
+      msg << "fused kernel: " << changes[1].size() << " relative changes equal the vector "
+          << "kernel's " << changes[0].size() << " (last " << changes[0].back() << ")";
+      ldtest::Check(changes[0].size() == 29 && changes[0] == changes[1], msg.str(), failures);
     }
   }
   return failures == 0 ? 0 : 1;
