@@ -200,8 +200,9 @@ int TestLightDiffusionBackends(int, char*[])
   }
 
   // The convergence measure compares the last step with the state before it, so the fused
-  // kernel must leave that step unfused: the recorded relative changes (every 7 steps, the
-  // first ones while the active box still grows) must be those of the vector kernel, bit for bit.
+  // kernel must leave that step unfused: the recorded relative changes (every 6 steps, a
+  // multiple of its 3 steps per pass; the first ones while the active box still grows) must be
+  // those of the vector kernel, bit for bit.
   {
     const ld::Problem problem =
       MakeProblem(true, ld::Absorption::Constant, ld::Boundary::Vacuum, ld::Emission::Continuous);
@@ -218,7 +219,7 @@ int TestLightDiffusionBackends(int, char*[])
       std::vector<double> record;
       ld::RunOptions options;
       options.Iterations = 200;
-      options.CheckInterval = 7;
+      options.CheckInterval = 6;
       options.Tolerance = 1e-30; // measured, never reached
       options.Record = [&](int, double change, int) { record.push_back(change); };
       ld::RunResult result;
@@ -232,7 +233,7 @@ int TestLightDiffusionBackends(int, char*[])
       std::ostringstream msg;
       msg << "fused kernel: " << changes[1].size() << " relative changes equal the vector "
           << "kernel's " << changes[0].size() << " (last " << changes[0].back() << ")";
-      ldtest::Check(changes[0].size() == 29 && changes[0] == changes[1], msg.str(), failures);
+      ldtest::Check(changes[0].size() == 34 && changes[0] == changes[1], msg.str(), failures);
     }
   }
   return failures == 0 ? 0 : 1;
