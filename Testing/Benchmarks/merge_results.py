@@ -5,8 +5,8 @@
       --peers FILE --meta FILE --primary LABEL --csv OUT.csv --markdown OUT.md
 
 Every --ld file is one ldBenchmark run (LABEL describes its medium and start, e.g.
-"D field, phi0 = 1"); --primary names the run whose "OpenCL vector, single" rows (the default kernel on CPUs;
-"split" or "points" for runs that have neither) are "our OpenCL time" in the ratios. --meta holds key<TAB>value lines (machine, command, load averages) that head
+"D field, phi0 = 1"); --primary names the run whose "OpenCL fused, single" rows (the default kernel on CPUs;
+"vector", "split" or "points" for runs made before it existed) are "our OpenCL time" in the ratios. --meta holds key<TAB>value lines (machine, command, load averages) that head
 the Markdown. Only the standard library is used.
 """
 
@@ -102,10 +102,11 @@ def main():
                 copy_GBps=None, fraction_of_copy=None, notes=r.get("notes", ""),
                 load_at_start=metad.get("load average (1, 5, 15 min) before: peers", "")))
 
-    # Our OpenCL time per size: the primary run, single precision, the default kernel (vector;
-    # split or points in runs made before they existed).
+    # Our OpenCL time per size: the primary run, single precision, the default kernel (fused;
+    # vector, split or points in runs made before they existed).
     ours = {}
-    kernel = next((k for k in ("vector", "split") if any(r["variant"] == k for r in rows)), "points")
+    kernel = next((k for k in ("fused", "vector", "split") if any(r["variant"] == k for r in rows)),
+                  "points")
     for r in rows:
         if (r["medium"] == args.primary and r["backend"] == "OpenCL" and r["variant"] == kernel
                 and r["precision"] == "single" and r["ms_median"]):
