@@ -289,6 +289,14 @@ __kernel void ld_step_interior(__global const store* restrict phi, __global stor
 #endif
 #define LD_VLOAD(b, i) LD_VCAT(vload, LD_VW)(0, (b) + (i))
 #define LD_VSTORE(b, i, v) LD_VCAT(vstore, LD_VW)((v), 0, (b) + (i))
+// Unaligned vector loads and stores as single instructions: PoCL splits vstore16 into pieces.
+// The fused kernel uses these (its inner loops lost a third of their instructions); in
+// ld_step_vector they were 13 % slower at 128^3 (RESULTS.md), so it keeps vloadn/vstoren.
+typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
+#define LD_GL(a) (*(__global const realv_u*)(a))
+#define LD_LL(a) (*(__local const realv_u*)(a))
+#define LD_GS(a, v) (*(__global realv_u*)(a) = (v))
+#define LD_LS(a, v) (*(__local realv_u*)(a) = (v))
 // LD_SHIFTL(v, x) = (v[1], ..., v[W-1], x); LD_SHIFTR(x, v) = (x, v[0], ..., v[W-2]): one
 // permute each on AVX-512 through clang's builtin (PoCL and most OpenCL compilers), else shuffle2.
 #if LD_VW == 16
@@ -454,12 +462,6 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
 // the inner loops have no branches; its face is then face(D, D), finite, and multiplies a zero
 // difference, as in ld_step_vector. Sources: the continuous sources sorted by index,
 // planestart[k] the first one in plane k. Needs nx >= LD_VW.
-// Unaligned vector loads and stores as single instructions (PoCL splits vstore16 into pieces).
-typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
-#define LD_GL(a) (*(__global const realv_u*)(a))
-#define LD_LL(a) (*(__local const realv_u*)(a))
-#define LD_GS(a, v) (*(__global realv_u*)(a) = (v))
-#define LD_LS(a, v) (*(__local realv_u*)(a) = (v))
 
 // The first step on the chunk at point p of phi (offsets to its y and z neighbours: 0 where
 // missing). Stores its faces in the ring: FX (x-), FY + nx (the y- face of the row above) and
