@@ -463,6 +463,22 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
 // difference, as in ld_step_vector. Sources: the continuous sources sorted by index,
 // planestart[k] the first one in plane k. Needs nx >= LD_VW.
 
+// The absorption and the clamp of a new value v at point p (Ka field read in that mode only).
+inline realv ld_finish_v(realv v, const realv dc, __global const real* restrict kafield,
+  const long p, const real kinv, const real kalb, const real dt)
+{
+  LD_ABSORB(v, dc, LD_GL(kafield + p));
+  return fmax(v, (realv)0);
+}
+// The fused chunk functions' common ends: the faces without a D field, and the new value
+// from the names both define.
+#define LD_CONSTANT_FACES                                                                          \
+  const realv dc = (realv)d0, fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc
+#define LD_CHUNK_VALUE                                                                             \
+  ld_finish_v(ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy,   \
+                cz, wallxy, wallz, walls),                                                         \
+    dc, kafield, p, kinv, kalb, dt)
+
 // The first step on the chunk at point p of phi (offsets to its y and z neighbours: 0 where
 // missing). Stores its faces in the ring: FX (x-), FY + nx (the y- face of the row above) and
 // FZp (the z- face of the plane above); reads FY and FZm (its own y- and z- faces).
@@ -498,12 +514,9 @@ inline realv ld_first_chunk(__global const real* restrict phi, __global const re
   LD_LS(FY + nx, fyp);
   LD_LS(FZp, fzp);
 #else
-  const realv dc = (realv)d0, fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc;
+  LD_CONSTANT_FACES;
 #endif
-  realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy, cz,
-    wallxy, wallz, walls);
-  LD_ABSORB(v, dc, LD_GL(kafield + p));
-  return fmax(v, (realv)0);
+  return LD_CHUNK_VALUE;
 }
 
 // A later step on the chunk at c in the ring (point p of the grid), from the previous step's
@@ -527,12 +540,9 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
   const realv fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(fxm)) : LD_LL(FX + 1);
   const realv fym = LD_LL(FY), fyp = LD_LL(FY + nx), fzm = LD_LL(FZm), fzp = LD_LL(FZp);
 #else
-  const realv dc = (realv)d0, fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc;
+  LD_CONSTANT_FACES;
 #endif
-  realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy, cz,
-    wallxy, wallz, walls);
-  LD_ABSORB(v, dc, LD_GL(kafield + p));
-  return fmax(v, (realv)0);
+  return LD_CHUNK_VALUE;
 }
 
 // The rows [j0, j1) of plane m for step 2 .. K: the chunks inside the grid in x (no branches),
