@@ -505,18 +505,20 @@ bool OpenCLSolver::Initialize()
     this->ReleaseBuffer(this->SourceIndex);
     this->ReleaseBuffer(this->SourceValue);
   }
-  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): split is the fastest in single and
-  // double precision, so it is the default; points and rows stay selectable for benchmarks.
-  // Half storage always runs points: PoCL does not vectorise the interior kernel's 16-wide
-  // vload_half work-groups (5.5x slower than points at 128^3).
+  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): fused (vector steps, several per pass)
+  // is the fastest in single and double precision on CPUs, so it is their default; split is
+  // the GPUs'; points and rows stay selectable for benchmarks. Half storage always runs
+  // points: PoCL does not vectorise the interior kernel's 16-wide vload_half work-groups (5.5x
+  // slower than points at 128^3).
   this->UseRows = this->KernelChoice == KernelShape::Rows;
   // Split also needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit the
   // 2 MiB L2 of the machine measured: at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows
   // each, were 1.7x slower than points, and in 64 x 4 work-groups still 6 % slower.
   const bool planesFit =
     6.0 * p.Dims[0] * p.Dims[1] * static_cast<double>(this->StoreSize) <= 2.0 * 1024 * 1024;
-  // Vector (the default on CPUs) keeps only a few planes in use at a time, so it needs no
-  // such condition. GPUs get split: one float16 and a z-march per work-item is a CPU layout.
+  // Vector (and fused, built on it: the default on CPUs) keeps only a few planes in use at a
+  // time, so it needs no such condition. GPUs get split: one float16 and a z-march per
+  // work-item is a CPU layout.
   this->UseVector = this->Real != Precision::Half &&
     (this->KernelChoice == KernelShape::Vector || this->KernelChoice == KernelShape::Fused ||
       (this->KernelChoice == KernelShape::Automatic && !this->CL->GetDevice().IsGPU));

@@ -6,7 +6,8 @@
  * Device memory holds exactly what the scene needs (per point: 4 bytes per field in single
  * precision, 8 in double, 2 with half storage): two fluence buffers (ping-pong), a D
  * buffer only when D varies, a Ka buffer only when Ka is a per-point field (Ka from the albedo
- * is computed from D in the kernel), and a few bytes per source voxel. Buffers, kernels and
+ * is computed from D in the kernel), a few bytes per source voxel, and for the fused kernel with
+ * continuous sources 4 bytes per z-plane (its ring of planes is local memory). Buffers, kernels and
  * programs are kept across SetProblem calls while the grid and the scene's shape do not change.
  * Nothing crosses to the host per iteration: the medium is uploaded once, the fluence is read
  * once, and convergence checks read one pair of sums per row of the active box.
