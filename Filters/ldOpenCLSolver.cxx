@@ -455,7 +455,8 @@ bool OpenCLSolver::Initialize()
     const bool impulse = p.EmissionKind == Emission::Impulse;
     // Sorted by index (one entry per voxel, so the order changes no sum), so that the sources
     // of each z-plane are consecutive for the fused kernel.
-    std::vector<std::size_t> order(ns);
+    std::vector<std::size_t>& order = this->SourceOrder;
+    order.resize(ns);
     for (std::size_t s = 0; s < ns; ++s)
     {
       order[s] = s;
@@ -1126,10 +1127,11 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   const std::size_t ns = p.Sources.size();
   if (ns > 0)
   {
+    // In the order of SourceIndex (sorted by index in Initialize).
     std::vector<double> rate(ns);
     for (std::size_t i = 0; i < ns; ++i)
     {
-      rate[i] = p.Sources[i].Rate;
+      rate[i] = p.Sources[this->SourceOrder[i]].Rate;
     }
     bool ok;
     if (this->Real == Precision::Single)
