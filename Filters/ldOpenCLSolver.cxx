@@ -454,7 +454,8 @@ bool OpenCLSolver::Initialize()
     std::vector<double> value(ns);
     const bool impulse = p.EmissionKind == Emission::Impulse;
     // Sorted by index (one entry per voxel, so the order changes no sum), so that the sources
-    // of each z-plane are consecutive for the fused kernel.
+    // of each z-plane are consecutive for the fused kernel. A validated problem is sorted
+    // already (Problem::Validate); solvers may be given others (Testing/Verification does).
     std::vector<std::size_t>& order = this->SourceOrder;
     order.resize(ns);
     for (std::size_t s = 0; s < ns; ++s)
