@@ -453,22 +453,12 @@ bool OpenCLSolver::Initialize()
     std::vector<cl_long> idx(ns);
     std::vector<double> value(ns);
     const bool impulse = p.EmissionKind == Emission::Impulse;
-    // Sorted by index (one entry per voxel, so the order changes no sum), so that the sources
-    // of each z-plane are consecutive for the fused kernel. A validated problem is sorted
-    // already (Problem::Validate); solvers may be given others (Testing/Verification does).
-    std::vector<std::size_t>& order = this->SourceOrder;
-    order.resize(ns);
+    // In index order (Solver::SetProblem sorts them), so that the sources of each z-plane are
+    // consecutive for the fused kernel.
     for (std::size_t s = 0; s < ns; ++s)
     {
-      order[s] = s;
-    }
-    std::sort(order.begin(), order.end(),
-      [&](std::size_t a, std::size_t b) { return p.Sources[a].Index < p.Sources[b].Index; });
-    for (std::size_t s = 0; s < ns; ++s)
-    {
-      const std::size_t o = order[s];
-      idx[s] = p.Sources[o].Index;
-      value[s] = impulse ? p.Sources[o].Rate : this->GetSourceIncrements()[o];
+      idx[s] = p.Sources[s].Index;
+      value[s] = impulse ? p.Sources[s].Rate : this->GetSourceIncrements()[s];
     }
     bool ok = this->Upload(this->SourceIndex, idx.data(), ns * sizeof(cl_long));
     if (this->Real != Precision::Double)
@@ -532,18 +522,13 @@ bool OpenCLSolver::Initialize()
   if (this->UseFused && continuous)
   {
     // planestart[k]: the first source (in index order, as uploaded) in z-plane k.
-    std::vector<std::int64_t> sorted;
-    for (const SourceVoxel& s : p.Sources)
-    {
-      sorted.push_back(s.Index);
-    }
-    std::sort(sorted.begin(), sorted.end());
     const std::int64_t sz = static_cast<std::int64_t>(p.Dims[0]) * p.Dims[1];
     std::vector<cl_int> start(static_cast<std::size_t>(p.Dims[2]) + 1);
     for (int k = 0; k <= p.Dims[2]; ++k)
     {
-      start[k] = static_cast<cl_int>(
-        std::lower_bound(sorted.begin(), sorted.end(), k * sz) - sorted.begin());
+      start[k] = static_cast<cl_int>(std::lower_bound(p.Sources.begin(), p.Sources.end(), k * sz,
+                                       [](const SourceVoxel& s, std::int64_t i) { return s.Index < i; }) -
+        p.Sources.begin());
     }
     if (!this->Upload(this->PlaneStart, start.data(), start.size() * sizeof(cl_int)))
     {
@@ -1128,11 +1113,10 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   const std::size_t ns = p.Sources.size();
   if (ns > 0)
   {
-    // In the order of SourceIndex (sorted by index in Initialize).
     std::vector<double> rate(ns);
     for (std::size_t i = 0; i < ns; ++i)
     {
-      rate[i] = p.Sources[this->SourceOrder[i]].Rate;
+      rate[i] = p.Sources[i].Rate;
     }
     bool ok;
     if (this->Real == Precision::Single)

@@ -182,8 +182,6 @@ private:
   /// The index of the first continuous source in each z-plane (nz + 1 entries; the sources
   /// are uploaded sorted by index), for the sources the fused kernel adds between its steps.
   Buffer PlaneStart;
-  /// SourceIndex[s] is GetProblem().Sources[SourceOrder[s]].Index.
-  std::vector<std::size_t> SourceOrder;
   /// Enqueues the step kernel k on the box [o, o + b).
   bool LaunchStep(cl_kernel k, const int o[3], const int b[3]);
   std::uint64_t MemoryLimit = 0;

@@ -54,6 +54,11 @@ bool Solver::SetProblem(Problem problem, double timeStep)
   this->IterationsDone = 0;
   this->Scaled = std::move(problem);
   this->TimeStep = timeStep;
+  // Backends may rely on the sources being in index order (the fused OpenCL kernel finds each
+  // plane's sources by it). Problem::Validate requires that order; a problem given directly
+  // (Testing/Verification) may not be validated, so it is established here once for all.
+  std::stable_sort(this->Scaled.Sources.begin(), this->Scaled.Sources.end(),
+    [](const SourceVoxel& a, const SourceVoxel& b) { return a.Index < b.Index; });
 
   double maxValue = 0.0;
   for (const SourceVoxel& s : this->Scaled.Sources)
