@@ -81,11 +81,10 @@ public:
     this->FusedPlanesRequest = planes;
     this->FusedStepsRequest = steps;
   }
-  /// The fused kernel's tile after SetProblem (0 when it does not run), and its local memory.
+  /// The fused kernel's tile after SetProblem (0 when it does not run).
   int GetFusedRows() const { return this->UseFused ? this->FusedRows : 0; }
   int GetFusedPlanes() const { return this->UseFused ? this->FusedPlanes : 0; }
   int GetFusedSteps() const { return this->UseFused ? this->FusedSteps : 0; }
-  std::size_t GetFusedRingBytes() const { return this->UseFused ? this->FusedRingBytes : 0; }
   /// Device memory the solver may hold, in bytes (0: the device's own limits). A problem that
   /// needs more is refused by SetProblem with a message that gives both numbers.
   void SetMemoryLimit(std::uint64_t bytes) { this->MemoryLimit = bytes; }

@@ -297,6 +297,7 @@ typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
 #define LD_LL(a) (*(__local const realv_u*)(a))
 #define LD_GS(a, v) (*(__global realv_u*)(a) = (v))
 #define LD_LS(a, v) (*(__local realv_u*)(a) = (v))
+#define LD_GLI(b, i) LD_GL((b) + (i))
 // LD_SHIFTL(v, x) = (v[1], ..., v[W-1], x); LD_SHIFTR(x, v) = (x, v[0], ..., v[W-2]): one
 // permute each on AVX-512 through clang's builtin (PoCL and most OpenCL compilers), else shuffle2.
 #if LD_VW == 16
@@ -361,33 +362,34 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
 #endif
   return pc + acc;
 }
-// The x neighbours of the chunk at phi[p] (global) and its x faces. Inside the grid they are
-// loads one point to either side, and the x- faces shifted one lane are the x+ faces (with one
-// scalar face for the last lane); a lane at the grid's x face sees itself there (difference 0),
-// and loads stay in the row.
+// The x neighbours of the chunk at phi[p] (global) and its x faces, with LOAD(buffer, index)
+// for the vector loads (ld_step_vector and the fused kernel load differently). Inside the grid
+// they are loads one point to either side, and the x- faces shifted one lane are the x+ faces
+// (with one scalar face for the last lane); a lane at the grid's x face sees itself there
+// (difference 0), and loads stay in the row.
 #if LD_D_FIELD
-#define LD_X_FACES_INNER(fxm, fxp)                                                                 \
-  fxm = ld_face_half_v(dc, LD_DV(p - 1));                                                          \
+#define LD_X_FACES_INNER(LOAD, fxm, fxp)                                                           \
+  fxm = ld_face_half_v(dc, LOAD(dfield, p - 1));                                                   \
   fxp = LD_SHIFTL(fxm, ld_face_half(dfield[p + LD_VW - 1], dfield[p + LD_VW]))
-#define LD_X_FACES_EDGE(fxm, fxp)                                                                  \
-  fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LD_DV(p - 1));                             \
-  fxp = ld_face_half_v(dc, xhi ? LD_SHIFTL(dc, LD_LAST(dc)) : LD_DV(p + 1))
+#define LD_X_FACES_EDGE(LOAD, fxm, fxp)                                                            \
+  fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LOAD(dfield, p - 1));                      \
+  fxp = ld_face_half_v(dc, xhi ? LD_SHIFTL(dc, LD_LAST(dc)) : LOAD(dfield, p + 1))
 #else
-#define LD_X_FACES_INNER(fxm, fxp) fxm = fxp = (realv)d0
-#define LD_X_FACES_EDGE(fxm, fxp) fxm = fxp = (realv)d0
+#define LD_X_FACES_INNER(LOAD, fxm, fxp) fxm = fxp = (realv)d0
+#define LD_X_FACES_EDGE(LOAD, fxm, fxp) fxm = fxp = (realv)d0
 #endif
-#define LD_X_NEIGHBOURS(xm, xp, fxm, fxp)                                                          \
+#define LD_X_NEIGHBOURS(LOAD, xm, xp, fxm, fxp)                                                    \
   if (!xlo && !xhi)                                                                                \
   {                                                                                                \
-    xm = LD_VLOAD(phi, p - 1);                                                                     \
-    xp = LD_VLOAD(phi, p + 1);                                                                     \
-    LD_X_FACES_INNER(fxm, fxp);                                                                    \
+    xm = LOAD(phi, p - 1);                                                                         \
+    xp = LOAD(phi, p + 1);                                                                         \
+    LD_X_FACES_INNER(LOAD, fxm, fxp);                                                              \
   }                                                                                                \
   else                                                                                             \
   {                                                                                                \
-    xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_VLOAD(phi, p - 1);                                        \
-    xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_VLOAD(phi, p + 1);                                  \
-    LD_X_FACES_EDGE(fxm, fxp);                                                                     \
+    xm = xlo ? LD_SHIFTR(pc.s0, pc) : LOAD(phi, p - 1);                                            \
+    xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LOAD(phi, p + 1);                                      \
+    LD_X_FACES_EDGE(LOAD, fxm, fxp);                                                               \
   }
 
 __kernel void ld_step_vector(__global const real* restrict phi, __global real* restrict out,
@@ -428,7 +430,7 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
       fzp = LD_FACEV(dc, dp);
     }
     realv xm, xp, fxm, fxp;
-    LD_X_NEIGHBOURS(xm, xp, fxm, fxp)
+    LD_X_NEIGHBOURS(LD_VLOAD, xm, xp, fxm, fxp)
     const realv ym = ylo ? pc : LD_VLOAD(phi, p - sy), yp = yhi ? pc : LD_VLOAD(phi, p + sy);
     const realv fym = ylo ? dc : LD_FACEV(dc, LD_DV(p - sy));
     const realv fyp = yhi ? dc : LD_FACEV(dc, LD_DV(p + sy));
@@ -470,10 +472,7 @@ inline realv ld_finish_v(realv v, const realv dc, __global const real* restrict 
   LD_ABSORB(v, dc, LD_GL(kafield + p));
   return fmax(v, (realv)0);
 }
-// The fused chunk functions' common ends: the faces without a D field, and the new value
-// from the names both define.
-#define LD_CONSTANT_FACES                                                                          \
-  const realv dc = (realv)d0, fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc
+// The fused chunk functions' common end: the new value from the names both define.
 #define LD_CHUNK_VALUE                                                                             \
   ld_finish_v(ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy,   \
                 cz, wallxy, wallz, walls),                                                         \
@@ -492,29 +491,22 @@ inline realv ld_first_chunk(__global const real* restrict phi, __global const re
   __global const real* c = phi + p;
   const realv pc = LD_GL(c);
   const realv pm = LD_GL(c + ozm), pp = LD_GL(c + ozp), ym = LD_GL(c + oym), yp = LD_GL(c + oyp);
-  const realv xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_GL(c - 1);
-  const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_GL(c + 1);
 #if LD_D_FIELD
   __global const real* d = dfield + p;
   const realv dc = LD_GL(d);
-  realv fxm, fxp;
-  if (!xlo && !xhi)
-  {
-    fxm = ld_face_half_v(dc, LD_GL(d - 1));
-    fxp = LD_SHIFTL(fxm, ld_face_half(d[LD_VW - 1], d[LD_VW]));
-  }
-  else
-  {
-    fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LD_GL(d - 1));
-    fxp = ld_face_half_v(dc, xhi ? LD_SHIFTL(dc, LD_LAST(dc)) : LD_GL(d + 1));
-  }
+#else
+  const realv dc = (realv)d0;
+#endif
+  realv xm, xp, fxm, fxp;
+  LD_X_NEIGHBOURS(LD_GLI, xm, xp, fxm, fxp)
+#if LD_D_FIELD
   const realv fym = LD_LL(FY), fzm = LD_LL(FZm);
   const realv fyp = ld_face_half_v(dc, LD_GL(d + oyp)), fzp = ld_face_half_v(dc, LD_GL(d + ozp));
   LD_LS(FX, fxm);
   LD_LS(FY + nx, fyp);
   LD_LS(FZp, fzp);
 #else
-  LD_CONSTANT_FACES;
+  const realv fym = dc, fyp = dc, fzm = dc, fzp = dc;
 #endif
   return LD_CHUNK_VALUE;
 }
@@ -540,7 +532,7 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
   const realv fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(fxm)) : LD_LL(FX + 1);
   const realv fym = LD_LL(FY), fyp = LD_LL(FY + nx), fzm = LD_LL(FZm), fzp = LD_LL(FZp);
 #else
-  LD_CONSTANT_FACES;
+  const realv dc = (realv)d0, fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc;
 #endif
   return LD_CHUNK_VALUE;
 }
