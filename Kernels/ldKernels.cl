@@ -596,7 +596,8 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
     {
       // Step st on plane m, over the tile grown by h = K - st rows and planes.
       const int m = kk - st + 1, h = K - st;
-      if (m < max(ka - h, 0) || m >= min(kb + h, nz))
+      const int m0 = max(ka - h, 0);
+      if (m < m0 || m >= min(kb + h, nz))
       {
         continue;
       }
@@ -614,7 +615,8 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
 #if LD_D_FIELD
         // The faces that no earlier row or plane of the sweep computed: the y- faces of its
         // first row and, on its first plane, the z- faces.
-        for (int j = j0; j < (m == max(ka - h, 0) ? j1 : j0 + 1); ++j)
+        const bool first = m == m0; // the sweep's first plane
+        for (int j = j0; j < (first ? j1 : j0 + 1); ++j)
         {
           const long oym = j == 0 ? 0 : -sy;
           for (int c = 0; c < chunks; ++c)
@@ -626,7 +628,7 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
             {
               LD_LS(FY + l, ld_face_half_v(dc, LD_GL(dfield + p + oym)));
             }
-            if (m == max(ka - h, 0))
+            if (first)
             {
               LD_LS(FZm + l, ld_face_half_v(dc, LD_GL(dfield + p + ozm)));
             }
