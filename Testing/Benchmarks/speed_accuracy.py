@@ -175,6 +175,10 @@ def main():
     for case, source, seed, base, scalars, error in cases():
         balanced = dict(base, **PRESETS["Balanced"])
         run(source, seed, balanced, scalars)  # warm-up: kernels compiled, files read
+        # PoCL compiles a kernel at its first launch: the FTCS steps too (the fused kernel
+        # runs only once the light fills the grid, so the warm-up steps long enough for it).
+        run(source, seed, dict(base, Solver="Time Stepping", NumberOfIterations=300,
+                               ConvergenceTolerance=0.0), scalars)
         for knob, setting, values in knobs(balanced):
             phi, seconds = run(source, seed, dict(base, **values), scalars)
             rows.append(dict(case=case, knob=knob, setting=setting, seconds=seconds, error=error(phi)))
