@@ -342,6 +342,9 @@ bool OpenCLSolver::Initialize()
        << " -DLD_D_FIELD=" << (dfield ? 1 : 0) << " -DLD_KA_MODE=" << kaMode
        << " -DLD_VACUUM=" << (p.BoundaryKind == Boundary::Vacuum ? 1 : 0)
        << " -DLD_VW=" << this->VectorWidth() << " -cl-denorms-are-zero";
+  // Software prefetch in the fused kernel's first step (CPUs only: the x86 instruction; on
+  // PoCL the OpenCL prefetch() built-in does nothing).
+  opts << " -DLD_CPU_PREFETCH=" << (this->CPUPrefetch && !this->CL->GetDevice().IsGPU ? 1 : 0);
   if (opts.str() != this->ProgramOptions || !this->StepKernel)
   {
     cl_program program = this->CL->GetProgram(opts.str(), this->Error);
@@ -582,9 +585,12 @@ void OpenCLSolver::ChooseFusedTile()
   int rows = this->FusedRowsRequest;
   if (rows <= 0)
   {
-    // The ring and the planes of phi and D that the sweep reads share a 2 MiB L2: 32 rows
-    // where the ring fits in 768 KiB (up to 256 points wide with 3 steps), else fewer.
-    rows = 32;
+    // Each step but the last also computes the rows and planes that its neighbour tiles
+    // compute (the halo: 2 (K - s) of each on a side inside the grid), so tiles are as
+    // large as the cache allows: the ring and the planes of phi and D that the sweep reads
+    // share a 2 MiB L2, so up to 64 rows where the ring fits in 768 KiB (64 rows up to 128
+    // points wide with 3 steps, 32 up to 256, 16 at 512), else fewer.
+    rows = std::min(n[1], 64);
     while (rows > 4 && ringBytes(rows) > 768 * 1024)
     {
       rows /= 2;
@@ -595,8 +601,10 @@ void OpenCLSolver::ChooseFusedTile()
   int planes = this->FusedPlanesRequest;
   if (planes <= 0)
   {
-    // At least four tiles per compute unit, so that the threads stay busy to the end.
-    const int want = 4 * static_cast<int>(dev.ComputeUnits);
+    // One tile per compute unit at least, and no more z splits than that needs: more and
+    // smaller tiles balanced no better and paid more halo (RESULTS.md, log row 29: 64^3 in
+    // 64 x 32 tiles, 2 of them, 7-9 % faster than 4 or 8).
+    const int want = static_cast<int>(dev.ComputeUnits);
     const int zsplit = std::max(1, (want + ytiles - 1) / ytiles);
     planes = (n[2] + zsplit - 1) / zsplit;
   }

@@ -81,6 +81,10 @@ public:
     this->FusedPlanesRequest = planes;
     this->FusedStepsRequest = steps;
   }
+  /// Software prefetch of the rows ahead in the fused kernel's first step, on CPU devices (on
+  /// by default; off for A/B timing: ldFusedTiles). Takes effect at the next SetProblem.
+  void SetCPUPrefetch(bool on) { this->CPUPrefetch = on; }
+  bool GetCPUPrefetch() const { return this->CPUPrefetch; }
   /// The fused kernel's tile after SetProblem (0 when it does not run).
   int GetFusedRows() const { return this->UseFused ? this->FusedRows : 0; }
   int GetFusedPlanes() const { return this->UseFused ? this->FusedPlanes : 0; }
@@ -173,6 +177,7 @@ private:
   cl_kernel FusedKernel = nullptr;
   bool UseFused = false;
   int FusedRowsRequest = 0, FusedPlanesRequest = 0, FusedStepsRequest = 0;
+  bool CPUPrefetch = true;
   int FusedRows = 0, FusedPlanes = 0, FusedYTiles = 0, FusedTiles = 0, FusedSteps = 0;
   std::size_t FusedRingBytes = 0;
   /// Chooses the tile and sets UseFused (false where the kernel cannot run).

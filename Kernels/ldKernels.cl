@@ -373,7 +373,7 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
   fxp = LD_SHIFTL(fxm, ld_face_half(dfield[p + LD_VW - 1], dfield[p + LD_VW]))
 #define LD_X_FACES_EDGE(LOAD, fxm, fxp)                                                            \
   fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LOAD(dfield, p - 1));                      \
-  fxp = ld_face_half_v(dc, xhi ? LD_SHIFTL(dc, LD_LAST(dc)) : LOAD(dfield, p + 1))
+  fxp = LD_SHIFTL(fxm, xhi ? LD_LAST(dc) : ld_face_half(dfield[p + LD_VW - 1], dfield[p + LD_VW]))
 #else
 #define LD_X_FACES_INNER(LOAD, fxm, fxp) fxm = fxp = (realv)d0
 #define LD_X_FACES_EDGE(LOAD, fxm, fxp) fxm = fxp = (realv)d0
@@ -465,6 +465,18 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
 // difference, as in ld_step_vector. Sources: the continuous sources sorted by index,
 // planestart[k] the first one in plane k. Needs nx >= LD_VW.
 
+// The first step reads the plane above (ozp) first: where the sweep meets it, its rows come
+// from the L3 or DRAM, and the hardware prefetcher, which stays within 4 KiB pages, let the
+// loads stall (perf annotate at 256^3: 15 % of the kernel's samples on those two loads). A
+// software prefetch 4 rows ahead of them (one cache line per 16-point chunk) hides that
+// (RESULTS.md). On PoCL the OpenCL prefetch() built-in does nothing, and clang's builtin
+// wants a private pointer: the address goes through an integer (one flat address space on
+// a CPU). Prefetches never fault, so the rows past the grid's end need no test.
+#if LD_CPU_PREFETCH
+#define LD_PREFETCH(a) __builtin_prefetch((const void*)(uintptr_t)(a), 0, 3)
+#else
+#define LD_PREFETCH(a)
+#endif
 // The absorption and the clamp of a new value v at point p (Ka field read in that mode only).
 inline realv ld_finish_v(realv v, const realv dc, __global const real* restrict kafield,
   const long p, const real kinv, const real kalb, const real dt)
@@ -489,10 +501,12 @@ inline realv ld_first_chunk(__global const real* restrict phi, __global const re
   const realv wallxy, const real wallz, const bool walls, const bool xlo, const bool xhi)
 {
   __global const real* c = phi + p;
+  LD_PREFETCH(c + ozp + 4 * nx);
   const realv pc = LD_GL(c);
   const realv pm = LD_GL(c + ozm), pp = LD_GL(c + ozp), ym = LD_GL(c + oym), yp = LD_GL(c + oyp);
 #if LD_D_FIELD
   __global const real* d = dfield + p;
+  LD_PREFETCH(d + ozp + 4 * nx);
   const realv dc = LD_GL(d);
 #else
   const realv dc = (realv)d0;
@@ -559,9 +573,13 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
     {                                                                                              \
       LD_NEXT_CHUNK(c * LD_VW, wall, walls, false, false, STORE)                                   \
     }                                                                                              \
-    LD_NEXT_CHUNK(0, ld_wall_xy(true, one, ylo, yhi, cx, cy), true, true, one, STORE)              \
-    if (!one)                                                                                      \
+    if (one)                                                                                       \
     {                                                                                              \
+      LD_NEXT_CHUNK(0, ld_wall_xy(true, true, ylo, yhi, cx, cy), true, true, true, STORE)          \
+    }                                                                                              \
+    else                                                                                           \
+    {                                                                                              \
+      LD_NEXT_CHUNK(0, ld_wall_xy(true, false, ylo, yhi, cx, cy), true, true, false, STORE)        \
       LD_NEXT_CHUNK(last, ld_wall_xy(false, true, ylo, yhi, cx, cy), true, false, true, STORE)     \
     }                                                                                              \
   }
@@ -649,11 +667,19 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
                            FX + l, FY + l, FZm + l, FZp + l, nx, d0, kinv, kalb, dt, cx, cy, cz,
                            wall, wallz, walls, false, false));
           }
-          LD_LS(P + lr, ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
-                          FY + lr, FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                          ld_wall_xy(true, one, ylo, yhi, cx, cy), wallz, true, true, one));
-          if (!one)
+          // The edge chunks with constant flags (one chunk: both), so that each compiles to
+          // its own straight code instead of both sides' code and selects.
+          if (one)
           {
+            LD_LS(P + lr, ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
+                            FY + lr, FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
+                            ld_wall_xy(true, true, ylo, yhi, cx, cy), wallz, true, true, true));
+          }
+          else
+          {
+            LD_LS(P + lr, ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
+                            FY + lr, FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
+                            ld_wall_xy(true, false, ylo, yhi, cx, cy), wallz, true, true, false));
             const int l = lr + last;
             LD_LS(P + l, ld_first_chunk(phi, dfield, kafield, pr + last, oym, oyp, ozm, ozp,
                            FX + l, FY + l, FZm + l, FZp + l, nx, d0, kinv, kalb, dt, cx, cy, cz,
