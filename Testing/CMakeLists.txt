@@ -192,6 +192,9 @@ endif ()
 add_executable(ldSteadyBenchmark Benchmarks/ldSteadyBenchmark.cxx)
 target_include_directories(ldSteadyBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(ldSteadyBenchmark PRIVATE LightDiffusion::Filters)
+add_executable(ldFusedTiles Benchmarks/ldFusedTiles.cxx)
+target_include_directories(ldFusedTiles PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
+target_link_libraries(ldFusedTiles PRIVATE LightDiffusion::Filters)
 
 if (LIGHTDIFFUSION_BUILD_PLUGIN)
   add_test(NAME Examples.Propagation

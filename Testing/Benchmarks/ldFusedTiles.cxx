@@ -1,0 +1,236 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A/B timing of the fused kernel's tile shapes (rows x planes x steps per pass), and of its cost
+// per voxel across grid sizes, in one process: one solver per size and shape on ldBenchmark's
+// problem (a D field, constant Ka, a source in the centre, the whole grid active after the
+// warm-up), timed in alternation, round after round, so that the VM's drifting CPU speed and
+// the other jobs on it bias no entry. Prints each entry's median and minimum ms per iteration,
+// its voxel updates per second, and the median over the rounds of its time per voxel relative
+// to the first entry's in the same round; then checks that the shapes of one size left the
+// same fluence bits (they ran the same iterations: the tiling changes where points are
+// computed, not how).
+//
+//   ldFusedTiles [--sizes 64,128] [--iterations N] [--rounds R] [--device S]
+//                ROWS,PLANES,STEPS|auto[:noprefetch] [...]
+//
+// 0 for rows, planes or steps: the solver's own choice (ChooseFusedTile); "auto" is 0,0,0;
+// ":noprefetch" turns the first step's software prefetch off (SetCPUPrefetch).
+// --iterations is for the smallest size; larger sizes run fewer, for about the same time (at
+// least 13).
+#include "ldOpenCLSolver.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+ld::Problem MakeProblem(int n)
+{
+  ld::Problem p;
+  p.Dims[0] = p.Dims[1] = p.Dims[2] = n;
+  p.Spacing[0] = p.Spacing[1] = p.Spacing[2] = 1.0;
+  p.DConstant = 0.6;
+  p.DField.resize(static_cast<std::size_t>(p.NumberOfPoints()));
+  for (std::size_t i = 0; i < p.DField.size(); ++i)
+  {
+    p.DField[i] = static_cast<float>(0.6 + 0.3 * std::sin(0.01 * static_cast<double>(i)));
+  }
+  p.AbsorptionKind = ld::Absorption::Constant;
+  p.KaConstant = 1e-3;
+  const std::int64_t c = n / 2;
+  p.Sources.push_back({ c + n * (c + static_cast<std::int64_t>(n) * c), 1.0 });
+  return p;
+}
+
+double Median(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
+double Run(ld::Solver& solver, int iterations)
+{
+  ld::RunOptions options;
+  options.Iterations = iterations;
+  options.CheckInterval = iterations;
+  ld::RunResult result;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!solver.Advance(options, result))
+  {
+    std::fprintf(stderr, "Advance failed: %s\n", solver.GetError().c_str());
+    std::exit(1);
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  return std::chrono::duration<double, std::milli>(t1 - t0).count() / iterations;
+}
+
+struct Entry
+{
+  int Size = 0, Rows = 0, Planes = 0, Steps = 0, Iterations = 0;
+  bool Prefetch = true;
+  std::unique_ptr<ld::OpenCLSolver> Solver;
+  std::vector<double> Ms, Ratio;
+};
+}
+
+int main(int argc, char* argv[])
+{
+  std::vector<int> sizes = { 128 };
+  int iterations = 30, rounds = 7;
+  std::string device;
+  std::vector<std::array<int, 4>> shapes;
+  for (int a = 1; a < argc; ++a)
+  {
+    const std::string arg = argv[a];
+    const char* next = a + 1 < argc ? argv[a + 1] : "";
+    if (arg == "--sizes")
+    {
+      sizes.clear();
+      std::stringstream list(next);
+      std::string item;
+      while (std::getline(list, item, ','))
+      {
+        sizes.push_back(std::atoi(item.c_str()));
+      }
+      ++a;
+    }
+    else if (arg == "--iterations")
+    {
+      iterations = std::atoi(next);
+      ++a;
+    }
+    else if (arg == "--rounds")
+    {
+      rounds = std::atoi(next);
+      ++a;
+    }
+    else if (arg == "--device")
+    {
+      device = next;
+      ++a;
+    }
+    else
+    {
+      std::array<int, 4> t = { 0, 0, 0, 1 };
+      std::string shape = arg;
+      const std::string off = ":noprefetch";
+      if (shape.size() > off.size() && shape.compare(shape.size() - off.size(), off.size(), off) == 0)
+      {
+        t[3] = 0;
+        shape.erase(shape.size() - off.size());
+      }
+      if (shape != "auto" && std::sscanf(shape.c_str(), "%d,%d,%d", &t[0], &t[1], &t[2]) != 3)
+      {
+        std::fprintf(stderr,
+          "unknown argument %s (a shape is ROWS,PLANES,STEPS or auto, then :noprefetch)\n",
+          arg.c_str());
+        return 2;
+      }
+      shapes.push_back(t);
+    }
+  }
+  if (shapes.empty())
+  {
+    shapes.push_back({ 0, 0, 0, 1 });
+  }
+  if (sizes.empty() || *std::min_element(sizes.begin(), sizes.end()) < 16 || iterations < 1 ||
+    rounds < 1)
+  {
+    std::fprintf(stderr, "usage: ldFusedTiles [--sizes N,N,... (>= 16)] [--iterations N] "
+                         "[--rounds R] [--device S] ROWS,PLANES,STEPS|auto ...\n");
+    return 2;
+  }
+  const int smallest = *std::min_element(sizes.begin(), sizes.end());
+  std::vector<Entry> entries;
+  std::vector<ld::Problem> problems;
+  for (int n : sizes)
+  {
+    problems.push_back(MakeProblem(n));
+    const ld::Problem& problem = problems.back();
+    const double dt = 0.9 * problem.StabilityLimit();
+    for (const auto& t : shapes)
+    {
+      Entry e;
+      e.Size = n;
+      e.Rows = t[0];
+      e.Planes = t[1];
+      e.Steps = t[2];
+      e.Prefetch = t[3] != 0;
+      const double scale = std::pow(static_cast<double>(smallest) / n, 3);
+      // 3 m + 1: the last step before the end of a run is not fused (the change measure needs
+      // the state before it), so every size runs the same share of fused passes (3 steps each).
+      e.Iterations = 3 * std::max(4, static_cast<int>(std::lround(iterations * scale / 3))) + 1;
+      e.Solver.reset(new ld::OpenCLSolver);
+      e.Solver->SetKernelShape(ld::OpenCLSolver::KernelShape::Fused);
+      e.Solver->SetFusedTile(e.Rows, e.Planes, e.Steps);
+      e.Solver->SetCPUPrefetch(e.Prefetch);
+      if (!e.Solver->Configure(device, ld::OpenCLSolver::Precision::Single) ||
+        !e.Solver->SetProblem(problem, dt))
+      {
+        std::fprintf(stderr, "solver: %s\n", e.Solver->GetError().c_str());
+        return 1;
+      }
+      Run(*e.Solver, n / 2 + 2); // compilation, first touch, the active box growing
+      entries.push_back(std::move(e));
+    }
+  }
+  std::printf("device: %s\nfp32, D field; %d rounds, every entry once per round in rotating "
+              "order (%d iterations at %d^3, fewer above)\n",
+    entries[0].Solver->GetDeviceName().c_str(), rounds, iterations, smallest);
+  auto perVoxel = [](const Entry& e) { return e.Ms.back() / std::pow(e.Size, 3); };
+  for (int r = 0; r < rounds; ++r)
+  {
+    // Rotate the order so that no entry always runs after the same one.
+    for (std::size_t i = 0; i < entries.size(); ++i)
+    {
+      Entry& e = entries[(i + static_cast<std::size_t>(r)) % entries.size()];
+      e.Ms.push_back(Run(*e.Solver, e.Iterations));
+    }
+    for (Entry& e : entries)
+    {
+      e.Ratio.push_back(perVoxel(e) / perVoxel(entries[0]));
+    }
+  }
+  std::printf("%6s %-15s %-12s %10s %10s %10s %14s\n", "size", "requested", "used",
+    "ms median", "ms min", "Mvox/s", "ns/vox vs 1st");
+  bool same = true;
+  std::vector<float> first, other;
+  for (std::size_t i = 0; i < entries.size(); ++i)
+  {
+    Entry& e = entries[i];
+    char req[48], used[32];
+    std::snprintf(req, sizeof(req), "%d,%d,%d%s", e.Rows, e.Planes, e.Steps, e.Prefetch ? "" : ":nopf");
+    std::snprintf(used, sizeof(used), "%d,%d,%d", e.Solver->GetFusedRows(),
+      e.Solver->GetFusedPlanes(), e.Solver->GetFusedSteps());
+    const double med = Median(e.Ms);
+    std::printf("%6d %-15s %-12s %10.3f %10.3f %10.1f %14.3f\n", e.Size, req, used, med,
+      *std::min_element(e.Ms.begin(), e.Ms.end()), std::pow(e.Size, 3) / (med * 1e-3) / 1e6,
+      Median(e.Ratio));
+    // Every shape of a size ran the same iterations from the same state.
+    const bool firstOfSize = i == 0 || entries[i - 1].Size != e.Size;
+    std::vector<float>& f = firstOfSize ? first : other;
+    f.resize(static_cast<std::size_t>(e.Size) * e.Size * e.Size);
+    if (!e.Solver->GetFluence(f.data()))
+    {
+      std::fprintf(stderr, "GetFluence: %s\n", e.Solver->GetError().c_str());
+      return 1;
+    }
+    if (!firstOfSize && std::memcmp(first.data(), other.data(), f.size() * sizeof(float)) != 0)
+    {
+      std::printf("  %d^3, shape %s: fluence differs from the size's first shape\n", e.Size, req);
+      same = false;
+    }
+  }
+  std::printf(same ? "fluence: bit-identical across the shapes of each size\n"
+                   : "fluence: DIFFERS between shapes\n");
+  return same ? 0 : 1;
+}
