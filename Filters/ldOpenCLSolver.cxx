@@ -708,9 +708,13 @@ bool OpenCLSolver::Iterate(int n)
     // Up to FusedSteps steps in one pass, once the active box is the whole grid (then it stays
     // so); the last step stays apart when the state before it is to be measured.
     const bool whole = box[0] == p.Dims[0] && box[1] == p.Dims[1] && box[2] == p.Dims[2];
-    const int fused = this->UseFused && whole
-      ? std::min(this->FusedSteps, n - s + 1 - (this->PreviousStateNeeded ? 1 : 0))
-      : 0;
+    const int left = n - s + 1 - (this->PreviousStateNeeded ? 1 : 0); // steps that may fuse
+    int fused = this->UseFused && whole ? std::min(this->FusedSteps, left) : 0;
+    if (fused > 2 && left - fused == 1)
+    {
+      // Not a lone step at the end (a vector step costs 2-3 fused steps): 4 left go as 2 + 2.
+      --fused;
+    }
     const bool fuse = fused >= 2;
     if (fuse)
     {

@@ -366,7 +366,8 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
 // for the vector loads (ld_step_vector and the fused kernel load differently). Inside the grid
 // they are loads one point to either side, and the x- faces shifted one lane are the x+ faces
 // (with one scalar face for the last lane); a lane at the grid's x face sees itself there
-// (difference 0), and loads stay in the row.
+// (difference 0), and loads stay in the row. The face that multiplies that zero difference
+// only has to be finite: at x = nx - 1 it is D there, which saves a division.
 #if LD_D_FIELD
 #define LD_X_FACES_INNER(LOAD, fxm, fxp)                                                           \
   fxm = ld_face_half_v(dc, LOAD(dfield, p - 1));                                                   \

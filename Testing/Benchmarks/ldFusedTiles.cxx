@@ -15,7 +15,7 @@
 // 0 for rows, planes or steps: the solver's own choice (ChooseFusedTile); "auto" is 0,0,0;
 // ":noprefetch" turns the first step's software prefetch off (SetCPUPrefetch).
 // --iterations is for the smallest size; larger sizes run fewer, for about the same time (at
-// least 13).
+// least 12).
 #include "ldOpenCLSolver.h"
 
 #include <algorithm>
@@ -166,9 +166,7 @@ int main(int argc, char* argv[])
       e.Steps = t[2];
       e.Prefetch = t[3] != 0;
       const double scale = std::pow(static_cast<double>(smallest) / n, 3);
-      // 3 m + 1: the last step before the end of a run is not fused (the change measure needs
-      // the state before it), so every size runs the same share of fused passes (3 steps each).
-      e.Iterations = 3 * std::max(4, static_cast<int>(std::lround(iterations * scale / 3))) + 1;
+      e.Iterations = std::max(12, static_cast<int>(std::lround(iterations * scale)));
       e.Solver.reset(new ld::OpenCLSolver);
       e.Solver->SetKernelShape(ld::OpenCLSolver::KernelShape::Fused);
       e.Solver->SetFusedTile(e.Rows, e.Planes, e.Steps);

@@ -58,7 +58,7 @@ iterations_for() {
   case "$1" in
     64) echo 50 ;;
     128) echo 20 ;;
-    256) echo 10 ;;
+    256) echo 12 ;;
     *) echo 3 ;;
   esac
 }
