@@ -9,13 +9,21 @@
 // same fluence bits (they ran the same iterations: the tiling changes where points are
 // computed, not how).
 //
-//   ldFusedTiles [--sizes 64,128] [--iterations N] [--rounds R] [--device S]
+//   ldFusedTiles [--sizes 64,128] [--iterations N] [--rounds R] [--device S] [--copy]
 //                ROWS,PLANES,STEPS|auto[:noprefetch] [...]
 //
 // 0 for rows, planes or steps: the solver's own choice (ChooseFusedTile); "auto" is 0,0,0;
 // ":noprefetch" turns the first step's software prefetch off (SetCPUPrefetch).
+// --copy adds, per size, the copy bandwidth of the same device for a buffer of one fluence array
+// (ldBenchmark's reference, ldBenchmarkBandwidth.h) to the rotation, so that every round
+// measures it next to the step; each entry's "% of copy" is then the median over the rounds of
+// its bandwidth for the 12 bytes per voxel a step must move (read phi and D, write phi') over
+// the copy's of the same round. At 256^3 the copy runs partly from the host's L3, whose share
+// varies with the other tenants (15-40 GB/s in one day), so a copy measured minutes apart
+// from the step says little.
 // --iterations is for the smallest size; larger sizes run fewer, for about the same time (at
 // least 12).
+#include "ldBenchmarkBandwidth.h"
 #include "ldOpenCLSolver.h"
 
 #include <algorithm>
@@ -50,12 +58,7 @@ ld::Problem MakeProblem(int n)
   return p;
 }
 
-double Median(std::vector<double> v)
-{
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
+using ldbench::Median;
 
 double Run(ld::Solver& solver, int iterations)
 {
@@ -78,7 +81,7 @@ struct Entry
   int Size = 0, Rows = 0, Planes = 0, Steps = 0, Iterations = 0;
   bool Prefetch = true;
   std::unique_ptr<ld::OpenCLSolver> Solver;
-  std::vector<double> Ms, Ratio;
+  std::vector<double> Ms, Ratio, OfCopy;
 };
 }
 
@@ -87,6 +90,7 @@ int main(int argc, char* argv[])
   std::vector<int> sizes = { 128 };
   int iterations = 30, rounds = 7;
   std::string device;
+  bool copy = false;
   std::vector<std::array<int, 4>> shapes;
   for (int a = 1; a < argc; ++a)
   {
@@ -112,6 +116,10 @@ int main(int argc, char* argv[])
     {
       rounds = std::atoi(next);
       ++a;
+    }
+    else if (arg == "--copy")
+    {
+      copy = true;
     }
     else if (arg == "--device")
     {
@@ -146,7 +154,7 @@ int main(int argc, char* argv[])
     rounds < 1)
   {
     std::fprintf(stderr, "usage: ldFusedTiles [--sizes N,N,... (>= 16)] [--iterations N] "
-                         "[--rounds R] [--device S] ROWS,PLANES,STEPS|auto ...\n");
+                         "[--rounds R] [--device S] [--copy] ROWS,PLANES,STEPS|auto ...\n");
     return 2;
   }
   const int smallest = *std::min_element(sizes.begin(), sizes.end());
@@ -181,6 +189,49 @@ int main(int argc, char* argv[])
       entries.push_back(std::move(e));
     }
   }
+  // Copy bandwidth entries (--copy): one per size, in the rotation after the solvers.
+  struct CopyEntry
+  {
+    int Size = 0, Count = 0;
+    std::vector<double> Copy, Add;
+  };
+  std::vector<CopyEntry> copies;
+  ldbench::DeviceBandwidth bandwidth;
+  if (copy)
+  {
+    std::string error;
+    if (!bandwidth.Initialize(device, error))
+    {
+      std::fprintf(stderr, "copy bandwidth: %s\n", error.c_str());
+      return 1;
+    }
+    for (int n : sizes)
+    {
+      CopyEntry c;
+      c.Size = n;
+      const double scale = std::pow(static_cast<double>(smallest) / n, 3);
+      c.Count = std::max(12, static_cast<int>(std::lround(iterations * scale)));
+      copies.push_back(c);
+    }
+  }
+  auto measureCopy = [&](CopyEntry& c) {
+    std::vector<ldbench::DeviceBandwidth::Method> methods;
+    std::string error;
+    const std::size_t bytes = static_cast<std::size_t>(c.Size) * c.Size * c.Size * sizeof(float);
+    if (!bandwidth.Measure(bytes, c.Count, 1, methods, error))
+    {
+      std::fprintf(stderr, "copy bandwidth: %s\n", error.c_str());
+      std::exit(1);
+    }
+    c.Copy.push_back(ldbench::BestCopyGBps(methods));
+    for (const auto& m : methods)
+    {
+      if (m.Name == "add-kernel")
+      {
+        c.Add.push_back(m.GBps(m.Ms.Median));
+      }
+    }
+  };
   std::printf("device: %s\nfp32, D field; %d rounds, every entry once per round in rotating "
               "order (%d iterations at %d^3, fewer above)\n",
     entries[0].Solver->GetDeviceName().c_str(), rounds, iterations, smallest);
@@ -188,18 +239,41 @@ int main(int argc, char* argv[])
   for (int r = 0; r < rounds; ++r)
   {
     // Rotate the order so that no entry always runs after the same one.
-    for (std::size_t i = 0; i < entries.size(); ++i)
+    const std::size_t all = entries.size() + copies.size();
+    for (std::size_t i = 0; i < all; ++i)
     {
-      Entry& e = entries[(i + static_cast<std::size_t>(r)) % entries.size()];
-      e.Ms.push_back(Run(*e.Solver, e.Iterations));
+      const std::size_t k = (i + static_cast<std::size_t>(r)) % all;
+      if (k < entries.size())
+      {
+        Entry& e = entries[k];
+        e.Ms.push_back(Run(*e.Solver, e.Iterations));
+      }
+      else
+      {
+        measureCopy(copies[k - entries.size()]);
+      }
     }
     for (Entry& e : entries)
     {
       e.Ratio.push_back(perVoxel(e) / perVoxel(entries[0]));
+      for (const CopyEntry& c : copies)
+      {
+        if (c.Size == e.Size && c.Copy.back() > 0.0)
+        {
+          e.OfCopy.push_back(12.0 * std::pow(e.Size, 3) / (e.Ms.back() * 1e-3) / 1e9 / c.Copy.back());
+        }
+      }
     }
   }
-  std::printf("%6s %-15s %-12s %10s %10s %10s %14s\n", "size", "requested", "used",
-    "ms median", "ms min", "Mvox/s", "ns/vox vs 1st");
+  for (const CopyEntry& c : copies)
+  {
+    std::printf("%6d copy bandwidth (best copy, read + write counted) %.2f GB/s median "
+                "(%.2f..%.2f), 2-read-1-write kernel %.2f GB/s\n",
+      c.Size, Median(c.Copy), *std::min_element(c.Copy.begin(), c.Copy.end()),
+      *std::max_element(c.Copy.begin(), c.Copy.end()), Median(c.Add));
+  }
+  std::printf("%6s %-15s %-12s %10s %10s %10s %14s %8s %8s\n", "size", "requested", "used",
+    "ms median", "ms min", "Mvox/s", "ns/vox vs 1st", "GB/s", "%copy");
   bool same = true;
   std::vector<float> first, other;
   for (std::size_t i = 0; i < entries.size(); ++i)
@@ -210,9 +284,14 @@ int main(int argc, char* argv[])
     std::snprintf(used, sizeof(used), "%d,%d,%d", e.Solver->GetFusedRows(),
       e.Solver->GetFusedPlanes(), e.Solver->GetFusedSteps());
     const double med = Median(e.Ms);
-    std::printf("%6d %-15s %-12s %10.3f %10.3f %10.1f %14.3f\n", e.Size, req, used, med,
-      *std::min_element(e.Ms.begin(), e.Ms.end()), std::pow(e.Size, 3) / (med * 1e-3) / 1e6,
-      Median(e.Ratio));
+    char frac[16] = "-";
+    if (!e.OfCopy.empty())
+    {
+      std::snprintf(frac, sizeof(frac), "%.0f%%", 100.0 * Median(e.OfCopy));
+    }
+    std::printf("%6d %-15s %-12s %10.3f %10.3f %10.1f %14.3f %8.2f %8s\n", e.Size, req, used,
+      med, *std::min_element(e.Ms.begin(), e.Ms.end()), std::pow(e.Size, 3) / (med * 1e-3) / 1e6,
+      Median(e.Ratio), 12.0 * std::pow(e.Size, 3) / (med * 1e-3) / 1e9, frac);
     // Every shape of a size ran the same iterations from the same state.
     const bool firstOfSize = i == 0 || entries[i - 1].Size != e.Size;
     std::vector<float>& f = firstOfSize ? first : other;

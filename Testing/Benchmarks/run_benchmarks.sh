@@ -53,13 +53,15 @@ devargs=()
 if [ -n "$device" ]; then
   devargs=(--device "$device")
 fi
-# Enough iterations per repeat that one repeat is well above the timer and launch noise.
+# Enough iterations per repeat that one repeat is well above the timer, launch and scheduling
+# noise (a 64^3 repeat of 50 fused iterations lasted 9 ms and spread over 1.6x), and a multiple
+# of 6 so that the fused kernel's passes are all full (3 steps, or 2 + 2 at the end).
 iterations_for() {
   case "$1" in
-    64) echo 50 ;;
-    128) echo 20 ;;
+    64) echo 150 ;;
+    128) echo 24 ;;
     256) echo 12 ;;
-    *) echo 3 ;;
+    *) echo 6 ;;
   esac
 }
 load() { cut -d' ' -f1-3 /proc/loadavg; }
