@@ -1082,7 +1082,7 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
       return false;
     }
     const char* names[CGKernelCount] = { "ld_apply", "ld_dot_rows", "ld_reduce_pairs", "ld_cg_xr",
-      "ld_cg_p", "ld_clamp", "ld_dot_box" };
+      "ld_cg_p", "ld_clamp", "ld_dot_box", "ld_apply_vector" };
     for (int i = 0; i < CGKernelCount; ++i)
     {
       if (this->CG[i])
@@ -1169,7 +1169,28 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   const std::size_t rs = this->RealSize;
   const cl_mem dmem = this->DBuffer.Mem, kamem = this->KaBuffer.Mem;
   const cl_int nx = p.Dims[0], ny = p.Dims[1], nz = p.Dims[2];
+  // y = A x: 16-wide (8 in fp64) vectors marching up z where the vector step runs (the same
+  // bits as ld_apply; 2.4x faster at 128^3, RESULTS.md), ld_apply for the diagonal and else.
+  const bool vectorApply = this->UseVector && nx >= this->VectorWidth();
   auto apply = [&](cl_mem in, cl_mem out, cl_int diagonal) {
+    if (vectorApply && !diagonal)
+    {
+      const cl_int kseg = VectorPlanes;
+      const std::size_t chunks = (static_cast<std::size_t>(nx) + this->VectorWidth() - 1) /
+        static_cast<std::size_t>(this->VectorWidth());
+      std::size_t vlocal[3] = { std::min<std::size_t>(chunks, 64), 1, 1 };
+      std::size_t vglobal[3] = { RoundUp(chunks, vlocal[0]), static_cast<std::size_t>(ny),
+        (static_cast<std::size_t>(nz) + VectorPlanes - 1) / VectorPlanes };
+      return this->SetArgs(this->CG[ApplyVector],
+               { { sizeof(cl_mem), &in }, { sizeof(cl_mem), &out },
+                 { sizeof(cl_mem), dmem ? &dmem : nullptr },
+                 { sizeof(cl_mem), kamem ? &kamem : nullptr }, { rs, real[0] }, { rs, real[1] },
+                 { rs, real[2] }, { rs, real[3] }, { rs, real[4] }, { rs, real[5] },
+                 { sizeof(cl_int), &nx }, { sizeof(cl_int), &ny }, { sizeof(cl_int), &nz },
+                 { sizeof(cl_int), &kseg } },
+               "clSetKernelArg(ld_apply_vector)") &&
+        this->Launch(this->CG[ApplyVector], 3, vglobal, vlocal, "ld_apply_vector");
+    }
     std::size_t local[3], global[3];
     LocalSize(p.Dims, local);
     for (int a = 0; a < 3; ++a)

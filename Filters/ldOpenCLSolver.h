@@ -205,6 +205,7 @@ private:
     UpdateP,
     Clamp,
     DotBox,
+    ApplyVector,
     CGKernelCount
   };
   cl_kernel CG[CGKernelCount] = {};

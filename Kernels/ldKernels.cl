@@ -850,6 +850,9 @@ __kernel void ld_apply(__global const real* restrict phi, __global real* restric
   __global real* restrict invdiag, const real d0, const real ka0, const real kalb3, const real cx,
   const real cy, const real cz, const int nx, const int ny, const int nz, const int diagonal)
 {
+  // No contraction into FMAs, here and in ld_apply_vector: then both give the same bits,
+  // whichever the compiler would fuse in its scalar and its vector code.
+#pragma OPENCL FP_CONTRACT OFF
   const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
   if (i >= nx || j >= ny || k >= nz)
   {
@@ -899,6 +902,134 @@ __kernel void ld_apply(__global const real* restrict phi, __global real* restric
   {
     y[p] = decoupled ? (real)0 : (dsum + ka) * pc - acc;
   }
+}
+
+inline realv ld_face_v(realv a, realv b)
+{
+  const realv s = a + b, lo = fmin(a, b), hi = fmax(a, b);
+  return select((realv)0, (real)2 * lo * (hi / s), s > (realv)0);
+}
+// y = A x for conjugate gradients with ld_step_vector's layout: a work-item takes 16 points of
+// a row (8 in fp64) and marches them up kseg planes, carrying the z face of the plane below;
+// the x+ faces are the x- faces shifted one lane. ld_apply's expressions in its order (x-, x+,
+// y-, y+, z-, z+; a missing side adds nothing, or c D in vacuum, here by a per-lane select), so
+// the bits are ld_apply's. Needs nx >= LD_VW; the diagonal stays with ld_apply (once per solve).
+__kernel void ld_apply_vector(__global const real* restrict phi, __global real* restrict y,
+  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+  const real ka0, const real kalb3, const real cx, const real cy, const real cz, const int nx,
+  const int ny, const int nz, const int kseg)
+{
+#pragma OPENCL FP_CONTRACT OFF
+  const int c = get_global_id(0), j = get_global_id(1), s = get_global_id(2);
+  const int k0 = s * kseg;
+  if (c * LD_VW >= nx || j >= ny || k0 >= nz)
+  {
+    return;
+  }
+  const int i0 = min(c * LD_VW, nx - LD_VW), kend = min(k0 + kseg, nz);
+  const long sy = nx, sz = (long)nx * ny;
+  const bool xlo = i0 == 0, xhi = i0 + LD_VW == nx;
+  const intv lane = (intv)(LD_LANES);
+  // Per lane: is the x- (x+) neighbour inside the grid?
+  const intv inm = xlo ? lane != (intv)0 : (intv)(-1);
+  const intv inp = xhi ? lane != (intv)(LD_VW - 1) : (intv)(-1);
+  const realv none = (realv)0;
+#if LD_D_FIELD
+#define LD_AD(q) LD_VLOAD(dfield, q)
+#else
+#define LD_AD(q) ((realv)d0)
+#endif
+  int k = k0;
+  long p = i0 + j * sy + k * sz;
+  realv dc = LD_AD(p);
+  realv fzm = none;
+  if (nz > 1 && k > 0)
+  {
+    fzm = cz * ld_face_v(dc, LD_AD(p - sz));
+  }
+  for (; k < kend; ++k, p += sz)
+  {
+    const realv pc = LD_VLOAD(phi, p);
+    realv dsum = none, acc = none;
+    // x: the neighbours inside the row (a lane at the grid's x face reads itself, unused).
+    const realv dm = xlo ? LD_SHIFTR(dc.s0, dc) : LD_AD(p - 1);
+    const realv xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_VLOAD(phi, p - 1);
+    const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_VLOAD(phi, p + 1);
+    const realv fxm = cx * ld_face_v(dc, dm);
+#if LD_D_FIELD
+    const real dnext = xhi ? LD_LAST(dc) : dfield[p + LD_VW];
+#else
+    const real dnext = d0;
+#endif
+    const realv fxp = LD_SHIFTL(fxm, cx * ld_face(LD_LAST(dc), dnext));
+    const realv wallx = LD_VACUUM ? cx * dc : none;
+    dsum += select(wallx, fxm, inm);
+    acc += select(none, fxm * xm, inm);
+    dsum += select(wallx, fxp, inp);
+    acc += select(none, fxp * xp, inp);
+    if (ny > 1)
+    {
+      if (j > 0)
+      {
+        const realv f = cy * ld_face_v(dc, LD_AD(p - sy));
+        dsum += f;
+        acc += f * LD_VLOAD(phi, p - sy);
+      }
+      else if (LD_VACUUM)
+      {
+        dsum += cy * dc;
+      }
+      if (j < ny - 1)
+      {
+        const realv f = cy * ld_face_v(dc, LD_AD(p + sy));
+        dsum += f;
+        acc += f * LD_VLOAD(phi, p + sy);
+      }
+      else if (LD_VACUUM)
+      {
+        dsum += cy * dc;
+      }
+    }
+    realv dp = dc, fzp = none;
+    if (nz > 1)
+    {
+      if (k > 0)
+      {
+        dsum += fzm;
+        acc += fzm * LD_VLOAD(phi, p - sz);
+      }
+      else if (LD_VACUUM)
+      {
+        dsum += cz * dc;
+      }
+      if (k < nz - 1)
+      {
+        dp = LD_AD(p + sz);
+        fzp = cz * ld_face_v(dc, dp);
+        dsum += fzp;
+        acc += fzp * LD_VLOAD(phi, p + sz);
+      }
+      else if (LD_VACUUM)
+      {
+        dsum += cz * dc;
+      }
+    }
+#if LD_KA_MODE == 1
+    const realv ka = (realv)ka0;
+#elif LD_KA_MODE == 2
+    const realv ka = select((realv)INFINITY, kalb3 / dc, dc > (realv)0);
+#elif LD_KA_MODE == 3
+    const realv ka = LD_VLOAD(kafield, p);
+#else
+    const realv ka = none;
+#endif
+    const realv t = dsum + ka;
+    const intv decoupled = isinf(ka) | (t == none);
+    LD_VSTORE(y, p, select(t * pc - acc, none, decoupled));
+    dc = dp;
+    fzm = fzp;
+  }
+#undef LD_AD
 }
 
 // Row sums over the whole grid, one work-item per (j, k) row: a.b, or (w = 1) r.(invdiag r) and r.r.

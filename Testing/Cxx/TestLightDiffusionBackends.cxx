@@ -236,5 +236,65 @@ int TestLightDiffusionBackends(int, char*[])
       ldtest::Check(changes[0].size() == 34 && changes[0] == changes[1], msg.str(), failures);
     }
   }
+
+  // Conjugate gradients: where the vector step runs, y = A x runs ld_apply_vector (16 or 8
+  // points of a row per work-item, z faces carried, x faces by lane shift); it evaluates
+  // ld_apply's expressions in its order, so the solves must agree bit for bit, iterations and
+  // residual included, for every medium and boundary, in fp32 and fp64.
+  for (const Case& c : cases)
+  {
+    for (ld::Boundary b : { ld::Boundary::Vacuum, ld::Boundary::Reflective })
+    {
+      for (auto precision : { ld::OpenCLSolver::Precision::Single, ld::OpenCLSolver::Precision::Double })
+      {
+        const ld::Problem problem = MakeProblem(c.DField, c.Kind, b, ld::Emission::Continuous);
+        const double dt = 0.95 * problem.StabilityLimit();
+        const std::size_t n = static_cast<std::size_t>(problem.NumberOfPoints());
+        std::vector<float> phi[2];
+        ld::SteadyResult results[2];
+        bool ran = true;
+        for (int v = 0; v < 2 && ran; ++v)
+        {
+          ld::OpenCLSolver cl;
+          cl.SetKernelShape(v ? ld::OpenCLSolver::KernelShape::Vector : ld::OpenCLSolver::KernelShape::Points);
+          if (!cl.Configure("", precision))
+          {
+            ran = false;
+            break;
+          }
+          ld::SteadyOptions options;
+          options.Tolerance = precision == ld::OpenCLSolver::Precision::Single ? 1e-5 : 1e-10;
+          options.MaxIterations = 400;
+          phi[v].resize(n);
+          ran = cl.SetProblem(problem, dt) && cl.SolveSteady(options, results[v]) &&
+            cl.GetFluence(phi[v].data());
+          ldtest::Check(ran, std::string("steady state with the ") + cl.GetStepKernelName() +
+              " kernel ran (" + cl.GetError() + ")", failures);
+        }
+        if (!ran)
+        {
+          continue;
+        }
+        std::size_t differ = 0;
+        double maxPhi = 0.0;
+        for (std::size_t q = 0; q < n; ++q)
+        {
+          differ += phi[0][q] != phi[1][q] ? 1 : 0;
+          maxPhi = std::max(maxPhi, static_cast<double>(phi[0][q]));
+        }
+        std::ostringstream msg;
+        msg << "steady state, D " << (c.DField ? "field" : "const") << ", Ka mode "
+            << static_cast<int>(c.Kind) << ", " << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective")
+            << ", " << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64")
+            << ": vector operator bit-identical to the point operator (" << differ
+            << " points differ; " << results[0].Iterations << " and " << results[1].Iterations
+            << " iterations, residual " << results[1].RelativeResidual << ")";
+        ldtest::Check(differ == 0 && maxPhi > 0.0 && results[0].Converged &&
+            results[0].Iterations == results[1].Iterations &&
+            results[0].RelativeResidual == results[1].RelativeResidual,
+          msg.str(), failures);
+      }
+    }
+  }
   return failures == 0 ? 0 : 1;
 }
