@@ -29,6 +29,7 @@
 // --dump-fluence writes the single-precision fluence of the first size after K iterations
 // from tau = 0 (raw float32, x fastest), so that peers.py --check-fluence can compare its numpy
 // FTCS of the same discretisation with it.
+#include "ldBenchmarkArgs.h"
 #include "ldBenchmarkBandwidth.h"
 #include "ldOpenCLContext.h"
 #include "ldOpenCLSolver.h"
@@ -134,13 +135,7 @@ int main(int argc, char* argv[])
     const char* next = a + 1 < argc ? argv[a + 1] : "";
     if (arg == "--sizes")
     {
-      sizes.clear();
-      std::stringstream ss(next);
-      std::string item;
-      while (std::getline(ss, item, ','))
-      {
-        sizes.push_back(std::atoi(item.c_str()));
-      }
+      sizes = ldbench::ParseIntList(next);
       ++a;
     }
     else if (arg == "--iterations")

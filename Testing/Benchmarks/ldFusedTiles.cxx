@@ -23,6 +23,7 @@
 // from the step says little.
 // --iterations is for the smallest size; larger sizes run fewer, for about the same time (at
 // least 12).
+#include "ldBenchmarkArgs.h"
 #include "ldBenchmarkBandwidth.h"
 #include "ldOpenCLSolver.h"
 
@@ -98,13 +99,7 @@ int main(int argc, char* argv[])
     const char* next = a + 1 < argc ? argv[a + 1] : "";
     if (arg == "--sizes")
     {
-      sizes.clear();
-      std::stringstream list(next);
-      std::string item;
-      while (std::getline(list, item, ','))
-      {
-        sizes.push_back(std::atoi(item.c_str()));
-      }
+      sizes = ldbench::ParseIntList(next);
       ++a;
     }
     else if (arg == "--iterations")
