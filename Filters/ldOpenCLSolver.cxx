@@ -862,16 +862,24 @@ bool OpenCLSolver::LaunchVector(const int o[3], const int b[3])
 {
   cl_kernel k = this->VectorKernel;
   const cl_int err = SetBoxArgs(k, o, b);
+  std::size_t global[3], local[3];
+  this->VectorRange(b, global, local);
+  return this->Check(err, "clSetKernelArg(ld_step_vector)") &&
+    this->Launch(k, 3, global, local, "ld_step_vector");
+}
+
+void OpenCLSolver::VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const
+{
   // One work-item per chunk of VectorWidth() points of a row and per VectorPlanes planes; a
   // work-group is (up to 64 chunks of) one row, so the rows next to it in y are still in L1
   // when the next work-group of the same thread reads them (RESULTS.md, "Vector kernel").
   const std::size_t chunks = (static_cast<std::size_t>(b[0]) + this->VectorWidth() - 1) /
     static_cast<std::size_t>(this->VectorWidth());
-  std::size_t local[3] = { std::min<std::size_t>(chunks, 64), 1, 1 };
-  std::size_t global[3] = { RoundUp(chunks, local[0]), static_cast<std::size_t>(b[1]),
-    (static_cast<std::size_t>(b[2]) + VectorPlanes - 1) / VectorPlanes };
-  return this->Check(err, "clSetKernelArg(ld_step_vector)") &&
-    this->Launch(k, 3, global, local, "ld_step_vector");
+  local[0] = std::min<std::size_t>(chunks, 64);
+  local[1] = local[2] = 1;
+  global[0] = RoundUp(chunks, local[0]);
+  global[1] = static_cast<std::size_t>(b[1]);
+  global[2] = (static_cast<std::size_t>(b[2]) + VectorPlanes - 1) / VectorPlanes;
 }
 
 bool OpenCLSolver::LaunchFused(cl_mem in, cl_mem out, int steps)
@@ -1176,11 +1184,8 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
     if (vectorApply && !diagonal)
     {
       const cl_int kseg = VectorPlanes;
-      const std::size_t chunks = (static_cast<std::size_t>(nx) + this->VectorWidth() - 1) /
-        static_cast<std::size_t>(this->VectorWidth());
-      std::size_t vlocal[3] = { std::min<std::size_t>(chunks, 64), 1, 1 };
-      std::size_t vglobal[3] = { RoundUp(chunks, vlocal[0]), static_cast<std::size_t>(ny),
-        (static_cast<std::size_t>(nz) + VectorPlanes - 1) / VectorPlanes };
+      std::size_t vglobal[3], vlocal[3];
+      this->VectorRange(p.Dims, vglobal, vlocal);
       return this->SetArgs(this->CG[ApplyVector],
                { { sizeof(cl_mem), &in }, { sizeof(cl_mem), &out },
                  { sizeof(cl_mem), dmem ? &dmem : nullptr },

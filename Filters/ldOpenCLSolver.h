@@ -172,6 +172,8 @@ private:
   static constexpr int VectorPlanes = 4;
   int VectorWidth() const { return this->Real == Precision::Double ? 8 : 16; }
   bool LaunchVector(const int o[3], const int b[3]);
+  /// The NDRange of the vector kernels (ld_step_vector, ld_apply_vector) over a box of b points.
+  void VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const;
   /// ld_step_fused: up to FusedSteps steps over the whole grid per launch, in tiles of FusedRows
   /// x FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
   cl_kernel FusedKernel = nullptr;

@@ -934,25 +934,20 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
   const intv inm = xlo ? lane != (intv)0 : (intv)(-1);
   const intv inp = xhi ? lane != (intv)(LD_VW - 1) : (intv)(-1);
   const realv none = (realv)0;
-#if LD_D_FIELD
-#define LD_AD(q) LD_VLOAD(dfield, q)
-#else
-#define LD_AD(q) ((realv)d0)
-#endif
   int k = k0;
   long p = i0 + j * sy + k * sz;
-  realv dc = LD_AD(p);
+  realv dc = LD_DV(p);
   realv fzm = none;
   if (nz > 1 && k > 0)
   {
-    fzm = cz * ld_face_v(dc, LD_AD(p - sz));
+    fzm = cz * ld_face_v(dc, LD_DV(p - sz));
   }
   for (; k < kend; ++k, p += sz)
   {
     const realv pc = LD_VLOAD(phi, p);
     realv dsum = none, acc = none;
     // x: the neighbours inside the row (a lane at the grid's x face reads itself, unused).
-    const realv dm = xlo ? LD_SHIFTR(dc.s0, dc) : LD_AD(p - 1);
+    const realv dm = xlo ? LD_SHIFTR(dc.s0, dc) : LD_DV(p - 1);
     const realv xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_VLOAD(phi, p - 1);
     const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_VLOAD(phi, p + 1);
     const realv fxm = cx * ld_face_v(dc, dm);
@@ -971,7 +966,7 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
     {
       if (j > 0)
       {
-        const realv f = cy * ld_face_v(dc, LD_AD(p - sy));
+        const realv f = cy * ld_face_v(dc, LD_DV(p - sy));
         dsum += f;
         acc += f * LD_VLOAD(phi, p - sy);
       }
@@ -981,7 +976,7 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
       }
       if (j < ny - 1)
       {
-        const realv f = cy * ld_face_v(dc, LD_AD(p + sy));
+        const realv f = cy * ld_face_v(dc, LD_DV(p + sy));
         dsum += f;
         acc += f * LD_VLOAD(phi, p + sy);
       }
@@ -1004,7 +999,7 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
       }
       if (k < nz - 1)
       {
-        dp = LD_AD(p + sz);
+        dp = LD_DV(p + sz);
         fzp = cz * ld_face_v(dc, dp);
         dsum += fzp;
         acc += fzp * LD_VLOAD(phi, p + sz);
@@ -1029,7 +1024,6 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
     dc = dp;
     fzm = fzp;
   }
-#undef LD_AD
 }
 
 // Row sums over the whole grid, one work-item per (j, k) row: a.b, or (w = 1) r.(invdiag r) and r.r.
