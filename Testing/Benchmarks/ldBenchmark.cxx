@@ -29,7 +29,7 @@
 // --dump-fluence writes the single-precision fluence of the first size after K iterations
 // from tau = 0 (raw float32, x fastest), so that peers.py --check-fluence can compare its numpy
 // FTCS of the same discretisation with it.
-#include "ldBenchmarkArgs.h"
+#include "ldBenchmarkCommon.h"
 #include "ldBenchmarkBandwidth.h"
 #include "ldOpenCLContext.h"
 #include "ldOpenCLSolver.h"
@@ -54,30 +54,6 @@ using ldbench::Summarise;
 
 namespace
 {
-ld::Problem MakeProblem(int n, bool field, bool uniformStart)
-{
-  ld::Problem p;
-  p.Dims[0] = p.Dims[1] = p.Dims[2] = n;
-  p.Spacing[0] = p.Spacing[1] = p.Spacing[2] = 1.0;
-  p.DConstant = 0.6;
-  if (field)
-  {
-    p.DField.resize(static_cast<std::size_t>(p.NumberOfPoints()));
-  }
-  for (std::size_t i = 0; i < p.DField.size(); ++i)
-  {
-    p.DField[i] = static_cast<float>(0.6 + 0.3 * std::sin(0.01 * static_cast<double>(i)));
-  }
-  p.AbsorptionKind = ld::Absorption::Constant;
-  p.KaConstant = 1e-3;
-  const std::int64_t c = n / 2;
-  p.Sources.push_back({ c + n * (c + static_cast<std::int64_t>(n) * c), 1.0 });
-  if (uniformStart)
-  {
-    p.InitialFluence.assign(static_cast<std::size_t>(p.NumberOfPoints()), 1.0f);
-  }
-  return p;
-}
 
 // --cpu-time: time as the CPU time of the whole process (all PoCL threads) instead of the wall
 // clock. On a machine shared with other jobs, a thread that waits for a core then costs
@@ -380,7 +356,7 @@ int main(int argc, char* argv[])
     "moved", "GB/s", "%copy");
   for (int n : sizes)
   {
-    const ld::Problem problem = MakeProblem(n, field, uniformStart);
+    const ld::Problem problem = ldbench::MakeProblem(n, field, uniformStart);
     const double dt = 0.9 * problem.StabilityLimit();
     const double points = static_cast<double>(problem.NumberOfPoints());
     auto report = [&](ld::Solver& solver, const char* precision, const char* label,
@@ -489,7 +465,7 @@ int main(int argc, char* argv[])
   if (!dump.empty())
   {
     const int n = sizes.front();
-    const ld::Problem problem = MakeProblem(n, field, false);
+    const ld::Problem problem = ldbench::MakeProblem(n, field, false);
     ld::OpenCLSolver cl;
     cl.SetKernelShape(ld::OpenCLSolver::KernelShape::Points);
     std::vector<float> phi(static_cast<std::size_t>(problem.NumberOfPoints()));

@@ -23,7 +23,7 @@
 // from the step says little.
 // --iterations is for the smallest size; larger sizes run fewer, for about the same time (at
 // least 12).
-#include "ldBenchmarkArgs.h"
+#include "ldBenchmarkCommon.h"
 #include "ldBenchmarkBandwidth.h"
 #include "ldOpenCLSolver.h"
 
@@ -41,23 +41,6 @@
 
 namespace
 {
-ld::Problem MakeProblem(int n)
-{
-  ld::Problem p;
-  p.Dims[0] = p.Dims[1] = p.Dims[2] = n;
-  p.Spacing[0] = p.Spacing[1] = p.Spacing[2] = 1.0;
-  p.DConstant = 0.6;
-  p.DField.resize(static_cast<std::size_t>(p.NumberOfPoints()));
-  for (std::size_t i = 0; i < p.DField.size(); ++i)
-  {
-    p.DField[i] = static_cast<float>(0.6 + 0.3 * std::sin(0.01 * static_cast<double>(i)));
-  }
-  p.AbsorptionKind = ld::Absorption::Constant;
-  p.KaConstant = 1e-3;
-  const std::int64_t c = n / 2;
-  p.Sources.push_back({ c + n * (c + static_cast<std::int64_t>(n) * c), 1.0 });
-  return p;
-}
 
 using ldbench::Median;
 
@@ -157,7 +140,7 @@ int main(int argc, char* argv[])
   std::vector<ld::Problem> problems;
   for (int n : sizes)
   {
-    problems.push_back(MakeProblem(n));
+    problems.push_back(ldbench::MakeProblem(n, true, false));
     const ld::Problem& problem = problems.back();
     const double dt = 0.9 * problem.StabilityLimit();
     for (const auto& t : shapes)
