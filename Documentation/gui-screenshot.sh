@@ -7,7 +7,7 @@ root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 command -v xwd >/dev/null && command -v convert >/dev/null && convert -version >/dev/null 2>&1 ||
   DEBIAN_FRONTEND=noninteractive apt-get install -y -q x11-apps imagemagick
 display=:77
-Xvfb $display -screen 0 1400x1000x24 >/dev/null 2>&1 &
+Xvfb $display -screen 0 1400x1000x24 -noreset >/dev/null 2>&1 &
 xvfb=$!
 trap 'kill $pv $xvfb 2>/dev/null || true' EXIT
 sleep 2

@@ -5,7 +5,7 @@
 #   Documentation/tuning-overconstrained.png  too much: strong absorption in the airway itself
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-run() { xvfb-run -a -s "-screen 0 1024x768x24" pvpython "$root/Examples/main_job.py" "$@"; }
+run() { bash "$root/scripts/xvfb.sh" pvpython "$root/Examples/main_job.py" "$@"; }
 run --output "$root/Documentation/main-job.png"
 run --kappa 400 --ka-tissue 1e-4 --title "overflow: kappa 400, no tissue absorption" \
   --output "$root/Documentation/tuning-overflow.png"

@@ -128,9 +128,19 @@ foreach (verification_case IN ITEMS eigenmode eigenmode-continuum point-source p
     LABELS "verification" TIMEOUT 1200)
 endforeach ()
 
+# The display the rendering tests share must keep every connection (scripts/xvfb.sh starts
+# Xvfb with -noreset): without it they aborted at random with "bad X server connection".
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if (Python3_Interpreter_FOUND)
+  add_test(NAME Harness.XServerConnections
+    COMMAND "${Python3_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestXServerConnections.py")
+  set_tests_properties(Harness.XServerConnections PROPERTIES LABELS "rendering;reliability"
+    TIMEOUT 120)
+endif ()
+
 # Regression-image tests (label rendering): VTK rendering of the filter's output, compared
 # with committed baselines in Testing/Data/Baseline. They need a display: the test command
-# runs ctest under xvfb-run.
+# runs ctest under scripts/xvfb.sh.
 set(lightdiffusion_rendering_tests
   TestLightDiffusionIsosurface.cxx
   TestLightDiffusionSliceGlyphs.cxx

@@ -5,5 +5,5 @@ set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bash "$root/scripts/install-deps.sh"
 bash "$root/scripts/build.sh"
-xvfb-run -a -s "-screen 0 1024x768x24" pvpython "$root/Examples/main_job.py" \
+bash "$root/scripts/xvfb.sh" pvpython "$root/Examples/main_job.py" \
   --output "$root/out/main-job.png"
