@@ -289,6 +289,16 @@ __kernel void ld_step_interior(__global const store* restrict phi, __global stor
 #endif
 #define LD_VLOAD(b, i) LD_VCAT(vload, LD_VW)(0, (b) + (i))
 #define LD_VSTORE(b, i, v) LD_VCAT(vstore, LD_VW)((v), 0, (b) + (i))
+// The same for the per-point (`store`) buffers: in half storage vload_halfn / vstore_halfn_rte
+// convert a whole chunk (one instruction each on F16C CPUs), as LD_LD / LD_ST do per point, so
+// the vector step computes ld_step's bits in half as in single precision.
+#if LD_HALF
+#define LD_SVLOAD(b, i) LD_VCAT(vload_half, LD_VW)(0, (b) + (i))
+#define LD_SVSTORE(b, i, v) LD_VCAT(LD_VCAT(vstore_half, LD_VW), _rte)((v), 0, (b) + (i))
+#else
+#define LD_SVLOAD(b, i) LD_VLOAD(b, i)
+#define LD_SVSTORE(b, i, v) LD_VSTORE(b, i, v)
+#endif
 // Unaligned vector loads and stores as single instructions: PoCL splits vstore16 into pieces.
 // The fused kernel uses these (its inner loops lost a third of their instructions); in
 // ld_step_vector they were 13 % slower at 128^3 (RESULTS.md), so it keeps vloadn/vstoren.
@@ -325,7 +335,7 @@ inline realv ld_face_half_v(realv a, realv b)
   return lo * (hi / fmax(s, (realv)FLT_MIN));
 }
 #if LD_D_FIELD
-#define LD_DV(i) LD_VLOAD(dfield, i)
+#define LD_DV(i) LD_SVLOAD(dfield, i)
 #define LD_FACEV(dc, d) ld_face_half_v(dc, d)
 #else
 #define LD_DV(i) ((realv)d0)
@@ -371,10 +381,11 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
 #if LD_D_FIELD
 #define LD_X_FACES_INNER(LOAD, fxm, fxp)                                                           \
   fxm = ld_face_half_v(dc, LOAD(dfield, p - 1));                                                   \
-  fxp = LD_SHIFTL(fxm, ld_face_half(dfield[p + LD_VW - 1], dfield[p + LD_VW]))
+  fxp = LD_SHIFTL(fxm, ld_face_half(LD_LD(dfield, p + LD_VW - 1), LD_LD(dfield, p + LD_VW)))
 #define LD_X_FACES_EDGE(LOAD, fxm, fxp)                                                            \
   fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LOAD(dfield, p - 1));                      \
-  fxp = LD_SHIFTL(fxm, xhi ? LD_LAST(dc) : ld_face_half(dfield[p + LD_VW - 1], dfield[p + LD_VW]))
+  fxp = LD_SHIFTL(                                                                                 \
+    fxm, xhi ? LD_LAST(dc) : ld_face_half(LD_LD(dfield, p + LD_VW - 1), LD_LD(dfield, p + LD_VW)))
 #else
 #define LD_X_FACES_INNER(LOAD, fxm, fxp) fxm = fxp = (realv)d0
 #define LD_X_FACES_EDGE(LOAD, fxm, fxp) fxm = fxp = (realv)d0
@@ -393,8 +404,8 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
     LD_X_FACES_EDGE(LOAD, fxm, fxp);                                                               \
   }
 
-__kernel void ld_step_vector(__global const real* restrict phi, __global real* restrict out,
-  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+__kernel void ld_step_vector(__global const store* restrict phi, __global store* restrict out,
+  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
   const int nx, const int ny, const int nz, const int ox, const int oy, const int oz,
   const int bx, const int by, const int bz, const int kseg)
@@ -413,12 +424,12 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
   const realv wallxy = ld_wall_xy(xlo, xhi, ylo, yhi, cx, cy);
   int k = k0 + oz;
   long p = i0 + j * sy + k * sz;
-  realv pc = LD_VLOAD(phi, p);
+  realv pc = LD_SVLOAD(phi, p);
   realv dc = LD_DV(p);
   realv pm = pc, fzm = dc;
   if (k > 0)
   {
-    pm = LD_VLOAD(phi, p - sz);
+    pm = LD_SVLOAD(phi, p - sz);
     fzm = LD_FACEV(dc, LD_DV(p - sz));
   }
   for (; k < kend; ++k, p += sz)
@@ -426,20 +437,20 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
     realv pp = pc, dp = dc, fzp = dc;
     if (k < nz - 1)
     {
-      pp = LD_VLOAD(phi, p + sz);
+      pp = LD_SVLOAD(phi, p + sz);
       dp = LD_DV(p + sz);
       fzp = LD_FACEV(dc, dp);
     }
     realv xm, xp, fxm, fxp;
-    LD_X_NEIGHBOURS(LD_VLOAD, xm, xp, fxm, fxp)
-    const realv ym = ylo ? pc : LD_VLOAD(phi, p - sy), yp = yhi ? pc : LD_VLOAD(phi, p + sy);
+    LD_X_NEIGHBOURS(LD_SVLOAD, xm, xp, fxm, fxp)
+    const realv ym = ylo ? pc : LD_SVLOAD(phi, p - sy), yp = yhi ? pc : LD_SVLOAD(phi, p + sy);
     const realv fym = ylo ? dc : LD_FACEV(dc, LD_DV(p - sy));
     const realv fyp = yhi ? dc : LD_FACEV(dc, LD_DV(p + sy));
     const real wallz = (k == 0 ? cz : (real)0) + (k == nz - 1 ? cz : (real)0);
     realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy,
       cz, wallxy, wallz, xlo || xhi || ylo || yhi || wallz != (real)0);
-    LD_ABSORB(v, dc, LD_VLOAD(kafield, p));
-    LD_VSTORE(out, p, fmax(v, (realv)0));
+    LD_ABSORB(v, dc, LD_SVLOAD(kafield, p));
+    LD_SVSTORE(out, p, fmax(v, (realv)0));
     pm = pc;
     pc = pp;
     dc = dp;
@@ -447,6 +458,9 @@ __kernel void ld_step_vector(__global const real* restrict phi, __global real* r
   }
 }
 
+// Not in half storage: the ring holds real values and the kernel loads real vectors directly;
+// half runs ld_step_vector (the host never asks for this kernel then).
+#if !LD_HALF
 // K steps per pass through the cache (temporal blocking), for CPUs, over the whole grid:
 // out = step^K(phi), with the continuous sources added after each step (as ld_add_sources does
 // after a single step, so no launch of it follows). One work-item (a work-group of one) takes a
@@ -727,6 +741,7 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
     }
   }
 }
+#endif // !LD_HALF
 
 // Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the host).
 __kernel void ld_add_sources(__global store* restrict out, __global const long* restrict idx,
@@ -915,7 +930,7 @@ inline realv ld_face_v(realv a, realv b)
 // y-, y+, z-, z+; a missing side adds nothing, or c D in vacuum, here by a per-lane select), so
 // the bits are ld_apply's. Needs nx >= LD_VW; the diagonal stays with ld_apply (once per solve).
 __kernel void ld_apply_vector(__global const real* restrict phi, __global real* restrict y,
-  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real ka0, const real kalb3, const real cx, const real cy, const real cz, const int nx,
   const int ny, const int nz, const int kseg)
 {
@@ -952,7 +967,7 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
     const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_VLOAD(phi, p + 1);
     const realv fxm = cx * ld_face_v(dc, dm);
 #if LD_D_FIELD
-    const real dnext = xhi ? LD_LAST(dc) : dfield[p + LD_VW];
+    const real dnext = xhi ? LD_LAST(dc) : LD_LD(dfield, p + LD_VW);
 #else
     const real dnext = d0;
 #endif
@@ -1014,7 +1029,7 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
 #elif LD_KA_MODE == 2
     const realv ka = select((realv)INFINITY, kalb3 / dc, dc > (realv)0);
 #elif LD_KA_MODE == 3
-    const realv ka = LD_VLOAD(kafield, p);
+    const realv ka = LD_SVLOAD(kafield, p);
 #else
     const realv ka = none;
 #endif

@@ -195,6 +195,53 @@ int TestLightDiffusionBackends(int, char*[])
               failures);
           }
         }
+        // Half storage: the vector step (vload_half16 / vstore_half16_rte) must give the point
+        // kernel's bits; fused and automatic run it too (the fused kernel is not built in half).
+        std::vector<float> halfPoints;
+        for (auto shape : { ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Vector,
+               ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Automatic })
+        {
+          ld::OpenCLSolver cl;
+          cl.SetKernelShape(shape);
+          if (!cl.Configure("", ld::OpenCLSolver::Precision::Half))
+          {
+            std::printf("note: %s\n", cl.GetError().c_str());
+            continue;
+          }
+          std::vector<float> phi(n);
+          const bool ran =
+            cl.SetProblem(problem, dt) && cl.Advance(options, result) && cl.GetFluence(phi.data());
+          const std::string name = cl.GetStepKernelName();
+          std::ostringstream what;
+          what << "D " << (c.DField ? "field" : "const") << ", Ka mode "
+               << static_cast<int>(c.Kind) << ", "
+               << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective") << ", "
+               << (e == ld::Emission::Continuous ? "continuous" : "impulse") << ", half, " << name
+               << " kernel";
+          if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
+          {
+            continue;
+          }
+          // Half's 11-bit significand against the fp32 reference (TestLightDiffusionHalf
+          // checks the filter's half results in detail).
+          const double ePhi = ldtest::RelativeL2(phi, refPhi);
+          ldtest::Check(ePhi < 2e-2,
+            what.str() + ": rel. L2 fluence " + std::to_string(ePhi) + " against fp32", failures);
+          if (shape == ld::OpenCLSolver::KernelShape::Points)
+          {
+            halfPoints = phi;
+            ldtest::Check(name == "points", what.str() + ": points asked, points ran", failures);
+            continue;
+          }
+          std::size_t differ = 0;
+          for (std::size_t q = 0; q < n; ++q)
+          {
+            differ += phi[q] != halfPoints[q] ? 1 : 0;
+          }
+          ldtest::Check(differ == 0 && name == "vector",
+            what.str() + ": bit-identical to points (" + std::to_string(differ) + " points differ)",
+            failures);
+        }
       }
     }
   }
