@@ -364,10 +364,6 @@ bool OpenCLSolver::Initialize()
         clReleaseKernel(*kernels[i]);
         *kernels[i] = nullptr;
       }
-      if (kernels[i] == &this->FusedKernel && this->Real == Precision::Half)
-      {
-        continue; // not compiled in half storage (see ld_step_fused)
-      }
       cl_int err = CL_SUCCESS;
       *kernels[i] = clCreateKernel(program, names[i], &err);
       if (err != CL_SUCCESS)
@@ -507,10 +503,10 @@ bool OpenCLSolver::Initialize()
   }
   // Measured on PoCL (Testing/Benchmarks/RESULTS.md): fused (vector steps, several per pass)
   // is the fastest in single and double precision on CPUs, so it is their default; split is
-  // the GPUs'; points and rows stay selectable for benchmarks. Half storage runs vector for
-  // fused (the fused kernel's ring and loads are real) and points for split: PoCL does not
-  // vectorise the interior kernel's 16-wide vload_half work-groups (5.5x slower than points at
-  // 128^3), while the vector kernel's explicit vload_half16 is one conversion per chunk.
+  // the GPUs'; points and rows stay selectable for benchmarks. Half storage runs vector and
+  // fused too (explicit vload_half16, one conversion per chunk), but points for split: PoCL
+  // does not vectorise the interior kernel's 16-wide vload_half work-groups (5.5x slower than
+  // points at 128^3).
   this->UseRows = this->KernelChoice == KernelShape::Rows;
   // Split also needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit the
   // 2 MiB L2 of the machine measured: at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows
@@ -571,7 +567,7 @@ void OpenCLSolver::ChooseFusedTile()
   const Problem& p = this->GetProblem();
   const int* n = p.Dims;
   const OpenCLDeviceInfo& dev = this->CL->GetDevice();
-  this->UseFused = this->UseVector && this->Real != Precision::Half && n[0] >= this->VectorWidth() &&
+  this->UseFused = this->UseVector && n[0] >= this->VectorWidth() &&
     (this->KernelChoice == KernelShape::Fused ||
       (this->KernelChoice == KernelShape::Automatic && !dev.IsGPU));
   if (!this->UseFused)
@@ -654,10 +650,6 @@ bool OpenCLSolver::SetCommonKernels()
   for (cl_kernel k :
     { this->StepKernel, this->RowKernel, this->InteriorKernel, this->VectorKernel, this->FusedKernel })
   {
-    if (!k)
-    {
-      continue; // the fused kernel in half storage
-    }
     err |= clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
     err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
     for (int i = 0; i < 7; ++i)

@@ -289,12 +289,43 @@ __kernel void ld_step_interior(__global const store* restrict phi, __global stor
 #endif
 #define LD_VLOAD(b, i) LD_VCAT(vload, LD_VW)(0, (b) + (i))
 #define LD_VSTORE(b, i, v) LD_VCAT(vstore, LD_VW)((v), 0, (b) + (i))
-// The same for the per-point (`store`) buffers: in half storage vload_halfn / vstore_halfn_rte
-// convert a whole chunk (one instruction each on F16C CPUs), as LD_LD / LD_ST do per point, so
-// the vector step computes ld_step's bits in half as in single precision.
+// The same for the per-point (`store`) buffers. In half storage a chunk converts as a whole
+// (one instruction each way on F16C CPUs), as LD_LD / LD_ST do per point, so the vector steps
+// compute ld_step's bits in half as in single precision. The spec asks vload_halfn and
+// vstore_halfn for 2-byte alignment only, but PoCL 3.1 loads and stores 8 halves at a time
+// with 16-byte alignment assumed (its kernel library: `load <8 x half>, align 16`), and a
+// chunk at a neighbour's offset is never so aligned: the fused kernel faulted on a vmovdqa at
+// nx = 37. So the bits move through an aligned private copy with 2-byte-aligned loads and
+// stores (the copy folds away: the conversion reads and writes memory directly).
 #if LD_HALF
-#define LD_SVLOAD(b, i) LD_VCAT(vload_half, LD_VW)(0, (b) + (i))
-#define LD_SVSTORE(b, i, v) LD_VCAT(LD_VCAT(vstore_half, LD_VW), _rte)((v), 0, (b) + (i))
+#define ushortv LD_VCAT(ushort, LD_VW)
+typedef ushortv __attribute__((aligned(2))) ushortv_u;
+inline realv ld_vload_half(__global const half* restrict a)
+{
+  __private ushortv bits = *(__global const ushortv_u*)a;
+  return LD_VCAT(vload_half, LD_VW)(0, (__private const half*)&bits);
+}
+inline void ld_vstore_half(const realv v, __global half* restrict a)
+{
+  __private ushortv bits;
+  LD_VCAT(LD_VCAT(vstore_half, LD_VW), _rte)(v, 0, (__private half*)&bits);
+  *(__global ushortv_u*)a = bits;
+}
+// v rounded to half (to nearest even) and back: the value a half store and load would give.
+inline realv ld_round_half_v(const realv v)
+{
+  __private ushortv bits;
+  LD_VCAT(LD_VCAT(vstore_half, LD_VW), _rte)(v, 0, (__private half*)&bits);
+  return LD_VCAT(vload_half, LD_VW)(0, (__private const half*)&bits);
+}
+inline real ld_round_half(const real v)
+{
+  __private ushort bits;
+  vstore_half_rte(v, 0, (__private half*)&bits);
+  return vload_half(0, (__private const half*)&bits);
+}
+#define LD_SVLOAD(b, i) ld_vload_half((b) + (i))
+#define LD_SVSTORE(b, i, v) ld_vstore_half((v), (b) + (i))
 #else
 #define LD_SVLOAD(b, i) LD_VLOAD(b, i)
 #define LD_SVSTORE(b, i, v) LD_VSTORE(b, i, v)
@@ -458,9 +489,6 @@ __kernel void ld_step_vector(__global const store* restrict phi, __global store*
   }
 }
 
-// Not in half storage: the ring holds real values and the kernel loads real vectors directly;
-// half runs ld_step_vector (the host never asks for this kernel then).
-#if !LD_HALF
 // K steps per pass through the cache (temporal blocking), for CPUs, over the whole grid:
 // out = step^K(phi), with the continuous sources added after each step (as ld_add_sources does
 // after a single step, so no launch of it follows). One work-item (a work-group of one) takes a
@@ -470,7 +498,8 @@ __kernel void ld_step_vector(__global const store* restrict phi, __global store*
 // local memory (step K writes out). So phi and D stream from memory once for K steps, and the
 // first step's faces (the divisions) are stored in the ring and read again by the later steps:
 // D does not change between them. Each step is ld_step_vector's arithmetic (ld_update_v, the
-// same faces), so K steps here give the same bits as K launches of it.
+// same faces), so K steps here give the same bits as K launches of it (in half storage too:
+// the ring keeps each step's values rounded to half, see LD_RING).
 //
 // The ring, in planes of the grown tile ((rows + 2 (K - 1) + 1) x nx values; the extra row is
 // the y- face of the row above): the fluence of steps 1 .. K - 1 (3 planes each) and, with a D
@@ -492,11 +521,29 @@ __kernel void ld_step_vector(__global const store* restrict phi, __global store*
 #else
 #define LD_PREFETCH(a)
 #endif
+// Global vectors of the per-point buffers (LD_FGL, LD_FGLI, LD_FGS) and the values that the
+// ring keeps between steps (LD_RING: a chunk, LD_RING1: one value). In single and double the
+// loads and stores are single unaligned instructions (LD_GL, LD_GS) and the ring holds the
+// values as computed. In half storage the loads and stores convert (ld_vload_half,
+// ld_vstore_half), and the ring holds each step's values rounded to half, as
+// ld_step_vector would store and reload them, so that K fused steps keep K launches' bits.
+#if LD_HALF
+#define LD_FGL(a) ld_vload_half(a)
+#define LD_FGS(a, v) ld_vstore_half((v), (a))
+#define LD_RING(v) ld_round_half_v(v)
+#define LD_RING1(v) ld_round_half(v)
+#else
+#define LD_FGL(a) LD_GL(a)
+#define LD_FGS(a, v) LD_GS(a, v)
+#define LD_RING(v) (v)
+#define LD_RING1(v) (v)
+#endif
+#define LD_FGLI(b, i) LD_FGL((b) + (i))
 // The absorption and the clamp of a new value v at point p (Ka field read in that mode only).
-inline realv ld_finish_v(realv v, const realv dc, __global const real* restrict kafield,
+inline realv ld_finish_v(realv v, const realv dc, __global const store* restrict kafield,
   const long p, const real kinv, const real kalb, const real dt)
 {
-  LD_ABSORB(v, dc, LD_GL(kafield + p));
+  LD_ABSORB(v, dc, LD_FGL(kafield + p));
   return fmax(v, (realv)0);
 }
 // The fused chunk functions' common end: the new value from the names both define.
@@ -508,29 +555,29 @@ inline realv ld_finish_v(realv v, const realv dc, __global const real* restrict 
 // The first step on the chunk at point p of phi (offsets to its y and z neighbours: 0 where
 // missing). Stores its faces in the ring: FX (x-), FY + nx (the y- face of the row above) and
 // FZp (the z- face of the plane above); reads FY and FZm (its own y- and z- faces).
-inline realv ld_first_chunk(__global const real* restrict phi, __global const real* restrict dfield,
-  __global const real* restrict kafield, const long p, const long oym, const long oyp,
+inline realv ld_first_chunk(__global const store* restrict phi, __global const store* restrict dfield,
+  __global const store* restrict kafield, const long p, const long oym, const long oyp,
   const long ozm, const long ozp, __local real* restrict FX, __local real* restrict FY,
   __local real* restrict FZm, __local real* restrict FZp, const int nx, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
   const realv wallxy, const real wallz, const bool walls, const bool xlo, const bool xhi)
 {
-  __global const real* c = phi + p;
+  __global const store* c = phi + p;
   LD_PREFETCH(c + ozp + 4 * nx);
-  const realv pc = LD_GL(c);
-  const realv pm = LD_GL(c + ozm), pp = LD_GL(c + ozp), ym = LD_GL(c + oym), yp = LD_GL(c + oyp);
+  const realv pc = LD_FGL(c);
+  const realv pm = LD_FGL(c + ozm), pp = LD_FGL(c + ozp), ym = LD_FGL(c + oym), yp = LD_FGL(c + oyp);
 #if LD_D_FIELD
-  __global const real* d = dfield + p;
+  __global const store* d = dfield + p;
   LD_PREFETCH(d + ozp + 4 * nx);
-  const realv dc = LD_GL(d);
+  const realv dc = LD_FGL(d);
 #else
   const realv dc = (realv)d0;
 #endif
   realv xm, xp, fxm, fxp;
-  LD_X_NEIGHBOURS(LD_GLI, xm, xp, fxm, fxp)
+  LD_X_NEIGHBOURS(LD_FGLI, xm, xp, fxm, fxp)
 #if LD_D_FIELD
   const realv fym = LD_LL(FY), fzm = LD_LL(FZm);
-  const realv fyp = ld_face_half_v(dc, LD_GL(d + oyp)), fzp = ld_face_half_v(dc, LD_GL(d + ozp));
+  const realv fyp = ld_face_half_v(dc, LD_FGL(d + oyp)), fzp = ld_face_half_v(dc, LD_FGL(d + ozp));
   LD_LS(FX, fxm);
   LD_LS(FY + nx, fyp);
   LD_LS(FZp, fzp);
@@ -546,8 +593,8 @@ inline realv ld_first_chunk(__global const real* restrict phi, __global const re
 inline realv ld_next_chunk(__local const real* restrict c, __local const real* restrict zm,
   __local const real* restrict zp, const int oym, const int oyp, __local const real* restrict FX,
   __local const real* restrict FY, __local const real* restrict FZm,
-  __local const real* restrict FZp, const int nx, __global const real* restrict dfield,
-  __global const real* restrict kafield, const long p, const real d0, const real kinv,
+  __local const real* restrict FZp, const int nx, __global const store* restrict dfield,
+  __global const store* restrict kafield, const long p, const real d0, const real kinv,
   const real kalb, const real dt, const real cx, const real cy, const real cz, const realv wallxy,
   const real wallz, const bool walls, const bool xlo, const bool xhi)
 {
@@ -556,7 +603,7 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
   const realv xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_LL(c - 1);
   const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_LL(c + 1);
 #if LD_D_FIELD
-  const realv dc = LD_GL(dfield + p);
+  const realv dc = LD_FGL(dfield + p);
   const realv fxm = LD_LL(FX);
   const realv fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(fxm)) : LD_LL(FX + 1);
   const realv fym = LD_LL(FY), fyp = LD_LL(FY + nx), fzm = LD_LL(FZm), fzp = LD_LL(FZp);
@@ -599,8 +646,8 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
     }                                                                                              \
   }
 
-__kernel void ld_step_fused(__global const real* restrict phi, __global real* restrict out,
-  __global const real* restrict dfield, __global const real* restrict kafield, const real d0,
+__kernel void ld_step_fused(__global const store* restrict phi, __global store* restrict out,
+  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
   const int nx, const int ny, const int nz, const int rows, const int planes, const int ytiles,
   __global const long* restrict srcidx, __global const real* restrict srcinc,
@@ -656,14 +703,14 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
           {
             const int i0 = min(c * LD_VW, last), l = (j - r0) * nx + i0;
             const long p = i0 + j * sy + m * sz;
-            const realv dc = LD_GL(dfield + p);
+            const realv dc = LD_FGL(dfield + p);
             if (j == j0)
             {
-              LD_LS(FY + l, ld_face_half_v(dc, LD_GL(dfield + p + oym)));
+              LD_LS(FY + l, ld_face_half_v(dc, LD_FGL(dfield + p + oym)));
             }
             if (first)
             {
-              LD_LS(FZm + l, ld_face_half_v(dc, LD_GL(dfield + p + ozm)));
+              LD_LS(FZm + l, ld_face_half_v(dc, LD_FGL(dfield + p + ozm)));
             }
           }
         }
@@ -678,27 +725,27 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
           for (int c = 1; c < chunks - 1; ++c)
           {
             const int l = lr + c * LD_VW;
-            LD_LS(P + l, ld_first_chunk(phi, dfield, kafield, pr + c * LD_VW, oym, oyp, ozm, ozp,
+            LD_LS(P + l, LD_RING(ld_first_chunk(phi, dfield, kafield, pr + c * LD_VW, oym, oyp, ozm, ozp,
                            FX + l, FY + l, FZm + l, FZp + l, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                           wall, wallz, walls, false, false));
+                           wall, wallz, walls, false, false)));
           }
           // The edge chunks with constant flags (one chunk: both), so that each compiles to
           // its own straight code instead of both sides' code and selects.
           if (one)
           {
-            LD_LS(P + lr, ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
+            LD_LS(P + lr, LD_RING(ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
                             FY + lr, FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                            ld_wall_xy(true, true, ylo, yhi, cx, cy), wallz, true, true, true));
+                            ld_wall_xy(true, true, ylo, yhi, cx, cy), wallz, true, true, true)));
           }
           else
           {
-            LD_LS(P + lr, ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
+            LD_LS(P + lr, LD_RING(ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
                             FY + lr, FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                            ld_wall_xy(true, false, ylo, yhi, cx, cy), wallz, true, true, false));
+                            ld_wall_xy(true, false, ylo, yhi, cx, cy), wallz, true, true, false)));
             const int l = lr + last;
-            LD_LS(P + l, ld_first_chunk(phi, dfield, kafield, pr + last, oym, oyp, ozm, ozp,
+            LD_LS(P + l, LD_RING(ld_first_chunk(phi, dfield, kafield, pr + last, oym, oyp, ozm, ozp,
                            FX + l, FY + l, FZm + l, FZp + l, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                           ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true));
+                           ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true)));
           }
         }
       }
@@ -710,11 +757,11 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
         __local const real* Pp = zhi ? Pc : in + ((m + 1) % 3) * slot;
         if (st < K)
         {
-          LD_NEXT_ROWS(LD_LS(P + l, v))
+          LD_NEXT_ROWS(LD_LS(P + l, LD_RING(v)))
         }
         else
         {
-          LD_NEXT_ROWS(LD_GS(out + p, v))
+          LD_NEXT_ROWS(LD_FGS(out + p, v))
         }
       }
       if (sources)
@@ -729,11 +776,11 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
             if (st < K)
             {
               const int l = (j - r0) * nx + (int)(q - m * sz - (long)j * nx);
-              P[l] = P[l] + srcinc[s];
+              P[l] = LD_RING1(P[l] + srcinc[s]);
             }
             else
             {
-              out[q] = out[q] + srcinc[s];
+              LD_ST(out, q, LD_LD(out, q) + srcinc[s]);
             }
           }
         }
@@ -741,7 +788,6 @@ __kernel void ld_step_fused(__global const real* restrict phi, __global real* re
     }
   }
 }
-#endif // !LD_HALF
 
 // Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the host).
 __kernel void ld_add_sources(__global store* restrict out, __global const long* restrict idx,

@@ -432,11 +432,11 @@ int main(int argc, char* argv[])
       const double moved = static_cast<double>(realSize) * (field ? 3 : 2);
       for (auto kernel : shapes)
       {
-        if (isHalf && kernel != ld::OpenCLSolver::KernelShape::Points &&
-          kernel != ld::OpenCLSolver::KernelShape::Vector)
+        if (isHalf && (kernel == ld::OpenCLSolver::KernelShape::Split ||
+                        kernel == ld::OpenCLSolver::KernelShape::Rows))
         {
-          // Half storage runs vector for fused and points for split (GetStepKernelName);
-          // rows' x loop of vload_half is not vectorised (60 ms at 128^3, RESULTS.md).
+          // Half storage runs points for split (GetStepKernelName); rows' x loop of
+          // vload_half is not vectorised (60 ms at 128^3, RESULTS.md).
           continue;
         }
         ld::OpenCLSolver cl;

@@ -195,14 +195,23 @@ int TestLightDiffusionBackends(int, char*[])
               failures);
           }
         }
-        // Half storage: the vector step (vload_half16 / vstore_half16_rte) must give the point
-        // kernel's bits; fused and automatic run it too (the fused kernel is not built in half).
+        // Half storage: the vector and fused steps (vload_half16 / vstore_half16_rte; the fused
+        // ring rounds each step to half) must give the point kernel's bits. Fused as above:
+        // 4 x 5 tiles, 2 and then 4 steps per pass; automatic: the solver's own tile.
         std::vector<float> halfPoints;
+        int halfFusedRuns = 0;
         for (auto shape : { ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Vector,
-               ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Automatic })
+               ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Fused,
+               ld::OpenCLSolver::KernelShape::Automatic })
         {
           ld::OpenCLSolver cl;
           cl.SetKernelShape(shape);
+          const bool fused = shape == ld::OpenCLSolver::KernelShape::Fused;
+          const int steps = fused ? (halfFusedRuns++ % 2 == 0 ? 2 : 4) : 0;
+          if (fused)
+          {
+            cl.SetFusedTile(4, 5, steps);
+          }
           if (!cl.Configure("", ld::OpenCLSolver::Precision::Half))
           {
             std::printf("note: %s\n", cl.GetError().c_str());
@@ -238,7 +247,11 @@ int TestLightDiffusionBackends(int, char*[])
           {
             differ += phi[q] != halfPoints[q] ? 1 : 0;
           }
-          ldtest::Check(differ == 0 && name == "vector",
+          const bool named = shape == ld::OpenCLSolver::KernelShape::Vector ? name == "vector"
+            : fused ? (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
+                        cl.GetFusedSteps() == steps)
+                    : name == "fused";
+          ldtest::Check(differ == 0 && named,
             what.str() + ": bit-identical to points (" + std::to_string(differ) + " points differ)",
             failures);
         }
