@@ -72,6 +72,22 @@ ld::Problem MakeProblem(bool dfield, ld::Absorption absorption, ld::Boundary bou
   p.Sources.push_back({ 11 + 12 * sy + 8 * sz, 1.0 });
   return p;
 }
+
+// Sets the step kernel. Fused gets tiles of 4 rows and 5 planes (8 x 5 of them, the last ones
+// partial), so that tile edges, sweep starts and the sources between the steps are all
+// exercised, with 2 and then 4 steps per pass, alternately (37 steps per check: shorter passes
+// at the end); Automatic keeps the solver's own tile and steps. Returns the steps asked (0: none).
+int SetShape(ld::OpenCLSolver& cl, ld::OpenCLSolver::KernelShape shape, int& fusedRuns)
+{
+  cl.SetKernelShape(shape);
+  if (shape != ld::OpenCLSolver::KernelShape::Fused)
+  {
+    return 0;
+  }
+  const int steps = fusedRuns++ % 2 == 0 ? 2 : 4;
+  cl.SetFusedTile(4, 5, steps);
+  return steps;
+}
 }
 
 int TestLightDiffusionBackends(int, char*[])
@@ -129,18 +145,9 @@ int TestLightDiffusionBackends(int, char*[])
                ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Fused,
                ld::OpenCLSolver::KernelShape::Automatic })
         {
-          ld::OpenCLSolver cl;
-          cl.SetKernelShape(shape);
-          // Fused: tiles of 4 rows and 5 planes (8 x 5 of them, the last ones partial), so
-          // that tile edges, sweep starts and the sources between the steps are all exercised,
-          // with 2 and then 4 steps per pass (37 steps per check: shorter passes at the end);
           // Automatic: the solver's own tile (one tile in y here) and steps (3).
-          const bool fused = shape == ld::OpenCLSolver::KernelShape::Fused;
-          const int steps = fused ? (fusedRuns++ % 2 == 0 ? 2 : 4) : 0;
-          if (fused)
-          {
-            cl.SetFusedTile(4, 5, steps);
-          }
+          ld::OpenCLSolver cl;
+          const int steps = SetShape(cl, shape, fusedRuns);
           if (!cl.Configure("", precision))
           {
             std::printf("note: %s\n", cl.GetError().c_str());
@@ -195,9 +202,9 @@ int TestLightDiffusionBackends(int, char*[])
               failures);
           }
         }
-        // Half storage: the vector and fused steps (vload_half16 / vstore_half16_rte; the fused
-        // ring rounds each step to half) must give the point kernel's bits. Fused as above:
-        // 4 x 5 tiles, 2 and then 4 steps per pass; automatic: the solver's own tile.
+        // Half storage: the vector and fused steps (half chunks through ld_vload_half and
+        // ld_vstore_half; the fused ring rounds each step to half) must give the point kernel's
+        // bits, with SetShape's fused tiles and the automatic one.
         std::vector<float> halfPoints;
         int halfFusedRuns = 0;
         for (auto shape : { ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Vector,
@@ -205,13 +212,8 @@ int TestLightDiffusionBackends(int, char*[])
                ld::OpenCLSolver::KernelShape::Automatic })
         {
           ld::OpenCLSolver cl;
-          cl.SetKernelShape(shape);
-          const bool fused = shape == ld::OpenCLSolver::KernelShape::Fused;
-          const int steps = fused ? (halfFusedRuns++ % 2 == 0 ? 2 : 4) : 0;
-          if (fused)
-          {
-            cl.SetFusedTile(4, 5, steps);
-          }
+          const int steps = SetShape(cl, shape, halfFusedRuns);
+          const bool fused = steps > 0;
           if (!cl.Configure("", ld::OpenCLSolver::Precision::Half))
           {
             std::printf("note: %s\n", cl.GetError().c_str());
