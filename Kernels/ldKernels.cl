@@ -406,17 +406,17 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
 // The x neighbours of the chunk at phi[p] (global) and its x faces, with LOAD(buffer, index)
 // for the vector loads (ld_step_vector and the fused kernel load differently). Inside the grid
 // they are loads one point to either side, and the x- faces shifted one lane are the x+ faces
-// (with one scalar face for the last lane); a lane at the grid's x face sees itself there
+// (with one scalar face for the last lane, between dc's last lane and the next point: one
+// scalar load, a software conversion in half); a lane at the grid's x face sees itself there
 // (difference 0), and loads stay in the row. The face that multiplies that zero difference
 // only has to be finite: at x = nx - 1 it is D there, which saves a division.
 #if LD_D_FIELD
 #define LD_X_FACES_INNER(LOAD, fxm, fxp)                                                           \
   fxm = ld_face_half_v(dc, LOAD(dfield, p - 1));                                                   \
-  fxp = LD_SHIFTL(fxm, ld_face_half(LD_LD(dfield, p + LD_VW - 1), LD_LD(dfield, p + LD_VW)))
+  fxp = LD_SHIFTL(fxm, ld_face_half(LD_LAST(dc), LD_LD(dfield, p + LD_VW)))
 #define LD_X_FACES_EDGE(LOAD, fxm, fxp)                                                            \
   fxm = ld_face_half_v(dc, xlo ? LD_SHIFTR(dc.s0, dc) : LOAD(dfield, p - 1));                      \
-  fxp = LD_SHIFTL(                                                                                 \
-    fxm, xhi ? LD_LAST(dc) : ld_face_half(LD_LD(dfield, p + LD_VW - 1), LD_LD(dfield, p + LD_VW)))
+  fxp = LD_SHIFTL(fxm, xhi ? LD_LAST(dc) : ld_face_half(LD_LAST(dc), LD_LD(dfield, p + LD_VW)))
 #else
 #define LD_X_FACES_INNER(LOAD, fxm, fxp) fxm = fxp = (realv)d0
 #define LD_X_FACES_EDGE(LOAD, fxm, fxp) fxm = fxp = (realv)d0
