@@ -362,7 +362,6 @@ bool OpenCLSolver::Initialize()
       if (*kernels[i])
       {
         clReleaseKernel(*kernels[i]);
-        *kernels[i] = nullptr;
       }
       cl_int err = CL_SUCCESS;
       *kernels[i] = clCreateKernel(program, names[i], &err);
@@ -504,7 +503,7 @@ bool OpenCLSolver::Initialize()
   // Measured on PoCL (Testing/Benchmarks/RESULTS.md): fused (vector steps, several per pass)
   // is the fastest in single and double precision on CPUs, so it is their default; split is
   // the GPUs'; points and rows stay selectable for benchmarks. Half storage runs vector and
-  // fused too (explicit vload_half16, one conversion per chunk), but points for split: PoCL
+  // fused too (ld_vload_half: one conversion per chunk), but points for split: PoCL
   // does not vectorise the interior kernel's 16-wide vload_half work-groups (5.5x slower than
   // points at 128^3).
   this->UseRows = this->KernelChoice == KernelShape::Rows;
@@ -1182,12 +1181,17 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   // y = A x: 16-wide (8 in fp64) vectors marching up z where the vector step runs (the same
   // bits as ld_apply; 2.4x faster at 128^3, RESULTS.md), ld_apply for the diagonal and else.
   const bool vectorApply = this->UseVector && nx >= this->VectorWidth();
+  const cl_int kseg = VectorPlanes;
+  std::size_t vglobal[3], vlocal[3], aglobal[3], alocal[3];
+  this->VectorRange(p.Dims, vglobal, vlocal);
+  LocalSize(p.Dims, alocal);
+  for (int a = 0; a < 3; ++a)
+  {
+    aglobal[a] = RoundUp(static_cast<std::size_t>(p.Dims[a]), alocal[a]);
+  }
   auto apply = [&](cl_mem in, cl_mem out, cl_int diagonal) {
     if (vectorApply && !diagonal)
     {
-      const cl_int kseg = VectorPlanes;
-      std::size_t vglobal[3], vlocal[3];
-      this->VectorRange(p.Dims, vglobal, vlocal);
       return this->SetArgs(this->CG[ApplyVector],
                { { sizeof(cl_mem), &in }, { sizeof(cl_mem), &out },
                  { sizeof(cl_mem), dmem ? &dmem : nullptr },
@@ -1198,12 +1202,6 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
                "clSetKernelArg(ld_apply_vector)") &&
         this->Launch(this->CG[ApplyVector], 3, vglobal, vlocal, "ld_apply_vector");
     }
-    std::size_t local[3], global[3];
-    LocalSize(p.Dims, local);
-    for (int a = 0; a < 3; ++a)
-    {
-      global[a] = RoundUp(static_cast<std::size_t>(p.Dims[a]), local[a]);
-    }
     return this->SetArgs(this->CG[Apply],
              { { sizeof(cl_mem), &in }, { sizeof(cl_mem), &out },
                { sizeof(cl_mem), dmem ? &dmem : nullptr }, { sizeof(cl_mem), kamem ? &kamem : nullptr },
@@ -1212,7 +1210,7 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
                { sizeof(cl_int), &nx }, { sizeof(cl_int), &ny }, { sizeof(cl_int), &nz },
                { sizeof(cl_int), &diagonal } },
              "clSetKernelArg(ld_apply)") &&
-      this->Launch(this->CG[Apply], 3, global, local, "ld_apply");
+      this->Launch(this->CG[Apply], 3, aglobal, alocal, "ld_apply");
   };
   // Sums a.b (or, weighted, r.invdiag r and r.r) into the scalar slots.
   auto dot = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {

@@ -60,10 +60,9 @@ public:
   /// the grid's faces), vector (explicit 16-wide vectors marching up z over the whole box,
   /// grid faces included, in one launch; a box narrower than 16 points runs split), or fused
   /// (vector, and several steps per pass through the cache once the active box is the whole
-  /// grid: the default on CPU devices; split on GPUs). Half storage runs points for split;
-  /// grids
-  /// whose x-y plane exceeds 1/6 of 2 MiB (e.g. 512^2 in single) run points for Split
-  /// (measured slower there). All but rows give the same bits at every point.
+  /// grid: the default on CPU devices; split on GPUs). Half storage, and grids whose x-y plane
+  /// exceeds 1/6 of 2 MiB (e.g. 512^2 in single), run points for Split (measured slower
+  /// there). All but rows give the same bits at every point.
   enum class KernelShape : int
   {
     Automatic = 0,
