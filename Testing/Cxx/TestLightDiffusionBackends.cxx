@@ -6,6 +6,7 @@
 #include "ldReferenceSolver.h"
 #include "ldTestUtilities.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -88,6 +89,31 @@ int SetShape(ld::OpenCLSolver& cl, ld::OpenCLSolver::KernelShape shape, int& fus
   cl.SetFusedTile(4, 5, steps);
   return steps;
 }
+
+// "D field, Ka mode 1, vacuum": the medium and boundary of a case, for the messages.
+std::string Describe(bool dfield, ld::Absorption kind, ld::Boundary b)
+{
+  std::ostringstream os;
+  os << "D " << (dfield ? "field" : "const") << ", Ka mode " << static_cast<int>(kind) << ", "
+     << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective");
+  return os.str();
+}
+
+const char* Describe(ld::Emission e)
+{
+  return e == ld::Emission::Continuous ? "continuous" : "impulse";
+}
+
+// The number of points at which two fluences differ in any bit of their float values.
+std::size_t CountDiffering(const std::vector<float>& a, const std::vector<float>& b)
+{
+  std::size_t differ = 0;
+  for (std::size_t q = 0; q < a.size(); ++q)
+  {
+    differ += a[q] != b[q] ? 1 : 0;
+  }
+  return differ;
+}
 }
 
 int TestLightDiffusionBackends(int, char*[])
@@ -157,10 +183,7 @@ int TestLightDiffusionBackends(int, char*[])
           const bool ran = cl.SetProblem(problem, dt) && cl.Advance(options, result) &&
             cl.GetFluence(phi.data()) && cl.GetIrradiance(e3.data());
           std::ostringstream what;
-          what << "D " << (c.DField ? "field" : "const") << ", Ka mode "
-               << static_cast<int>(c.Kind) << ", "
-               << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective") << ", "
-               << (e == ld::Emission::Continuous ? "continuous" : "impulse") << ", "
+          what << Describe(c.DField, c.Kind, b) << ", " << Describe(e) << ", "
                << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64") << ", "
                << cl.GetStepKernelName() << " kernel";
           if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
@@ -187,11 +210,7 @@ int TestLightDiffusionBackends(int, char*[])
           }
           else if (shape != ld::OpenCLSolver::KernelShape::Rows)
           {
-            std::size_t differ = 0;
-            for (std::size_t q = 0; q < n; ++q)
-            {
-              differ += phi[q] != splitPhi[q] ? 1 : 0;
-            }
+            const std::size_t differ = CountDiffering(phi, splitPhi);
             const std::string name = cl.GetStepKernelName();
             const bool named = (shape != ld::OpenCLSolver::KernelShape::Vector || name == "vector") &&
               (shape != ld::OpenCLSolver::KernelShape::Fused ||
@@ -224,10 +243,7 @@ int TestLightDiffusionBackends(int, char*[])
             cl.SetProblem(problem, dt) && cl.Advance(options, result) && cl.GetFluence(phi.data());
           const std::string name = cl.GetStepKernelName();
           std::ostringstream what;
-          what << "D " << (c.DField ? "field" : "const") << ", Ka mode "
-               << static_cast<int>(c.Kind) << ", "
-               << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective") << ", "
-               << (e == ld::Emission::Continuous ? "continuous" : "impulse") << ", half, " << name
+          what << Describe(c.DField, c.Kind, b) << ", " << Describe(e) << ", half, " << name
                << " kernel";
           if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
           {
@@ -244,11 +260,7 @@ int TestLightDiffusionBackends(int, char*[])
             ldtest::Check(name == "points", what.str() + ": points asked, points ran", failures);
             continue;
           }
-          std::size_t differ = 0;
-          for (std::size_t q = 0; q < n; ++q)
-          {
-            differ += phi[q] != halfPoints[q] ? 1 : 0;
-          }
+          const std::size_t differ = CountDiffering(phi, halfPoints);
           const bool named = shape == ld::OpenCLSolver::KernelShape::Vector ? name == "vector"
             : fused ? (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
                         cl.GetFusedSteps() == steps)
@@ -337,17 +349,11 @@ int TestLightDiffusionBackends(int, char*[])
         {
           continue;
         }
-        std::size_t differ = 0;
-        double maxPhi = 0.0;
-        for (std::size_t q = 0; q < n; ++q)
-        {
-          differ += phi[0][q] != phi[1][q] ? 1 : 0;
-          maxPhi = std::max(maxPhi, static_cast<double>(phi[0][q]));
-        }
+        const std::size_t differ = CountDiffering(phi[0], phi[1]);
+        const double maxPhi = *std::max_element(phi[0].begin(), phi[0].end());
         std::ostringstream msg;
-        msg << "steady state, D " << (c.DField ? "field" : "const") << ", Ka mode "
-            << static_cast<int>(c.Kind) << ", " << (b == ld::Boundary::Vacuum ? "vacuum" : "reflective")
-            << ", " << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64")
+        msg << "steady state, " << Describe(c.DField, c.Kind, b) << ", "
+            << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64")
             << ": vector operator bit-identical to the point operator (" << differ
             << " points differ; " << results[0].Iterations << " and " << results[1].Iterations
             << " iterations, residual " << results[1].RelativeResidual << ")";
