@@ -144,7 +144,7 @@ OpenCLSolver::OpenCLSolver()
 
 OpenCLSolver::~OpenCLSolver()
 {
-  for (cl_kernel k : { this->StepKernel, this->RowKernel, this->SourceKernel, this->ChangeKernel,
+  for (cl_kernel k : { this->StepKernel, this->SourceKernel, this->ChangeKernel,
          this->IrradianceKernel, this->EnergyKernel, this->InteriorKernel, this->PackKernel,
          this->VectorKernel, this->FusedKernel })
   {
@@ -154,7 +154,7 @@ OpenCLSolver::~OpenCLSolver()
     }
   }
   for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
-         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch, &this->ZeroRow,
+         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch,
          &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag, &this->CGScalars, &this->CGPartial,
          &this->SourceRate, &this->Packed, &this->PlaneStart })
   {
@@ -180,7 +180,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   if (this->CL->GetDevice().Device != before)
   {
     // Kernels and buffers belong to the old context.
-    for (cl_kernel* k : { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
+    for (cl_kernel* k : { &this->StepKernel, &this->SourceKernel,
            &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel,
            &this->PackKernel, &this->VectorKernel, &this->FusedKernel })
     {
@@ -192,7 +192,7 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
     }
     for (Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
            &this->SourceIndex, &this->SourceValue, &this->Partial, &this->Scratch,
-           &this->ZeroRow, &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag,
+           &this->CGR, &this->CGP, &this->CGQ, &this->CGInvDiag,
            &this->CGScalars, &this->CGPartial, &this->SourceRate, &this->Packed, &this->PlaneStart })
     {
       this->ReleaseBuffer(*b);
@@ -230,7 +230,7 @@ std::int64_t OpenCLSolver::GetStateBytes() const
 {
   std::int64_t total = 0;
   for (const Buffer* b : { &this->Phi[0], &this->Phi[1], &this->DBuffer, &this->KaBuffer,
-         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->ZeroRow, &this->CGR,
+         &this->SourceIndex, &this->SourceValue, &this->Partial, &this->CGR,
          &this->CGP, &this->CGQ, &this->CGInvDiag, &this->CGScalars, &this->CGPartial,
          &this->SourceRate, &this->PlaneStart })
   {
@@ -352,12 +352,12 @@ bool OpenCLSolver::Initialize()
     {
       return false;
     }
-    cl_kernel* kernels[] = { &this->StepKernel, &this->RowKernel, &this->SourceKernel,
+    cl_kernel* kernels[] = { &this->StepKernel, &this->SourceKernel,
       &this->ChangeKernel, &this->IrradianceKernel, &this->EnergyKernel, &this->InteriorKernel,
       &this->VectorKernel, &this->FusedKernel };
-    const char* names[] = { "ld_step", "ld_step_rows", "ld_add_sources", "ld_change_rows",
-      "ld_irradiance", "ld_energy_rows", "ld_step_interior", "ld_step_vector", "ld_step_fused" };
-    for (int i = 0; i < 9; ++i)
+    const char* names[] = { "ld_step", "ld_add_sources", "ld_change_rows", "ld_irradiance",
+      "ld_energy_rows", "ld_step_interior", "ld_step_vector", "ld_step_fused" };
+    for (int i = 0; i < 8; ++i)
     {
       if (*kernels[i])
       {
@@ -502,11 +502,10 @@ bool OpenCLSolver::Initialize()
   }
   // Measured on PoCL (Testing/Benchmarks/RESULTS.md): fused (vector steps, several per pass)
   // is the fastest in single and double precision on CPUs, so it is their default; split is
-  // the GPUs'; points and rows stay selectable for benchmarks. Half storage runs vector and
+  // the GPUs'; points stays selectable for benchmarks. Half storage runs vector and
   // fused too (ld_vload_half: one conversion per chunk), but points for split: PoCL
   // does not vectorise the interior kernel's 16-wide vload_half work-groups (5.5x slower than
   // points at 128^3).
-  this->UseRows = this->KernelChoice == KernelShape::Rows;
   // Split also needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit the
   // 2 MiB L2 of the machine measured: at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows
   // each, were 1.7x slower than points, and in 64 x 4 work-groups still 6 % slower.
@@ -542,21 +541,6 @@ bool OpenCLSolver::Initialize()
   else
   {
     this->ReleaseBuffer(this->PlaneStart);
-  }
-  if (this->UseRows)
-  {
-    const std::size_t rowBytes = static_cast<std::size_t>(p.Dims[0]) * this->StoreSize;
-    if (!this->EnsureBuffer(this->ZeroRow, rowBytes) ||
-      !this->Check(clEnqueueFillBuffer(q, this->ZeroRow.Mem, &zero, this->StoreSize, 0, rowBytes, 0,
-                     nullptr, nullptr),
-        "clEnqueueFillBuffer"))
-    {
-      return false;
-    }
-  }
-  else
-  {
-    this->ReleaseBuffer(this->ZeroRow);
   }
   return this->SetCommonKernels() && this->Check(clFinish(q), "clFinish");
 }
@@ -647,7 +631,7 @@ bool OpenCLSolver::SetCommonKernels()
     dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
   cl_int err = CL_SUCCESS;
   for (cl_kernel k :
-    { this->StepKernel, this->RowKernel, this->InteriorKernel, this->VectorKernel, this->FusedKernel })
+    { this->StepKernel, this->InteriorKernel, this->VectorKernel, this->FusedKernel })
   {
     err |= clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
     err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
@@ -669,8 +653,6 @@ bool OpenCLSolver::SetCommonKernels()
       err |= clSetKernelArg(k, 11 + a, sizeof(cl_int), &d);
     }
   }
-  err |= clSetKernelArg(
-    this->RowKernel, 20, sizeof(cl_mem), this->ZeroRow.Mem ? &this->ZeroRow.Mem : nullptr);
   const cl_int kseg = VectorPlanes;
   err |= clSetKernelArg(this->VectorKernel, 20, sizeof(cl_int), &kseg);
   if (this->UseFused)
@@ -797,30 +779,18 @@ bool OpenCLSolver::Iterate(int n)
     }
     else if (box[0] > 0 && box[1] > 0 && box[2] > 0)
     {
-      cl_kernel k = this->UseRows ? this->RowKernel : this->StepKernel;
+      cl_kernel k = this->StepKernel;
       cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in);
       err |= clSetKernelArg(k, 1, sizeof(cl_mem), &out);
       err |= SetBoxArgs(k, lo, box);
       std::size_t local[3], global[3];
-      cl_uint dims = 3;
-      if (this->UseRows)
+      LocalSize(box, local);
+      for (int a = 0; a < 3; ++a)
       {
-        // One work-item per row of the box.
-        dims = 2;
-        global[0] = static_cast<std::size_t>(box[1]);
-        global[1] = static_cast<std::size_t>(box[2]);
-      }
-      else
-      {
-        LocalSize(box, local);
-        for (int a = 0; a < 3; ++a)
-        {
-          global[a] = RoundUp(static_cast<std::size_t>(box[a]), local[a]);
-        }
+        global[a] = RoundUp(static_cast<std::size_t>(box[a]), local[a]);
       }
       if (!this->Check(err, "clSetKernelArg(ld_step)") ||
-        !this->Check(clEnqueueNDRangeKernel(q, k, dims, nullptr, global,
-                       this->UseRows ? nullptr : local, 0, nullptr, nullptr),
+        !this->Check(clEnqueueNDRangeKernel(q, k, 3, nullptr, global, local, 0, nullptr, nullptr),
           "clEnqueueNDRangeKernel(ld_step)"))
       {
         return false;

@@ -55,19 +55,18 @@ public:
   bool WriteStateBox(const int lo[3], const int hi[3], const double* in) override;
   const OpenCLContext& GetContext() const { return *this->CL; }
 
-  /// Which step kernel runs: one work-item per point, one per x-row, split (a point kernel
+  /// Which step kernel runs: one work-item per point, split (a point kernel
   /// without boundary tests on the interior of the box plus the point kernel on the slabs at
   /// the grid's faces), vector (explicit 16-wide vectors marching up z over the whole box,
   /// grid faces included, in one launch; a box narrower than 16 points runs split), or fused
   /// (vector, and several steps per pass through the cache once the active box is the whole
   /// grid: the default on CPU devices; split on GPUs). Half storage, and grids whose x-y plane
   /// exceeds 1/6 of 2 MiB (e.g. 512^2 in single), run points for Split (measured slower
-  /// there). All but rows give the same bits at every point.
+  /// there). All give the same bits at every point.
   enum class KernelShape : int
   {
     Automatic = 0,
     Points = 1,
-    Rows = 2,
     Split = 3,
     Vector = 4,
     Fused = 5
@@ -95,13 +94,11 @@ public:
   /// Bytes of device memory the time-stepping state of a problem needs.
   std::uint64_t RequiredBytes(const Problem& p) const;
 
-  /// The kernel the last SetProblem chose ("points", "rows", "split", "vector" or "fused").
+  /// The kernel the last SetProblem chose ("points", "split", "vector" or "fused").
   const char* GetStepKernelName() const
   {
-    return this->UseRows ? "rows"
-                         : (this->UseFused ? "fused"
-                                           : (this->UseVector ? "vector"
-                                                              : (this->UseSplit ? "split" : "points")));
+    return this->UseFused ? "fused"
+                          : (this->UseVector ? "vector" : (this->UseSplit ? "split" : "points"));
   }
 
 protected:
@@ -160,10 +157,8 @@ private:
   void StorageScalars(double values[6]) const;
   std::string ProgramOptions;
   cl_kernel StepKernel = nullptr;
-  cl_kernel RowKernel = nullptr;
   cl_kernel EnergyKernel = nullptr;
   KernelShape KernelChoice = KernelShape::Automatic;
-  bool UseRows = false;
   bool UseSplit = false;
   cl_kernel InteriorKernel = nullptr;
   /// ld_step_vector: explicit vectors of VectorWidth() points marching VectorPlanes z-planes.
@@ -195,7 +190,7 @@ private:
   cl_kernel ChangeKernel = nullptr;
   cl_kernel IrradianceKernel = nullptr;
   Buffer Phi[2];
-  Buffer DBuffer, KaBuffer, SourceIndex, SourceValue, Partial, Scratch, ZeroRow;
+  Buffer DBuffer, KaBuffer, SourceIndex, SourceValue, Partial, Scratch;
   // Conjugate gradients (steady state only): residual, direction, A p, 1/diag(A), scalars,
   // per-row partial sums, and the source rates.
   enum CGKernel

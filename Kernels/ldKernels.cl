@@ -19,8 +19,7 @@
 // the default on CPUs), ld_step (one work-item per point, any box), ld_step_interior (the same
 // for points whose six neighbours exist, without boundary tests; the host runs it on the
 // interior of the box and ld_step on the slabs at the grid's faces: "split", the default on
-// GPUs) and ld_step_rows (one work-item per x-row, for comparisons). All but rows give the
-// same bits at every point.
+// GPUs). All give the same bits at every point.
 
 #if LD_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
@@ -46,7 +45,7 @@ typedef real store;
 // LD_MIN/LD_MAX (used by ld_face_half) are comparisons, not fmin/fmax: D is never NaN, and
 // fmin/fmax's NaN rules cost a compare and a blend each per vector on PoCL; for a == b both
 // orders agree. Measured (RESULTS.md): 10 % faster in ld_step_interior. ld_face (fmin/fmax)
-// stays for the rows, irradiance and steady-state kernels; the step kernels use ld_face_half.
+// stays for the irradiance and steady-state kernels; the step kernels use ld_face_half.
 #define LD_MIN(a, b) ((a) < (b) ? (a) : (b))
 #define LD_MAX(a, b) ((a) < (b) ? (b) : (a))
 inline real ld_face(real a, real b)
@@ -97,7 +96,7 @@ inline real ld_face_half(real a, real b)
 // is the point itself, so its difference and flux are exactly 0, and in vacuum the wall term
 // c D phi of each missing side is subtracted once, after the fluxes. These are, expression
 // for expression, the arithmetic of ld_step_interior and ld_step_vector, so every step kernel
-// but rows gives the same bits at every point: which kernel runs where (the split's slabs, a
+// gives the same bits at every point: which kernel runs where (the split's slabs, a
 // box too narrow for the vector kernel, a rank's piece) never changes the result.
 __kernel void ld_step(__global const store* restrict phi, __global store* restrict out,
   __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
@@ -146,82 +145,6 @@ __kernel void ld_step(__global const store* restrict phi, __global store* restri
   LD_ABSORB(v, dc, LD_LD(kafield, p));
   // Under the limit v >= 0 exactly; rounding may leave -1 ulp, which must not show.
   LD_ST(out, p, fmax(v, (real)0));
-}
-
-// The same step with one work-item per x-row of the box, for CPUs: the loop over x has no
-// branches (the two ends are peeled; a missing y/z neighbour row is the zero row `zero` in
-// vacuum, or has weight 0 when reflective), so the compiler vectorises it along x.
-__kernel void ld_step_rows(__global const store* restrict phi, __global store* restrict out,
-  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
-  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
-  const int nx, const int ny, const int nz, const int ox, const int oy, const int oz,
-  const int bx, const int by, const int bz, __global const store* restrict zero)
-{
-  const int lj = get_global_id(0), lk = get_global_id(1);
-  if (lj >= by || lk >= bz)
-  {
-    return;
-  }
-  const int j = lj + oy, k = lk + oz;
-  const long sy = nx, sz = (long)nx * ny;
-  const long row = j * sy + k * sz;
-  __global const store* pc = phi + row;
-  // Neighbour rows and their weights; outside the grid: the zero row (vacuum) or weight 0.
-  const bool ym = j > 0, yp = j < ny - 1, zm = k > 0, zp = k < nz - 1;
-  __global const store* pym = ym ? pc - sy : zero;
-  __global const store* pyp = yp ? pc + sy : zero;
-  __global const store* pzm = zm ? pc - sz : zero;
-  __global const store* pzp = zp ? pc + sz : zero;
-#if LD_VACUUM
-  const real wym = ny > 1 ? cy : (real)0, wyp = wym, wzm = nz > 1 ? cz : (real)0, wzp = wzm;
-#else
-  const real wym = ym ? cy : (real)0, wyp = yp ? cy : (real)0;
-  const real wzm = zm ? cz : (real)0, wzp = zp ? cz : (real)0;
-#endif
-#if LD_D_FIELD
-  __global const store* dc = dfield + row;
-  // A missing neighbour's D is the point's own (vacuum: face D = D_i).
-  __global const store* dym = ym ? dc - sy : dc;
-  __global const store* dyp = yp ? dc + sy : dc;
-  __global const store* dzm = zm ? dc - sz : dc;
-  __global const store* dzp = zp ? dc + sz : dc;
-#endif
-  __global store* o = out + row;
-  const int i0 = ox, i1 = ox + bx;
-  for (int i = i0; i < i1; ++i)
-  {
-    const real p = LD_LD(pc, i);
-#if LD_D_FIELD
-    const real d = LD_LD(dc, i);
-    const real fy = wym * ld_face(d, LD_LD(dym, i)) * (LD_LD(pym, i) - p) +
-      wyp * ld_face(d, LD_LD(dyp, i)) * (LD_LD(pyp, i) - p);
-    const real fz = wzm * ld_face(d, LD_LD(dzm, i)) * (LD_LD(pzm, i) - p) +
-      wzp * ld_face(d, LD_LD(dzp, i)) * (LD_LD(pzp, i) - p);
-    // x neighbours: inside the row, except at its ends.
-    const real xm = i > 0 ? LD_LD(pc, i - 1) : (real)0, xp = i < nx - 1 ? LD_LD(pc, i + 1) : (real)0;
-    const real dxm = i > 0 ? ld_face(d, LD_LD(dc, i - 1)) : d;
-    const real dxp = i < nx - 1 ? ld_face(d, LD_LD(dc, i + 1)) : d;
-#if LD_VACUUM
-    const real wxm = nx > 1 ? cx : (real)0, wxp = wxm;
-#else
-    const real wxm = i > 0 ? cx : (real)0, wxp = i < nx - 1 ? cx : (real)0;
-#endif
-    real v = p + fy + fz + wxm * dxm * (xm - p) + wxp * dxp * (xp - p);
-#else
-    const real d = d0;
-    const real xm = i > 0 ? LD_LD(pc, i - 1) : (real)0, xp = i < nx - 1 ? LD_LD(pc, i + 1) : (real)0;
-#if LD_VACUUM
-    const real wxm = nx > 1 ? cx : (real)0, wxp = wxm;
-#else
-    const real wxm = i > 0 ? cx : (real)0, wxp = i < nx - 1 ? cx : (real)0;
-#endif
-    real v = p + d0 * (wym * (LD_LD(pym, i) - p) + wyp * (LD_LD(pyp, i) - p) +
-                        wzm * (LD_LD(pzm, i) - p) + wzp * (LD_LD(pzp, i) - p) + wxm * (xm - p) +
-                        wxp * (xp - p));
-#endif
-    LD_ABSORB(v, d, LD_LD(kafield, row + i));
-    LD_ST(o, i, fmax(v, (real)0));
-  }
 }
 
 // The same step for points whose six neighbours all lie inside the grid (the host launches it

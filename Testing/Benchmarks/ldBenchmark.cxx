@@ -6,7 +6,7 @@
 //   ldBenchmark [--sizes 64,128,256] [--iterations N] [--repeats R] [--csv FILE] [--device S]
 //               [--constant-d] [--precision single,double,half|both|all] [--bandwidth-csv FILE]
 //               [--initial-fluence zero|uniform]
-//               [--kernels fused,vector,split,points,rows|both|all] [--fused-tile ROWS,PLANES[,STEPS]]
+//               [--kernels fused,vector,split,points|all] [--fused-tile ROWS,PLANES[,STEPS]]
 //               [--no-reference] [--cpu-time]
 //               [--dump-fluence FILE [--dump-iterations K]]
 //
@@ -104,7 +104,7 @@ int main(int argc, char* argv[])
   std::vector<ld::OpenCLSolver::Precision> precisions = { ld::OpenCLSolver::Precision::Single };
   std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Fused,
     ld::OpenCLSolver::KernelShape::Vector, ld::OpenCLSolver::KernelShape::Split,
-    ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Rows };
+    ld::OpenCLSolver::KernelShape::Points };
   for (int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -210,16 +210,11 @@ int main(int argc, char* argv[])
     }
     else if (arg == "--kernels")
     {
-      // A comma-separated list of fused, vector, split, points, rows; both = points,rows; all =
-      // all five.
+      // A comma-separated list of fused, vector, split, points; all = all four.
       std::string k = next;
-      if (k == "both")
+      if (k == "all")
       {
-        k = "points,rows";
-      }
-      else if (k == "all")
-      {
-        k = "fused,vector,split,points,rows";
+        k = "fused,vector,split,points";
       }
       shapes.clear();
       std::stringstream list(k);
@@ -228,8 +223,6 @@ int main(int argc, char* argv[])
       {
         if (item == "points")
           shapes.push_back(ld::OpenCLSolver::KernelShape::Points);
-        else if (item == "rows")
-          shapes.push_back(ld::OpenCLSolver::KernelShape::Rows);
         else if (item == "split")
           shapes.push_back(ld::OpenCLSolver::KernelShape::Split);
         else if (item == "vector")
@@ -243,7 +236,7 @@ int main(int argc, char* argv[])
       }
       if (shapes.empty())
       {
-        std::fprintf(stderr, "--kernels takes a list of fused, vector, split, points, rows, or both or all\n");
+        std::fprintf(stderr, "--kernels takes a list of fused, vector, split, points, or all\n");
         return 2;
       }
       ++a;
@@ -432,11 +425,9 @@ int main(int argc, char* argv[])
       const double moved = static_cast<double>(realSize) * (field ? 3 : 2);
       for (auto kernel : shapes)
       {
-        if (isHalf && (kernel == ld::OpenCLSolver::KernelShape::Split ||
-                        kernel == ld::OpenCLSolver::KernelShape::Rows))
+        if (isHalf && kernel == ld::OpenCLSolver::KernelShape::Split)
         {
-          // Half storage runs points for split (GetStepKernelName); rows' x loop of
-          // vload_half is not vectorised (60 ms at 128^3, RESULTS.md).
+          // Half storage runs points for split (GetStepKernelName).
           continue;
         }
         ld::OpenCLSolver cl;
@@ -447,11 +438,10 @@ int main(int argc, char* argv[])
           std::printf("OpenCL (%s) unavailable: %s\n", precisionName, cl.GetError().c_str());
           break;
         }
-        const char* kname = kernel == ld::OpenCLSolver::KernelShape::Rows ? "rows"
-          : kernel == ld::OpenCLSolver::KernelShape::Split                ? "split"
-          : kernel == ld::OpenCLSolver::KernelShape::Vector               ? "vector"
-          : kernel == ld::OpenCLSolver::KernelShape::Fused                ? "fused"
-                                                                          : "points";
+        const char* kname = kernel == ld::OpenCLSolver::KernelShape::Split ? "split"
+          : kernel == ld::OpenCLSolver::KernelShape::Vector                 ? "vector"
+          : kernel == ld::OpenCLSolver::KernelShape::Fused                  ? "fused"
+                                                                            : "points";
         const std::string label = std::string("OpenCL ") + kname;
         report(cl, precisionName, label.c_str(), kname, moved, copy);
       }

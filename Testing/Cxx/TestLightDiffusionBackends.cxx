@@ -167,7 +167,7 @@ int TestLightDiffusionBackends(int, char*[])
         int fusedRuns = 0;
         for (auto precision : { ld::OpenCLSolver::Precision::Single, ld::OpenCLSolver::Precision::Double })
         for (auto shape : { ld::OpenCLSolver::KernelShape::Split, ld::OpenCLSolver::KernelShape::Points,
-               ld::OpenCLSolver::KernelShape::Rows, ld::OpenCLSolver::KernelShape::Vector,
+               ld::OpenCLSolver::KernelShape::Vector,
                ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Fused,
                ld::OpenCLSolver::KernelShape::Automatic })
         {
@@ -203,12 +203,12 @@ int TestLightDiffusionBackends(int, char*[])
           ldtest::Check(ePhi < 1e-5 && eE < 1e-5 && maxPhi > 0.0, msg.str(), failures);
           // Split, points, vector and fused evaluate the same expressions at every point (a missing
           // neighbour is the point itself), so they must agree bit for bit (shape order: split
-          // runs first in each precision); rows sums in another order.
+          // runs first in each precision).
           if (shape == ld::OpenCLSolver::KernelShape::Split)
           {
             splitPhi = phi;
           }
-          else if (shape != ld::OpenCLSolver::KernelShape::Rows)
+          else
           {
             const std::size_t differ = CountDiffering(phi, splitPhi);
             const std::string name = cl.GetStepKernelName();
