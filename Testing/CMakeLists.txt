@@ -90,6 +90,19 @@ add_test(NAME Downstream.FindPackage
     -P "${CMAKE_CURRENT_SOURCE_DIR}/Downstream/RunDownstreamTest.cmake")
 set_tests_properties(Downstream.FindPackage PROPERTIES LABELS "install" TIMEOUT 600)
 
+# The README's C++ example (its CMakeLists.txt and app.cxx, taken from README.md between the
+# readme-snippet markers) builds against the installed tree as written and runs on the bundled
+# phantom, so that the README's snippet cannot drift from the library.
+add_test(NAME Downstream.ReadmeExample
+  COMMAND "${CMAKE_COMMAND}"
+    "-DBUILD_DIR=${PROJECT_BINARY_DIR}"
+    "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
+    "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme-example"
+    -DEXECUTABLE=app
+    "-DRUN_ARGS=${PROJECT_SOURCE_DIR}/Data/airway-phantom.vti,25.2,25.2,90.0,${CMAKE_CURRENT_BINARY_DIR}/readme-example/fluence.vti"
+    -P "${CMAKE_CURRENT_SOURCE_DIR}/Downstream/RunDownstreamTest.cmake")
+set_tests_properties(Downstream.ReadmeExample PROPERTIES LABELS "install;example" TIMEOUT 600)
+
 # The VTK module builds and works without ParaView.
 if (LIGHTDIFFUSION_BUILD_PLUGIN)
   add_test(NAME Build.PlainVTK
