@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # README command 1: installs the Debian packages, builds, and runs the main job on the
-# bundled airway phantom, writing out/main-job.png.
+# bundled crop of a real chest CT (Data/lung-airway.vti), writing out/main-job.png.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 bash "$root/scripts/install-deps.sh"
