@@ -12,6 +12,9 @@ file, hand-written prose included, as it is. Only the standard library is used, 
 python3 and pvpython scripts can both import it.
 """
 import os
+import subprocess
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def _markers(name):
@@ -62,7 +65,19 @@ def cpu_flags():
     return ""
 
 
+def code_commit():
+    """The commit of this checkout, marked when Filters/ or Kernels/ differ from it."""
+    try:
+        commit = subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True,
+                                text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", ROOT, "diff", "--quiet", "HEAD", "--", "Filters", "Kernels"]).returncode
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown commit"
+    return commit + (" + uncommitted changes in Filters/ or Kernels/" if dirty else "")
+
+
 def machine_line(device):
-    """One line naming what the timings depend on: the CPU and the OpenCL device."""
+    """One line naming what the timings depend on: the CPU, the OpenCL device and the code."""
     simd = cpu_flags()
-    return "CPU: %s%s; OpenCL device: %s" % (cpu_model(), ", " + simd if simd else "", device or "?")
+    return "CPU: %s%s; OpenCL device: %s; code: commit %s" % (
+        cpu_model(), ", " + simd if simd else "", device or "?", code_commit())

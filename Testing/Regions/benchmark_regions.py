@@ -1,10 +1,11 @@
 """Region-of-interest benchmark: Light Diffusion's Region against scikit-image's random_walker
 and SimpleITK's ConnectedThreshold and ConfidenceConnected, on the same phantoms and seeds, in
 one run. Writes Testing/Regions/REGIONS.md (every case, losses included) and
-build/regions/results.json.
+build/regions/results.json (everything the report shows, so that --from-json re-renders it
+without measuring).
 
     /usr/bin/python3 Testing/Regions/benchmark_regions.py [--build build] [--repeat 3]
-                     [--output Testing/Regions/REGIONS.md]
+                     [--output Testing/Regions/REGIONS.md] [--from-json RESULTS.json]
 
 It creates its own virtual environment (BUILD/roi-venv, /usr/bin/python3 -m venv, then
 pip install scikit-image SimpleITK from PyPI) the first time, generates the phantoms
@@ -37,7 +38,6 @@ bound -900 would reproduce it exactly; given our window instead (m + w lies abov
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -46,6 +46,9 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(ROOT, "Testing", "Benchmarks"))
+import doc_blocks  # noqa: E402
+COMMAND = "/usr/bin/python3 Testing/Regions/benchmark_regions.py"
 
 LUNG_SEED_WORLD = [-9.9, -174.9, -65.0]
 LUNG_SEED_VOXEL = (81, 49, 33)  # x, y, z
@@ -151,10 +154,16 @@ def main():
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--output", default=os.path.join(HERE, "REGIONS.md"))
+    ap.add_argument("--from-json", default="", help="render the report of an earlier run's results.json")
     ap.add_argument("--peers", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.peers:
         return run_peers(*args.peers)
+    if args.from_json:
+        with open(args.from_json) as f:
+            write_report(args.output, json.load(f))
+        print("wrote", args.output)
+        return 0
 
     import numpy as np
     import make_phantoms
@@ -164,8 +173,6 @@ def main():
     plugin = os.path.join(build, "lib", "paraview-5.11", "plugins", "LightDiffusion", "LightDiffusion.so")
     worker = os.path.join(HERE, "ld_regions.py")
     py = venv_python(build)
-    started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
-    load_before = os.getloadavg()
 
     phantom_dir = os.path.join(work, "phantoms")
     subprocess.run(["/usr/bin/python3", os.path.join(HERE, "make_phantoms.py"), phantom_dir], check=True,
@@ -241,7 +248,6 @@ def main():
                     os.path.join(work, "peers.json")], check=True)
     with open(os.path.join(work, "peers.json")) as f:
         peers = json.load(f)
-    load_after = os.getloadavg()
 
     rows, auto_rows = [], []
     wins = 0
@@ -276,11 +282,14 @@ def main():
     plain = by[(cases.index(ts), "labels0")]["time"]
     slope = np.polyfit([k for k, _, _ in label_costs], [t for _, t, _ in label_costs], 1)[0]
 
-    write_report(args.output, rows, auto_rows, sep, label_costs, plain, slope, lung_slices, peers["versions"],
-                 started, load_before, load_after, args.repeat, wins)
+    report = {"rows": rows, "auto": auto_rows, "separation": sep, "labels": label_costs, "plain": plain,
+              "slope": float(slope), "lung_slices": lung_slices, "versions": peers["versions"],
+              "repeat": args.repeat, "wins": int(wins),
+              "machine": doc_blocks.machine_line(by[(0, "auto")].get("device"))}
     with open(os.path.join(work, "results.json"), "w") as f:
-        json.dump({"rows": rows, "auto": auto_rows, "labels": label_costs, "plain": plain}, f, indent=1)
-    print("wrote", args.output)
+        json.dump(report, f, indent=1)
+    write_report(args.output, report)
+    print("wrote", args.output, "and", os.path.join(work, "results.json"))
 
 
 def by_path(work, i, tag):
@@ -309,42 +318,45 @@ def lung_truth(ct, py, work):
         return np.load(mask_path), json.load(f)
 
 
-def write_report(path, rows, auto_rows, sep, label_costs, plain, slope, lung_slices, versions, started,
-                 load_before, load_after, repeat, wins):
-    cpu = "unknown CPU"
-    try:
-        with open("/proc/cpuinfo") as f:
-            cpu = next(l.split(":", 1)[1].strip() for l in f if l.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
+def write_report(path, report):
+    rows, auto_rows, sep = report["rows"], report["auto"], report["separation"]
+    label_costs, plain, slope = report["labels"], report["plain"], report["slope"]
+    versions, repeat, wins = report["versions"], report["repeat"], report["wins"]
     methods = ("Light Diffusion", "ConnectedThreshold", "ConfidenceConnected", "random_walker")
     L = ["# Regions of interest: Light Diffusion against region growing and the random walker", "",
-         "Generated by `/usr/bin/python3 Testing/Regions/benchmark_regions.py` (do not edit by hand); "
-         "started %s. Machine: %s, %d cores, %s; load average %.2f before and %.2f after the run "
-         "(the cores are shared with other jobs: times are medians of %d runs and move by tens of %%). "
-         "Peers: scikit-image %s, SimpleITK %s, numpy %s (venv). Light Diffusion: OpenCL on PoCL, fp32."
-         % (started, cpu, os.cpu_count(), platform.platform(), load_before[0], load_after[0], repeat,
-            versions["scikit-image"], versions["SimpleITK"], versions["numpy"]), "",
-         "What each method is given is in the benchmark's docstring: the same seeds for all; "
-         "ConnectedThreshold and random_walker also get the intensity window of our automatic estimate.",
-         "Dice = 2|P∩T|/(|P|+|T|); leak = |P \\ T|/|P| (share of the predicted region outside the truth); "
-         "time = the segmentation call alone, files already read.", "",
+         "This file is written by `%s` (about 3 minutes, more the first time, when it installs "
+         "scikit-image and SimpleITK from PyPI into `build/roi-venv`): do not edit it by hand." % COMMAND, "",
+         "Measured on: %s. Peers: scikit-image %s, SimpleITK %s, numpy %s (venv). Light Diffusion: OpenCL, fp32. "
+         "Times are medians of %d runs of the segmentation call alone (files already read); Dice and leak depend on "
+         "the machine only through rounding." % (report["machine"], versions["scikit-image"], versions["SimpleITK"],
+                                        versions["numpy"], repeat), "",
+         "## Method", "",
+         "The same seeds for every method; no method sees the truth. Light Diffusion: Steady State, "
+         "AutomaticContrast, AutomaticAbsorption, SourceRadius 2 (3 mm on the real CT), reflective faces, "
+         "tolerance 1e-4, RegionThreshold 0.2 on the logarithmic scale (4 decades). ConnectedThreshold and "
+         "random_walker also get the intensity window of our automatic estimate (seed value m, wall contrast w); "
+         "ConfidenceConnected uses its own statistics. The details (and the airway mask of the real CT) are in "
+         "the benchmark's docstring. Dice = 2|P∩T|/(|P|+|T|); leak = |P \\ T|/|P| (the share of the predicted "
+         "region outside the truth).", "",
+         "## Dice, leak and time", "",
          "| case | truth points | " + " | ".join("%s Dice / leak / time" % m for m in methods) + " | LD best Dice? |",
          "|---|---:|" + "---|" * len(methods) + "---|"]
     for r in rows:
         cells = ["%.3f / %.3f / %.3g s" % (r[m]["dice"], r[m]["leak"], r[m]["time"]) for m in methods]
         verdict = "yes" if r["beats_all"] else ("beats SimpleITK only" if r["beats_sitk"] else "**no**")
         L.append("| %s | %d | %s | %s |" % (r["case"], r["truth"], " | ".join(cells), verdict))
-    L += ["", "Light Diffusion has the best Dice on %d of %d cases. Against the goal (better Dice than both "
-          "SimpleITK filters at equal or lower time): " % (wins, len(rows))]
-    faster = sum(1 for r in rows if r["beats_sitk"] and r["Light Diffusion"]["time"] <=
+    sitk_times = [r[m]["time"] for r in rows for m in ("ConnectedThreshold", "ConfidenceConnected")]
+    ours_times = [r["Light Diffusion"]["time"] for r in rows]
+    faster = sum(1 for r in rows if r["Light Diffusion"]["time"] <=
                  min(r["ConnectedThreshold"]["time"], r["ConfidenceConnected"]["time"]))
-    L += ["better Dice than both on %d of %d, and at equal or lower time on %d: the region growers take "
-          "milliseconds, the diffusion solve a few tenths of a second, so the time half of the goal is not met; "
-          "against random_walker (the other solve-a-linear-system method) the times are: %s." % (
-              sum(r["beats_sitk"] for r in rows), len(rows), faster,
-              ", ".join("%s %.2fx" % (r["case"], r["random_walker"]["time"] / r["Light Diffusion"]["time"])
-                        for r in rows) + " (random_walker time / ours)"), ""]
+    L += ["", "Light Diffusion has the best Dice of the four methods on %d of %d cases, and a better Dice than both "
+          "SimpleITK filters on %d of %d. It is never the fastest: the SimpleITK region growers take %.2g–%.2g s, "
+          "the diffusion solve %.2g–%.2g s (at equal or lower time than both on %d of %d cases). Against "
+          "random_walker, the other method that solves a linear system, the time ratio (random_walker / ours) is: "
+          "%s." % (wins, len(rows), sum(r["beats_sitk"] for r in rows), len(rows), min(sitk_times), max(sitk_times),
+                   min(ours_times), max(ours_times), faster, len(rows),
+                   ", ".join("%s %.2f" % (r["case"], r["random_walker"]["time"] / r["Light Diffusion"]["time"])
+                             for r in rows)), ""]
     L += ["Cases:", ""] + ["- **%s**: %s" % (r["case"], r["what"]) for r in rows] + [""]
 
     L += ["## Automatic contrast against the two failure modes (paper Fig. 2c/2d)", "",
@@ -352,7 +364,7 @@ def write_report(path, rows, auto_rows, sep, label_costs, plain, slope, lung_sli
           "(1: stops short). Diagnostics from the filter's field data: edge flow = share of the light flow "
           "through faces at wall-gradient points (`LightDiffusionEdgeFlowFraction`), open = share of the "
           "region's boundary that opens onto more of the structure (`LightDiffusionOpenBoundaryFraction`), "
-          "and the advice string.", "",
+          "and the advice string (`LightDiffusionRegionAdvice`).", "",
           "| case | auto kappa | auto Dice / leak | kappa 400 Dice / leak | kappa 1 Dice / leak | edge flow auto / 400 / 1 | open auto / 400 / 1 | advice auto / 400 / 1 |",
           "|---|---:|---|---|---|---|---|---|"]
     short = lambda a: (a or "").split(":")[0]
@@ -362,6 +374,11 @@ def write_report(path, rows, auto_rows, sep, label_costs, plain, slope, lung_sli
             a["k1"]["dice"], a["k1"]["leak"], a["auto"]["flow"], a["k400"]["flow"], a["k1"]["flow"],
             a["auto"]["open"], a["k400"]["open"], a["k1"]["open"], short(a["auto"]["advice"]),
             short(a["k400"]["advice"]), short(a["k1"]["advice"])))
+    count = lambda tag, word: sum(1 for a in auto_rows if short(a[tag]["advice"]) == word)
+    L += ["", "The advice says \"ok\" for %d of %d automatic runs, \"overflow\" for %d of %d kappa-400 runs and "
+          "\"stops short\" for %d of %d kappa-1 runs." % (
+              count("auto", "ok"), len(auto_rows), count("k400", "overflow"), len(auto_rows),
+              count("k1", "stops short"), len(auto_rows))]
     L += ["", "## Several seeds: one run per label", "",
           "touching-same, two labels (one seed in each tube): DominantSeed == 1 against tube 1: Dice %.3f, "
           "leak %.3f; DominantSeed == 2 against tube 2: Dice %.3f, leak %.3f." % (sep[0][0], sep[0][1], sep[1][0], sep[1][1]),
@@ -379,7 +396,7 @@ def write_report(path, rows, auto_rows, sep, label_costs, plain, slope, lung_sli
           "bronchi) below it, three where a lobar bronchus branches off; and no jump into the lungs: a leak "
           "would add thousands of points per slice, and would appear at -850 HU first.", "",
           "| k | points (-900) | 2-D components | points (-950) | points (-850) |", "|---:|---:|---:|---:|---:|"]
-    for k, n, comps, a, b in lung_slices:
+    for k, n, comps, a, b in report["lung_slices"]:
         L.append("| %d | %d | %d | %d | %d |" % (k, n, comps, a, b))
     L.append("")
     with open(path, "w") as f:

@@ -82,7 +82,8 @@ def run_job(job, readers):
            "edge_flow": field(data, "LightDiffusionEdgeFlowFraction"),
            "open_boundary": field(data, "LightDiffusionOpenBoundaryFraction"),
            "advice": field(data, "LightDiffusionRegionAdvice"),
-           "iterations": field(data, "LightDiffusionIterations")}
+           "iterations": field(data, "LightDiffusionIterations"),
+           "device": field(data, "LightDiffusionDevice")}
     name = "DominantSeed" if job.get("labels") is not None else "Region"
     arr = data.GetPointData().GetArray(name)
     if job.get("mask") and arr is not None:
