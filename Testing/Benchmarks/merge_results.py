@@ -240,15 +240,22 @@ def bandwidth_table(bw):
     return "\n".join(md)
 
 
+def sig3(x):
+    """Three significant digits without an exponent (1730, 213, 22.2, 0.924)."""
+    if x >= 100:
+        return "%.0f" % x
+    return "%.3g" % x
+
+
 def readme_table(rows, primary, meta):
     """The README's performance table: our step in single precision and in half storage
     against the numpy FTCS and VTK's filter, and how close it comes to the copy bandwidth."""
     ours = ours_by_size(rows, primary)
     half = ours_by_size(rows, primary, "half")
     metad = dict(meta)
-    md = ["Measured on: %s; %s. Per iteration, median of the repeats; fp32 with a D field "
-          "(%s B/voxel on the device, half storage %s)." % (
-              metad.get("CPU", "?"), "OpenCL device " + metad.get("OpenCL device", "?"),
+    md = ["Measured on: %s; OpenCL device %s; code: %s. Per iteration, median of the repeats; "
+          "fp32 with a D field (%s B/voxel on the device, half storage %s)." % (
+              metad.get("CPU", "?"), metad.get("OpenCL device", "?"), metad.get("code", "?"),
               fmt(next(iter(ours.values()))["state_bytes_per_voxel"] if ours else None, ".0f"),
               fmt(next(iter(half.values()))["state_bytes_per_voxel"] if half else None, ".0f")),
           "",
@@ -259,10 +266,10 @@ def readme_table(rows, primary, meta):
         r = ours[size]
         t = r["ms_median"]
         h = half.get(size)
-        cells = ["%d³" % size, "%.3g" % t, "%.3g" % h["ms_median"] if h else "-"]
+        cells = ["%d³" % size, sig3(t), sig3(h["ms_median"]) if h else "-"]
         for b, v in (("numpy", "faces precomputed"), ("VTK aniso3D", "6 neighbours")):
             p = pick(rows, size, b, v)
-            cells.append("-" if p is None else "%.3g (%.0f× slower)" % (p, p / t))
+            cells.append("-" if p is None else "%s (%.0f× slower)" % (sig3(p), p / t))
         cells.append("-" if r["achieved_GBps"] is None else "%.1f (%s)" % (
             r["achieved_GBps"], "-" if r["fraction_of_copy"] is None
             else "%.0f %%" % (100 * r["fraction_of_copy"])))
