@@ -119,6 +119,18 @@ if (LIGHTDIFFUSION_BUILD_PLUGIN)
       --plugin "$<TARGET_FILE:LightDiffusion>"
       --output "${CMAKE_CURRENT_BINARY_DIR}/main-job.png")
   set_tests_properties(Examples.MainJob PROPERTIES LABELS "rendering;example")
+
+  # The README's pvpython example, taken from README.md between its readme-snippet markers,
+  # runs as written (in a folder where build/ and Data/ are the project's).
+  add_test(NAME Examples.ReadmePython
+    COMMAND "${CMAKE_COMMAND}"
+      "-DREADME=${PROJECT_SOURCE_DIR}/README.md"
+      "-DBUILD_DIR=${PROJECT_BINARY_DIR}"
+      "-DDATA_DIR=${PROJECT_SOURCE_DIR}/Data"
+      "-DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme-python"
+      "-DPVPYTHON=${LIGHTDIFFUSION_PVPYTHON}"
+      -P "${CMAKE_CURRENT_SOURCE_DIR}/Downstream/RunReadmePython.cmake")
+  set_tests_properties(Examples.ReadmePython PROPERTIES LABELS "example;python;plugin")
 endif ()
 
 # Benchmarks are programs, not tests: they print tables and write CSV.

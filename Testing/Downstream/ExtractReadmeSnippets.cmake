@@ -1,14 +1,16 @@
-# extract_readme_snippets(<readme> <destination>): writes every block of <readme> that lies
-# between
+# extract_readme_snippets(<readme> <destination> [REQUIRE <name>]): writes every block of
+# <readme> that lies between
 #   <!-- begin readme-snippet: NAME -->
 #   ```lang
 #   ...
 #   ```
 #   <!-- end readme-snippet -->
 # to <destination>/NAME, without the code fence lines, exactly as a reader would copy it.
-# Fails when the README holds no snippet, a begin marker has no end marker or no code fence,
-# or no snippet is a CMakeLists.txt. The markers are HTML comments: Markdown hides them.
+# Fails when a begin marker has no end marker or no code fence, when two snippets have one
+# name, or when no snippet is named <name> (REQUIRE). The markers are HTML comments: Markdown
+# hides them.
 function (extract_readme_snippets readme destination)
+  cmake_parse_arguments(PARSE_ARGV 2 arg "" "REQUIRE" "")
   file(READ "${readme}" text)
   set(begin_tag "<!-- begin readme-snippet: ")
   set(end_tag "<!-- end readme-snippet -->")
@@ -53,7 +55,7 @@ function (extract_readme_snippets readme destination)
     file(WRITE "${destination}/${name}" "${code}")
     message(STATUS "README snippet ${name} -> ${destination}/${name}")
   endwhile ()
-  if (NOT "CMakeLists.txt" IN_LIST names)
-    message(FATAL_ERROR "${readme}: no snippet named CMakeLists.txt (found: ${names})")
+  if (arg_REQUIRE AND NOT arg_REQUIRE IN_LIST names)
+    message(FATAL_ERROR "${readme}: no snippet named ${arg_REQUIRE} (found: ${names})")
   endif ()
 endfunction ()
