@@ -5,6 +5,7 @@
 # (the symbol ldKernels).
 set(ld_kernel_sources
   ldCommon.cl
+  ldBoundary.cl
   ldStep.cl
   ldFused.cl
   ldSteady.cl

@@ -17,7 +17,8 @@
 //   LD_KA_MODE     0: no absorption; 1: constant (argument kinv = 1/(1+dt Ka));
 //                  2: from the albedo, Ka = (1-albedo)/(3 D), computed from D (argument kalb = dt (1-albedo)/3);
 //                  3: per-point buffer
-//   LD_VACUUM      phi = 0 one spacing outside the grid, else reflective (no flux)
+//   LD_VACUUM      the boundary condition (ldBoundary.cl): phi = 0 one spacing outside the grid,
+//                  else reflective (no flux)
 // Indices are 64-bit so that grids over 2^31 points work.
 
 #if LD_DOUBLE

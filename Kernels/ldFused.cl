@@ -200,7 +200,7 @@ __kernel void ld_step_fused(__global const store* restrict phi, __global store* 
       __local real* FZp = faces + (2 * K + (m + 1) % (K + 1)) * slot;
       __local real* P = ring + (3 * (st - 1) + m % 3) * slot; // the output ring (st < K)
       const bool zlo = m == 0, zhi = m == nz - 1;
-      const real wallz = (zlo ? cz : (real)0) + (zhi ? cz : (real)0);
+      const real wallz = ld_walls2(zlo, zhi, cz);
       if (st == 1)
       {
         const long ozm = zlo ? 0 : -sz, ozp = zhi ? 0 : sz;

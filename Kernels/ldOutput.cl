@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Output and exchange: ld_irradiance, ld_pack_box.
 
-// E = -D grad(phi) at every point, the mean of the two face fluxes per axis; ih* = 1/h (0: skip).
+// E = -D grad(phi) at every point, the mean of the two face fluxes per axis (at a missing side
+// its wall term, ldBoundary.cl); ih* = 1/h (0: skip).
 __kernel void ld_irradiance(__global const store* restrict phi, __global const store* restrict dfield,
   __global float* restrict e, const real d0, const real ihx, const real ihy, const real ihz,
   const int nx, const int ny, const int nz)
@@ -33,10 +34,10 @@ __kernel void ld_irradiance(__global const store* restrict phi, __global const s
         lower = -d0 * (pc - LD_LD(phi, m)) * ih[a];
 #endif
       }
-#if LD_VACUUM
+#if LD_WALLS
       else
       {
-        lower = -dc * pc * ih[a];
+        lower = -dc * pc * ld_wall(ih[a]);
       }
 #endif
       if (idx[a] < n[a] - 1)
@@ -48,10 +49,10 @@ __kernel void ld_irradiance(__global const store* restrict phi, __global const s
         upper = -d0 * (LD_LD(phi, m) - pc) * ih[a];
 #endif
       }
-#if LD_VACUUM
+#if LD_WALLS
       else
       {
-        upper = dc * pc * ih[a];
+        upper = dc * pc * ld_wall(ih[a]);
       }
 #endif
     }

@@ -88,8 +88,8 @@ __kernel void ld_reduce_pairs(__global const real* restrict partial, const int r
 }
 
 // Energy bookkeeping over the box, one work-item per row: sum phi', sum Ka phi' (absorption
-// rate) and the outflow rate through vacuum faces, sum_faces D phi / h^2, from the state before
-// the step (c* = 1/h^2 here). Three values per row.
+// rate) and the outflow rate through the grid's faces, the wall terms W D phi of the missing
+// sides (ldBoundary.cl; c* = 1/h^2 here), from the state before the step. Three values per row.
 __kernel void ld_energy_rows(__global const store* restrict before, __global const store* restrict after,
   __global const store* restrict dfield, __global const store* restrict kafield,
   __global real* restrict partial, const real d0, const real ka0, const real kalb3, const real cx,
@@ -103,8 +103,10 @@ __kernel void ld_energy_rows(__global const store* restrict before, __global con
   }
   const int j = lj + oy, k = lk + oz;
   const long row = (long)j * nx + (long)k * nx * ny;
-  const real wyz = (ny > 1 ? cy * ((j == 0) + (j == ny - 1)) : (real)0) +
-    (nz > 1 ? cz * ((k == 0) + (k == nz - 1)) : (real)0);
+#if LD_WALLS
+  const real wyz = (ny > 1 ? ld_walls2(j == 0, j == ny - 1, cy) : (real)0) +
+    (nz > 1 ? ld_walls2(k == 0, k == nz - 1, cz) : (real)0);
+#endif
   real total = (real)0, absorbed = (real)0, outflow = (real)0;
   for (int i = ox; i < ox + bx; ++i)
   {
@@ -116,8 +118,8 @@ __kernel void ld_energy_rows(__global const store* restrict before, __global con
     {
       absorbed += ld_absorption(dc, p, kafield, ka0, kalb3) * pn;
     }
-#if LD_VACUUM
-    const real w = wyz + (nx > 1 ? cx * ((i == 0) + (i == nx - 1)) : (real)0);
+#if LD_WALLS
+    const real w = wyz + (nx > 1 ? ld_walls2(i == 0, i == nx - 1, cx) : (real)0);
     outflow += w * dc * LD_LD(before, p);
 #endif
   }

@@ -3,7 +3,8 @@
 // updates (ld_cg_xr, ld_cg_p, ld_clamp).
 
 // ---- Steady state: Jacobi-preconditioned conjugate gradients on A phi = q ---------------------
-// (A x)_i = sum_faces D_f (x_i - x_nb)/h^2 + Ka_i x_i; c* = 1/h^2 here (0 for a single-point axis).
+// (A x)_i = sum_faces D_f (x_i - x_nb)/h^2 + (sum of W over the missing sides) D_i x_i + Ka_i x_i
+// (W: ldBoundary.cl); c* = 1/h^2 here (0 for a single-point axis).
 // kalb3 = (1 - albedo)/3, so that Ka = kalb3 / D in the albedo mode. Rows that nothing can reach
 // (no coupling and no absorption, or infinite Ka where D = 0) have invdiag = 0 and stay 0.
 
@@ -35,9 +36,9 @@ __kernel void ld_apply(__global const real* restrict phi, __global real* restric
     if (!diagonal)                                                                               \
       acc += f * phi[q];                                                                         \
   }                                                                                              \
-  else if (LD_VACUUM)                                                                            \
+  else if (LD_WALLS)                                                                             \
   {                                                                                              \
-    dsum += (c) * dc;                                                                            \
+    dsum += ld_wall(c) * dc;                                                                     \
   }
   if (nx > 1)
   {
@@ -75,8 +76,9 @@ inline realv ld_face_v(realv a, realv b)
 // y = A x for conjugate gradients with ld_step_vector's layout: a work-item takes 16 points of
 // a row (8 in fp64) and marches them up kseg planes, carrying the z face of the plane below;
 // the x+ faces are the x- faces shifted one lane. ld_apply's expressions in its order (x-, x+,
-// y-, y+, z-, z+; a missing side adds nothing, or c D in vacuum, here by a per-lane select), so
-// the bits are ld_apply's. Needs nx >= LD_VW; the diagonal stays with ld_apply (once per solve).
+// y-, y+, z-, z+; a missing side adds its wall term W D to the diagonal, in x by a per-lane
+// select), so the bits are ld_apply's. Needs nx >= LD_VW; the diagonal stays with ld_apply
+// (once per solve).
 __kernel void ld_apply_vector(__global const real* restrict phi, __global real* restrict y,
   __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real ka0, const real kalb3, const real cx, const real cy, const real cz, const int nx,
@@ -120,7 +122,7 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
     const real dnext = d0;
 #endif
     const realv fxp = LD_SHIFTL(fxm, cx * ld_face(LD_LAST(dc), dnext));
-    const realv wallx = LD_VACUUM ? cx * dc : none;
+    const realv wallx = LD_WALLS ? ld_wall(cx) * dc : none;
     dsum += select(wallx, fxm, inm);
     acc += select(none, fxm * xm, inm);
     dsum += select(wallx, fxp, inp);
@@ -133,9 +135,9 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
         dsum += f;
         acc += f * LD_VLOAD(phi, p - sy);
       }
-      else if (LD_VACUUM)
+      else if (LD_WALLS)
       {
-        dsum += cy * dc;
+        dsum += ld_wall(cy) * dc;
       }
       if (j < ny - 1)
       {
@@ -143,9 +145,9 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
         dsum += f;
         acc += f * LD_VLOAD(phi, p + sy);
       }
-      else if (LD_VACUUM)
+      else if (LD_WALLS)
       {
-        dsum += cy * dc;
+        dsum += ld_wall(cy) * dc;
       }
     }
     realv dp = dc, fzp = none;
@@ -156,9 +158,9 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
         dsum += fzm;
         acc += fzm * LD_VLOAD(phi, p - sz);
       }
-      else if (LD_VACUUM)
+      else if (LD_WALLS)
       {
-        dsum += cz * dc;
+        dsum += ld_wall(cz) * dc;
       }
       if (k < nz - 1)
       {
@@ -167,9 +169,9 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
         dsum += fzp;
         acc += fzp * LD_VLOAD(phi, p + sz);
       }
-      else if (LD_VACUUM)
+      else if (LD_WALLS)
       {
-        dsum += cz * dc;
+        dsum += ld_wall(cz) * dc;
       }
     }
 #if LD_KA_MODE == 1

@@ -9,8 +9,8 @@
 
 // One FTCS step over the box [o, o + b) of an n[0] x n[1] x n[2] grid: out = step(phi).
 // c* = dt/h^2 per axis (0 for an axis with one point). A missing neighbour (outside the grid)
-// is the point itself, so its difference and flux are exactly 0, and in vacuum the wall term
-// c D phi of each missing side is subtracted once, after the fluxes. These are, expression
+// is the point itself, so its difference and flux are exactly 0, and the wall term of each
+// missing side (ldBoundary.cl) is subtracted once, after the fluxes. These are, expression
 // for expression, the arithmetic of ld_step_interior and ld_step_vector, so every step kernel
 // gives the same bits at every point: which kernel runs where (the split's slabs, a
 // box too narrow for the vector kernel, a rank's piece) never changes the result.
@@ -47,14 +47,10 @@ __kernel void ld_step(__global const store* restrict phi, __global store* restri
   real acc = LD_TWO(cx) * (fxm * (xm - pc) + fxp * (xp - pc));
   acc += LD_TWO(cy) * (fym * (ym - pc) + fyp * (yp - pc));
   acc += LD_TWO(cz) * (fzm * (zm - pc) + fzp * (zp - pc));
-#if LD_VACUUM
+#if LD_WALLS
   if (!xl || !xr || !yl || !yr || !zl || !zr)
   {
-    // The sum in ld_step_vector's order: x sides, then (y low + y high), then (z low + z high).
-    real w = xl ? (real)0 : (real)0 + cx;
-    w = xr ? w : w + cx;
-    w += (yl ? (real)0 : cy) + (yr ? (real)0 : cy);
-    acc -= (w + ((zl ? (real)0 : cz) + (zr ? (real)0 : cz))) * dc * pc;
+    acc -= ld_wall_sum(!xl, !xr, !yl, !yr, !zl, !zr, cx, cy, cz) * dc * pc;
   }
 #endif
   real v = pc + acc;
@@ -108,27 +104,15 @@ __kernel void ld_step_interior(__global const store* restrict phi, __global stor
 // of the seven fluence loads per point are saved), and PoCL does not have to vectorise across
 // work-items. The x- faces of a chunk, shifted by one lane, are its x+ faces (one more face
 // saved). It covers the whole box, grid faces included, in one launch: a missing neighbour
-// is replaced by the point itself (its difference, hence its flux, is exactly 0) and, in
-// vacuum, the wall term c D phi is subtracted; which sides are missing is the same for all
+// is replaced by the point itself (its difference, hence its flux, is exactly 0) and the
+// wall terms (ldBoundary.cl) are subtracted; which sides are missing is the same for all
 // lanes in y and z and known per lane in x, so there are no masked loads. For a chunk with
 // all six neighbours the expressions are ld_step_interior's, so the result is bit for bit
 // the same there. Needs bx >= LD_VW: the last chunk of a row is shifted back to end at the
 // box's end and recomputes (and writes the same values to) a few points of its neighbour.
-// The sum of c over the missing sides of each lane of a chunk (its vacuum walls): in x only
-// lane 0 (at the grid's x = 0) and the last lane (at x = nx - 1), in y all lanes alike.
-inline realv ld_wall_xy(bool xlo, bool xhi, bool ylo, bool yhi, real cx, real cy)
-{
-  realv w = (realv)0;
-  if (xlo || xhi)
-  {
-    const intv lane = (intv)(LD_LANES);
-    w = select(w, w + cx, (lane == 0) & (intv)(xlo ? -1 : 0));
-    w = select(w, w + cx, (lane == LD_VW - 1) & (intv)(xhi ? -1 : 0));
-  }
-  return w + ((ylo ? cy : (real)0) + (yhi ? cy : (real)0));
-}
 // The new value of a chunk before absorption, from its neighbours' fluence and its faces, in
-// ld_step's order of operations; `walls`: some side is missing (vacuum subtracts the wall term).
+// ld_step's order of operations; `walls`: some side is missing (then the wall terms, wallxy from
+// ld_wall_xy and wallz from ld_walls2, are subtracted).
 // Every vector step evaluates it through this one function, so that they agree bit for bit.
 inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, realv fxp, realv ym,
   realv yp, realv fym, realv fyp, realv pm, realv pp, realv fzm, realv fzp, real cx, real cy,
@@ -137,7 +121,7 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
   realv acc = LD_TWO(cx) * (fxm * (xm - pc) + fxp * (xp - pc));
   acc += LD_TWO(cy) * (fym * (ym - pc) + fyp * (yp - pc));
   acc += LD_TWO(cz) * (fzm * (pm - pc) + fzp * (pp - pc));
-#if LD_VACUUM
+#if LD_WALLS
   if (walls)
   {
     acc -= (wallxy + wallz) * dc * pc;
@@ -219,7 +203,7 @@ __kernel void ld_step_vector(__global const store* restrict phi, __global store*
     const realv ym = ylo ? pc : LD_SVLOAD(phi, p - sy), yp = yhi ? pc : LD_SVLOAD(phi, p + sy);
     const realv fym = ylo ? dc : LD_FACEV(dc, LD_DV(p - sy));
     const realv fyp = yhi ? dc : LD_FACEV(dc, LD_DV(p + sy));
-    const real wallz = (k == 0 ? cz : (real)0) + (k == nz - 1 ? cz : (real)0);
+    const real wallz = ld_walls2(k == 0, k == nz - 1, cz);
     realv v = ld_update_v(pc, dc, xm, xp, fxm, fxp, ym, yp, fym, fyp, pm, pp, fzm, fzp, cx, cy,
       cz, wallxy, wallz, xlo || xhi || ylo || yhi || wallz != (real)0);
     LD_ABSORB(v, dc, LD_SVLOAD(kafield, p));
