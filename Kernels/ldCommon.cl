@@ -99,9 +99,11 @@ inline real ld_face_half(real a, real b)
 #if LD_DOUBLE
 #define realv LD_VCAT(double, LD_VW)
 #define intv LD_VCAT(long, LD_VW)
+#define uintv LD_VCAT(ulong, LD_VW)
 #else
 #define realv LD_VCAT(float, LD_VW)
 #define intv LD_VCAT(int, LD_VW)
+#define uintv LD_VCAT(uint, LD_VW)
 #endif
 #define LD_VLOAD(b, i) LD_VCAT(vload, LD_VW)(0, (b) + (i))
 #define LD_VSTORE(b, i, v) LD_VCAT(vstore, LD_VW)((v), 0, (b) + (i))
@@ -156,7 +158,8 @@ typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
 #define LD_LS(a, v) (*(__local realv_u*)(a) = (v))
 #define LD_GLI(b, i) LD_GL((b) + (i))
 // LD_SHIFTL(v, x) = (v[1], ..., v[W-1], x); LD_SHIFTR(x, v) = (x, v[0], ..., v[W-2]): one
-// permute each on AVX-512 through clang's builtin (PoCL and most OpenCL compilers), else shuffle2.
+// permute each on AVX-512 through clang's builtin (PoCL and most OpenCL compilers), else
+// shuffle2, whose mask has the element size of realv (uint for float, ulong for double).
 #if LD_VW == 16
 #define LD_IDX_L 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16
 #define LD_IDX_R 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14
@@ -168,13 +171,12 @@ typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
 #define LD_LANES 0, 1, 2, 3, 4, 5, 6, 7
 #define LD_LAST(v) (v).s7
 #endif
-// LD_PORTABLE_SHUFFLE forces the OpenCL shuffle2 path (tested on PoCL against the builtin).
-#if defined(__clang__) && !defined(LD_PORTABLE_SHUFFLE)
+#if defined(__clang__)
 #define LD_SHIFTL(v, x) __builtin_shufflevector((v), (realv)(x), LD_IDX_L)
 #define LD_SHIFTR(x, v) __builtin_shufflevector((v), (realv)(x), LD_IDX_R)
 #else
-#define LD_SHIFTL(v, x) shuffle2((v), (realv)(x), (LD_VCAT(uint, LD_VW))(LD_IDX_L))
-#define LD_SHIFTR(x, v) shuffle2((v), (realv)(x), (LD_VCAT(uint, LD_VW))(LD_IDX_R))
+#define LD_SHIFTL(v, x) shuffle2((v), (realv)(x), (uintv)(LD_IDX_L))
+#define LD_SHIFTR(x, v) shuffle2((v), (realv)(x), (uintv)(LD_IDX_R))
 #endif
 inline realv ld_face_half_v(realv a, realv b)
 {
