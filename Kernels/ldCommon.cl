@@ -12,10 +12,11 @@
 //   LD_HALF        fields (fluence, D, Ka) are stored as half and computed in float: vload_half
 //                  and vstore_half are core OpenCL 1.2, so no cl_khr_fp16 is needed. The host
 //                  stores D / max D and Ka / max Ka (both in [0, 1]) and folds the maxima into
-//                  the scalar arguments (see OpenCLSolver::SetCommonKernels)
+//                  the scalar arguments
 //   LD_D_FIELD     D varies per point (buffer), else the argument d0
 //   LD_KA_MODE     0: no absorption; 1: constant (argument kinv = 1/(1+dt Ka));
-//                  2: from the albedo, Ka = (1-albedo)/(3 D), computed from D (argument kalb = dt (1-albedo)/3);
+//                  2: from the albedo, Ka = (1-albedo)/(3 D), computed from D
+//                     (argument kalb = dt (1-albedo)/3);
 //                  3: per-point buffer
 //   LD_VACUUM      the boundary condition (ldBoundary.cl): phi = 0 one spacing outside the grid,
 //                  else reflective (no flux)
@@ -40,12 +41,12 @@ typedef real store;
 #define LD_ST(b, i, v) ((b)[i] = (v))
 #endif
 
-// Harmonic mean, written as 2 min (max/(a+b)): no overflow for large D, and exactly symmetric
-// in a and b, so the flux leaving one point is bit for bit the flux entering its neighbour.
+// Harmonic mean, written as 2 min (max/(a+b)): no overflow for large D, and exactly symmetric in a
+// and b, so the flux leaving one point is bit for bit the flux entering its neighbour.
 // LD_MIN/LD_MAX (used by ld_face_half) are comparisons, not fmin/fmax: D is never NaN, and
-// fmin/fmax's NaN rules cost a compare and a blend each per vector on PoCL; for a == b both
-// orders agree. Measured (RESULTS.md): 10 % faster in ld_step_interior. ld_face (fmin/fmax)
-// stays for the irradiance and steady-state kernels; the step kernels use ld_face_half.
+// fmin/fmax's NaN rules cost a compare and a blend each per vector on PoCL; for a == b both orders
+// agree; they made ld_step_interior 10 % faster. ld_face (fmin/fmax) stays for the irradiance and
+// steady-state kernels, whose results it defines; the step kernels use ld_face_half.
 #define LD_MIN(a, b) ((a) < (b) ? (a) : (b))
 #define LD_MAX(a, b) ((a) < (b) ? (b) : (a))
 inline real ld_face(real a, real b)
@@ -91,6 +92,9 @@ inline real ld_face_half(real a, real b)
 #define LD_TWO(c) (c)
 #endif
 
+// ---- Explicit vectors: a chunk of LD_VW consecutive points of an x-row (ld_step_vector,
+// ld_step_fused, ld_apply_vector). The host sets LD_VW (16 floats or 8 doubles: 512 bits);
+// 16 without it, so that the source also compiles alone.
 #ifndef LD_VW
 #define LD_VW 16
 #endif
@@ -150,13 +154,12 @@ inline real ld_round_half(const real v)
 #endif
 // Unaligned vector loads and stores as single instructions: PoCL splits vstore16 into pieces.
 // The fused kernel uses these (its inner loops lost a third of their instructions); in
-// ld_step_vector they were 13 % slower at 128^3 (RESULTS.md), so it keeps vloadn/vstoren.
+// ld_step_vector they were 13 % slower at 128^3, so it keeps vloadn/vstoren.
 typedef realv __attribute__((aligned(sizeof(real)))) realv_u;
 #define LD_GL(a) (*(__global const realv_u*)(a))
 #define LD_LL(a) (*(__local const realv_u*)(a))
 #define LD_GS(a, v) (*(__global realv_u*)(a) = (v))
 #define LD_LS(a, v) (*(__local realv_u*)(a) = (v))
-#define LD_GLI(b, i) LD_GL((b) + (i))
 // LD_SHIFTL(v, x) = (v[1], ..., v[W-1], x); LD_SHIFTR(x, v) = (x, v[0], ..., v[W-2]): one
 // permute each on AVX-512 through clang's builtin (PoCL and most OpenCL compilers), else
 // shuffle2, whose mask has the element size of realv (uint for float, ulong for double).
@@ -191,6 +194,8 @@ inline realv ld_face_half_v(realv a, realv b)
 #define LD_FACEV(dc, d) ((realv)d0)
 #endif
 
+// ---- Absorption ------------------------------------------------------------------------------
+// Ka at point p (D there: dc) for the steady operator and the energy sums; kalb3 = (1-albedo)/3.
 // With LD_HALF the Ka field holds Ka / max Ka and ka0 is max Ka.
 inline real ld_absorption(const real dc, const long p, __global const store* restrict kafield,
   const real ka0, const real kalb3)

@@ -1,33 +1,32 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// K explicit steps per pass through the cache: ld_step_fused.
-
-// K steps per pass through the cache (temporal blocking), for CPUs, over the whole grid:
-// out = step^K(phi), with the continuous sources added after each step (as ld_add_sources does
-// after a single step, so no launch of it follows). One work-item (a work-group of one) takes a
-// tile of `rows` rows and `planes` planes of the output and sweeps it up z, K planes deep: when
-// step 1 computes plane k, step s computes plane k - s + 1. Step s covers the tile grown by
-// K - s rows and planes on every side (what step s + 1 reads), into a ring of three planes in
-// local memory (step K writes out). So phi and D stream from memory once for K steps, and the
-// first step's faces (the divisions) are stored in the ring and read again by the later steps:
-// D does not change between them. Each step is ld_step_vector's arithmetic (ld_update_v, the
-// same faces), so K steps here give the same bits as K launches of it (in half storage too:
-// the ring keeps each step's values rounded to half, see LD_RING).
+// The fused step, ld_step_fused: K explicit steps per pass through the cache (temporal blocking).
 //
-// The ring, in planes of the grown tile ((rows + 2 (K - 1) + 1) x nx values; the extra row is
-// the y- face of the row above): the fluence of steps 1 .. K - 1 (3 planes each) and, with a D
-// field, the first step's x- faces and y- faces (K planes each) and z- faces (K + 1 planes). A
-// missing neighbour (outside the grid) is the point itself, read through a zero offset, so that
-// the inner loops have no branches; its face is then face(D, D), finite, and multiplies a zero
-// difference, as in ld_step_vector. Sources: the continuous sources sorted by index,
-// planestart[k] the first one in plane k. Needs nx >= LD_VW.
+// For CPUs, over the whole grid: out = step^K(phi), with the continuous sources added after each
+// step (as ld_add_sources does after a single step, so no launch of it follows). One work-item (a
+// work-group of one) takes a tile of `rows` rows and `planes` planes of the output and sweeps it up
+// z, K planes deep: when step 1 computes plane k, step s computes plane k - s + 1. Step s covers
+// the tile grown by K - s rows and planes on every side (what step s + 1 reads), into a ring of
+// three planes in local memory (step K writes out). So phi and D stream from memory once for K
+// steps, and the first step's faces (the divisions) are stored in the ring and read again by the
+// later steps: D does not change between them. Each step is ld_step_vector's arithmetic
+// (ld_update_v, the same faces), so K steps here give the same bits as K launches of it (in half
+// storage too: the ring keeps each step's values rounded to half, see LD_RING).
+//
+// The ring, in planes of the grown tile ((rows + 2 (K - 1) + 1) x nx values; the extra row is the
+// y- face of the row above): the fluence of steps 1 .. K - 1 (3 planes each) and, with a D field,
+// the first step's x- faces and y- faces (K planes each) and z- faces (K + 1 planes). A missing
+// neighbour (outside the grid) is the point itself, read through a zero offset, so that the inner
+// loops have no branches; its face is then face(D, D), finite, and multiplies a zero difference,
+// and the wall terms (ldBoundary.cl) are subtracted, as in ld_step_vector. Sources: the continuous
+// sources sorted by index, planestart[k] the first one in plane k. Needs nx >= LD_VW.
 
-// The first step reads the plane above (ozp) first: where the sweep meets it, its rows come
-// from the L3 or DRAM, and the hardware prefetcher, which stays within 4 KiB pages, let the
-// loads stall (perf annotate at 256^3: 15 % of the kernel's samples on those two loads). A
-// software prefetch 4 rows ahead of them (one cache line per 16-point chunk) hides that
-// (RESULTS.md). On PoCL the OpenCL prefetch() built-in does nothing, and clang's builtin
-// wants a private pointer: the address goes through an integer (one flat address space on
-// a CPU). Prefetches never fault, so the rows past the grid's end need no test.
+// The first step reads the plane above (ozp) first: where the sweep meets it, its rows come from
+// the L3 or DRAM, and the hardware prefetcher, which stays within 4 KiB pages, let the loads stall
+// (perf annotate at 256^3: 15 % of the kernel's samples on those two loads). A software prefetch 4
+// rows ahead of them (one cache line per 16-point chunk) hides that: without it the kernel took 4
+// to 9 % longer from 64^3 to 512^3. On PoCL the OpenCL prefetch() built-in does nothing, and
+// clang's builtin wants a private pointer: the address goes through an integer (one flat address
+// space on a CPU). Prefetches never fault, so the rows past the grid's end need no test.
 #if LD_CPU_PREFETCH
 #define LD_PREFETCH(a) __builtin_prefetch((const void*)(uintptr_t)(a), 0, 3)
 #else

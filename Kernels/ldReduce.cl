@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Sums over rows and their reduction: ld_change_rows, ld_energy_rows, ld_dot_rows, ld_dot_box,
-// ld_reduce_pairs.
+// Sums, one work-item per row of the grid or of a box, and their reduction on the device:
+// ld_change_rows, ld_energy_rows, ld_dot_rows, ld_dot_box, ld_reduce_pairs.
 
-// Row sums over the box, one work-item per (j, k) row: sum (b - a)^2 and sum b^2.
+// Row sums over the box, one work-item per (j, k) row: sum (b - a)^2 and sum b^2 (a step's
+// relative change, for the convergence test).
 __kernel void ld_change_rows(__global const store* restrict a, __global const store* restrict b,
   __global real* restrict partial, const int nx, const int ny, const int ox, const int oy,
   const int oz, const int bx, const int by, const int bz)
@@ -26,7 +27,8 @@ __kernel void ld_change_rows(__global const store* restrict a, __global const st
   partial[2 * r + 1] = n2;
 }
 
-// Row sums over the whole grid, one work-item per (j, k) row: a.b, or (w = 1) r.(invdiag r) and r.r.
+// Row sums over the whole grid, one work-item per (j, k) row: a.b, or (weighted = 1)
+// r.(invdiag r) and r.r.
 __kernel void ld_dot_rows(__global const real* restrict a, __global const real* restrict b,
   __global real* restrict partial, const int nx, const int rows, const int weighted)
 {

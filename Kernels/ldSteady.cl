@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The steady state: the operator (ld_apply, ld_apply_vector) and the conjugate-gradient
-// updates (ld_cg_xr, ld_cg_p, ld_clamp).
-
-// ---- Steady state: Jacobi-preconditioned conjugate gradients on A phi = q ---------------------
+// The steady state, Jacobi-preconditioned conjugate gradients on A phi = q: the operator
+// (ld_apply, ld_apply_vector) and the updates (ld_cg_xr, ld_cg_p, ld_clamp); the dot products
+// are in ldReduce.cl.
+//
 // (A x)_i = sum_faces D_f (x_i - x_nb)/h^2 + (sum of W over the missing sides) D_i x_i + Ka_i x_i
 // (W: ldBoundary.cl); c* = 1/h^2 here (0 for a single-point axis).
 // kalb3 = (1 - albedo)/3, so that Ka = kalb3 / D in the albedo mode. Rows that nothing can reach
@@ -68,6 +68,7 @@ __kernel void ld_apply(__global const real* restrict phi, __global real* restric
   }
 }
 
+// ld_face per lane (fmin/fmax, the factor 2 inside), so that ld_apply_vector keeps ld_apply's bits.
 inline realv ld_face_v(realv a, realv b)
 {
   const realv s = a + b, lo = fmin(a, b), hi = fmax(a, b);

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The explicit time step: ld_step, ld_step_interior, ld_step_vector, ld_add_sources.
-
+// The explicit (FTCS) time step, one step per launch, and the continuous sources added after it.
+//
 // Step kernels: ld_step_vector (explicit vectors marching up z, the whole box in one launch:
 // the default on CPUs), ld_step (one work-item per point, any box), ld_step_interior (the same
 // for points whose six neighbours exist, without boundary tests; the host runs it on the
@@ -98,18 +98,7 @@ __kernel void ld_step_interior(__global const store* restrict phi, __global stor
   LD_ST(out, p, fmax(v, (real)0));
 }
 
-// The step with explicit vectors, for CPUs (the default there): one work-item takes LD_VW
-// consecutive points of an x-row and marches them up a segment of kseg z-planes, so the
-// fluence, D and z face of the plane below stay in registers (one of the six faces and two
-// of the seven fluence loads per point are saved), and PoCL does not have to vectorise across
-// work-items. The x- faces of a chunk, shifted by one lane, are its x+ faces (one more face
-// saved). It covers the whole box, grid faces included, in one launch: a missing neighbour
-// is replaced by the point itself (its difference, hence its flux, is exactly 0) and the
-// wall terms (ldBoundary.cl) are subtracted; which sides are missing is the same for all
-// lanes in y and z and known per lane in x, so there are no masked loads. For a chunk with
-// all six neighbours the expressions are ld_step_interior's, so the result is bit for bit
-// the same there. Needs bx >= LD_VW: the last chunk of a row is shifted back to end at the
-// box's end and recomputes (and writes the same values to) a few points of its neighbour.
+// ---- Chunk helpers, shared by ld_step_vector and ld_step_fused -------------------------------
 // The new value of a chunk before absorption, from its neighbours' fluence and its faces, in
 // ld_step's order of operations; `walls`: some side is missing (then the wall terms, wallxy from
 // ld_wall_xy and wallz from ld_walls2, are subtracted).
@@ -129,6 +118,7 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
 #endif
   return pc + acc;
 }
+
 // The x neighbours of the chunk at phi[p] (global) and its x faces, with LOAD(buffer, index)
 // for the vector loads (ld_step_vector and the fused kernel load differently). Inside the grid
 // they are loads one point to either side, and the x- faces shifted one lane are the x+ faces
@@ -161,6 +151,18 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
     LD_X_FACES_EDGE(LOAD, fxm, fxp);                                                               \
   }
 
+// The step with explicit vectors, for CPUs (the default there): one work-item takes LD_VW
+// consecutive points of an x-row and marches them up a segment of kseg z-planes, so the
+// fluence, D and z face of the plane below stay in registers (one of the six faces and two
+// of the seven fluence loads per point are saved), and PoCL does not have to vectorise across
+// work-items. The x- faces of a chunk, shifted by one lane, are its x+ faces (one more face
+// saved). It covers the whole box, grid faces included, in one launch: a missing neighbour
+// is replaced by the point itself (its difference, hence its flux, is exactly 0) and the
+// wall terms (ldBoundary.cl) are subtracted; which sides are missing is the same for all
+// lanes in y and z and known per lane in x, so there are no masked loads. For a chunk with
+// all six neighbours the expressions are ld_step_interior's, so the result is bit for bit
+// the same there. Needs bx >= LD_VW: the last chunk of a row is shifted back to end at the
+// box's end and recomputes (and writes the same values to) a few points of its neighbour.
 __kernel void ld_step_vector(__global const store* restrict phi, __global store* restrict out,
   __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
@@ -215,7 +217,8 @@ __kernel void ld_step_vector(__global const store* restrict phi, __global store*
   }
 }
 
-// Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the host).
+// Continuous sources: out[idx[s]] += inc[s] (inc = dt q / (1 + dt Ka), merged per voxel on the
+// host).
 __kernel void ld_add_sources(__global store* restrict out, __global const long* restrict idx,
   __global const real* restrict inc, const int count)
 {
