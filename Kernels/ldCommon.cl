@@ -22,6 +22,15 @@
 //                  else reflective (no flux)
 // Indices are 64-bit so that grids over 2^31 points work.
 
+// PoCL compiles for the CPU it runs on. Without AVX-512, clang warns (-Wpsabi) at every call
+// that passes or returns a 512-bit vector (realv: float16, double8), the built-ins' included,
+// that its ABI would differ with AVX-512 enabled: about a hundred lines per build. Every such
+// call is within this one program, compiled for one target, so both sides of it always agree;
+// silenced, so that a build log shows the warnings that matter.
+#if defined(__clang__)
+#pragma clang diagnostic ignored "-Wpsabi"
+#endif
+
 #if LD_DOUBLE
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 typedef double real;
