@@ -104,7 +104,7 @@ void LocalSize(const int box[3], std::size_t local[3])
   local[2] = 1;
 }
 
-// The split kernels' work-groups. Measured on PoCL 3.1 (RESULTS.md): 16 x 16 runs the interior
+// The split kernels' work-groups. Measured on PoCL 3.1: 16 x 16 runs the interior
 // kernel 1.7x faster at 64^3 and 128^3 than LocalSize's 64 x 4, and the same at 256^3 (the
 // point kernel, on the contrary, is 1.3x slower with it); a slab one point thick in x (the
 // split's x faces) gets a long y run instead.
@@ -500,7 +500,7 @@ bool OpenCLSolver::Initialize()
     this->ReleaseBuffer(this->SourceIndex);
     this->ReleaseBuffer(this->SourceValue);
   }
-  // Measured on PoCL (Testing/Benchmarks/RESULTS.md): fused (vector steps, several per pass)
+  // Measured on PoCL: fused (vector steps, several per pass)
   // is the fastest in single and double precision on CPUs, so it is their default; split is
   // the GPUs'; points stays selectable for benchmarks. Half storage runs vector and
   // fused too (ld_vload_half: one conversion per chunk), but points for split: PoCL
@@ -557,7 +557,7 @@ void OpenCLSolver::ChooseFusedTile()
   {
     return;
   }
-  // Three steps per pass (RESULTS.md, log rows 21-24): 10-20 % faster than two at 64^3 and
+  // Three steps per pass: measured 10-20 % faster than two at 64^3 and
   // 256^3 with 32-row tiles, the same at 512^3; four were no better than three.
   const int steps = this->FusedStepsRequest >= 2 ? this->FusedStepsRequest : 3;
   // Planes of (rows + 2 (steps - 1) + 1) x nx values in the ring (see ld_step_fused).
@@ -587,8 +587,8 @@ void OpenCLSolver::ChooseFusedTile()
   if (planes <= 0)
   {
     // One tile per compute unit at least, and no more z splits than that needs: more and
-    // smaller tiles balanced no better and paid more halo (RESULTS.md, log row 29: 64^3 in
-    // 64 x 32 tiles, 2 of them, 7-9 % faster than 4 or 8).
+    // smaller tiles balanced no better and paid more halo (measured: 64^3 in 64 x 32 tiles,
+    // 2 of them, 7-9 % faster than 4 or 8).
     const int want = static_cast<int>(dev.ComputeUnits);
     const int zsplit = std::max(1, (want + ytiles - 1) / ytiles);
     planes = (n[2] + zsplit - 1) / zsplit;
@@ -843,7 +843,7 @@ void OpenCLSolver::VectorRange(const int b[3], std::size_t global[3], std::size_
 {
   // One work-item per chunk of VectorWidth() points of a row and per VectorPlanes planes; a
   // work-group is (up to 64 chunks of) one row, so the rows next to it in y are still in L1
-  // when the next work-group of the same thread reads them (RESULTS.md, "Vector kernel").
+  // when the next work-group of the same thread reads them.
   const std::size_t chunks = (static_cast<std::size_t>(b[0]) + this->VectorWidth() - 1) /
     static_cast<std::size_t>(this->VectorWidth());
   local[0] = std::min<std::size_t>(chunks, 64);
@@ -1149,7 +1149,7 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   const cl_mem dmem = this->DBuffer.Mem, kamem = this->KaBuffer.Mem;
   const cl_int nx = p.Dims[0], ny = p.Dims[1], nz = p.Dims[2];
   // y = A x: 16-wide (8 in fp64) vectors marching up z where the vector step runs (the same
-  // bits as ld_apply; 2.4x faster at 128^3, RESULTS.md), ld_apply for the diagonal and else.
+  // bits as ld_apply; measured 2.4x faster at 128^3), ld_apply for the diagonal and else.
   const bool vectorApply = this->UseVector && nx >= this->VectorWidth();
   const cl_int kseg = VectorPlanes;
   std::size_t vglobal[3], vlocal[3], aglobal[3], alocal[3];
