@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ldOpenCLSolver.h"
 
+#include "ldOpenCLKernels.h"
+
 #define CL_TARGET_OPENCL_VERSION 120
 #ifdef __APPLE__
 #include <OpenCL/cl.h>
@@ -123,17 +125,69 @@ void SplitLocalSize(const int box[3], std::size_t local[3])
   local[2] = 1;
 }
 
-// The box arguments (origin o, size b) that every step kernel takes at 14..19.
+// ld_step_fused takes the step kernels' leading arguments, so that one loop sets them for all.
+constexpr bool SameArgs(unsigned int fused, unsigned int step)
+{
+  return fused == step;
+}
+static_assert(SameArgs(FusedArgs::Phi, StepArgs::Phi) && SameArgs(FusedArgs::Out, StepArgs::Out) &&
+    SameArgs(FusedArgs::DField, StepArgs::DField) &&
+    SameArgs(FusedArgs::KaField, StepArgs::KaField) && SameArgs(FusedArgs::D0, StepArgs::D0) &&
+    SameArgs(FusedArgs::Cz, StepArgs::Cz) && SameArgs(FusedArgs::Nx, StepArgs::Nx) &&
+    SameArgs(FusedArgs::Nz, StepArgs::Nz),
+  "ld_step_fused's leading arguments are those of ld_step");
+
+// Sets the arguments of one kernel by position (the enums of ldOpenCLKernels.h) and keeps the
+// first error. Real values are converted to the device's arithmetic type.
+class KernelArgs
+{
+public:
+  KernelArgs(cl_kernel k, bool doubleReal)
+    : K(k)
+    , DoubleReal(doubleReal)
+  {
+  }
+  KernelArgs& Mem(cl_uint i, cl_mem m) { return this->Raw(i, sizeof(cl_mem), m ? &m : nullptr); }
+  KernelArgs& Int(cl_uint i, int v)
+  {
+    const cl_int x = v;
+    return this->Raw(i, sizeof(cl_int), &x);
+  }
+  KernelArgs& Long(cl_uint i, std::int64_t v)
+  {
+    const cl_long x = v;
+    return this->Raw(i, sizeof(cl_long), &x);
+  }
+  KernelArgs& Real(cl_uint i, double v)
+  {
+    const float f = static_cast<float>(v);
+    return this->DoubleReal ? this->Raw(i, sizeof(double), &v) : this->Raw(i, sizeof(float), &f);
+  }
+  /// Local memory of `bytes`.
+  KernelArgs& Local(cl_uint i, std::size_t bytes) { return this->Raw(i, bytes, nullptr); }
+  /// Three consecutive int arguments from first, e.g. a box origin.
+  KernelArgs& Int3(cl_uint first, const int v[3])
+  {
+    return this->Int(first, v[0]).Int(first + 1, v[1]).Int(first + 2, v[2]);
+  }
+  cl_int Error() const { return this->Err; }
+
+private:
+  KernelArgs& Raw(cl_uint i, std::size_t size, const void* value)
+  {
+    const cl_int err = clSetKernelArg(this->K, i, size, value);
+    this->Err = this->Err == CL_SUCCESS ? err : this->Err;
+    return *this;
+  }
+  cl_kernel K;
+  bool DoubleReal;
+  cl_int Err = CL_SUCCESS;
+};
+
+// The box arguments (origin o, size b) of ld_step, ld_step_interior and ld_step_vector.
 cl_int SetBoxArgs(cl_kernel k, const int o[3], const int b[3])
 {
-  cl_int err = CL_SUCCESS;
-  for (int a = 0; a < 3; ++a)
-  {
-    const cl_int oa = o[a], ba = b[a];
-    err |= clSetKernelArg(k, 14 + a, sizeof(cl_int), &oa);
-    err |= clSetKernelArg(k, 17 + a, sizeof(cl_int), &ba);
-  }
-  return err;
+  return KernelArgs(k, false).Int3(StepArgs::Ox, o).Int3(StepArgs::Bx, b).Error();
 }
 }
 
@@ -483,10 +537,12 @@ bool OpenCLSolver::Initialize()
       const cl_int count = static_cast<cl_int>(ns);
       const std::size_t global = RoundUp(ns, 64);
       cl_kernel k = this->SourceKernel;
-      if (!this->Check(clSetKernelArg(k, 0, sizeof(cl_mem), &this->Phi[0].Mem) |
-              clSetKernelArg(k, 1, sizeof(cl_mem), &this->SourceIndex.Mem) |
-              clSetKernelArg(k, 2, sizeof(cl_mem), &this->SourceValue.Mem) |
-              clSetKernelArg(k, 3, sizeof(cl_int), &count),
+      if (!this->Check(KernelArgs(k, false)
+                         .Mem(AddSourcesArgs::Out, this->Phi[0].Mem)
+                         .Mem(AddSourcesArgs::Idx, this->SourceIndex.Mem)
+                         .Mem(AddSourcesArgs::Inc, this->SourceValue.Mem)
+                         .Int(AddSourcesArgs::SourceCount, count)
+                         .Error(),
             "clSetKernelArg(ld_add_sources)") ||
         !this->Check(clEnqueueNDRangeKernel(q, k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr),
           "clEnqueueNDRangeKernel(ld_add_sources)"))
@@ -629,46 +685,36 @@ bool OpenCLSolver::SetCommonKernels()
     p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 / ds : 0.0,
     dt * this->KaScale, dt * ds * p.InverseSpacingSquared(0),
     dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
+  const bool dbl = this->Real == Precision::Double;
   cl_int err = CL_SUCCESS;
   for (cl_kernel k :
     { this->StepKernel, this->InteriorKernel, this->VectorKernel, this->FusedKernel })
   {
-    err |= clSetKernelArg(k, 2, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
-    err |= clSetKernelArg(k, 3, sizeof(cl_mem), this->KaBuffer.Mem ? &this->KaBuffer.Mem : nullptr);
+    KernelArgs args(k, dbl);
+    args.Mem(StepArgs::DField, this->DBuffer.Mem).Mem(StepArgs::KaField, this->KaBuffer.Mem);
     for (int i = 0; i < 7; ++i)
     {
-      if (this->Real != Precision::Double)
-      {
-        const float f = static_cast<float>(scalars[i]);
-        err |= clSetKernelArg(k, 4 + i, sizeof(float), &f);
-      }
-      else
-      {
-        err |= clSetKernelArg(k, 4 + i, sizeof(double), &scalars[i]);
-      }
+      args.Real(StepArgs::D0 + i, scalars[i]); // d0, kinv, kalb, dt, cx, cy, cz
     }
-    for (int a = 0; a < 3; ++a)
-    {
-      const cl_int d = p.Dims[a];
-      err |= clSetKernelArg(k, 11 + a, sizeof(cl_int), &d);
-    }
+    args.Int3(StepArgs::Nx, p.Dims);
+    err = err == CL_SUCCESS ? args.Error() : err;
   }
-  const cl_int kseg = VectorPlanes;
-  err |= clSetKernelArg(this->VectorKernel, 20, sizeof(cl_int), &kseg);
+  KernelArgs vector(this->VectorKernel, dbl);
+  vector.Int(StepArgs::KSeg, VectorPlanes);
+  err = err == CL_SUCCESS ? vector.Error() : err;
   if (this->UseFused)
   {
-    cl_kernel k = this->FusedKernel;
-    const cl_int tile[3] = { this->FusedRows, this->FusedPlanes, this->FusedYTiles };
-    for (int i = 0; i < 3; ++i)
-    {
-      err |= clSetKernelArg(k, 14 + i, sizeof(cl_int), &tile[i]);
-    }
-    const cl_int sources = this->PlaneStart.Mem ? 1 : 0;
-    err |= clSetKernelArg(k, 17, sizeof(cl_mem), sources ? &this->SourceIndex.Mem : nullptr);
-    err |= clSetKernelArg(k, 18, sizeof(cl_mem), sources ? &this->SourceValue.Mem : nullptr);
-    err |= clSetKernelArg(k, 19, sizeof(cl_mem), sources ? &this->PlaneStart.Mem : nullptr);
-    err |= clSetKernelArg(k, 20, sizeof(cl_int), &sources);
-    err |= clSetKernelArg(k, 21, this->FusedRingBytes, nullptr);
+    const bool sources = this->PlaneStart.Mem != nullptr;
+    KernelArgs fused(this->FusedKernel, dbl);
+    fused.Int(FusedArgs::Rows, this->FusedRows)
+      .Int(FusedArgs::Planes, this->FusedPlanes)
+      .Int(FusedArgs::YTiles, this->FusedYTiles)
+      .Mem(FusedArgs::SrcIdx, sources ? this->SourceIndex.Mem : nullptr)
+      .Mem(FusedArgs::SrcInc, sources ? this->SourceValue.Mem : nullptr)
+      .Mem(FusedArgs::PlaneStart, sources ? this->PlaneStart.Mem : nullptr)
+      .Int(FusedArgs::Sources, sources ? 1 : 0)
+      .Local(FusedArgs::Ring, this->FusedRingBytes);
+    err = err == CL_SUCCESS ? fused.Error() : err;
   }
 
   return this->Check(err, "clSetKernelArg(ld_step)");
@@ -711,8 +757,7 @@ bool OpenCLSolver::Iterate(int n)
     {
       // One launch for the whole box, grid faces included.
       cl_kernel k = this->VectorKernel;
-      if (!this->Check(clSetKernelArg(k, 0, sizeof(cl_mem), &in) |
-              clSetKernelArg(k, 1, sizeof(cl_mem), &out),
+      if (!this->Check(KernelArgs(k, false).Mem(StepArgs::Phi, in).Mem(StepArgs::Out, out).Error(),
             "clSetKernelArg(ld_step_vector)") ||
         !this->LaunchVector(lo, box))
       {
@@ -733,8 +778,8 @@ bool OpenCLSolver::Iterate(int n)
       cl_int err = CL_SUCCESS;
       for (cl_kernel k : { this->StepKernel, this->InteriorKernel })
       {
-        err |= clSetKernelArg(k, 0, sizeof(cl_mem), &in);
-        err |= clSetKernelArg(k, 1, sizeof(cl_mem), &out);
+        const cl_int e = KernelArgs(k, false).Mem(StepArgs::Phi, in).Mem(StepArgs::Out, out).Error();
+        err = err == CL_SUCCESS ? e : err;
       }
       if (!this->Check(err, "clSetKernelArg(ld_step)"))
       {
@@ -780,9 +825,12 @@ bool OpenCLSolver::Iterate(int n)
     else if (box[0] > 0 && box[1] > 0 && box[2] > 0)
     {
       cl_kernel k = this->StepKernel;
-      cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in);
-      err |= clSetKernelArg(k, 1, sizeof(cl_mem), &out);
-      err |= SetBoxArgs(k, lo, box);
+      const cl_int err = KernelArgs(k, false)
+                           .Mem(StepArgs::Phi, in)
+                           .Mem(StepArgs::Out, out)
+                           .Int3(StepArgs::Ox, lo)
+                           .Int3(StepArgs::Bx, box)
+                           .Error();
       std::size_t local[3], global[3];
       LocalSize(box, local);
       for (int a = 0; a < 3; ++a)
@@ -799,10 +847,12 @@ bool OpenCLSolver::Iterate(int n)
     if (continuous && !fuse)
     {
       cl_kernel k = this->SourceKernel;
-      cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &out);
-      err |= clSetKernelArg(k, 1, sizeof(cl_mem), &this->SourceIndex.Mem);
-      err |= clSetKernelArg(k, 2, sizeof(cl_mem), &this->SourceValue.Mem);
-      err |= clSetKernelArg(k, 3, sizeof(cl_int), &count);
+      const cl_int err = KernelArgs(k, false)
+                           .Mem(AddSourcesArgs::Out, out)
+                           .Mem(AddSourcesArgs::Idx, this->SourceIndex.Mem)
+                           .Mem(AddSourcesArgs::Inc, this->SourceValue.Mem)
+                           .Int(AddSourcesArgs::SourceCount, count)
+                           .Error();
       if (!this->Check(err, "clSetKernelArg(ld_add_sources)") ||
         !this->Check(
           clEnqueueNDRangeKernel(q, k, 1, nullptr, &sourceGlobal, nullptr, 0, nullptr, nullptr),
@@ -856,9 +906,11 @@ void OpenCLSolver::VectorRange(const int b[3], std::size_t global[3], std::size_
 bool OpenCLSolver::LaunchFused(cl_mem in, cl_mem out, int steps)
 {
   cl_kernel k = this->FusedKernel;
-  const cl_int K = steps;
-  const cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &in) |
-    clSetKernelArg(k, 1, sizeof(cl_mem), &out) | clSetKernelArg(k, 22, sizeof(cl_int), &K);
+  const cl_int err = KernelArgs(k, false)
+                       .Mem(FusedArgs::Phi, in)
+                       .Mem(FusedArgs::Out, out)
+                       .Int(FusedArgs::K, steps)
+                       .Error();
   // A work-group of one work-item per tile: it sweeps its tile alone, through its own ring.
   const std::size_t global = static_cast<std::size_t>(this->FusedTiles), local = 1;
   return this->Check(err, "clSetKernelArg(ld_step_fused)") &&
@@ -934,28 +986,19 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
   }
   double values[6];
   this->StorageScalars(values);
-  const std::size_t rs = this->RealSize;
-  float f[6];
-  const void* real[6];
+  KernelArgs args(this->EnergyKernel, this->Real == Precision::Double);
+  args.Mem(EnergyRowsArgs::Before, this->Phi[1 - this->Current].Mem)
+    .Mem(EnergyRowsArgs::After, this->Phi[this->Current].Mem)
+    .Mem(EnergyRowsArgs::DField, this->DBuffer.Mem)
+    .Mem(EnergyRowsArgs::KaField, this->KaBuffer.Mem)
+    .Mem(EnergyRowsArgs::Partial, this->Partial.Mem);
   for (int i = 0; i < 6; ++i)
   {
-    f[i] = static_cast<float>(values[i]);
-    real[i] = this->Real != Precision::Double ? static_cast<const void*>(&f[i]) : &values[i];
+    args.Real(EnergyRowsArgs::D0 + i, values[i]); // d0, ka0, kalb3, cx, cy, cz
   }
-  const cl_mem before = this->Phi[1 - this->Current].Mem, after = this->Phi[this->Current].Mem;
-  const cl_mem dmem = this->DBuffer.Mem, kamem = this->KaBuffer.Mem;
-  const cl_int ints[9] = { p.Dims[0], p.Dims[1], p.Dims[2], lo[0], lo[1], lo[2], box[0], box[1],
-    box[2] };
+  args.Int3(EnergyRowsArgs::Nx, p.Dims).Int3(EnergyRowsArgs::Ox, lo).Int3(EnergyRowsArgs::Bx, box);
   const std::size_t global[2] = { static_cast<std::size_t>(box[1]), static_cast<std::size_t>(box[2]) };
-  if (!this->SetArgs(this->EnergyKernel,
-        { { sizeof(cl_mem), &before }, { sizeof(cl_mem), &after },
-          { sizeof(cl_mem), dmem ? &dmem : nullptr }, { sizeof(cl_mem), kamem ? &kamem : nullptr },
-          { sizeof(cl_mem), &this->Partial.Mem }, { rs, real[0] }, { rs, real[1] }, { rs, real[2] },
-          { rs, real[3] }, { rs, real[4] }, { rs, real[5] }, { sizeof(cl_int), &ints[0] },
-          { sizeof(cl_int), &ints[1] }, { sizeof(cl_int), &ints[2] }, { sizeof(cl_int), &ints[3] },
-          { sizeof(cl_int), &ints[4] }, { sizeof(cl_int), &ints[5] }, { sizeof(cl_int), &ints[6] },
-          { sizeof(cl_int), &ints[7] }, { sizeof(cl_int), &ints[8] } },
-        "clSetKernelArg(ld_energy_rows)") ||
+  if (!this->Check(args.Error(), "clSetKernelArg(ld_energy_rows)") ||
     !this->Launch(this->EnergyKernel, 2, global, nullptr, "ld_energy_rows"))
   {
     return false;
@@ -991,14 +1034,15 @@ bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
   }
   const Problem& p = this->GetProblem();
   cl_kernel k = this->ChangeKernel;
-  cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &this->Phi[1 - this->Current].Mem);
-  err |= clSetKernelArg(k, 1, sizeof(cl_mem), &this->Phi[this->Current].Mem);
-  err |= clSetKernelArg(k, 2, sizeof(cl_mem), &this->Partial.Mem);
-  const cl_int ints[8] = { p.Dims[0], p.Dims[1], lo[0], lo[1], lo[2], box[0], box[1], box[2] };
-  for (int i = 0; i < 8; ++i)
-  {
-    err |= clSetKernelArg(k, 3 + i, sizeof(cl_int), &ints[i]);
-  }
+  const cl_int err = KernelArgs(k, false)
+                       .Mem(ChangeRowsArgs::A, this->Phi[1 - this->Current].Mem)
+                       .Mem(ChangeRowsArgs::B, this->Phi[this->Current].Mem)
+                       .Mem(ChangeRowsArgs::Partial, this->Partial.Mem)
+                       .Int(ChangeRowsArgs::Nx, p.Dims[0])
+                       .Int(ChangeRowsArgs::Ny, p.Dims[1])
+                       .Int3(ChangeRowsArgs::Ox, lo)
+                       .Int3(ChangeRowsArgs::Bx, box)
+                       .Error();
   const std::size_t global[2] = { static_cast<std::size_t>(box[1]),
     static_cast<std::size_t>(box[2]) };
   if (!this->Check(err, "clSetKernelArg(ld_change_rows)") ||
@@ -1019,18 +1063,6 @@ bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
     norm2 += sums[2 * r + 1];
   }
   return true;
-}
-
-bool OpenCLSolver::SetArgs(
-  cl_kernel k, std::initializer_list<std::pair<std::size_t, const void*>> args, const char* what)
-{
-  cl_uint index = 0;
-  cl_int err = CL_SUCCESS;
-  for (const auto& a : args)
-  {
-    err |= clSetKernelArg(k, index++, a.first, a.second);
-  }
-  return this->Check(err, what);
 }
 
 bool OpenCLSolver::Launch(cl_kernel k, unsigned int dims, const std::size_t* global,
@@ -1119,12 +1151,14 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
     {
       ok = this->Upload(this->SourceRate, rate.data(), ns * sizeof(double));
     }
-    const cl_int count = static_cast<cl_int>(ns);
     const std::size_t global = RoundUp(ns, 64);
     if (!ok ||
-      !this->SetArgs(this->SourceKernel,
-        { { sizeof(cl_mem), &this->CGR.Mem }, { sizeof(cl_mem), &this->SourceIndex.Mem },
-          { sizeof(cl_mem), &this->SourceRate.Mem }, { sizeof(cl_int), &count } },
+      !this->Check(KernelArgs(this->SourceKernel, false)
+                     .Mem(AddSourcesArgs::Out, this->CGR.Mem)
+                     .Mem(AddSourcesArgs::Idx, this->SourceIndex.Mem)
+                     .Mem(AddSourcesArgs::Inc, this->SourceRate.Mem)
+                     .Int(AddSourcesArgs::SourceCount, static_cast<int>(ns))
+                     .Error(),
         "clSetKernelArg(ld_add_sources)") ||
       !this->Launch(this->SourceKernel, 1, &global, nullptr, "ld_add_sources"))
     {
@@ -1132,26 +1166,14 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
     }
   }
 
-  // Scalars in the device's real type.
   double values[6];
   this->OperatorScalars(values);
-  float f[6];
-  for (int i = 0; i < 6; ++i)
-  {
-    f[i] = static_cast<float>(values[i]);
-  }
-  const void* real[6];
-  for (int i = 0; i < 6; ++i)
-  {
-    real[i] = this->Real == Precision::Single ? static_cast<const void*>(&f[i]) : &values[i];
-  }
   const std::size_t rs = this->RealSize;
-  const cl_mem dmem = this->DBuffer.Mem, kamem = this->KaBuffer.Mem;
-  const cl_int nx = p.Dims[0], ny = p.Dims[1], nz = p.Dims[2];
+  const bool dbl = this->Real == Precision::Double;
+  const cl_int nx = p.Dims[0], ny = p.Dims[1];
   // y = A x: 16-wide (8 in fp64) vectors marching up z where the vector step runs (the same
   // bits as ld_apply; measured 2.4x faster at 128^3), ld_apply for the diagonal and else.
   const bool vectorApply = this->UseVector && nx >= this->VectorWidth();
-  const cl_int kseg = VectorPlanes;
   std::size_t vglobal[3], vlocal[3], aglobal[3], alocal[3];
   this->VectorRange(p.Dims, vglobal, vlocal);
   LocalSize(p.Dims, alocal);
@@ -1162,39 +1184,55 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   auto apply = [&](cl_mem in, cl_mem out, cl_int diagonal) {
     if (vectorApply && !diagonal)
     {
-      return this->SetArgs(this->CG[ApplyVector],
-               { { sizeof(cl_mem), &in }, { sizeof(cl_mem), &out },
-                 { sizeof(cl_mem), dmem ? &dmem : nullptr },
-                 { sizeof(cl_mem), kamem ? &kamem : nullptr }, { rs, real[0] }, { rs, real[1] },
-                 { rs, real[2] }, { rs, real[3] }, { rs, real[4] }, { rs, real[5] },
-                 { sizeof(cl_int), &nx }, { sizeof(cl_int), &ny }, { sizeof(cl_int), &nz },
-                 { sizeof(cl_int), &kseg } },
-               "clSetKernelArg(ld_apply_vector)") &&
+      KernelArgs args(this->CG[ApplyVector], dbl);
+      args.Mem(ApplyVectorArgs::Phi, in)
+        .Mem(ApplyVectorArgs::Y, out)
+        .Mem(ApplyVectorArgs::DField, this->DBuffer.Mem)
+        .Mem(ApplyVectorArgs::KaField, this->KaBuffer.Mem);
+      for (int i = 0; i < 6; ++i)
+      {
+        args.Real(ApplyVectorArgs::D0 + i, values[i]); // d0, ka0, kalb3, cx, cy, cz
+      }
+      args.Int3(ApplyVectorArgs::Nx, p.Dims).Int(ApplyVectorArgs::KSeg, VectorPlanes);
+      return this->Check(args.Error(), "clSetKernelArg(ld_apply_vector)") &&
         this->Launch(this->CG[ApplyVector], 3, vglobal, vlocal, "ld_apply_vector");
     }
-    return this->SetArgs(this->CG[Apply],
-             { { sizeof(cl_mem), &in }, { sizeof(cl_mem), &out },
-               { sizeof(cl_mem), dmem ? &dmem : nullptr }, { sizeof(cl_mem), kamem ? &kamem : nullptr },
-               { sizeof(cl_mem), &this->CGInvDiag.Mem }, { rs, real[0] }, { rs, real[1] },
-               { rs, real[2] }, { rs, real[3] }, { rs, real[4] }, { rs, real[5] },
-               { sizeof(cl_int), &nx }, { sizeof(cl_int), &ny }, { sizeof(cl_int), &nz },
-               { sizeof(cl_int), &diagonal } },
-             "clSetKernelArg(ld_apply)") &&
+    KernelArgs args(this->CG[Apply], dbl);
+    args.Mem(ApplyArgs::Phi, in)
+      .Mem(ApplyArgs::Y, out)
+      .Mem(ApplyArgs::DField, this->DBuffer.Mem)
+      .Mem(ApplyArgs::KaField, this->KaBuffer.Mem)
+      .Mem(ApplyArgs::InvDiag, this->CGInvDiag.Mem);
+    for (int i = 0; i < 6; ++i)
+    {
+      args.Real(ApplyArgs::D0 + i, values[i]);
+    }
+    args.Int3(ApplyArgs::Nx, p.Dims).Int(ApplyArgs::Diagonal, diagonal);
+    return this->Check(args.Error(), "clSetKernelArg(ld_apply)") &&
       this->Launch(this->CG[Apply], 3, aglobal, alocal, "ld_apply");
   };
   // Sums a.b (or, weighted, r.invdiag r and r.r) into the scalar slots.
   auto dot = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {
     const std::size_t rowGlobal = static_cast<std::size_t>(rows);
     const std::size_t one = 256;
-    return this->SetArgs(this->CG[DotRows],
-             { { sizeof(cl_mem), &a }, { sizeof(cl_mem), &b }, { sizeof(cl_mem), &this->CGPartial.Mem },
-               { sizeof(cl_int), &nx }, { sizeof(cl_int), &rows }, { sizeof(cl_int), &weighted } },
+    return this->Check(KernelArgs(this->CG[DotRows], dbl)
+                         .Mem(DotRowsArgs::A, a)
+                         .Mem(DotRowsArgs::B, b)
+                         .Mem(DotRowsArgs::Partial, this->CGPartial.Mem)
+                         .Int(DotRowsArgs::Nx, nx)
+                         .Int(DotRowsArgs::Rows, rows)
+                         .Int(DotRowsArgs::Weighted, weighted)
+                         .Error(),
              "clSetKernelArg(ld_dot_rows)") &&
       this->Launch(this->CG[DotRows], 1, &rowGlobal, nullptr, "ld_dot_rows") &&
-      this->SetArgs(this->CG[ReducePairs],
-        { { sizeof(cl_mem), &this->CGPartial.Mem }, { sizeof(cl_int), &rows },
-          { sizeof(cl_mem), &this->CGScalars.Mem }, { sizeof(cl_int), &slot0 },
-          { sizeof(cl_int), &slot1 }, { 2 * one * rs, nullptr } },
+      this->Check(KernelArgs(this->CG[ReducePairs], dbl)
+                    .Mem(ReducePairsArgs::Partial, this->CGPartial.Mem)
+                    .Int(ReducePairsArgs::Rows, rows)
+                    .Mem(ReducePairsArgs::S, this->CGScalars.Mem)
+                    .Int(ReducePairsArgs::Slot0, slot0)
+                    .Int(ReducePairsArgs::Slot1, slot1)
+                    .Local(ReducePairsArgs::Scratch, 2 * one * rs)
+                    .Error(),
         "clSetKernelArg(ld_reduce_pairs)") &&
       this->Launch(this->CG[ReducePairs], 1, &one, &one, "ld_reduce_pairs");
   };
@@ -1203,7 +1241,7 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   Distribution* dist = this->GetDistribution();
   int olo[3], ohi[3];
   this->OwnedBox(olo, ohi);
-  const cl_int obox[3] = { ohi[0] - olo[0], ohi[1] - olo[1], ohi[2] - olo[2] };
+  const int obox[3] = { ohi[0] - olo[0], ohi[1] - olo[1], ohi[2] - olo[2] };
   const std::size_t orows = static_cast<std::size_t>(obox[1]) * obox[2];
   if (dist && !this->EnsureBuffer(this->CGPartial,
                 std::max<std::size_t>(2 * static_cast<std::size_t>(rows), 2 * orows + 2) * this->RealSize))
@@ -1222,13 +1260,17 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
     double sums[2] = { 0.0, 0.0 };
     if (orows > 0 && obox[0] > 0)
     {
-      const cl_int ints[8] = { nx, ny, olo[0], olo[1], olo[2], obox[0], obox[1], obox[2] };
       const std::size_t g2[2] = { static_cast<std::size_t>(obox[1]), static_cast<std::size_t>(obox[2]) };
-      if (!this->SetArgs(this->CG[DotBox],
-            { { sizeof(cl_mem), &a }, { sizeof(cl_mem), &b }, { sizeof(cl_mem), &this->CGPartial.Mem },
-              { sizeof(cl_int), &ints[0] }, { sizeof(cl_int), &ints[1] }, { sizeof(cl_int), &ints[2] },
-              { sizeof(cl_int), &ints[3] }, { sizeof(cl_int), &ints[4] }, { sizeof(cl_int), &ints[5] },
-              { sizeof(cl_int), &ints[6] }, { sizeof(cl_int), &ints[7] }, { sizeof(cl_int), &weighted } },
+      if (!this->Check(KernelArgs(this->CG[DotBox], dbl)
+                         .Mem(DotBoxArgs::A, a)
+                         .Mem(DotBoxArgs::B, b)
+                         .Mem(DotBoxArgs::Partial, this->CGPartial.Mem)
+                         .Int(DotBoxArgs::Nx, nx)
+                         .Int(DotBoxArgs::Ny, ny)
+                         .Int3(DotBoxArgs::Ox, olo)
+                         .Int3(DotBoxArgs::Bx, obox)
+                         .Int(DotBoxArgs::Weighted, weighted)
+                         .Error(),
             "clSetKernelArg(ld_dot_box)") ||
         !this->Launch(this->CG[DotBox], 2, g2, nullptr, "ld_dot_box"))
       {
@@ -1266,11 +1308,16 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   const cl_long count = static_cast<cl_long>(n);
   const std::size_t global = RoundUp(n, 256);
   auto updateP = [&](cl_int rzOld, cl_int rzNew, cl_int first) {
-    return this->SetArgs(this->CG[UpdateP],
-             { { sizeof(cl_mem), &this->CGP.Mem }, { sizeof(cl_mem), &this->CGR.Mem },
-               { sizeof(cl_mem), &this->CGInvDiag.Mem }, { sizeof(cl_mem), &this->CGScalars.Mem },
-               { sizeof(cl_int), &rzOld }, { sizeof(cl_int), &rzNew }, { sizeof(cl_int), &first },
-               { sizeof(cl_long), &count } },
+    return this->Check(KernelArgs(this->CG[UpdateP], dbl)
+                         .Mem(CGPArgs::P, this->CGP.Mem)
+                         .Mem(CGPArgs::R, this->CGR.Mem)
+                         .Mem(CGPArgs::InvDiag, this->CGInvDiag.Mem)
+                         .Mem(CGPArgs::S, this->CGScalars.Mem)
+                         .Int(CGPArgs::RZOld, rzOld)
+                         .Int(CGPArgs::RZNew, rzNew)
+                         .Int(CGPArgs::First, first)
+                         .Long(CGPArgs::N, count)
+                         .Error(),
              "clSetKernelArg(ld_cg_p)") &&
       this->Launch(this->CG[UpdateP], 1, &global, nullptr, "ld_cg_p");
   };
@@ -1308,10 +1355,15 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
     const cl_int rzOld = 2 + (k & 1), rzNew = 2 + ((k + 1) & 1);
     if (!exchangeP() || !apply(this->CGP.Mem, this->CGQ.Mem, 0) ||
       !anyDot(this->CGP.Mem, this->CGQ.Mem, 0, 1, -1) ||
-      !this->SetArgs(this->CG[UpdateXR],
-        { { sizeof(cl_mem), &x }, { sizeof(cl_mem), &this->CGR.Mem }, { sizeof(cl_mem), &this->CGP.Mem },
-          { sizeof(cl_mem), &this->CGQ.Mem }, { sizeof(cl_mem), &this->CGScalars.Mem },
-          { sizeof(cl_int), &rzOld }, { sizeof(cl_long), &count } },
+      !this->Check(KernelArgs(this->CG[UpdateXR], dbl)
+                     .Mem(CGXRArgs::X, x)
+                     .Mem(CGXRArgs::R, this->CGR.Mem)
+                     .Mem(CGXRArgs::P, this->CGP.Mem)
+                     .Mem(CGXRArgs::Q, this->CGQ.Mem)
+                     .Mem(CGXRArgs::S, this->CGScalars.Mem)
+                     .Int(CGXRArgs::RZ, rzOld)
+                     .Long(CGXRArgs::N, count)
+                     .Error(),
         "clSetKernelArg(ld_cg_xr)") ||
       !this->Launch(this->CG[UpdateXR], 1, &global, nullptr, "ld_cg_xr") ||
       !anyDot(this->CGR.Mem, this->CGInvDiag.Mem, 1, rzNew, 4) || !updateP(rzOld, rzNew, 0))
@@ -1344,7 +1396,8 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
       }
     }
   }
-  return this->SetArgs(this->CG[Clamp], { { sizeof(cl_mem), &x }, { sizeof(cl_long), &count } },
+  return this->Check(
+           KernelArgs(this->CG[Clamp], dbl).Mem(ClampArgs::X, x).Long(ClampArgs::N, count).Error(),
            "clSetKernelArg(ld_clamp)") &&
     this->Launch(this->CG[Clamp], 1, &global, nullptr, "ld_clamp") &&
     this->Check(clFinish(q), "clFinish");
@@ -1441,18 +1494,19 @@ bool OpenCLSolver::TransferBox(const int lo[3], const int hi[3], void* host, boo
     {
       return false;
     }
-    const cl_int ints[9] = { n[0], n[1], lo[0], lo[1], lo[2], hi[0] - lo[0], hi[1] - lo[1],
-      hi[2] - lo[2], static_cast<cl_int>(ss / 2) };
-    const cl_int unpack = write ? 1 : 0;
+    const int size[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
     const std::size_t global[3] = { region[0] / ss, region[1], region[2] };
     auto pack = [&]() {
-      return this->SetArgs(this->PackKernel,
-               { { sizeof(cl_mem), &m }, { sizeof(cl_mem), &this->Packed.Mem },
-                 { sizeof(cl_int), &ints[0] }, { sizeof(cl_int), &ints[1] },
-                 { sizeof(cl_int), &ints[2] }, { sizeof(cl_int), &ints[3] },
-                 { sizeof(cl_int), &ints[4] }, { sizeof(cl_int), &ints[5] },
-                 { sizeof(cl_int), &ints[6] }, { sizeof(cl_int), &ints[7] },
-                 { sizeof(cl_int), &ints[8] }, { sizeof(cl_int), &unpack } },
+      return this->Check(KernelArgs(this->PackKernel, false)
+                           .Mem(PackBoxArgs::Grid, m)
+                           .Mem(PackBoxArgs::Packed, this->Packed.Mem)
+                           .Int(PackBoxArgs::Nx, n[0])
+                           .Int(PackBoxArgs::Ny, n[1])
+                           .Int3(PackBoxArgs::Ox, lo)
+                           .Int3(PackBoxArgs::Bx, size)
+                           .Int(PackBoxArgs::Units, static_cast<int>(ss / 2))
+                           .Int(PackBoxArgs::Unpack, write ? 1 : 0)
+                           .Error(),
                "clSetKernelArg(ld_pack_box)") &&
         this->Launch(this->PackKernel, 3, global, nullptr, "ld_pack_box");
     };
@@ -1545,29 +1599,18 @@ bool OpenCLSolver::ReadIrradiance(float* out, double scale)
     return false;
   }
   cl_kernel k = this->IrradianceKernel;
-  cl_int err = clSetKernelArg(k, 0, sizeof(cl_mem), &this->Phi[this->Current].Mem);
-  err |= clSetKernelArg(k, 1, sizeof(cl_mem), this->DBuffer.Mem ? &this->DBuffer.Mem : nullptr);
-  err |= clSetKernelArg(k, 2, sizeof(cl_mem), &this->Scratch.Mem);
-  for (int a = 0; a < 4; ++a)
-  {
-    // Half storage: D / DScale is stored, and the flux is linear in the face D.
-    const double v =
-      a == 0 ? p.DConstant : (p.Dims[a - 1] > 1 ? this->DScale / p.Spacing[a - 1] : 0.0);
-    if (this->Real != Precision::Double)
-    {
-      const float f = static_cast<float>(v);
-      err |= clSetKernelArg(k, 3 + a, sizeof(float), &f);
-    }
-    else
-    {
-      err |= clSetKernelArg(k, 3 + a, sizeof(double), &v);
-    }
-  }
+  KernelArgs args(k, this->Real == Precision::Double);
+  args.Mem(IrradianceArgs::Phi, this->Phi[this->Current].Mem)
+    .Mem(IrradianceArgs::DField, this->DBuffer.Mem)
+    .Mem(IrradianceArgs::E, this->Scratch.Mem)
+    .Real(IrradianceArgs::D0, p.DConstant);
   for (int a = 0; a < 3; ++a)
   {
-    const cl_int d = p.Dims[a];
-    err |= clSetKernelArg(k, 7 + a, sizeof(cl_int), &d);
+    // Half storage: D / DScale is stored, and the flux is linear in the face D.
+    args.Real(IrradianceArgs::Ihx + a, p.Dims[a] > 1 ? this->DScale / p.Spacing[a] : 0.0);
   }
+  args.Int3(IrradianceArgs::Nx, p.Dims);
+  const cl_int err = args.Error();
   const int dims[3] = { p.Dims[0], p.Dims[1], p.Dims[2] };
   std::size_t local[3], global[3];
   LocalSize(dims, local);

@@ -122,9 +122,6 @@ private:
   void ReleaseBuffer(Buffer& b);
   bool Upload(Buffer& b, const void* data, std::size_t bytes);
   bool SetCommonKernels();
-  /// Sets the arguments of a kernel from a list of (size, pointer) pairs, from index 0.
-  bool SetArgs(cl_kernel k, std::initializer_list<std::pair<std::size_t, const void*>> args,
-    const char* what);
   bool Launch(cl_kernel k, unsigned int dims, const std::size_t* global, const std::size_t* local,
     const char* what);
   /// d0, constant Ka, (1 - albedo)/3 and 1/h^2 per axis: the scalars of the steady operator.

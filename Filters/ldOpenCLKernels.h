@@ -1,0 +1,326 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @file    ldOpenCLKernels.h
+ * @brief   The kernels of Kernels/ldKernels.cl as the host addresses them: argument positions.
+ *
+ * One enum per kernel signature, in the order of its parameters, named after them, so that a
+ * clSetKernelArg call says which parameter it sets. Count is the number of parameters: the
+ * host checks it against the compiled kernel, so an enum that falls out of step with its
+ * signature fails at kernel creation instead of passing a value to the wrong parameter.
+ */
+#ifndef ldOpenCLKernels_h
+#define ldOpenCLKernels_h
+
+namespace ld
+{
+
+/// ld_step and ld_step_interior; ld_step_vector takes KSeg (z-planes per work-item) after Bz.
+struct StepArgs
+{
+  enum : unsigned int
+  {
+    Phi,
+    Out,
+    DField,
+    KaField,
+    D0,
+    KInv,
+    KAlb,
+    Dt,
+    Cx,
+    Cy,
+    Cz,
+    Nx,
+    Ny,
+    Nz,
+    Ox,
+    Oy,
+    Oz,
+    Bx,
+    By,
+    Bz,
+    Count,
+    KSeg = Count,
+    VectorCount
+  };
+};
+
+/// ld_step_fused: the step arguments up to Nz, then its tile and its sources.
+struct FusedArgs
+{
+  enum : unsigned int
+  {
+    Phi,
+    Out,
+    DField,
+    KaField,
+    D0,
+    KInv,
+    KAlb,
+    Dt,
+    Cx,
+    Cy,
+    Cz,
+    Nx,
+    Ny,
+    Nz,
+    Rows,
+    Planes,
+    YTiles,
+    SrcIdx,
+    SrcInc,
+    PlaneStart,
+    Sources,
+    Ring,
+    K,
+    Count
+  };
+};
+
+/// ld_add_sources
+struct AddSourcesArgs
+{
+  enum : unsigned int
+  {
+    Out,
+    Idx,
+    Inc,
+    SourceCount,
+    Count
+  };
+};
+
+/// ld_change_rows
+struct ChangeRowsArgs
+{
+  enum : unsigned int
+  {
+    A,
+    B,
+    Partial,
+    Nx,
+    Ny,
+    Ox,
+    Oy,
+    Oz,
+    Bx,
+    By,
+    Bz,
+    Count
+  };
+};
+
+/// ld_irradiance
+struct IrradianceArgs
+{
+  enum : unsigned int
+  {
+    Phi,
+    DField,
+    E,
+    D0,
+    Ihx,
+    Ihy,
+    Ihz,
+    Nx,
+    Ny,
+    Nz,
+    Count
+  };
+};
+
+/// ld_apply
+struct ApplyArgs
+{
+  enum : unsigned int
+  {
+    Phi,
+    Y,
+    DField,
+    KaField,
+    InvDiag,
+    D0,
+    Ka0,
+    KAlb3,
+    Cx,
+    Cy,
+    Cz,
+    Nx,
+    Ny,
+    Nz,
+    Diagonal,
+    Count
+  };
+};
+
+/// ld_apply_vector
+struct ApplyVectorArgs
+{
+  enum : unsigned int
+  {
+    Phi,
+    Y,
+    DField,
+    KaField,
+    D0,
+    Ka0,
+    KAlb3,
+    Cx,
+    Cy,
+    Cz,
+    Nx,
+    Ny,
+    Nz,
+    KSeg,
+    Count
+  };
+};
+
+/// ld_dot_rows
+struct DotRowsArgs
+{
+  enum : unsigned int
+  {
+    A,
+    B,
+    Partial,
+    Nx,
+    Rows,
+    Weighted,
+    Count
+  };
+};
+
+/// ld_reduce_pairs
+struct ReducePairsArgs
+{
+  enum : unsigned int
+  {
+    Partial,
+    Rows,
+    S,
+    Slot0,
+    Slot1,
+    Scratch,
+    Count
+  };
+};
+
+/// ld_cg_xr
+struct CGXRArgs
+{
+  enum : unsigned int
+  {
+    X,
+    R,
+    P,
+    Q,
+    S,
+    RZ,
+    N,
+    Count
+  };
+};
+
+/// ld_cg_p
+struct CGPArgs
+{
+  enum : unsigned int
+  {
+    P,
+    R,
+    InvDiag,
+    S,
+    RZOld,
+    RZNew,
+    First,
+    N,
+    Count
+  };
+};
+
+/// ld_clamp
+struct ClampArgs
+{
+  enum : unsigned int
+  {
+    X,
+    N,
+    Count
+  };
+};
+
+/// ld_energy_rows
+struct EnergyRowsArgs
+{
+  enum : unsigned int
+  {
+    Before,
+    After,
+    DField,
+    KaField,
+    Partial,
+    D0,
+    Ka0,
+    KAlb3,
+    Cx,
+    Cy,
+    Cz,
+    Nx,
+    Ny,
+    Nz,
+    Ox,
+    Oy,
+    Oz,
+    Bx,
+    By,
+    Bz,
+    Count
+  };
+};
+
+/// ld_dot_box
+struct DotBoxArgs
+{
+  enum : unsigned int
+  {
+    A,
+    B,
+    Partial,
+    Nx,
+    Ny,
+    Ox,
+    Oy,
+    Oz,
+    Bx,
+    By,
+    Bz,
+    Weighted,
+    Count
+  };
+};
+
+/// ld_pack_box
+struct PackBoxArgs
+{
+  enum : unsigned int
+  {
+    Grid,
+    Packed,
+    Nx,
+    Ny,
+    Ox,
+    Oy,
+    Oz,
+    Bx,
+    By,
+    Bz,
+    Units,
+    Unpack,
+    Count
+  };
+};
+
+} // namespace ld
+
+#endif
