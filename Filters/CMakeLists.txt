@@ -45,10 +45,13 @@ vtk_module_add_module(LightDiffusion::Filters
     ldSolver
     ldTransferFunction
     vtkLightDiffusionHalo
+  PRIVATE_CLASSES
+    ldOpenCLResources
   SOURCES
     vtkLightDiffusionRegions.cxx
     "${kernels_source}"
   PRIVATE_HEADERS
+    ldOpenCLKernels.h
     "${kernels_header}")
 
 vtk_module_link(LightDiffusion::Filters PRIVATE OpenCL::OpenCL)

@@ -1,18 +1,44 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * @file    ldOpenCLKernels.h
- * @brief   The kernels of Kernels/ldKernels.cl as the host addresses them: argument positions.
+ * @brief   The kernels of Kernels/ldKernels.cl as the host addresses them: ids and argument
+ *          positions.
  *
  * One enum per kernel signature, in the order of its parameters, named after them, so that a
  * clSetKernelArg call says which parameter it sets. Count is the number of parameters: the
- * host checks it against the compiled kernel, so an enum that falls out of step with its
- * signature fails at kernel creation instead of passing a value to the wrong parameter.
+ * host checks it against the compiled kernel (OpenCLResources::CreateKernels), so an enum that
+ * falls out of step with its signature fails at kernel creation instead of passing a value to
+ * the wrong parameter.
  */
 #ifndef ldOpenCLKernels_h
 #define ldOpenCLKernels_h
 
 namespace ld
 {
+
+/// The kernels the host creates, all from one program (their names and parameter counts are
+/// OpenCLResources' table).
+enum class KernelId : int
+{
+  Step,
+  StepInterior,
+  StepVector,
+  StepFused,
+  AddSources,
+  ChangeRows,
+  Irradiance,
+  EnergyRows,
+  Apply,
+  ApplyVector,
+  DotRows,
+  ReducePairs,
+  CGUpdateXR,
+  CGUpdateP,
+  Clamp,
+  DotBox,
+  PackBox,
+  Count
+};
 
 /// ld_step and ld_step_interior; ld_step_vector takes KSeg (z-planes per work-item) after Bz.
 struct StepArgs

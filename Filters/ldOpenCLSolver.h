@@ -18,16 +18,17 @@
 #include "ldOpenCLContext.h"
 #include "ldSolver.h"
 
-#include <initializer_list>
 #include <memory>
-#include <utility>
 #include <vector>
 
 typedef struct _cl_mem* cl_mem;
-typedef struct _cl_kernel* cl_kernel;
 
 namespace ld
 {
+
+class OpenCLResources;
+enum class BufferId : int;
+enum class KernelId : int;
 
 class LIGHTDIFFUSIONFILTERS_EXPORT OpenCLSolver : public Solver
 {
@@ -53,7 +54,7 @@ public:
   std::int64_t GetStateBytes() const override;
   bool ReadStateBox(const int lo[3], const int hi[3], double* out) override;
   bool WriteStateBox(const int lo[3], const int hi[3], const double* in) override;
-  const OpenCLContext& GetContext() const { return *this->CL; }
+  const OpenCLContext& GetContext() const;
 
   /// Which step kernel runs: one work-item per point, split (a point kernel
   /// without boundary tests on the interior of the box plus the point kernel on the slabs at
@@ -112,63 +113,44 @@ protected:
   bool ReadIrradiance(float* out, double scale) override;
 
 private:
-  struct Buffer
-  {
-    cl_mem Mem = nullptr;
-    std::size_t Bytes = 0;
-  };
-  bool Check(int err, const char* what);
-  bool EnsureBuffer(Buffer& b, std::size_t bytes);
-  void ReleaseBuffer(Buffer& b);
-  bool Upload(Buffer& b, const void* data, std::size_t bytes);
+  bool CheckMemory(const Problem& p);
+  /// The build options of the program for this problem and storage.
+  std::string ProgramOptions(const Problem& p) const;
+  /// The fluence buffers (zero, or the initial fluence) and the medium's fields.
+  bool UploadFields(const Problem& p);
+  /// The source voxels' indices and increments (or impulse), and the impulse into the state.
+  bool UploadSources(const Problem& p);
+  /// Adds the values of buffer `values` at the source voxels of buffer out.
+  bool AddSources(cl_mem out, BufferId values);
+  void ChooseStepKernels(const Problem& p);
+  /// The index of the first continuous source in each z-plane (nz + 1 entries; the sources
+  /// are uploaded sorted by index), for the sources the fused kernel adds between its steps.
+  bool UploadPlaneStarts(const Problem& p);
   bool SetCommonKernels();
-  bool Launch(cl_kernel k, unsigned int dims, const std::size_t* global, const std::size_t* local,
-    const char* what);
   /// d0, constant Ka, (1 - albedo)/3 and 1/h^2 per axis: the scalars of the steady operator.
   void OperatorScalars(double values[6]) const;
-  /// Reads `count` partial sums of the device's type from Partial into doubles.
-  bool ReadPartials(std::size_t count, std::vector<double>& out);
+  /// Scalars of the steady operator (OperatorScalars) as the kernels need them for this storage.
+  void StorageScalars(double values[6]) const;
   /// Reads the state in slices of the device's type and converts it to T, times scale.
   template <typename T>
   bool ReadState(T* out, double scale);
   /// Reads or writes a box of the state (BoxTarget, else the fluence) in its storage type.
   bool TransferBox(const int lo[3], const int hi[3], void* host, bool write);
+  /// The same through a contiguous copy made on the device (ld_pack_box).
+  bool TransferPacked(const int lo[3], const int hi[3], void* host, bool write);
   std::vector<char> BoxBytes;
-  /// What ReadStateBox/WriteStateBox address (the fluence unless a CG vector is exchanged).
-  cl_mem BoxTarget = nullptr;
-  /// Packs boxes thin in x before they cross to the host (ld_pack_box), and its buffer.
-  cl_kernel PackKernel = nullptr;
-  std::string PackOptions;
-  Buffer Packed;
 
-  std::unique_ptr<OpenCLContext> CL;
-  Precision Real = Precision::Single;
-  /// Bytes of the arithmetic type (scalars, sums) and of a stored per-point value.
-  std::size_t RealSize = 4;
-  std::size_t StoreSize = 4;
-  /// Half storage holds D / DScale and Ka / KaScale (the maxima), so that both fit half's range;
-  /// the scales are folded into the kernels' scalar arguments. 1 otherwise.
-  double DScale = 1.0;
-  double KaScale = 1.0;
-  /// Scalars of the steady operator (OperatorScalars) as the kernels need them for this storage.
-  void StorageScalars(double values[6]) const;
-  std::string ProgramOptions;
-  cl_kernel StepKernel = nullptr;
-  cl_kernel EnergyKernel = nullptr;
+  std::unique_ptr<OpenCLResources> Res;
   KernelShape KernelChoice = KernelShape::Automatic;
   bool UseSplit = false;
-  cl_kernel InteriorKernel = nullptr;
   /// ld_step_vector: explicit vectors of VectorWidth() points marching VectorPlanes z-planes.
-  cl_kernel VectorKernel = nullptr;
   bool UseVector = false;
   static constexpr int VectorPlanes = 4;
-  int VectorWidth() const { return this->Real == Precision::Double ? 8 : 16; }
-  bool LaunchVector(const int o[3], const int b[3]);
+  int VectorWidth() const;
   /// The NDRange of the vector kernels (ld_step_vector, ld_apply_vector) over a box of b points.
   void VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const;
   /// ld_step_fused: up to FusedSteps steps over the whole grid per launch, in tiles of FusedRows
   /// x FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
-  cl_kernel FusedKernel = nullptr;
   bool UseFused = false;
   int FusedRowsRequest = 0, FusedPlanesRequest = 0, FusedStepsRequest = 0;
   bool CPUPrefetch = true;
@@ -176,36 +158,16 @@ private:
   std::size_t FusedRingBytes = 0;
   /// Chooses the tile and sets UseFused (false where the kernel cannot run).
   void ChooseFusedTile();
+  /// Steps of the next pass that the fused kernel takes on the box [lo, hi) with `fusible`
+  /// steps left that may fuse (less than 2: none).
+  int FusedStepsFor(const int lo[3], const int hi[3], int fusible) const;
   bool LaunchFused(cl_mem in, cl_mem out, int steps);
-  /// The index of the first continuous source in each z-plane (nz + 1 entries; the sources
-  /// are uploaded sorted by index), for the sources the fused kernel adds between its steps.
-  Buffer PlaneStart;
-  /// Enqueues the step kernel k on the box [o, o + b).
-  bool LaunchStep(cl_kernel k, const int o[3], const int b[3]);
+  /// One step on the box [lo, hi) with the chosen kernel (not the fused one).
+  bool Step(const int lo[3], const int hi[3], cl_mem in, cl_mem out);
+  bool StepSplit(const int lo[3], const int hi[3], cl_mem in, cl_mem out);
+  /// Enqueues the step kernel k on the box [o, o + b) in the split's work-groups.
+  bool LaunchSplit(KernelId k, const int o[3], const int b[3]);
   std::uint64_t MemoryLimit = 0;
-  cl_kernel SourceKernel = nullptr;
-  cl_kernel ChangeKernel = nullptr;
-  cl_kernel IrradianceKernel = nullptr;
-  Buffer Phi[2];
-  Buffer DBuffer, KaBuffer, SourceIndex, SourceValue, Partial, Scratch;
-  // Conjugate gradients (steady state only): residual, direction, A p, 1/diag(A), scalars,
-  // per-row partial sums, and the source rates.
-  enum CGKernel
-  {
-    Apply,
-    DotRows,
-    ReducePairs,
-    UpdateXR,
-    UpdateP,
-    Clamp,
-    DotBox,
-    ApplyVector,
-    CGKernelCount
-  };
-  cl_kernel CG[CGKernelCount] = {};
-  std::string CGOptions;
-  Buffer CGR, CGP, CGQ, CGInvDiag, CGScalars, CGPartial, SourceRate;
-  int Current = 0;
 };
 
 } // namespace ld
