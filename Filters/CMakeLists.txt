@@ -47,6 +47,7 @@ vtk_module_add_module(LightDiffusion::Filters
     vtkLightDiffusionHalo
   PRIVATE_CLASSES
     ldOpenCLResources
+    ldOpenCLStepper
   SOURCES
     vtkLightDiffusionRegions.cxx
     "${kernels_source}"

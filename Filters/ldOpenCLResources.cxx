@@ -159,6 +159,17 @@ bool OpenCLResources::Launch(KernelId k, const KernelArgs& args, unsigned int di
   return this->Check(args.Error(), what.c_str()) && this->Launch(k, dims, global, local);
 }
 
+bool OpenCLResources::AddAtSources(cl_mem out, BufferId values, std::size_t count)
+{
+  const std::size_t global = RoundUp(count, 64);
+  KernelArgs args = this->Args(KernelId::AddSources);
+  args.Mem(AddSourcesArgs::Out, out)
+    .Mem(AddSourcesArgs::Idx, this->Mem(BufferId::SourceIndex))
+    .Mem(AddSourcesArgs::Inc, this->Mem(values))
+    .Int(AddSourcesArgs::SourceCount, static_cast<int>(count));
+  return this->Launch(KernelId::AddSources, args, 1, &global, nullptr);
+}
+
 bool OpenCLResources::Check(int err, const char* what)
 {
   if (err == CL_SUCCESS)

@@ -165,6 +165,9 @@ public:
   bool Launch(KernelId k, const KernelArgs& args, unsigned int dims, const std::size_t* global,
     const std::size_t* local);
 
+  /// out[index] += values[s] for the source voxels s (ld_add_sources over SourceIndex).
+  bool AddAtSources(cl_mem out, BufferId values, std::size_t count);
+
   cl_mem Mem(BufferId b) const { return this->Buffers[static_cast<int>(b)].Mem; }
   std::size_t Bytes(BufferId b) const { return this->Buffers[static_cast<int>(b)].Bytes; }
   /// A buffer of at least `bytes` (its contents are undefined after a reallocation).

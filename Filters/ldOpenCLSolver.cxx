@@ -3,6 +3,7 @@
 
 #include "ldOpenCLKernels.h"
 #include "ldOpenCLResources.h"
+#include "ldOpenCLStepper.h"
 
 #include <algorithm>
 #include <cmath>
@@ -29,41 +30,12 @@ double FieldScale(const std::vector<float>& v)
   return m > 0.0 ? m : 1.0;
 }
 
-// The split kernels' work-groups. Measured on PoCL 3.1: 16 x 16 runs the interior
-// kernel 1.7x faster at 64^3 and 128^3 than LocalSize's 64 x 4, and the same at 256^3 (the
-// point kernel, on the contrary, is 1.3x slower with it); a slab one point thick in x (the
-// split's x faces) gets a long y run instead.
-void SplitLocalSize(const int box[3], std::size_t local[3])
-{
-  auto pow2 = [](int n, std::size_t cap) {
-    std::size_t v = 1;
-    while (v < static_cast<std::size_t>(n) && v < cap)
-    {
-      v *= 2;
-    }
-    return v;
-  };
-  local[0] = pow2(box[0], 16);
-  local[1] = pow2(box[1], std::min<std::size_t>(64, 256 / local[0]));
-  local[2] = 1;
-}
-
-// ld_step_fused takes the step kernels' leading arguments, so that one loop sets them for all.
-constexpr bool SameArgs(unsigned int fused, unsigned int step)
-{
-  return fused == step;
-}
-static_assert(SameArgs(FusedArgs::Phi, StepArgs::Phi) && SameArgs(FusedArgs::Out, StepArgs::Out) &&
-    SameArgs(FusedArgs::DField, StepArgs::DField) &&
-    SameArgs(FusedArgs::KaField, StepArgs::KaField) && SameArgs(FusedArgs::D0, StepArgs::D0) &&
-    SameArgs(FusedArgs::Cz, StepArgs::Cz) && SameArgs(FusedArgs::Nx, StepArgs::Nx) &&
-    SameArgs(FusedArgs::Nz, StepArgs::Nz),
-  "ld_step_fused's leading arguments are those of ld_step");
 
 }
 
 OpenCLSolver::OpenCLSolver()
   : Res(new OpenCLResources(this->Error))
+  , Stepper(new OpenCLStepper(*this->Res))
 {
 }
 
@@ -108,9 +80,46 @@ const OpenCLContext& OpenCLSolver::GetContext() const
   return this->Res->GetContext();
 }
 
-int OpenCLSolver::VectorWidth() const
+void OpenCLSolver::SetKernelShape(KernelShape k)
 {
-  return this->Res->IsDouble() ? 8 : 16;
+  this->Stepper->Requested.Shape = k;
+}
+
+void OpenCLSolver::SetFusedTile(int rows, int planes, int steps)
+{
+  this->Stepper->Requested.FusedRows = rows;
+  this->Stepper->Requested.FusedPlanes = planes;
+  this->Stepper->Requested.FusedSteps = steps;
+}
+
+void OpenCLSolver::SetCPUPrefetch(bool on)
+{
+  this->Stepper->Requested.CPUPrefetch = on;
+}
+
+bool OpenCLSolver::GetCPUPrefetch() const
+{
+  return this->Stepper->Requested.CPUPrefetch;
+}
+
+int OpenCLSolver::GetFusedRows() const
+{
+  return this->Stepper->GetFusedRows();
+}
+
+int OpenCLSolver::GetFusedPlanes() const
+{
+  return this->Stepper->GetFusedPlanes();
+}
+
+int OpenCLSolver::GetFusedSteps() const
+{
+  return this->Stepper->GetFusedSteps();
+}
+
+const char* OpenCLSolver::GetStepKernelName() const
+{
+  return this->Stepper->GetKernelName();
 }
 
 std::uint64_t OpenCLSolver::RequiredBytes(const Problem& p) const
@@ -157,8 +166,7 @@ bool OpenCLSolver::Initialize()
   {
     return false;
   }
-  this->ChooseStepKernels(p);
-  return this->UploadPlaneStarts(p) && this->SetCommonKernels() && this->Res->Finish();
+  return this->Stepper->Prepare(p, this->GetTimeStep()) && this->Res->Finish();
 }
 
 bool OpenCLSolver::CheckMemory(const Problem& p)
@@ -188,10 +196,10 @@ std::string OpenCLSolver::ProgramOptions(const Problem& p) const
        << " -DLD_HALF=" << (this->Res->IsHalf() ? 1 : 0)
        << " -DLD_D_FIELD=" << (p.HasDField() ? 1 : 0) << " -DLD_KA_MODE=" << KaMode(p)
        << " -DLD_VACUUM=" << (p.BoundaryKind == Boundary::Vacuum ? 1 : 0)
-       << " -DLD_VW=" << this->VectorWidth() << " -cl-denorms-are-zero";
+       << " -DLD_VW=" << this->Stepper->VectorWidth() << " -cl-denorms-are-zero";
   // Software prefetch in the fused kernel's first step (CPUs only: the x86 instruction; on
   // PoCL the OpenCL prefetch() built-in does nothing).
-  opts << " -DLD_CPU_PREFETCH=" << (this->CPUPrefetch && !this->Res->GetDevice().IsGPU ? 1 : 0);
+  opts << " -DLD_CPU_PREFETCH=" << (this->Stepper->CPUPrefetch() ? 1 : 0);
   return opts.str();
 }
 
@@ -263,349 +271,13 @@ bool OpenCLSolver::UploadSources(const Problem& p)
     return false;
   }
   // The impulse adds to the initial state (zero, or the given initial fluence).
-  return !impulse || this->AddSources(this->Res->State(), BufferId::SourceValue);
-}
-
-bool OpenCLSolver::AddSources(cl_mem out, BufferId values)
-{
-  const std::size_t ns = this->GetProblem().Sources.size();
-  const std::size_t global = RoundUp(ns, 64);
-  KernelArgs args = this->Res->Args(KernelId::AddSources);
-  args.Mem(AddSourcesArgs::Out, out)
-    .Mem(AddSourcesArgs::Idx, this->Res->Mem(BufferId::SourceIndex))
-    .Mem(AddSourcesArgs::Inc, this->Res->Mem(values))
-    .Int(AddSourcesArgs::SourceCount, static_cast<int>(ns));
-  return this->Res->Launch(KernelId::AddSources, args, 1, &global, nullptr);
-}
-
-void OpenCLSolver::ChooseStepKernels(const Problem& p)
-{
-  // Measured on PoCL: fused (vector steps, several per pass)
-  // is the fastest in single and double precision on CPUs, so it is their default; split is
-  // the GPUs'; points stays selectable for benchmarks. Half storage runs vector and
-  // fused too (ld_vload_half: one conversion per chunk), but points for split: PoCL
-  // does not vectorise the interior kernel's 16-wide vload_half work-groups (5.5x slower than
-  // points at 128^3).
-  // Split also needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit the
-  // 2 MiB L2 of the machine measured: at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows
-  // each, were 1.7x slower than points, and in 64 x 4 work-groups still 6 % slower.
-  const bool planesFit =
-    6.0 * p.Dims[0] * p.Dims[1] * static_cast<double>(this->Res->StoreSize()) <= 2.0 * 1024 * 1024;
-  // Vector (and fused, built on it: the default on CPUs) keeps only a few planes in use at a
-  // time, so it needs no such condition. GPUs get split: one float16 and a z-march per
-  // work-item is a CPU layout.
-  this->UseVector =
-    (this->KernelChoice == KernelShape::Vector || this->KernelChoice == KernelShape::Fused ||
-      (this->KernelChoice == KernelShape::Automatic && !this->Res->GetDevice().IsGPU));
-  this->UseSplit = !this->Res->IsHalf() && planesFit &&
-    (this->KernelChoice == KernelShape::Automatic || this->KernelChoice == KernelShape::Split ||
-      this->UseVector);
-  this->ChooseFusedTile();
-}
-
-bool OpenCLSolver::UploadPlaneStarts(const Problem& p)
-{
-  const bool continuous = p.EmissionKind == Emission::Continuous && !p.Sources.empty();
-  if (!this->UseFused || !continuous)
-  {
-    this->Res->Release(BufferId::PlaneStart);
-    return true;
-  }
-  // planestart[k]: the first source (in index order, as uploaded) in z-plane k.
-  const std::int64_t sz = static_cast<std::int64_t>(p.Dims[0]) * p.Dims[1];
-  std::vector<cl_int> start(static_cast<std::size_t>(p.Dims[2]) + 1);
-  for (int k = 0; k <= p.Dims[2]; ++k)
-  {
-    start[k] = static_cast<cl_int>(std::lower_bound(p.Sources.begin(), p.Sources.end(), k * sz,
-                                     [](const SourceVoxel& s, std::int64_t i) { return s.Index < i; }) -
-      p.Sources.begin());
-  }
-  return this->Res->Upload(BufferId::PlaneStart, start.data(), start.size() * sizeof(cl_int));
-}
-
-void OpenCLSolver::ChooseFusedTile()
-{
-  const Problem& p = this->GetProblem();
-  const int* n = p.Dims;
-  const OpenCLDeviceInfo& dev = this->Res->GetContext().GetDevice();
-  this->UseFused = this->UseVector && n[0] >= this->VectorWidth() &&
-    (this->KernelChoice == KernelShape::Fused ||
-      (this->KernelChoice == KernelShape::Automatic && !dev.IsGPU));
-  if (!this->UseFused)
-  {
-    return;
-  }
-  // Three steps per pass: measured 10-20 % faster than two at 64^3 and
-  // 256^3 with 32-row tiles, the same at 512^3; four were no better than three.
-  const int steps = this->FusedStepsRequest >= 2 ? this->FusedStepsRequest : 3;
-  // Planes of (rows + 2 (steps - 1) + 1) x nx values in the ring (see ld_step_fused).
-  const std::size_t ringPlanes =
-    static_cast<std::size_t>(p.HasDField() ? 6 * steps - 2 : 3 * (steps - 1));
-  auto ringBytes = [&](int rows) {
-    return ringPlanes * static_cast<std::size_t>(rows + 2 * steps - 1) *
-      static_cast<std::size_t>(n[0]) * this->Res->RealSize();
-  };
-  int rows = this->FusedRowsRequest;
-  if (rows <= 0)
-  {
-    // Each step but the last also computes the rows and planes that its neighbour tiles
-    // compute (the halo: 2 (K - s) of each on a side inside the grid), so tiles are as
-    // large as the cache allows: the ring and the planes of phi and D that the sweep reads
-    // share a 2 MiB L2, so up to 64 rows where the ring fits in 768 KiB (64 rows up to 128
-    // points wide with 3 steps, 32 up to 256, 16 at 512), else fewer.
-    rows = std::min(n[1], 64);
-    while (rows > 4 && ringBytes(rows) > 768 * 1024)
-    {
-      rows /= 2;
-    }
-  }
-  rows = std::max(1, std::min(rows, n[1]));
-  const int ytiles = (n[1] + rows - 1) / rows;
-  int planes = this->FusedPlanesRequest;
-  if (planes <= 0)
-  {
-    // One tile per compute unit at least, and no more z splits than that needs: more and
-    // smaller tiles balanced no better and paid more halo (measured: 64^3 in 64 x 32 tiles,
-    // 2 of them, 7-9 % faster than 4 or 8).
-    const int want = static_cast<int>(dev.ComputeUnits);
-    const int zsplit = std::max(1, (want + ytiles - 1) / ytiles);
-    planes = (n[2] + zsplit - 1) / zsplit;
-  }
-  planes = std::max(1, std::min(planes, n[2]));
-  const std::size_t bytes = ringBytes(rows);
-  if (bytes > dev.LocalMemory)
-  {
-    this->UseFused = false;
-    return;
-  }
-  this->FusedRows = rows;
-  this->FusedPlanes = planes;
-  this->FusedSteps = steps;
-  this->FusedYTiles = ytiles;
-  this->FusedTiles = ytiles * ((n[2] + planes - 1) / planes);
-  this->FusedRingBytes = bytes;
-}
-
-bool OpenCLSolver::SetCommonKernels()
-{
-  // Arguments that stay the same for every step of this problem.
-  const Problem& p = this->GetProblem();
-  const double dt = this->GetTimeStep();
-  // A constant Ka (given, or from the albedo with a constant D) is folded into kinv.
-  const bool constantKa = p.HasAbsorption() &&
-    (p.AbsorptionKind == Absorption::Constant ||
-      (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()));
-  const double ka = constantKa ? p.Ka(0) : 0.0;
-  // Half storage: the kernels see D / DScale and Ka / KaScale. The face D is homogeneous of
-  // degree 1 in the two D values, so multiplying dt/h^2 by DScale restores every flux (and
-  // the vacuum wall terms, dt/h^2 D_i); the albedo term D/(D + kalb) needs kalb / DScale, and
-  // the Ka field term dt Ka needs dt KaScale. Both neighbours of a face read the same stored
-  // D, so fluxes stay exactly antisymmetric: the scheme is the fp32 scheme for a medium
-  // rounded (toward zero) to half, stepped with half-rounded fluence.
-  const double ds = this->Res->DScale;
-  // d0, kinv, kalb, dt, cx, cy, cz
-  const double scalars[7] = { p.DConstant, 1.0 / (1.0 + dt * ka),
-    p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 / ds : 0.0,
-    dt * this->Res->KaScale, dt * ds * p.InverseSpacingSquared(0),
-    dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
-  for (KernelId k : { KernelId::Step, KernelId::StepInterior, KernelId::StepVector, KernelId::StepFused })
-  {
-    KernelArgs args = this->Res->Args(k);
-    args.Mem(StepArgs::DField, this->Res->Mem(BufferId::DField))
-      .Mem(StepArgs::KaField, this->Res->Mem(BufferId::KaField))
-      .Reals(StepArgs::D0, scalars, 7)
-      .Int3(StepArgs::Nx, p.Dims);
-    if (k == KernelId::StepVector)
-    {
-      args.Int(StepArgs::KSeg, VectorPlanes);
-    }
-    if (k == KernelId::StepFused && this->UseFused)
-    {
-      const bool sources = this->Res->Mem(BufferId::PlaneStart) != nullptr;
-      args.Int(FusedArgs::Rows, this->FusedRows)
-        .Int(FusedArgs::Planes, this->FusedPlanes)
-        .Int(FusedArgs::YTiles, this->FusedYTiles)
-        .Mem(FusedArgs::SrcIdx, sources ? this->Res->Mem(BufferId::SourceIndex) : nullptr)
-        .Mem(FusedArgs::SrcInc, sources ? this->Res->Mem(BufferId::SourceValue) : nullptr)
-        .Mem(FusedArgs::PlaneStart, sources ? this->Res->Mem(BufferId::PlaneStart) : nullptr)
-        .Int(FusedArgs::Sources, sources ? 1 : 0)
-        .Local(FusedArgs::Ring, this->FusedRingBytes);
-    }
-    if (!this->Res->Check(args.Error(), "clSetKernelArg(ld_step)"))
-    {
-      return false;
-    }
-  }
-  return true;
+  return !impulse || this->Res->AddAtSources(this->Res->State(), BufferId::SourceValue, ns);
 }
 
 bool OpenCLSolver::Iterate(int n)
 {
-  const Problem& p = this->GetProblem();
-  const bool continuous = p.EmissionKind == Emission::Continuous && !p.Sources.empty();
-  for (int s = 1; s <= n;)
-  {
-    int lo[3], hi[3];
-    this->ActiveBox(this->IterationsDone + s, lo, hi);
-    // The last step stays apart when the state before it is to be measured.
-    const int fusible = n - s + 1 - (this->PreviousStateNeeded ? 1 : 0);
-    const int fused = this->FusedStepsFor(lo, hi, fusible);
-    cl_mem in = this->Res->State();
-    cl_mem out = this->Res->Previous();
-    if (fused >= 2)
-    {
-      // The fused kernel adds the continuous sources itself, between its steps.
-      if (!this->LaunchFused(in, out, fused))
-      {
-        return false;
-      }
-      s += fused;
-    }
-    else
-    {
-      if (!this->Step(lo, hi, in, out) ||
-        (continuous && !this->AddSources(out, BufferId::SourceValue)))
-      {
-        return false;
-      }
-      ++s;
-    }
-    this->Res->Swap();
-  }
-  return this->Res->Finish();
-}
-
-int OpenCLSolver::FusedStepsFor(const int lo[3], const int hi[3], int fusible) const
-{
-  // Up to FusedSteps steps in one pass, once the active box is the whole grid (then it stays
-  // so).
-  const int* n = this->GetProblem().Dims;
-  const bool whole = lo[0] == 0 && lo[1] == 0 && lo[2] == 0 && hi[0] == n[0] && hi[1] == n[1] &&
-    hi[2] == n[2];
-  int fused = this->UseFused && whole ? std::min(this->FusedSteps, fusible) : 0;
-  if (fused > 2 && fusible - fused == 1)
-  {
-    // Not a lone step at the end (a vector step costs 2-3 fused steps): 4 left go as 2 + 2.
-    --fused;
-  }
-  return fused;
-}
-
-bool OpenCLSolver::Step(const int lo[3], const int hi[3], cl_mem in, cl_mem out)
-{
-  const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
-  if (box[0] <= 0 || box[1] <= 0 || box[2] <= 0)
-  {
-    return true;
-  }
-  if (this->UseVector && box[0] >= this->VectorWidth())
-  {
-    // One launch for the whole box, grid faces included.
-    KernelArgs args = this->Res->Args(KernelId::StepVector);
-    args.Mem(StepArgs::Phi, in).Mem(StepArgs::Out, out).Int3(StepArgs::Ox, lo).Int3(StepArgs::Bx, box);
-    std::size_t global[3], local[3];
-    this->VectorRange(box, global, local);
-    return this->Res->Launch(KernelId::StepVector, args, 3, global, local);
-  }
-  if (this->UseSplit)
-  {
-    return this->StepSplit(lo, hi, in, out);
-  }
-  KernelArgs args = this->Res->Args(KernelId::Step);
-  args.Mem(StepArgs::Phi, in).Mem(StepArgs::Out, out).Int3(StepArgs::Ox, lo).Int3(StepArgs::Bx, box);
-  std::size_t global[3], local[3];
-  PointRange(box, global, local);
-  return this->Res->Launch(KernelId::Step, args, 3, global, local);
-}
-
-bool OpenCLSolver::StepSplit(const int lo[3], const int hi[3], cl_mem in, cl_mem out)
-{
-  // The interior (all six neighbours inside the grid; an axis with one point has none)
-  // without boundary tests, then the slabs of the box at the grid's faces with them:
-  // z slabs over the whole box, y slabs between them, x slabs between those.
-  const int* n = this->GetProblem().Dims;
-  const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
-  int ilo[3], ihi[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    ilo[a] = n[a] > 1 ? std::max(lo[a], 1) : lo[a];
-    ihi[a] = n[a] > 1 ? std::min(hi[a], n[a] - 1) : hi[a];
-  }
-  for (KernelId k : { KernelId::Step, KernelId::StepInterior })
-  {
-    if (!this->Res->Check(this->Res->Args(k).Mem(StepArgs::Phi, in).Mem(StepArgs::Out, out).Error(),
-          "clSetKernelArg(ld_step)"))
-    {
-      return false;
-    }
-  }
-  if (ilo[0] >= ihi[0] || ilo[1] >= ihi[1] || ilo[2] >= ihi[2])
-  {
-    return this->LaunchSplit(KernelId::Step, lo, box);
-  }
-  const int inner[3] = { ihi[0] - ilo[0], ihi[1] - ilo[1], ihi[2] - ilo[2] };
-  if (!this->LaunchSplit(KernelId::StepInterior, ilo, inner))
-  {
-    return false;
-  }
-  for (int a = 2; a >= 0; --a)
-  {
-    // Along axis a: [lo, ilo) and [ihi, hi); the axes above a span the interior, those
-    // below the whole box.
-    int o[3], b[3];
-    for (int c = 0; c < 3; ++c)
-    {
-      o[c] = c < a ? lo[c] : ilo[c];
-      b[c] = c < a ? box[c] : inner[c];
-    }
-    const int ends[2][2] = { { lo[a], ilo[a] }, { ihi[a], hi[a] } };
-    for (const auto& e : ends)
-    {
-      o[a] = e[0];
-      b[a] = e[1] - e[0];
-      if (b[a] > 0 && !this->LaunchSplit(KernelId::Step, o, b))
-      {
-        return false;
-      }
-    }
-  }
-  return true;
-}
-
-bool OpenCLSolver::LaunchSplit(KernelId k, const int o[3], const int b[3])
-{
-  KernelArgs args = this->Res->Args(k);
-  args.Int3(StepArgs::Ox, o).Int3(StepArgs::Bx, b);
-  std::size_t local[3], global[3];
-  SplitLocalSize(b, local);
-  for (int a = 0; a < 3; ++a)
-  {
-    global[a] = RoundUp(static_cast<std::size_t>(b[a]), local[a]);
-  }
-  return this->Res->Launch(k, args, 3, global, local);
-}
-
-void OpenCLSolver::VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const
-{
-  // One work-item per chunk of VectorWidth() points of a row and per VectorPlanes planes; a
-  // work-group is (up to 64 chunks of) one row, so the rows next to it in y are still in L1
-  // when the next work-group of the same thread reads them.
-  const std::size_t chunks = (static_cast<std::size_t>(b[0]) + this->VectorWidth() - 1) /
-    static_cast<std::size_t>(this->VectorWidth());
-  local[0] = std::min<std::size_t>(chunks, 64);
-  local[1] = local[2] = 1;
-  global[0] = RoundUp(chunks, local[0]);
-  global[1] = static_cast<std::size_t>(b[1]);
-  global[2] = (static_cast<std::size_t>(b[2]) + VectorPlanes - 1) / VectorPlanes;
-}
-
-bool OpenCLSolver::LaunchFused(cl_mem in, cl_mem out, int steps)
-{
-  KernelArgs args = this->Res->Args(KernelId::StepFused);
-  args.Mem(FusedArgs::Phi, in).Mem(FusedArgs::Out, out).Int(FusedArgs::K, steps);
-  // A work-group of one work-item per tile: it sweeps its tile alone, through its own ring.
-  const std::size_t global = static_cast<std::size_t>(this->FusedTiles), local = 1;
-  return this->Res->Launch(KernelId::StepFused, args, 1, &global, &local);
+  auto boxOf = [this](int s, int lo[3], int hi[3]) { this->ActiveBox(this->IterationsDone + s, lo, hi); };
+  return this->Stepper->Iterate(this->GetProblem(), n, this->PreviousStateNeeded, boxOf);
 }
 
 void OpenCLSolver::OperatorScalars(double values[6]) const
@@ -795,9 +467,9 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
   const cl_int nx = p.Dims[0], ny = p.Dims[1];
   // y = A x: 16-wide (8 in fp64) vectors marching up z where the vector step runs (the same
   // bits as ld_apply; measured 2.4x faster at 128^3), ld_apply for the diagonal and else.
-  const bool vectorApply = this->UseVector && nx >= this->VectorWidth();
+  const bool vectorApply = this->Stepper->UsesVector() && nx >= this->Stepper->VectorWidth();
   std::size_t vglobal[3], vlocal[3], aglobal[3], alocal[3];
-  this->VectorRange(p.Dims, vglobal, vlocal);
+  this->Stepper->VectorRange(p.Dims, vglobal, vlocal);
   PointRange(p.Dims, aglobal, alocal);
   auto apply = [&](cl_mem in, cl_mem out, cl_int diagonal) {
     if (vectorApply && !diagonal)
@@ -811,7 +483,7 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
       {
         args.Real(ApplyVectorArgs::D0 + i, values[i]); // d0, ka0, kalb3, cx, cy, cz
       }
-      args.Int3(ApplyVectorArgs::Nx, p.Dims).Int(ApplyVectorArgs::KSeg, VectorPlanes);
+      args.Int3(ApplyVectorArgs::Nx, p.Dims).Int(ApplyVectorArgs::KSeg, OpenCLStepper::VectorPlanes);
       return this->Res->Check(args.Error(), "clSetKernelArg(ld_apply_vector)") &&
         this->Res->Launch(KernelId::ApplyVector, 3, vglobal, vlocal);
     }

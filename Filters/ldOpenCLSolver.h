@@ -27,8 +27,7 @@ namespace ld
 {
 
 class OpenCLResources;
-enum class BufferId : int;
-enum class KernelId : int;
+class OpenCLStepper;
 
 class LIGHTDIFFUSIONFILTERS_EXPORT OpenCLSolver : public Solver
 {
@@ -72,23 +71,18 @@ public:
     Vector = 4,
     Fused = 5
   };
-  void SetKernelShape(KernelShape k) { this->KernelChoice = k; }
+  void SetKernelShape(KernelShape k);
   /// The tile of the fused kernel: rows (y) and planes (z) of the output per work-item, and the
   /// steps per pass (2 or more); 0 chooses (the default). For tests and benchmarks.
-  void SetFusedTile(int rows, int planes, int steps = 0)
-  {
-    this->FusedRowsRequest = rows;
-    this->FusedPlanesRequest = planes;
-    this->FusedStepsRequest = steps;
-  }
+  void SetFusedTile(int rows, int planes, int steps = 0);
   /// Software prefetch of the rows ahead in the fused kernel's first step, on CPU devices (on
   /// by default; off for A/B timing: ldFusedTiles). Takes effect at the next SetProblem.
-  void SetCPUPrefetch(bool on) { this->CPUPrefetch = on; }
-  bool GetCPUPrefetch() const { return this->CPUPrefetch; }
+  void SetCPUPrefetch(bool on);
+  bool GetCPUPrefetch() const;
   /// The fused kernel's tile after SetProblem (0 when it does not run).
-  int GetFusedRows() const { return this->UseFused ? this->FusedRows : 0; }
-  int GetFusedPlanes() const { return this->UseFused ? this->FusedPlanes : 0; }
-  int GetFusedSteps() const { return this->UseFused ? this->FusedSteps : 0; }
+  int GetFusedRows() const;
+  int GetFusedPlanes() const;
+  int GetFusedSteps() const;
   /// Device memory the solver may hold, in bytes (0: the device's own limits). A problem that
   /// needs more is refused by SetProblem with a message that gives both numbers.
   void SetMemoryLimit(std::uint64_t bytes) { this->MemoryLimit = bytes; }
@@ -96,11 +90,7 @@ public:
   std::uint64_t RequiredBytes(const Problem& p) const;
 
   /// The kernel the last SetProblem chose ("points", "split", "vector" or "fused").
-  const char* GetStepKernelName() const
-  {
-    return this->UseFused ? "fused"
-                          : (this->UseVector ? "vector" : (this->UseSplit ? "split" : "points"));
-  }
+  const char* GetStepKernelName() const;
 
 protected:
   bool Initialize() override;
@@ -120,13 +110,6 @@ private:
   bool UploadFields(const Problem& p);
   /// The source voxels' indices and increments (or impulse), and the impulse into the state.
   bool UploadSources(const Problem& p);
-  /// Adds the values of buffer `values` at the source voxels of buffer out.
-  bool AddSources(cl_mem out, BufferId values);
-  void ChooseStepKernels(const Problem& p);
-  /// The index of the first continuous source in each z-plane (nz + 1 entries; the sources
-  /// are uploaded sorted by index), for the sources the fused kernel adds between its steps.
-  bool UploadPlaneStarts(const Problem& p);
-  bool SetCommonKernels();
   /// d0, constant Ka, (1 - albedo)/3 and 1/h^2 per axis: the scalars of the steady operator.
   void OperatorScalars(double values[6]) const;
   /// Scalars of the steady operator (OperatorScalars) as the kernels need them for this storage.
@@ -141,32 +124,7 @@ private:
   std::vector<char> BoxBytes;
 
   std::unique_ptr<OpenCLResources> Res;
-  KernelShape KernelChoice = KernelShape::Automatic;
-  bool UseSplit = false;
-  /// ld_step_vector: explicit vectors of VectorWidth() points marching VectorPlanes z-planes.
-  bool UseVector = false;
-  static constexpr int VectorPlanes = 4;
-  int VectorWidth() const;
-  /// The NDRange of the vector kernels (ld_step_vector, ld_apply_vector) over a box of b points.
-  void VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const;
-  /// ld_step_fused: up to FusedSteps steps over the whole grid per launch, in tiles of FusedRows
-  /// x FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
-  bool UseFused = false;
-  int FusedRowsRequest = 0, FusedPlanesRequest = 0, FusedStepsRequest = 0;
-  bool CPUPrefetch = true;
-  int FusedRows = 0, FusedPlanes = 0, FusedYTiles = 0, FusedTiles = 0, FusedSteps = 0;
-  std::size_t FusedRingBytes = 0;
-  /// Chooses the tile and sets UseFused (false where the kernel cannot run).
-  void ChooseFusedTile();
-  /// Steps of the next pass that the fused kernel takes on the box [lo, hi) with `fusible`
-  /// steps left that may fuse (less than 2: none).
-  int FusedStepsFor(const int lo[3], const int hi[3], int fusible) const;
-  bool LaunchFused(cl_mem in, cl_mem out, int steps);
-  /// One step on the box [lo, hi) with the chosen kernel (not the fused one).
-  bool Step(const int lo[3], const int hi[3], cl_mem in, cl_mem out);
-  bool StepSplit(const int lo[3], const int hi[3], cl_mem in, cl_mem out);
-  /// Enqueues the step kernel k on the box [o, o + b) in the split's work-groups.
-  bool LaunchSplit(KernelId k, const int o[3], const int b[3]);
+  std::unique_ptr<OpenCLStepper> Stepper;
   std::uint64_t MemoryLimit = 0;
 };
 

@@ -1,0 +1,379 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ldOpenCLStepper.h"
+
+#include <algorithm>
+
+namespace ld
+{
+
+namespace
+{
+// The split kernels' work-groups. Measured on PoCL 3.1: 16 x 16 runs the interior
+// kernel 1.7x faster at 64^3 and 128^3 than PointRange's 64 x 4, and the same at 256^3 (the
+// point kernel, on the contrary, is 1.3x slower with it); a slab one point thick in x (the
+// split's x faces) gets a long y run instead.
+void SplitRange(const int box[3], std::size_t global[3], std::size_t local[3])
+{
+  auto pow2 = [](int n, std::size_t cap) {
+    std::size_t v = 1;
+    while (v < static_cast<std::size_t>(n) && v < cap)
+    {
+      v *= 2;
+    }
+    return v;
+  };
+  local[0] = pow2(box[0], 16);
+  local[1] = pow2(box[1], std::min<std::size_t>(64, 256 / local[0]));
+  local[2] = 1;
+  for (int a = 0; a < 3; ++a)
+  {
+    global[a] = RoundUp(static_cast<std::size_t>(box[a]), local[a]);
+  }
+}
+
+// ld_step_fused takes the step kernels' leading arguments, so that one loop sets them for all.
+constexpr bool SameArgs(unsigned int fused, unsigned int step)
+{
+  return fused == step;
+}
+static_assert(SameArgs(FusedArgs::Phi, StepArgs::Phi) && SameArgs(FusedArgs::Out, StepArgs::Out) &&
+    SameArgs(FusedArgs::DField, StepArgs::DField) &&
+    SameArgs(FusedArgs::KaField, StepArgs::KaField) && SameArgs(FusedArgs::D0, StepArgs::D0) &&
+    SameArgs(FusedArgs::Cz, StepArgs::Cz) && SameArgs(FusedArgs::Nx, StepArgs::Nx) &&
+    SameArgs(FusedArgs::Nz, StepArgs::Nz),
+  "ld_step_fused's leading arguments are those of ld_step");
+}
+
+const char* OpenCLStepper::GetKernelName() const
+{
+  return this->UseFused ? "fused"
+                        : (this->UseVector ? "vector" : (this->UseSplit ? "split" : "points"));
+}
+
+bool OpenCLStepper::Prepare(const Problem& p, double timeStep)
+{
+  this->ChooseShape(p);
+  this->ChooseFusedTile(p);
+  return this->UploadPlaneStarts(p) && this->SetCommonArgs(p, timeStep);
+}
+
+void OpenCLStepper::ChooseShape(const Problem& p)
+{
+  // Measured on PoCL: fused (vector steps, several per pass)
+  // is the fastest in single and double precision on CPUs, so it is their default; split is
+  // the GPUs'; points stays selectable for benchmarks. Half storage runs vector and
+  // fused too (ld_vload_half: one conversion per chunk), but points for split: PoCL
+  // does not vectorise the interior kernel's 16-wide vload_half work-groups (5.5x slower than
+  // points at 128^3).
+  // Split also needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit the
+  // 2 MiB L2 of the machine measured: at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows
+  // each, were 1.7x slower than points, and in 64 x 4 work-groups still 6 % slower.
+  const bool planesFit =
+    6.0 * p.Dims[0] * p.Dims[1] * static_cast<double>(this->Res.StoreSize()) <= 2.0 * 1024 * 1024;
+  // Vector (and fused, built on it: the default on CPUs) keeps only a few planes in use at a
+  // time, so it needs no such condition. GPUs get split: one float16 and a z-march per
+  // work-item is a CPU layout.
+  const KernelShape shape = this->Requested.Shape;
+  this->UseVector = (shape == KernelShape::Vector || shape == KernelShape::Fused ||
+    (shape == KernelShape::Automatic && !this->Res.GetDevice().IsGPU));
+  this->UseSplit = !this->Res.IsHalf() && planesFit &&
+    (shape == KernelShape::Automatic || shape == KernelShape::Split || this->UseVector);
+}
+
+void OpenCLStepper::ChooseFusedTile(const Problem& p)
+{
+  const int* n = p.Dims;
+  const OpenCLDeviceInfo& dev = this->Res.GetDevice();
+  this->UseFused = this->UseVector && n[0] >= this->VectorWidth() &&
+    (this->Requested.Shape == KernelShape::Fused ||
+      (this->Requested.Shape == KernelShape::Automatic && !dev.IsGPU));
+  if (!this->UseFused)
+  {
+    return;
+  }
+  // Three steps per pass: measured 10-20 % faster than two at 64^3 and
+  // 256^3 with 32-row tiles, the same at 512^3; four were no better than three.
+  const int steps = this->Requested.FusedSteps >= 2 ? this->Requested.FusedSteps : 3;
+  // Planes of (rows + 2 (steps - 1) + 1) x nx values in the ring (see ld_step_fused).
+  const std::size_t ringPlanes =
+    static_cast<std::size_t>(p.HasDField() ? 6 * steps - 2 : 3 * (steps - 1));
+  auto ringBytes = [&](int rows) {
+    return ringPlanes * static_cast<std::size_t>(rows + 2 * steps - 1) *
+      static_cast<std::size_t>(n[0]) * this->Res.RealSize();
+  };
+  int rows = this->Requested.FusedRows;
+  if (rows <= 0)
+  {
+    // Each step but the last also computes the rows and planes that its neighbour tiles
+    // compute (the halo: 2 (K - s) of each on a side inside the grid), so tiles are as
+    // large as the cache allows: the ring and the planes of phi and D that the sweep reads
+    // share a 2 MiB L2, so up to 64 rows where the ring fits in 768 KiB (64 rows up to 128
+    // points wide with 3 steps, 32 up to 256, 16 at 512), else fewer.
+    rows = std::min(n[1], 64);
+    while (rows > 4 && ringBytes(rows) > 768 * 1024)
+    {
+      rows /= 2;
+    }
+  }
+  rows = std::max(1, std::min(rows, n[1]));
+  const int ytiles = (n[1] + rows - 1) / rows;
+  int planes = this->Requested.FusedPlanes;
+  if (planes <= 0)
+  {
+    // One tile per compute unit at least, and no more z splits than that needs: more and
+    // smaller tiles balanced no better and paid more halo (measured: 64^3 in 64 x 32 tiles,
+    // 2 of them, 7-9 % faster than 4 or 8).
+    const int want = static_cast<int>(dev.ComputeUnits);
+    const int zsplit = std::max(1, (want + ytiles - 1) / ytiles);
+    planes = (n[2] + zsplit - 1) / zsplit;
+  }
+  planes = std::max(1, std::min(planes, n[2]));
+  const std::size_t bytes = ringBytes(rows);
+  if (bytes > dev.LocalMemory)
+  {
+    this->UseFused = false;
+    return;
+  }
+  this->FusedRows = rows;
+  this->FusedPlanes = planes;
+  this->FusedSteps = steps;
+  this->FusedYTiles = ytiles;
+  this->FusedTiles = ytiles * ((n[2] + planes - 1) / planes);
+  this->FusedRingBytes = bytes;
+}
+
+bool OpenCLStepper::UploadPlaneStarts(const Problem& p)
+{
+  const bool continuous = p.EmissionKind == Emission::Continuous && !p.Sources.empty();
+  if (!this->UseFused || !continuous)
+  {
+    this->Res.Release(BufferId::PlaneStart);
+    return true;
+  }
+  // planestart[k]: the first source (in index order, as uploaded) in z-plane k.
+  const std::int64_t sz = static_cast<std::int64_t>(p.Dims[0]) * p.Dims[1];
+  std::vector<cl_int> start(static_cast<std::size_t>(p.Dims[2]) + 1);
+  for (int k = 0; k <= p.Dims[2]; ++k)
+  {
+    start[k] = static_cast<cl_int>(std::lower_bound(p.Sources.begin(), p.Sources.end(), k * sz,
+                                     [](const SourceVoxel& s, std::int64_t i) { return s.Index < i; }) -
+      p.Sources.begin());
+  }
+  return this->Res.Upload(BufferId::PlaneStart, start.data(), start.size() * sizeof(cl_int));
+}
+
+bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt)
+{
+  // A constant Ka (given, or from the albedo with a constant D) is folded into kinv.
+  const bool constantKa = p.HasAbsorption() &&
+    (p.AbsorptionKind == Absorption::Constant ||
+      (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()));
+  const double ka = constantKa ? p.Ka(0) : 0.0;
+  // Half storage: the kernels see D / DScale and Ka / KaScale. The face D is homogeneous of
+  // degree 1 in the two D values, so multiplying dt/h^2 by DScale restores every flux (and
+  // the vacuum wall terms, dt/h^2 D_i); the albedo term D/(D + kalb) needs kalb / DScale, and
+  // the Ka field term dt Ka needs dt KaScale. Both neighbours of a face read the same stored
+  // D, so fluxes stay exactly antisymmetric: the scheme is the fp32 scheme for a medium
+  // rounded (toward zero) to half, stepped with half-rounded fluence.
+  const double ds = this->Res.DScale;
+  // d0, kinv, kalb, dt, cx, cy, cz
+  const double scalars[7] = { p.DConstant, 1.0 / (1.0 + dt * ka),
+    p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 / ds : 0.0,
+    dt * this->Res.KaScale, dt * ds * p.InverseSpacingSquared(0),
+    dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
+  for (KernelId k :
+    { KernelId::Step, KernelId::StepInterior, KernelId::StepVector, KernelId::StepFused })
+  {
+    KernelArgs args = this->Res.Args(k);
+    args.Mem(StepArgs::DField, this->Res.Mem(BufferId::DField))
+      .Mem(StepArgs::KaField, this->Res.Mem(BufferId::KaField))
+      .Reals(StepArgs::D0, scalars, 7)
+      .Int3(StepArgs::Nx, p.Dims);
+    if (k == KernelId::StepVector)
+    {
+      args.Int(StepArgs::KSeg, VectorPlanes);
+    }
+    if (k == KernelId::StepFused && this->UseFused)
+    {
+      const bool sources = this->Res.Mem(BufferId::PlaneStart) != nullptr;
+      args.Int(FusedArgs::Rows, this->FusedRows)
+        .Int(FusedArgs::Planes, this->FusedPlanes)
+        .Int(FusedArgs::YTiles, this->FusedYTiles)
+        .Mem(FusedArgs::SrcIdx, sources ? this->Res.Mem(BufferId::SourceIndex) : nullptr)
+        .Mem(FusedArgs::SrcInc, sources ? this->Res.Mem(BufferId::SourceValue) : nullptr)
+        .Mem(FusedArgs::PlaneStart, sources ? this->Res.Mem(BufferId::PlaneStart) : nullptr)
+        .Int(FusedArgs::Sources, sources ? 1 : 0)
+        .Local(FusedArgs::Ring, this->FusedRingBytes);
+    }
+    if (!this->Res.Check(args.Error(), "clSetKernelArg(ld_step)"))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool OpenCLStepper::Iterate(const Problem& p, int n, bool previousNeeded, const BoxOfStep& boxOf)
+{
+  const bool continuous = p.EmissionKind == Emission::Continuous && !p.Sources.empty();
+  for (int s = 1; s <= n;)
+  {
+    int lo[3], hi[3];
+    boxOf(s, lo, hi);
+    const int fused = this->FusedStepsFor(p.Dims, lo, hi, n - s + 1 - (previousNeeded ? 1 : 0));
+    cl_mem in = this->Res.State();
+    cl_mem out = this->Res.Previous();
+    if (fused >= 2)
+    {
+      // The fused kernel adds the continuous sources itself, between its steps.
+      if (!this->LaunchFused(in, out, fused))
+      {
+        return false;
+      }
+      s += fused;
+    }
+    else
+    {
+      if (!this->Step(p.Dims, lo, hi, in, out) ||
+        (continuous && !this->Res.AddAtSources(out, BufferId::SourceValue, p.Sources.size())))
+      {
+        return false;
+      }
+      ++s;
+    }
+    this->Res.Swap();
+  }
+  return this->Res.Finish();
+}
+
+int OpenCLStepper::FusedStepsFor(const int n[3], const int lo[3], const int hi[3], int fusible) const
+{
+  // Up to FusedSteps steps in one pass, once the active box is the whole grid (then it stays
+  // so).
+  const bool whole = lo[0] == 0 && lo[1] == 0 && lo[2] == 0 && hi[0] == n[0] && hi[1] == n[1] &&
+    hi[2] == n[2];
+  int fused = this->UseFused && whole ? std::min(this->FusedSteps, fusible) : 0;
+  if (fused > 2 && fusible - fused == 1)
+  {
+    // Not a lone step at the end (a vector step costs 2-3 fused steps): 4 left go as 2 + 2.
+    --fused;
+  }
+  return fused;
+}
+
+bool OpenCLStepper::Step(const int n[3], const int lo[3], const int hi[3], cl_mem in, cl_mem out)
+{
+  const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+  if (box[0] <= 0 || box[1] <= 0 || box[2] <= 0)
+  {
+    return true;
+  }
+  // The vector kernel runs the whole box, grid faces included, in one launch where the box is
+  // wide enough; else split, or the point kernel.
+  const bool vector = this->UseVector && box[0] >= this->VectorWidth();
+  if (!vector && this->UseSplit)
+  {
+    return this->StepSplit(n, lo, hi, in, out);
+  }
+  const KernelId k = vector ? KernelId::StepVector : KernelId::Step;
+  KernelArgs args = this->Res.Args(k);
+  args.Mem(StepArgs::Phi, in).Mem(StepArgs::Out, out).Int3(StepArgs::Ox, lo).Int3(StepArgs::Bx, box);
+  std::size_t global[3], local[3];
+  if (vector)
+  {
+    this->VectorRange(box, global, local);
+  }
+  else
+  {
+    PointRange(box, global, local);
+  }
+  return this->Res.Launch(k, args, 3, global, local);
+}
+
+bool OpenCLStepper::StepSplit(
+  const int n[3], const int lo[3], const int hi[3], cl_mem in, cl_mem out)
+{
+  // The interior (all six neighbours inside the grid; an axis with one point has none)
+  // without boundary tests, then the slabs of the box at the grid's faces with them:
+  // z slabs over the whole box, y slabs between them, x slabs between those.
+  const int box[3] = { hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2] };
+  int ilo[3], ihi[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    ilo[a] = n[a] > 1 ? std::max(lo[a], 1) : lo[a];
+    ihi[a] = n[a] > 1 ? std::min(hi[a], n[a] - 1) : hi[a];
+  }
+  for (KernelId k : { KernelId::Step, KernelId::StepInterior })
+  {
+    if (!this->Res.Check(this->Res.Args(k).Mem(StepArgs::Phi, in).Mem(StepArgs::Out, out).Error(),
+          "clSetKernelArg(ld_step)"))
+    {
+      return false;
+    }
+  }
+  if (ilo[0] >= ihi[0] || ilo[1] >= ihi[1] || ilo[2] >= ihi[2])
+  {
+    return this->LaunchSplit(KernelId::Step, lo, box);
+  }
+  const int inner[3] = { ihi[0] - ilo[0], ihi[1] - ilo[1], ihi[2] - ilo[2] };
+  if (!this->LaunchSplit(KernelId::StepInterior, ilo, inner))
+  {
+    return false;
+  }
+  for (int a = 2; a >= 0; --a)
+  {
+    // Along axis a: [lo, ilo) and [ihi, hi); the axes above a span the interior, those
+    // below the whole box.
+    int o[3], b[3];
+    for (int c = 0; c < 3; ++c)
+    {
+      o[c] = c < a ? lo[c] : ilo[c];
+      b[c] = c < a ? box[c] : inner[c];
+    }
+    const int ends[2][2] = { { lo[a], ilo[a] }, { ihi[a], hi[a] } };
+    for (const auto& e : ends)
+    {
+      o[a] = e[0];
+      b[a] = e[1] - e[0];
+      if (b[a] > 0 && !this->LaunchSplit(KernelId::Step, o, b))
+      {
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+bool OpenCLStepper::LaunchSplit(KernelId k, const int o[3], const int b[3])
+{
+  KernelArgs args = this->Res.Args(k);
+  args.Int3(StepArgs::Ox, o).Int3(StepArgs::Bx, b);
+  std::size_t global[3], local[3];
+  SplitRange(b, global, local);
+  return this->Res.Launch(k, args, 3, global, local);
+}
+
+void OpenCLStepper::VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const
+{
+  // One work-item per chunk of VectorWidth() points of a row and per VectorPlanes planes; a
+  // work-group is (up to 64 chunks of) one row, so the rows next to it in y are still in L1
+  // when the next work-group of the same thread reads them.
+  const std::size_t chunks = (static_cast<std::size_t>(b[0]) + this->VectorWidth() - 1) /
+    static_cast<std::size_t>(this->VectorWidth());
+  local[0] = std::min<std::size_t>(chunks, 64);
+  local[1] = local[2] = 1;
+  global[0] = RoundUp(chunks, local[0]);
+  global[1] = static_cast<std::size_t>(b[1]);
+  global[2] = (static_cast<std::size_t>(b[2]) + VectorPlanes - 1) / VectorPlanes;
+}
+
+bool OpenCLStepper::LaunchFused(cl_mem in, cl_mem out, int steps)
+{
+  KernelArgs args = this->Res.Args(KernelId::StepFused);
+  args.Mem(FusedArgs::Phi, in).Mem(FusedArgs::Out, out).Int(FusedArgs::K, steps);
+  // A work-group of one work-item per tile: it sweeps its tile alone, through its own ring.
+  const std::size_t global = static_cast<std::size_t>(this->FusedTiles), local = 1;
+  return this->Res.Launch(KernelId::StepFused, args, 1, &global, &local);
+}
+
+} // namespace ld

@@ -1,0 +1,103 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   ld::OpenCLStepper
+ * @brief   The OpenCL solver's time steps: which step kernel runs, the fused kernel's tile, and
+ *          the launches of each step.
+ *
+ * The kernels (see OpenCLSolver::KernelShape) give the same bits at every point; the choice is
+ * one of speed, made per problem and device from measurements on PoCL. The buffers and kernels
+ * are OpenCLResources'; the state is its pair of fluence buffers.
+ */
+#ifndef ldOpenCLStepper_h
+#define ldOpenCLStepper_h
+
+#include "ldOpenCLResources.h"
+
+#include <functional>
+
+namespace ld
+{
+
+class OpenCLStepper
+{
+public:
+  using KernelShape = OpenCLSolver::KernelShape;
+
+  explicit OpenCLStepper(OpenCLResources& resources)
+    : Res(resources)
+  {
+  }
+
+  /// What the caller asks for (see OpenCLSolver::SetKernelShape, SetFusedTile, SetCPUPrefetch);
+  /// 0 in a fused field chooses.
+  struct Request
+  {
+    KernelShape Shape = KernelShape::Automatic;
+    int FusedRows = 0;
+    int FusedPlanes = 0;
+    int FusedSteps = 0;
+    bool CPUPrefetch = true;
+  };
+  Request Requested;
+
+  /// Points in a vector of the vector kernels (ld_step_vector, ld_apply_vector): LD_VW.
+  int VectorWidth() const { return this->Res.IsDouble() ? 8 : 16; }
+  /// Whether the program is built with the fused kernel's software prefetch (LD_CPU_PREFETCH).
+  bool CPUPrefetch() const { return this->Requested.CPUPrefetch && !this->Res.GetDevice().IsGPU; }
+
+  /// Chooses the step kernel and the fused tile for p, uploads what the fused kernel needs for
+  /// its sources and sets the arguments that stay the same for every step. After the fields and
+  /// the sources are on the device.
+  bool Prepare(const Problem& p, double timeStep);
+
+  /// Box [lo, hi) that step number s (1-based, from the first of this call) updates.
+  using BoxOfStep = std::function<void(int s, int lo[3], int hi[3])>;
+  /// Runs n steps; the last stays unfused when `previousNeeded` (the state before it is then
+  /// measured).
+  bool Iterate(const Problem& p, int n, bool previousNeeded, const BoxOfStep& boxOf);
+
+  /// Whether the vector layout is the one that runs (the steady operator follows it).
+  bool UsesVector() const { return this->UseVector; }
+  /// The NDRange of the vector kernels over a box of b points.
+  void VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const;
+  /// "points", "split", "vector" or "fused".
+  const char* GetKernelName() const;
+  /// The fused kernel's tile (0 when it does not run).
+  int GetFusedRows() const { return this->UseFused ? this->FusedRows : 0; }
+  int GetFusedPlanes() const { return this->UseFused ? this->FusedPlanes : 0; }
+  int GetFusedSteps() const { return this->UseFused ? this->FusedSteps : 0; }
+
+  /// z-planes that a work-item of the vector kernels marches (their kseg).
+  static constexpr int VectorPlanes = 4;
+
+private:
+  void ChooseShape(const Problem& p);
+  /// Chooses the tile and sets UseFused (false where the kernel cannot run).
+  void ChooseFusedTile(const Problem& p);
+  /// The index of the first continuous source in each z-plane (nz + 1 entries; the sources
+  /// are uploaded sorted by index), for the sources the fused kernel adds between its steps.
+  bool UploadPlaneStarts(const Problem& p);
+  bool SetCommonArgs(const Problem& p, double timeStep);
+  /// Steps of the next pass that the fused kernel takes on the box [lo, hi) of an n grid, with
+  /// `fusible` steps left that may fuse (less than 2: none).
+  int FusedStepsFor(const int n[3], const int lo[3], const int hi[3], int fusible) const;
+  bool LaunchFused(cl_mem in, cl_mem out, int steps);
+  /// One step on the box [lo, hi) with the chosen kernel (not the fused one).
+  bool Step(const int n[3], const int lo[3], const int hi[3], cl_mem in, cl_mem out);
+  bool StepSplit(const int n[3], const int lo[3], const int hi[3], cl_mem in, cl_mem out);
+  /// Enqueues the step kernel k on the box [o, o + b) in the split's work-groups.
+  bool LaunchSplit(KernelId k, const int o[3], const int b[3]);
+
+  OpenCLResources& Res;
+  bool UseSplit = false;
+  bool UseVector = false;
+  /// ld_step_fused: up to FusedSteps steps over the whole grid per launch, in tiles of FusedRows
+  /// x FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
+  bool UseFused = false;
+  int FusedRows = 0, FusedPlanes = 0, FusedYTiles = 0, FusedTiles = 0, FusedSteps = 0;
+  std::size_t FusedRingBytes = 0;
+};
+
+} // namespace ld
+
+#endif
