@@ -35,6 +35,7 @@ vtk_module_add_module(LightDiffusion::Filters
   NOWRAP_CLASSES
     ldAutoContrast
     ldCoarsening
+    ldConjugateGradient
     ldMedium
     ldOpenCLContext
     ldOpenCLSolver
@@ -47,6 +48,7 @@ vtk_module_add_module(LightDiffusion::Filters
     vtkLightDiffusionHalo
   PRIVATE_CLASSES
     ldOpenCLResources
+    ldOpenCLSteady
     ldOpenCLStepper
   SOURCES
     vtkLightDiffusionRegions.cxx

@@ -3,6 +3,7 @@
 
 #include "ldOpenCLKernels.h"
 #include "ldOpenCLResources.h"
+#include "ldOpenCLSteady.h"
 #include "ldOpenCLStepper.h"
 
 #include <algorithm>
@@ -36,6 +37,7 @@ double FieldScale(const std::vector<float>& v)
 OpenCLSolver::OpenCLSolver()
   : Res(new OpenCLResources(this->Error))
   , Stepper(new OpenCLStepper(*this->Res))
+  , Steady(new OpenCLSteady(*this->Res, *this->Stepper))
 {
 }
 
@@ -393,7 +395,7 @@ bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
   return true;
 }
 
-bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
+ConjugateGradientBackend* OpenCLSolver::GetSteadyBackend()
 {
   if (this->Res->IsHalf())
   {
@@ -401,296 +403,14 @@ bool OpenCLSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResu
     // would double the memory that half storage saves.
     this->Error = "the steady-state solver needs single or double precision; half storage is "
                   "for time stepping (choose Precision = Single, or the time-stepping solver)";
-    return false;
+    return nullptr;
   }
-  const Problem& p = this->GetProblem();
-  cl_command_queue q = this->Res->GetContext().GetQueue();
-  const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
-  const std::size_t bytes = n * this->Res->RealSize();
-  const cl_int rows = p.Dims[1] * p.Dims[2];
-  const double zero = 0.0;
-  if (!this->Res->Ensure(BufferId::CGR, bytes) || !this->Res->Ensure(BufferId::CGP, bytes) ||
-    !this->Res->Ensure(BufferId::CGQ, bytes) || !this->Res->Ensure(BufferId::CGInvDiag, bytes) ||
-    !this->Res->Ensure(BufferId::CGScalars, 8 * this->Res->RealSize()) ||
-    !this->Res->Ensure(BufferId::CGPartial, 2 * static_cast<std::size_t>(rows) * this->Res->RealSize()))
-  {
-    return false;
-  }
-  cl_mem x = this->Res->State();
-  for (cl_mem m : { x, this->Res->Mem(BufferId::CGR), this->Res->Mem(BufferId::CGScalars) })
-  {
-    const std::size_t size = m == this->Res->Mem(BufferId::CGScalars) ? 8 * this->Res->RealSize() : bytes;
-    if (!this->Res->Check(clEnqueueFillBuffer(q, m, &zero, this->Res->RealSize(), 0, size, 0, nullptr, nullptr),
-          "clEnqueueFillBuffer"))
-    {
-      return false;
-    }
-  }
-  // r = b: the (scaled) source rates scattered into the zeroed residual.
-  const std::size_t ns = p.Sources.size();
-  if (ns > 0)
-  {
-    std::vector<double> rate(ns);
-    for (std::size_t i = 0; i < ns; ++i)
-    {
-      rate[i] = p.Sources[i].Rate;
-    }
-    bool ok;
-    if (this->Res->GetPrecision() == Precision::Single)
-    {
-      const std::vector<float> f(rate.begin(), rate.end());
-      ok = this->Res->Upload(BufferId::SourceRate, f.data(), ns * sizeof(float));
-    }
-    else
-    {
-      ok = this->Res->Upload(BufferId::SourceRate, rate.data(), ns * sizeof(double));
-    }
-    const std::size_t global = RoundUp(ns, 64);
-    if (!ok ||
-      !this->Res->Check(KernelArgs(this->Res->Kernel(KernelId::AddSources), false)
-                     .Mem(AddSourcesArgs::Out, this->Res->Mem(BufferId::CGR))
-                     .Mem(AddSourcesArgs::Idx, this->Res->Mem(BufferId::SourceIndex))
-                     .Mem(AddSourcesArgs::Inc, this->Res->Mem(BufferId::SourceRate))
-                     .Int(AddSourcesArgs::SourceCount, static_cast<int>(ns))
-                     .Error(),
-        "clSetKernelArg(ld_add_sources)") ||
-      !this->Res->Launch(KernelId::AddSources, 1, &global, nullptr))
-    {
-      return false;
-    }
-  }
-
-  double values[6];
-  this->OperatorScalars(values);
-  const std::size_t rs = this->Res->RealSize();
-  const bool dbl = this->Res->IsDouble();
-  const cl_int nx = p.Dims[0], ny = p.Dims[1];
-  // y = A x: 16-wide (8 in fp64) vectors marching up z where the vector step runs (the same
-  // bits as ld_apply; measured 2.4x faster at 128^3), ld_apply for the diagonal and else.
-  const bool vectorApply = this->Stepper->UsesVector() && nx >= this->Stepper->VectorWidth();
-  std::size_t vglobal[3], vlocal[3], aglobal[3], alocal[3];
-  this->Stepper->VectorRange(p.Dims, vglobal, vlocal);
-  PointRange(p.Dims, aglobal, alocal);
-  auto apply = [&](cl_mem in, cl_mem out, cl_int diagonal) {
-    if (vectorApply && !diagonal)
-    {
-      KernelArgs args(this->Res->Kernel(KernelId::ApplyVector), dbl);
-      args.Mem(ApplyVectorArgs::Phi, in)
-        .Mem(ApplyVectorArgs::Y, out)
-        .Mem(ApplyVectorArgs::DField, this->Res->Mem(BufferId::DField))
-        .Mem(ApplyVectorArgs::KaField, this->Res->Mem(BufferId::KaField));
-      for (int i = 0; i < 6; ++i)
-      {
-        args.Real(ApplyVectorArgs::D0 + i, values[i]); // d0, ka0, kalb3, cx, cy, cz
-      }
-      args.Int3(ApplyVectorArgs::Nx, p.Dims).Int(ApplyVectorArgs::KSeg, OpenCLStepper::VectorPlanes);
-      return this->Res->Check(args.Error(), "clSetKernelArg(ld_apply_vector)") &&
-        this->Res->Launch(KernelId::ApplyVector, 3, vglobal, vlocal);
-    }
-    KernelArgs args(this->Res->Kernel(KernelId::Apply), dbl);
-    args.Mem(ApplyArgs::Phi, in)
-      .Mem(ApplyArgs::Y, out)
-      .Mem(ApplyArgs::DField, this->Res->Mem(BufferId::DField))
-      .Mem(ApplyArgs::KaField, this->Res->Mem(BufferId::KaField))
-      .Mem(ApplyArgs::InvDiag, this->Res->Mem(BufferId::CGInvDiag));
-    for (int i = 0; i < 6; ++i)
-    {
-      args.Real(ApplyArgs::D0 + i, values[i]);
-    }
-    args.Int3(ApplyArgs::Nx, p.Dims).Int(ApplyArgs::Diagonal, diagonal);
-    return this->Res->Check(args.Error(), "clSetKernelArg(ld_apply)") &&
-      this->Res->Launch(KernelId::Apply, 3, aglobal, alocal);
-  };
-  // Sums a.b (or, weighted, r.invdiag r and r.r) into the scalar slots.
-  auto dot = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {
-    const std::size_t rowGlobal = static_cast<std::size_t>(rows);
-    const std::size_t one = 256;
-    return this->Res->Check(KernelArgs(this->Res->Kernel(KernelId::DotRows), dbl)
-                         .Mem(DotRowsArgs::A, a)
-                         .Mem(DotRowsArgs::B, b)
-                         .Mem(DotRowsArgs::Partial, this->Res->Mem(BufferId::CGPartial))
-                         .Int(DotRowsArgs::Nx, nx)
-                         .Int(DotRowsArgs::Rows, rows)
-                         .Int(DotRowsArgs::Weighted, weighted)
-                         .Error(),
-             "clSetKernelArg(ld_dot_rows)") &&
-      this->Res->Launch(KernelId::DotRows, 1, &rowGlobal, nullptr) &&
-      this->Res->Check(KernelArgs(this->Res->Kernel(KernelId::ReducePairs), dbl)
-                    .Mem(ReducePairsArgs::Partial, this->Res->Mem(BufferId::CGPartial))
-                    .Int(ReducePairsArgs::Rows, rows)
-                    .Mem(ReducePairsArgs::S, this->Res->Mem(BufferId::CGScalars))
-                    .Int(ReducePairsArgs::Slot0, slot0)
-                    .Int(ReducePairsArgs::Slot1, slot1)
-                    .Local(ReducePairsArgs::Scratch, 2 * one * rs)
-                    .Error(),
-        "clSetKernelArg(ld_reduce_pairs)") &&
-      this->Res->Launch(KernelId::ReducePairs, 1, &one, &one);
-  };
-  // Distributed: the same sums over the owned points only, added over rows (in double) and
-  // ranks on the host, and written back to the scalar slots the update kernels read.
-  Distribution* dist = this->GetDistribution();
-  int olo[3], ohi[3];
-  this->OwnedBox(olo, ohi);
-  const int obox[3] = { ohi[0] - olo[0], ohi[1] - olo[1], ohi[2] - olo[2] };
-  const std::size_t orows = static_cast<std::size_t>(obox[1]) * obox[2];
-  if (dist && !this->Res->Ensure(BufferId::CGPartial,
-                std::max<std::size_t>(2 * static_cast<std::size_t>(rows), 2 * orows + 2) * this->Res->RealSize()))
-  {
-    return false;
-  }
-  auto writeScalar = [&](cl_int slot, double v) {
-    const float fl = static_cast<float>(v);
-    const void* source = this->Res->GetPrecision() == Precision::Single ? static_cast<const void*>(&fl) : &v;
-    return this->Res->Check(clEnqueueWriteBuffer(q, this->Res->Mem(BufferId::CGScalars), CL_TRUE, slot * rs, rs, source,
-                         0, nullptr, nullptr),
-      "clEnqueueWriteBuffer(scalars)");
-  };
-  std::vector<char> raw(2 * orows * rs); // the owned rows' partial sums, read every iteration
-  auto dotOwned = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {
-    double sums[2] = { 0.0, 0.0 };
-    if (orows > 0 && obox[0] > 0)
-    {
-      const std::size_t g2[2] = { static_cast<std::size_t>(obox[1]), static_cast<std::size_t>(obox[2]) };
-      if (!this->Res->Check(KernelArgs(this->Res->Kernel(KernelId::DotBox), dbl)
-                         .Mem(DotBoxArgs::A, a)
-                         .Mem(DotBoxArgs::B, b)
-                         .Mem(DotBoxArgs::Partial, this->Res->Mem(BufferId::CGPartial))
-                         .Int(DotBoxArgs::Nx, nx)
-                         .Int(DotBoxArgs::Ny, ny)
-                         .Int3(DotBoxArgs::Ox, olo)
-                         .Int3(DotBoxArgs::Bx, obox)
-                         .Int(DotBoxArgs::Weighted, weighted)
-                         .Error(),
-            "clSetKernelArg(ld_dot_box)") ||
-        !this->Res->Launch(KernelId::DotBox, 2, g2, nullptr))
-      {
-        return false;
-      }
-      if (!this->Res->Check(clEnqueueReadBuffer(q, this->Res->Mem(BufferId::CGPartial), CL_TRUE, 0, raw.size(), raw.data(),
-                         0, nullptr, nullptr),
-            "clEnqueueReadBuffer(partial sums)"))
-      {
-        return false;
-      }
-      for (std::size_t i = 0; i < 2 * orows; ++i)
-      {
-        sums[i & 1] += this->Res->GetPrecision() == Precision::Single
-          ? static_cast<double>(reinterpret_cast<const float*>(raw.data())[i])
-          : reinterpret_cast<const double*>(raw.data())[i];
-      }
-    }
-    dist->SumAll(sums, 2);
-    return writeScalar(slot0, sums[0]) && (slot1 < 0 || writeScalar(slot1, sums[1]));
-  };
-  auto anyDot = [&](cl_mem a, cl_mem b, cl_int weighted, cl_int slot0, cl_int slot1) {
-    return dist ? dotOwned(a, b, weighted, slot0, slot1) : dot(a, b, weighted, slot0, slot1);
-  };
-  auto exchangeP = [&]() {
-    if (!dist)
-    {
-      return true;
-    }
-    this->Res->BoxTarget = this->Res->Mem(BufferId::CGP);
-    const bool ok = this->ExchangeGhosts(false, true);
-    this->Res->BoxTarget = nullptr;
-    return ok;
-  };
-  const cl_long count = static_cast<cl_long>(n);
-  const std::size_t global = RoundUp(n, 256);
-  auto updateP = [&](cl_int rzOld, cl_int rzNew, cl_int first) {
-    return this->Res->Check(KernelArgs(this->Res->Kernel(KernelId::CGUpdateP), dbl)
-                         .Mem(CGPArgs::P, this->Res->Mem(BufferId::CGP))
-                         .Mem(CGPArgs::R, this->Res->Mem(BufferId::CGR))
-                         .Mem(CGPArgs::InvDiag, this->Res->Mem(BufferId::CGInvDiag))
-                         .Mem(CGPArgs::S, this->Res->Mem(BufferId::CGScalars))
-                         .Int(CGPArgs::RZOld, rzOld)
-                         .Int(CGPArgs::RZNew, rzNew)
-                         .Int(CGPArgs::First, first)
-                         .Long(CGPArgs::N, count)
-                         .Error(),
-             "clSetKernelArg(ld_cg_p)") &&
-      this->Res->Launch(KernelId::CGUpdateP, 1, &global, nullptr);
-  };
-  auto readScalar = [&](int slot, double& v) {
-    double d = 0.0;
-    float fl = 0.0f;
-    void* target = this->Res->GetPrecision() == Precision::Single ? static_cast<void*>(&fl) : &d;
-    if (!this->Res->Check(clEnqueueReadBuffer(q, this->Res->Mem(BufferId::CGScalars), CL_TRUE, slot * rs, rs, target, 0,
-                       nullptr, nullptr),
-          "clEnqueueReadBuffer(scalars)"))
-    {
-      return false;
-    }
-    v = this->Res->GetPrecision() == Precision::Single ? static_cast<double>(fl) : d;
-    return true;
-  };
-
-  // Slots: 1 = p.Ap; 2, 3 = r.z of alternate iterations; 4 = r.r.
-  double bb = 0.0;
-  if (!apply(x, this->Res->Mem(BufferId::CGQ), 1) || !anyDot(this->Res->Mem(BufferId::CGR), this->Res->Mem(BufferId::CGInvDiag), 1, 2, 4) ||
-    !updateP(2, 2, 1) || !readScalar(4, bb))
-  {
-    return false;
-  }
-  const double bnorm = std::sqrt(bb);
-  if (bnorm == 0.0)
-  {
-    result.Converged = true;
-    result.RelativeResidual = 0.0;
-    return true;
-  }
-  const int interval = std::max(1, options.CheckInterval);
-  for (int k = 0; k < options.MaxIterations; ++k)
-  {
-    const cl_int rzOld = 2 + (k & 1), rzNew = 2 + ((k + 1) & 1);
-    if (!exchangeP() || !apply(this->Res->Mem(BufferId::CGP), this->Res->Mem(BufferId::CGQ), 0) ||
-      !anyDot(this->Res->Mem(BufferId::CGP), this->Res->Mem(BufferId::CGQ), 0, 1, -1) ||
-      !this->Res->Check(KernelArgs(this->Res->Kernel(KernelId::CGUpdateXR), dbl)
-                     .Mem(CGXRArgs::X, x)
-                     .Mem(CGXRArgs::R, this->Res->Mem(BufferId::CGR))
-                     .Mem(CGXRArgs::P, this->Res->Mem(BufferId::CGP))
-                     .Mem(CGXRArgs::Q, this->Res->Mem(BufferId::CGQ))
-                     .Mem(CGXRArgs::S, this->Res->Mem(BufferId::CGScalars))
-                     .Int(CGXRArgs::RZ, rzOld)
-                     .Long(CGXRArgs::N, count)
-                     .Error(),
-        "clSetKernelArg(ld_cg_xr)") ||
-      !this->Res->Launch(KernelId::CGUpdateXR, 1, &global, nullptr) ||
-      !anyDot(this->Res->Mem(BufferId::CGR), this->Res->Mem(BufferId::CGInvDiag), 1, rzNew, 4) || !updateP(rzOld, rzNew, 0))
-    {
-      return false;
-    }
-    result.Iterations = k + 1;
-    if ((k + 1) % interval == 0 || k + 1 == options.MaxIterations)
-    {
-      double rr = 0.0;
-      if (!readScalar(4, rr))
-      {
-        return false;
-      }
-      result.RelativeResidual = std::sqrt(std::max(rr, 0.0)) / bnorm;
-      if (result.RelativeResidual < options.Tolerance)
-      {
-        result.Converged = true;
-        break;
-      }
-      double abort = options.Progress && options.Progress(k + 1) ? 1.0 : 0.0;
-      if (dist)
-      {
-        dist->SumAll(&abort, 1);
-      }
-      if (abort > 0.0)
-      {
-        result.Aborted = true;
-        break;
-      }
-    }
-  }
-  return this->Res->Check(
-           KernelArgs(this->Res->Kernel(KernelId::Clamp), dbl).Mem(ClampArgs::X, x).Long(ClampArgs::N, count).Error(),
-           "clSetKernelArg(ld_clamp)") &&
-    this->Res->Launch(KernelId::Clamp, 1, &global, nullptr) &&
-    this->Res->Check(clFinish(q), "clFinish");
+  double scalars[6];
+  this->OperatorScalars(scalars);
+  int lo[3], hi[3];
+  this->OwnedBox(lo, hi);
+  this->Steady->Bind(this->GetProblem(), scalars, lo, hi, this->GetDistribution() != nullptr);
+  return this->Steady.get();
 }
 
 template <typename T>

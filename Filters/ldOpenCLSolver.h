@@ -27,6 +27,7 @@ namespace ld
 {
 
 class OpenCLResources;
+class OpenCLSteady;
 class OpenCLStepper;
 
 class LIGHTDIFFUSIONFILTERS_EXPORT OpenCLSolver : public Solver
@@ -96,7 +97,7 @@ protected:
   bool Initialize() override;
   bool Iterate(int n) override;
   bool MeasureLastStep(double& change2, double& norm2) override;
-  bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) override;
+  ConjugateGradientBackend* GetSteadyBackend() override;
   bool MeasureEnergy(EnergySums& sums) override;
   bool ReadFluence(float* out, double scale) override;
   bool ReadFluence(double* out, double scale) override;
@@ -125,6 +126,7 @@ private:
 
   std::unique_ptr<OpenCLResources> Res;
   std::unique_ptr<OpenCLStepper> Stepper;
+  std::unique_ptr<OpenCLSteady> Steady;
   std::uint64_t MemoryLimit = 0;
 };
 

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ldSolver.h"
 
+#include "ldConjugateGradient.h"
+
 #include <algorithm>
 #include <cmath>
 #include <utility>
@@ -9,6 +11,16 @@ namespace ld
 {
 
 Distribution::~Distribution() = default;
+
+bool ReportProgress(const std::function<bool(int)>& progress, int done, Distribution* dist)
+{
+  double abort = progress && progress(done) ? 1.0 : 0.0;
+  if (dist)
+  {
+    dist->SumAll(&abort, 1);
+  }
+  return abort > 0.0;
+}
 
 Solver::~Solver() = default;
 
@@ -250,13 +262,7 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
         break;
       }
     }
-    double abort = options.Progress && options.Progress(done) ? 1.0 : 0.0;
-    if (this->Dist)
-    {
-      // Every rank stops at the same iteration, or the exchanges would wait forever.
-      this->Dist->SumAll(&abort, 1);
-    }
-    if (abort > 0.0)
+    if (ReportProgress(options.Progress, done, this->Dist))
     {
       result.Aborted = true;
       break;
@@ -315,6 +321,30 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
   }
   this->IterationsDone = 0;
   return true;
+}
+
+ConjugateGradientBackend* Solver::GetSteadyBackend()
+{
+  this->Error = std::string(this->GetBackendName()) + " has no steady-state solver";
+  return nullptr;
+}
+
+bool Solver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
+{
+  ConjugateGradientBackend* backend = this->GetSteadyBackend();
+  if (!backend)
+  {
+    return false;
+  }
+  // Distributed: the direction's ghost points are refreshed before each product (the other
+  // vectors' ghost values are never read).
+  auto refresh = [this, backend]() {
+    backend->AddressDirection(true);
+    const bool ok = this->ExchangeGhosts(false, true);
+    backend->AddressDirection(false);
+    return ok;
+  };
+  return ConjugateGradient(*backend, this->Dist, refresh).Run(options, result);
 }
 
 bool Solver::GetEnergy(EnergySums& sums)

@@ -92,7 +92,15 @@ struct RunResult
   std::int64_t PointUpdates = 0;
 };
 
+class ConjugateGradientBackend;
+class Distribution;
 class Solver;
+
+/// Reports `done` iterations to `progress` (if set) and returns whether to stop. Distributed,
+/// every rank gets the same answer, true when any rank's callback asked to stop: the ranks
+/// must stop at the same iteration, or their exchanges would wait forever.
+LIGHTDIFFUSIONFILTERS_EXPORT bool ReportProgress(
+  const std::function<bool(int)>& progress, int done, Distribution* dist);
 
 /**
  * What a solver needs from outside when the grid is split over ranks (see ld::Partition):
@@ -181,8 +189,12 @@ protected:
   virtual bool MeasureLastStep(double& change2, double& norm2) = 0;
   /// Energy sums of the scaled state over the active box of the last step.
   virtual bool MeasureEnergy(EnergySums& sums) = 0;
-  /// Backend conjugate gradients on the scaled problem, from phi = 0, into the state.
-  virtual bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) = 0;
+  /// Conjugate gradients on the scaled problem, from phi = 0, into the state: by default
+  /// ConjugateGradient over GetSteadyBackend().
+  virtual bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result);
+  /// The backend's conjugate-gradient primitives for the current problem, or null (with Error
+  /// set) where the backend cannot solve for a steady state.
+  virtual ConjugateGradientBackend* GetSteadyBackend();
   /// Writes scale * phi at every point.
   virtual bool ReadFluence(float* out, double scale) = 0;
   virtual bool ReadFluence(double* out, double scale) = 0;

@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   ld::OpenCLSteady
+ * @brief   The OpenCL solver's conjugate-gradient primitives (see ld::ConjugateGradient).
+ *
+ * x is the solver's state buffer; r, p, q, 1/diag(A) and the scalar slots are the CG buffers of
+ * OpenCLResources, in the arithmetic type (half storage is refused before this). The scalars
+ * stay on the device: the update kernels read alpha and beta's terms from the slots, so an
+ * iteration reads nothing back, and the residual is read only at the algorithm's checks.
+ * Serial, dot products are summed per row and then in one work-group on the device;
+ * distributed, the rows of the owned points are summed in double on the host.
+ */
+#ifndef ldOpenCLSteady_h
+#define ldOpenCLSteady_h
+
+#include "ldConjugateGradient.h"
+#include "ldOpenCLResources.h"
+
+#include <vector>
+
+namespace ld
+{
+
+class OpenCLStepper;
+
+class OpenCLSteady : public ConjugateGradientBackend
+{
+public:
+  OpenCLSteady(OpenCLResources& resources, const OpenCLStepper& stepper)
+    : Res(resources)
+    , Stepper(stepper)
+  {
+  }
+
+  /// The problem to solve next: its operator's scalars (d0, constant Ka, (1 - albedo)/3, 1/h^2
+  /// per axis) and, distributed, the box [lo, hi) of the points this rank owns.
+  void Bind(const Problem& p, const double scalars[6], const int ownedLo[3], const int ownedHi[3],
+    bool distributed);
+
+  ResidualReads GetResidualReads() const override { return ResidualReads::AtChecks; }
+  bool Prepare() override;
+  bool Apply() override;
+  bool Dot(Product what, int slot0, int slot1) override;
+  bool DotOwned(Product what, double sums[2]) override;
+  bool UpdateSolution(int rz) override;
+  bool UpdateDirection(int rzOld, int rzNew, bool first) override;
+  bool ReadSlot(int slot, double& value) override;
+  bool WriteSlot(int slot, double value) override;
+  void AddressDirection(bool on) override;
+  bool Finish() override;
+
+private:
+  /// out = A in; with `diagonal`, also 1/diag(A) into CGInvDiag (the point kernel only).
+  bool ApplyOperator(cl_mem in, cl_mem out, bool diagonal);
+  /// The vectors that a product multiplies, and whether it is the weighted one (r.(invdiag r)
+  /// and r.r).
+  void Operands(Product what, cl_mem& a, cl_mem& b, int& weighted) const;
+
+  OpenCLResources& Res;
+  const OpenCLStepper& Stepper;
+  const Problem* P = nullptr;
+  double Scalars[6] = {};
+  int OwnedLo[3] = { 0, 0, 0 };
+  int OwnedSize[3] = { 0, 0, 0 };
+  bool Distributed = false;
+  /// The NDRanges of the vector and the point operator over the grid.
+  std::size_t VectorGlobal[3] = {}, VectorLocal[3] = {}, PointGlobal[3] = {}, PointLocal[3] = {};
+};
+
+} // namespace ld
+
+#endif
