@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ldReferenceSolver.h"
 
+#include "ldConjugateGradient.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -208,131 +210,167 @@ void ReferenceSolver::Apply(
   });
 }
 
-bool ReferenceSolver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
+/**
+ * The reference's conjugate-gradient primitives: its arithmetic is the textbook one in double
+ * precision, z = r / diag(A) stored and r.z summed as r z, point by point in index order; the
+ * slots are host doubles, so the residual is read every iteration for nothing.
+ */
+class ReferenceSolver::Steady : public ConjugateGradientBackend
 {
-  const Problem& p = this->GetProblem();
-  const std::size_t n = this->Phi.size();
-  std::vector<double> b(n, 0.0), diag(n), r(n), z(n), d(n), q(n);
+public:
+  explicit Steady(ReferenceSolver& solver)
+    : S(solver)
+  {
+  }
+  ResidualReads GetResidualReads() const override { return ResidualReads::EveryIteration; }
+  bool Prepare() override;
+  bool Apply() override
+  {
+    this->S.Apply(this->P, this->Q, nullptr);
+    return true;
+  }
+  bool DotOwned(Product what, double sums[2]) override;
+  bool UpdateSolution(int rz) override;
+  bool UpdateDirection(int rzOld, int rzNew, bool first) override;
+  bool ReadSlot(int slot, double& value) override
+  {
+    value = this->Slots[slot];
+    return true;
+  }
+  bool WriteSlot(int slot, double value) override
+  {
+    this->Slots[slot] = value;
+    return true;
+  }
+  void AddressDirection(bool on) override { this->S.BoxTarget = on ? &this->P : nullptr; }
+  bool Finish() override;
+
+private:
+  ReferenceSolver& S;
+  std::vector<double> Diag, R, Z, P, Q;
+  /// 1 at the points this rank owns (every point when serial): what the sums add.
+  std::vector<char> Mine;
+  double Slots[RR + 1] = {};
+};
+
+bool ReferenceSolver::Steady::Prepare()
+{
+  const Problem& p = this->S.GetProblem();
+  const std::size_t n = this->S.Phi.size();
+  this->R.assign(n, 0.0);
   for (const SourceVoxel& s : p.Sources)
   {
-    b[s.Index] += s.Rate;
+    this->R[s.Index] += s.Rate;
   }
-  std::fill(this->Phi.begin(), this->Phi.end(), 0.0);
-  std::vector<double>& x = this->Phi;
-  this->Apply(x, q, &diag);
-  // Distributed: sums over the owned points, added over the ranks; the direction's ghost
-  // points refreshed before each product (the rest of a ghost point's values are unused).
-  Distribution* dist = this->GetDistribution();
-  std::vector<char> mine(n, dist ? 0 : 1);
-  if (dist)
+  this->Diag.assign(n, 0.0);
+  this->Z.assign(n, 0.0);
+  this->P.assign(n, 0.0);
+  this->Q.assign(n, 0.0);
+  std::fill(this->S.Phi.begin(), this->S.Phi.end(), 0.0);
+  this->S.Apply(this->S.Phi, this->Q, &this->Diag);
+  const bool distributed = this->S.GetDistribution() != nullptr;
+  this->Mine.assign(n, distributed ? 0 : 1);
+  if (distributed)
   {
     int lo[3], hi[3];
-    this->OwnedBox(lo, hi);
+    this->S.OwnedBox(lo, hi);
     const int* nd = p.Dims;
     for (int k = lo[2]; k < hi[2]; ++k)
     {
       for (int j = lo[1]; j < hi[1]; ++j)
       {
         const std::size_t row = (static_cast<std::size_t>(k) * nd[1] + j) * nd[0];
-        std::fill(mine.begin() + row + lo[0], mine.begin() + row + hi[0], 1);
+        std::fill(this->Mine.begin() + row + lo[0], this->Mine.begin() + row + hi[0], 1);
       }
     }
   }
-  auto global = [dist](double* v, int count) {
-    if (dist)
+  std::fill(this->Slots, this->Slots + RR + 1, 0.0);
+  return true;
+}
+
+bool ReferenceSolver::Steady::DotOwned(Product what, double sums[2])
+{
+  const std::size_t n = this->R.size();
+  const std::vector<char>& mine = this->Mine;
+  double s0 = 0.0, s1 = 0.0;
+  if (what == Product::PQ)
+  {
+    for (std::size_t i = 0; i < n; ++i)
     {
-      dist->SumAll(v, count);
+      s0 += mine[i] ? this->P[i] * this->Q[i] : 0.0;
     }
-  };
-  double bb = 0.0, rz = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-  {
-    r[i] = b[i];
-    z[i] = diag[i] > 0.0 ? r[i] / diag[i] : 0.0;
-    d[i] = z[i];
-    bb += mine[i] ? b[i] * b[i] : 0.0;
-    rz += mine[i] ? r[i] * z[i] : 0.0;
   }
+  else
   {
-    double v[2] = { bb, rz };
-    global(v, 2);
-    bb = v[0];
-    rz = v[1];
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      const double r = this->R[i];
+      this->Z[i] = this->Diag[i] > 0.0 ? r / this->Diag[i] : 0.0;
+      s1 += mine[i] ? r * r : 0.0;
+      s0 += mine[i] ? r * this->Z[i] : 0.0;
+    }
   }
-  const double bnorm = std::sqrt(bb);
-  if (bnorm == 0.0)
+  sums[0] = s0;
+  sums[1] = s1;
+  return true;
+}
+
+bool ReferenceSolver::Steady::UpdateSolution(int rz)
+{
+  const double pq = this->Slots[PQ];
+  const double alpha = pq > 0.0 ? this->Slots[rz] / pq : 0.0;
+  std::vector<double>& x = this->S.Phi;
+  for (std::size_t i = 0; i < x.size(); ++i)
   {
-    result.Converged = true;
-    result.RelativeResidual = 0.0;
+    x[i] += alpha * this->P[i];
+    this->R[i] -= alpha * this->Q[i];
+  }
+  return true;
+}
+
+bool ReferenceSolver::Steady::UpdateDirection(int rzOld, int rzNew, bool first)
+{
+  if (first)
+  {
+    this->P = this->Z;
     return true;
   }
-  const int interval = std::max(1, options.CheckInterval);
-  for (int k = 1; k <= options.MaxIterations; ++k)
+  const double old = this->Slots[rzOld];
+  const double beta = old > 0.0 ? this->Slots[rzNew] / old : 0.0;
+  for (std::size_t i = 0; i < this->P.size(); ++i)
   {
-    if (dist)
-    {
-      this->BoxTarget = &d;
-      const bool ok = this->ExchangeGhosts(false, true);
-      this->BoxTarget = nullptr;
-      if (!ok)
-      {
-        return false;
-      }
-    }
-    this->Apply(d, q, nullptr);
-    double dq = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      dq += mine[i] ? d[i] * q[i] : 0.0;
-    }
-    global(&dq, 1);
-    const double alpha = dq > 0.0 ? rz / dq : 0.0;
-    double rr = 0.0, rzNew = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      x[i] += alpha * d[i];
-      r[i] -= alpha * q[i];
-      z[i] = diag[i] > 0.0 ? r[i] / diag[i] : 0.0;
-      rr += mine[i] ? r[i] * r[i] : 0.0;
-      rzNew += mine[i] ? r[i] * z[i] : 0.0;
-    }
-    {
-      double v[2] = { rr, rzNew };
-      global(v, 2);
-      rr = v[0];
-      rzNew = v[1];
-    }
-    const double beta = rz > 0.0 ? rzNew / rz : 0.0;
-    rz = rzNew;
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      d[i] = z[i] + beta * d[i];
-    }
-    result.Iterations = k;
-    result.RelativeResidual = std::sqrt(rr) / bnorm;
-    if (result.RelativeResidual < options.Tolerance)
-    {
-      result.Converged = true;
-      break;
-    }
-    double abort = 0.0;
-    if (k % interval == 0)
-    {
-      abort = options.Progress && options.Progress(k) ? 1.0 : 0.0;
-      global(&abort, 1);
-    }
-    if (abort > 0.0)
-    {
-      result.Aborted = true;
-      break;
-    }
+    this->P[i] = this->Z[i] + beta * this->P[i];
   }
-  for (double& v : x)
+  return true;
+}
+
+bool ReferenceSolver::Steady::Finish()
+{
+  for (double& v : this->S.Phi)
   {
     v = std::max(v, 0.0);
   }
-  std::fill(this->Next.begin(), this->Next.end(), 0.0);
+  // No step precedes the solution: the state "before the last step" is zero.
+  std::fill(this->S.Next.begin(), this->S.Next.end(), 0.0);
+  for (std::vector<double>* v : { &this->Diag, &this->R, &this->Z, &this->P, &this->Q })
+  {
+    std::vector<double>().swap(*v);
+  }
+  std::vector<char>().swap(this->Mine);
   return true;
+}
+
+ReferenceSolver::ReferenceSolver() = default;
+
+ReferenceSolver::~ReferenceSolver() = default;
+
+ConjugateGradientBackend* ReferenceSolver::GetSteadyBackend()
+{
+  if (!this->SteadyPrimitives)
+  {
+    this->SteadyPrimitives.reset(new Steady(*this));
+  }
+  return this->SteadyPrimitives.get();
 }
 
 bool ReferenceSolver::MeasureEnergy(EnergySums& sums)

@@ -11,6 +11,7 @@
 
 #include "ldSolver.h"
 
+#include <memory>
 #include <vector>
 
 namespace ld
@@ -19,7 +20,8 @@ namespace ld
 class LIGHTDIFFUSIONFILTERS_EXPORT ReferenceSolver : public Solver
 {
 public:
-  ReferenceSolver() = default;
+  ReferenceSolver();
+  ~ReferenceSolver() override;
   const char* GetBackendName() const override { return "C++ reference"; }
   std::string GetDeviceName() const override { return "host CPU (double precision)"; }
   std::int64_t GetStateBytes() const override;
@@ -30,7 +32,7 @@ protected:
   bool Initialize() override;
   bool Iterate(int n) override;
   bool MeasureLastStep(double& change2, double& norm2) override;
-  bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result) override;
+  ConjugateGradientBackend* GetSteadyBackend() override;
   bool MeasureEnergy(EnergySums& sums) override;
   bool ReadFluence(float* out, double scale) override;
   bool ReadFluence(double* out, double scale) override;
@@ -52,6 +54,9 @@ private:
   std::vector<double> Next;
   /// What ReadStateBox/WriteStateBox address (Phi unless a CG vector is being exchanged).
   std::vector<double>* BoxTarget = nullptr;
+  /// The conjugate-gradient primitives (see ld::ConjugateGradient): host vectors and slots.
+  class Steady;
+  std::unique_ptr<Steady> SteadyPrimitives;
 };
 
 } // namespace ld

@@ -310,7 +310,16 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
                   "is no steady state";
     return false;
   }
-  if (!this->RunConjugateGradient(options, result))
+  ConjugateGradientBackend* backend = this->GetSteadyBackend();
+  // Distributed: the direction's ghost points are refreshed before each product (the other
+  // vectors' ghost values are never read).
+  auto refresh = [this, backend]() {
+    backend->AddressDirection(true);
+    const bool ok = this->ExchangeGhosts(false, true);
+    backend->AddressDirection(false);
+    return ok;
+  };
+  if (!backend || !ConjugateGradient(*backend, this->Dist, refresh).Run(options, result))
   {
     return false;
   }
@@ -321,30 +330,6 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
   }
   this->IterationsDone = 0;
   return true;
-}
-
-ConjugateGradientBackend* Solver::GetSteadyBackend()
-{
-  this->Error = std::string(this->GetBackendName()) + " has no steady-state solver";
-  return nullptr;
-}
-
-bool Solver::RunConjugateGradient(const SteadyOptions& options, SteadyResult& result)
-{
-  ConjugateGradientBackend* backend = this->GetSteadyBackend();
-  if (!backend)
-  {
-    return false;
-  }
-  // Distributed: the direction's ghost points are refreshed before each product (the other
-  // vectors' ghost values are never read).
-  auto refresh = [this, backend]() {
-    backend->AddressDirection(true);
-    const bool ok = this->ExchangeGhosts(false, true);
-    backend->AddressDirection(false);
-    return ok;
-  };
-  return ConjugateGradient(*backend, this->Dist, refresh).Run(options, result);
 }
 
 bool Solver::GetEnergy(EnergySums& sums)

@@ -189,12 +189,10 @@ protected:
   virtual bool MeasureLastStep(double& change2, double& norm2) = 0;
   /// Energy sums of the scaled state over the active box of the last step.
   virtual bool MeasureEnergy(EnergySums& sums) = 0;
-  /// Conjugate gradients on the scaled problem, from phi = 0, into the state: by default
-  /// ConjugateGradient over GetSteadyBackend().
-  virtual bool RunConjugateGradient(const SteadyOptions& options, SteadyResult& result);
-  /// The backend's conjugate-gradient primitives for the current problem, or null (with Error
-  /// set) where the backend cannot solve for a steady state.
-  virtual ConjugateGradientBackend* GetSteadyBackend();
+  /// The backend's conjugate-gradient primitives for the current problem (SolveSteady runs
+  /// ld::ConjugateGradient over them), or null with Error set where the backend cannot solve
+  /// for a steady state.
+  virtual ConjugateGradientBackend* GetSteadyBackend() = 0;
   /// Writes scale * phi at every point.
   virtual bool ReadFluence(float* out, double scale) = 0;
   virtual bool ReadFluence(double* out, double scale) = 0;
