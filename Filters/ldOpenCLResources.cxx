@@ -186,11 +186,6 @@ bool OpenCLResources::Finish()
   return this->Check(clFinish(this->CL.GetQueue()), "clFinish");
 }
 
-OpenCLResources::Role OpenCLResources::GetRole(BufferId b)
-{
-  return BufferRoles[static_cast<int>(b)];
-}
-
 void OpenCLResources::Release(BufferId b)
 {
   Buffer& buffer = this->Get(b);
@@ -227,7 +222,8 @@ std::int64_t OpenCLResources::GetStateBytes() const
   std::int64_t total = 0;
   for (int b = 0; b < BufferCount; ++b)
   {
-    total += BufferRoles[b] != Role::Staging ? static_cast<std::int64_t>(this->Buffers[b].Bytes) : 0;
+    const bool counted = BufferRoles[b] != Role::Staging;
+    total += counted ? static_cast<std::int64_t>(this->Buffers[b].Bytes) : 0;
   }
   return total;
 }

@@ -140,7 +140,6 @@ public:
 
   /// Sets the storage: the arithmetic type and the type of a stored per-point value.
   void SetPrecision(Precision precision);
-  Precision GetPrecision() const { return this->Real; }
   bool IsDouble() const { return this->Real == Precision::Double; }
   bool IsHalf() const { return this->Real == Precision::Half; }
   /// Bytes of the arithmetic type (scalars, sums) and of a stored per-point value.
@@ -155,7 +154,6 @@ public:
   /// options of the kernels there are). Checks each kernel's parameter count against the host's
   /// argument enums.
   bool CreateKernels(const std::string& options);
-  const std::string& GetProgramOptions() const { return this->Options; }
   cl_kernel Kernel(KernelId k) const { return this->Kernels[static_cast<int>(k)]; }
   KernelArgs Args(KernelId k) const { return KernelArgs(this->Kernel(k), this->IsDouble()); }
   static const char* KernelName(KernelId k);
@@ -169,7 +167,6 @@ public:
   bool AddAtSources(cl_mem out, BufferId values, std::size_t count);
 
   cl_mem Mem(BufferId b) const { return this->Buffers[static_cast<int>(b)].Mem; }
-  std::size_t Bytes(BufferId b) const { return this->Buffers[static_cast<int>(b)].Bytes; }
   /// A buffer of at least `bytes` (its contents are undefined after a reallocation).
   bool Ensure(BufferId b, std::size_t bytes);
   bool Upload(BufferId b, const void* data, std::size_t bytes);
@@ -188,7 +185,6 @@ public:
   void Release(Role role);
   /// Every kernel and buffer: they belong to the context they were made in.
   void ReleaseAll();
-  static Role GetRole(BufferId b);
   /// Bytes of the buffers of the State and Steady roles.
   std::int64_t GetStateBytes() const;
 

@@ -31,7 +31,18 @@ double FieldScale(const std::vector<float>& v)
   return m > 0.0 ? m : 1.0;
 }
 
-
+// LD_KA_MODE of the kernels (see Kernels/ldKernels.cl): 0 none, 1 constant, 2 from the albedo
+// with a D field, 3 a Ka field.
+int KaMode(const Problem& p)
+{
+  if (!p.HasAbsorption())
+  {
+    return 0;
+  }
+  return p.AbsorptionKind == Absorption::Field
+    ? 3
+    : (p.AbsorptionKind == Absorption::FromAlbedo && p.HasDField() ? 2 : 1);
+}
 }
 
 OpenCLSolver::OpenCLSolver()
@@ -132,22 +143,6 @@ std::uint64_t OpenCLSolver::RequiredBytes(const Problem& p) const
   fields += p.AbsorptionKind == Absorption::Field ? 1 : 0;
   return n * fields * this->Res->StoreSize() +
     p.Sources.size() * (sizeof(cl_long) + this->Res->RealSize());
-}
-
-namespace
-{
-// LD_KA_MODE of the kernels (see Kernels/ldKernels.cl): 0 none, 1 constant, 2 from the albedo
-// with a D field, 3 a Ka field.
-int KaMode(const Problem& p)
-{
-  if (!p.HasAbsorption())
-  {
-    return 0;
-  }
-  return p.AbsorptionKind == Absorption::Field
-    ? 3
-    : (p.AbsorptionKind == Absorption::FromAlbedo && p.HasDField() ? 2 : 1);
-}
 }
 
 bool OpenCLSolver::Initialize()
@@ -278,7 +273,9 @@ bool OpenCLSolver::UploadSources(const Problem& p)
 
 bool OpenCLSolver::Iterate(int n)
 {
-  auto boxOf = [this](int s, int lo[3], int hi[3]) { this->ActiveBox(this->IterationsDone + s, lo, hi); };
+  auto boxOf = [this](int s, int lo[3], int hi[3]) {
+    this->ActiveBox(this->IterationsDone + s, lo, hi);
+  };
   return this->Stepper->Iterate(this->GetProblem(), n, this->PreviousStateNeeded, boxOf);
 }
 
@@ -299,7 +296,7 @@ void OpenCLSolver::OperatorScalars(double values[6]) const
 
 void OpenCLSolver::StorageScalars(double values[6]) const
 {
-  // See SetCommonKernels: half storage holds D / DScale and Ka / KaScale.
+  // See OpenCLStepper::SetCommonArgs: half storage holds D / DScale and Ka / KaScale.
   this->OperatorScalars(values);
   if (this->Res->IsHalf() && this->GetProblem().AbsorptionKind == Absorption::Field)
   {
@@ -340,7 +337,8 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
     .Int3(EnergyRowsArgs::Nx, p.Dims)
     .Int3(EnergyRowsArgs::Ox, lo)
     .Int3(EnergyRowsArgs::Bx, box);
-  const std::size_t global[2] = { static_cast<std::size_t>(box[1]), static_cast<std::size_t>(box[2]) };
+  const std::size_t global[2] = { static_cast<std::size_t>(box[1]),
+    static_cast<std::size_t>(box[2]) };
   std::vector<double> partial;
   if (!this->Res->Launch(KernelId::EnergyRows, args, 2, global, nullptr) ||
     !this->Res->ReadReals(BufferId::Partial, 3 * rows, partial))
@@ -380,7 +378,8 @@ bool OpenCLSolver::MeasureLastStep(double& change2, double& norm2)
     .Int(ChangeRowsArgs::Ny, p.Dims[1])
     .Int3(ChangeRowsArgs::Ox, lo)
     .Int3(ChangeRowsArgs::Bx, box);
-  const std::size_t global[2] = { static_cast<std::size_t>(box[1]), static_cast<std::size_t>(box[2]) };
+  const std::size_t global[2] = { static_cast<std::size_t>(box[1]),
+    static_cast<std::size_t>(box[2]) };
   std::vector<double> sums;
   if (!this->Res->Launch(KernelId::ChangeRows, args, 2, global, nullptr) ||
     !this->Res->ReadReals(BufferId::Partial, 2 * rows, sums))

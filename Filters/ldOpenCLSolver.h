@@ -11,6 +11,11 @@
  * programs are kept across SetProblem calls while the grid and the scene's shape do not change.
  * Nothing crosses to the host per iteration: the medium is uploaded once, the fluence is read
  * once, and convergence checks read one pair of sums per row of the active box.
+ *
+ * Its parts: OpenCLResources (the device, the kernel and buffer tables), OpenCLStepper (which
+ * step kernel runs, and its launches) and OpenCLSteady (the conjugate-gradient primitives that
+ * ld::ConjugateGradient drives). This class uploads the problem, measures the state and moves
+ * it to and from the host.
  */
 #ifndef ldOpenCLSolver_h
 #define ldOpenCLSolver_h
@@ -20,8 +25,6 @@
 
 #include <memory>
 #include <vector>
-
-typedef struct _cl_mem* cl_mem;
 
 namespace ld
 {

@@ -167,7 +167,8 @@ bool OpenCLSteady::DotOwned(Product what, double sums[2])
     .Int3(DotBoxArgs::Ox, this->OwnedLo)
     .Int3(DotBoxArgs::Bx, box)
     .Int(DotBoxArgs::Weighted, weighted);
-  const std::size_t global[2] = { static_cast<std::size_t>(box[1]), static_cast<std::size_t>(box[2]) };
+  const std::size_t global[2] = { static_cast<std::size_t>(box[1]),
+    static_cast<std::size_t>(box[2]) };
   std::vector<double> partial;
   if (!this->Res.Launch(KernelId::DotBox, args, 2, global, nullptr) ||
     !this->Res.ReadReals(BufferId::CGPartial, 2 * rows, partial))

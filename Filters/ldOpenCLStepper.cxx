@@ -246,7 +246,8 @@ bool OpenCLStepper::Iterate(const Problem& p, int n, bool previousNeeded, const 
   return this->Res.Finish();
 }
 
-int OpenCLStepper::FusedStepsFor(const int n[3], const int lo[3], const int hi[3], int fusible) const
+int OpenCLStepper::FusedStepsFor(
+  const int n[3], const int lo[3], const int hi[3], int fusible) const
 {
   // Up to FusedSteps steps in one pass, once the active box is the whole grid (then it stays
   // so).
@@ -277,7 +278,10 @@ bool OpenCLStepper::Step(const int n[3], const int lo[3], const int hi[3], cl_me
   }
   const KernelId k = vector ? KernelId::StepVector : KernelId::Step;
   KernelArgs args = this->Res.Args(k);
-  args.Mem(StepArgs::Phi, in).Mem(StepArgs::Out, out).Int3(StepArgs::Ox, lo).Int3(StepArgs::Bx, box);
+  args.Mem(StepArgs::Phi, in)
+    .Mem(StepArgs::Out, out)
+    .Int3(StepArgs::Ox, lo)
+    .Int3(StepArgs::Bx, box);
   std::size_t global[3], local[3];
   if (vector)
   {
