@@ -347,6 +347,13 @@ struct PackBoxArgs
   };
 };
 
+// The host sets the scalars d0 .. cz from one array (7 of the step kernels, 6 of the operator
+// and energy kernels), so they must stay consecutive.
+static_assert(StepArgs::Cz - StepArgs::D0 == 6 && FusedArgs::Cz - FusedArgs::D0 == 6 &&
+    ApplyArgs::Cz - ApplyArgs::D0 == 5 && ApplyVectorArgs::Cz - ApplyVectorArgs::D0 == 5 &&
+    EnergyRowsArgs::Cz - EnergyRowsArgs::D0 == 5,
+  "the real scalars d0 .. cz are consecutive arguments");
+
 } // namespace ld
 
 #endif
