@@ -43,6 +43,7 @@ vtk_module_add_module(LightDiffusion::Filters
     ldProblem
     ldReferenceSolver
     ldRegion
+    ldSettings
     ldSolver
     ldTransferFunction
     vtkLightDiffusionHalo

@@ -43,10 +43,34 @@
 
 vtkStandardNewMacro(vtkLightDiffusion);
 
+// The public enumerations are those of the settings the core reads.
+namespace
+{
+template <typename A, typename B>
+constexpr bool Same(A a, B b)
+{
+  return static_cast<int>(a) == static_cast<int>(b);
+}
+}
+static_assert(Same(vtkLightDiffusion::BACKEND_REFERENCE, ld::Settings::BackendReference) &&
+    Same(vtkLightDiffusion::PRECISION_DOUBLE, ld::Settings::PrecisionDouble) &&
+    Same(vtkLightDiffusion::PRECISION_HALF, ld::Settings::PrecisionHalf) &&
+    Same(vtkLightDiffusion::DIFFUSION_CONSTANT, ld::Settings::DiffusionConstant) &&
+    Same(vtkLightDiffusion::DIFFUSION_GRADIENT, ld::Settings::DiffusionGradient) &&
+    Same(vtkLightDiffusion::DIFFUSION_TRANSFER_FUNCTION, ld::Settings::DiffusionTransferFunction) &&
+    Same(vtkLightDiffusion::DIFFUSION_ARRAY, ld::Settings::DiffusionArray) &&
+    Same(vtkLightDiffusion::ABSORPTION_ALBEDO, ld::Settings::AbsorptionAlbedo) &&
+    Same(vtkLightDiffusion::ABSORPTION_CONSTANT, ld::Settings::AbsorptionConstant) &&
+    Same(vtkLightDiffusion::ABSORPTION_TRANSFER_FUNCTION, ld::Settings::AbsorptionTransferFunction) &&
+    Same(vtkLightDiffusion::ABSORPTION_ARRAY, ld::Settings::AbsorptionArray) &&
+    Same(vtkLightDiffusion::EMISSION_IMPULSE, ld::Settings::EmissionImpulse) &&
+    Same(vtkLightDiffusion::TIME_STEP_EXPLICIT, ld::Settings::TimeStepModeExplicit) &&
+    Same(vtkLightDiffusion::SOLVER_STEADY_STATE, ld::Settings::SolverSteadyState) &&
+    Same(vtkLightDiffusion::BOUNDARY_REFLECTIVE, ld::Settings::BoundaryReflective),
+  "vtkLightDiffusion's enumerations must match ld::Settings'");
+
 struct vtkLightDiffusion::Internals
 {
-  ld::TransferFunction DiffusionTF;
-  ld::TransferFunction AbsorptionTF;
   // Kept across executions: the OpenCL context, compiled programs and buffers are reused
   // while the grid does not change.
   std::unique_ptr<ld::OpenCLSolver> OpenCL;
@@ -124,49 +148,48 @@ void vtkLightDiffusion::SetSourceData(vtkDataObject* seeds)
 
 void vtkLightDiffusion::AddDiffusionPoint(double scalar, double d)
 {
-  this->Internal->DiffusionTF.AddPoint(scalar, d);
+  this->Settings.DiffusionTF.AddPoint(scalar, d);
   this->Modified();
 }
 
 void vtkLightDiffusion::RemoveAllDiffusionPoints()
 {
-  if (this->Internal->DiffusionTF.GetNumberOfPoints() > 0)
+  if (this->Settings.DiffusionTF.GetNumberOfPoints() > 0)
   {
-    this->Internal->DiffusionTF.Clear();
+    this->Settings.DiffusionTF.Clear();
     this->Modified();
   }
 }
 
 int vtkLightDiffusion::GetNumberOfDiffusionPoints() const
 {
-  return static_cast<int>(this->Internal->DiffusionTF.GetNumberOfPoints());
+  return static_cast<int>(this->Settings.DiffusionTF.GetNumberOfPoints());
 }
 
 void vtkLightDiffusion::AddAbsorptionPoint(double scalar, double ka)
 {
-  this->Internal->AbsorptionTF.AddPoint(scalar, ka);
+  this->Settings.AbsorptionTF.AddPoint(scalar, ka);
   this->Modified();
 }
 
 void vtkLightDiffusion::RemoveAllAbsorptionPoints()
 {
-  if (this->Internal->AbsorptionTF.GetNumberOfPoints() > 0)
+  if (this->Settings.AbsorptionTF.GetNumberOfPoints() > 0)
   {
-    this->Internal->AbsorptionTF.Clear();
+    this->Settings.AbsorptionTF.Clear();
     this->Modified();
   }
 }
 
 int vtkLightDiffusion::GetNumberOfAbsorptionPoints() const
 {
-  return static_cast<int>(this->Internal->AbsorptionTF.GetNumberOfPoints());
+  return static_cast<int>(this->Settings.AbsorptionTF.GetNumberOfPoints());
 }
 
-void vtkLightDiffusion::CopyTransferFunctionsTo(vtkLightDiffusion* other)
+void vtkLightDiffusion::SetSettings(const ld::Settings& settings)
 {
-  other->Internal->DiffusionTF = this->Internal->DiffusionTF;
-  other->Internal->AbsorptionTF = this->Internal->AbsorptionTF;
-  other->Modified();
+  this->Settings = settings;
+  this->Modified();
 }
 
 int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
@@ -207,15 +230,15 @@ int vtkLightDiffusion::RequestInformation(
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_STEPS());
   outInfo->Remove(vtkStreamingDemandDrivenPipeline::TIME_RANGE());
-  if (this->IterationsPerTimeStep > 0 && this->Solver == SOLVER_TIME_STEPPING)
+  if (this->Settings.IterationsPerTimeStep > 0 && this->Settings.Solver == SOLVER_TIME_STEPPING)
   {
     int whole[6];
     inputVector[0]->GetInformationObject(0)->Get(
       vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
     const int dims[3] = { whole[1] - whole[0] + 1, whole[3] - whole[2] + 1, whole[5] - whole[4] + 1 };
-    const int last = this->NumberOfIterations > 0 ? this->NumberOfIterations : AutomaticIterations(dims);
+    const int last = this->Settings.NumberOfIterations > 0 ? this->Settings.NumberOfIterations : AutomaticIterations(dims);
     std::vector<double> steps;
-    for (long long it = 0; it < last; it += this->IterationsPerTimeStep)
+    for (long long it = 0; it < last; it += this->Settings.IterationsPerTimeStep)
     {
       steps.push_back(static_cast<double>(it));
     }
@@ -296,7 +319,7 @@ int vtkLightDiffusion::RequestData(
   {
     return 0;
   }
-  if (!this->SeedLabelArray.empty())
+  if (!this->Settings.SeedLabelArray.empty())
   {
     if (IsDistributed(this->Controller, outputVector->GetInformationObject(0)))
     {
@@ -317,7 +340,7 @@ int vtkLightDiffusion::RequestData(
     vtkErrorMacro("The input on port 0 must be a vtkImageData.");
     return 0;
   }
-  if (!seeds && !this->UseInitialFluence)
+  if (!seeds && !this->Settings.UseInitialFluence)
   {
     vtkErrorMacro("No seed points: connect a vtkPointSet (for example a Point Cloud) to port 1.");
     return 0;
@@ -331,11 +354,11 @@ int vtkLightDiffusion::RequestData(
   const vtkMTimeType seedsTime = seeds ? seeds->GetMTime() : 0;
   // The input arrays the scene reads (indices of SetInputArrayToProcess): scalars, D, Ka,
   // initial fluence.
-  const bool uses[4] = { this->DiffusionMode == DIFFUSION_GRADIENT ||
-      this->DiffusionMode == DIFFUSION_TRANSFER_FUNCTION || this->AutomaticAbsorption ||
-      this->AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
-    this->DiffusionMode == DIFFUSION_ARRAY, this->AbsorptionMode == ABSORPTION_ARRAY,
-    this->UseInitialFluence };
+  const bool uses[4] = { this->Settings.DiffusionMode == DIFFUSION_GRADIENT ||
+      this->Settings.DiffusionMode == DIFFUSION_TRANSFER_FUNCTION || this->Settings.AutomaticAbsorption ||
+      this->Settings.AbsorptionMode == ABSORPTION_TRANSFER_FUNCTION,
+    this->Settings.DiffusionMode == DIFFUSION_ARRAY, this->Settings.AbsorptionMode == ABSORPTION_ARRAY,
+    this->Settings.UseInitialFluence };
 
   // --- Pieces (several ranks) -------------------------------------------------------------
   // Distributed, this rank builds its problem on its local box (its owned points and the
@@ -369,7 +392,7 @@ int vtkLightDiffusion::RequestData(
     }
     halo = this->Internal->Halo.get();
     const ld::Partition::Layout layout =
-      halo->GetEditablePartition().Compute(extents, whole, rank, this->GhostLayers);
+      halo->GetEditablePartition().Compute(extents, whole, rank, this->Settings.GhostLayers);
     if (layout == ld::Partition::Layout::Invalid)
     {
       vtkErrorMacro("Cannot split the work over " << ranks << " ranks: "
@@ -385,15 +408,15 @@ int vtkLightDiffusion::RequestData(
   }
   if (halo)
   {
-    if (this->ResolutionFactor > 1 || this->RegionThreshold > 0.0 || this->AutomaticContrast ||
-      this->AutomaticAbsorption)
+    if (this->Settings.ResolutionFactor > 1 || this->Settings.RegionThreshold > 0.0 || this->Settings.AutomaticContrast ||
+      this->Settings.AutomaticAbsorption)
     {
       vtkErrorMacro("On several ranks, ResolutionFactor must be 1 and RegionThreshold, "
                     "AutomaticContrast and AutomaticAbsorption off (coarse grids, regions and the "
                     "automatic medium are computed on one process): change them, or run serially.");
       return 0;
     }
-    if (this->Precision == PRECISION_HALF && this->Backend == BACKEND_OPENCL)
+    if (this->Settings.Precision == PRECISION_HALF && this->Settings.Backend == BACKEND_OPENCL)
     {
       // Half storage scales D and Ka by their maxima, which would be each rank's own.
       vtkErrorMacro("Precision = Half is not supported on several ranks yet: use Single.");
@@ -564,25 +587,25 @@ int vtkLightDiffusion::RequestData(
   // The grid the iteration counts refer to: the whole one, the same on every rank.
   const int dims[3] = { whole[1] - whole[0] + 1, whole[3] - whole[2] + 1, whole[5] - whole[4] + 1 };
   problem.BoundaryKind =
-    this->BoundaryCondition == BOUNDARY_REFLECTIVE ? ld::Boundary::Reflective : ld::Boundary::Vacuum;
+    this->Settings.BoundaryCondition == BOUNDARY_REFLECTIVE ? ld::Boundary::Reflective : ld::Boundary::Vacuum;
 
-  if (this->NumberOfIterations < 0)
+  if (this->Settings.NumberOfIterations < 0)
   {
-    vtkErrorMacro("NumberOfIterations is " << this->NumberOfIterations
+    vtkErrorMacro("NumberOfIterations is " << this->Settings.NumberOfIterations
                                            << "; it must be >= 0 (0 chooses automatically).");
     return 0;
   }
-  if (!IsFiniteNonNegative(this->ConvergenceTolerance) || this->ConvergenceCheckInterval < 1 ||
-    this->IterationsPerTimeStep < 0)
+  if (!IsFiniteNonNegative(this->Settings.ConvergenceTolerance) || this->Settings.ConvergenceCheckInterval < 1 ||
+    this->Settings.IterationsPerTimeStep < 0)
   {
     vtkErrorMacro("ConvergenceTolerance must be finite and >= 0, ConvergenceCheckInterval >= 1 "
                   "and IterationsPerTimeStep >= 0.");
     return 0;
   }
   const int iterations =
-    this->NumberOfIterations > 0 ? this->NumberOfIterations : AutomaticIterations(dims);
+    this->Settings.NumberOfIterations > 0 ? this->Settings.NumberOfIterations : AutomaticIterations(dims);
   // With time steps, the request says how far to go.
-  const bool timed = this->IterationsPerTimeStep > 0 && this->Solver == SOLVER_TIME_STEPPING;
+  const bool timed = this->Settings.IterationsPerTimeStep > 0 && this->Settings.Solver == SOLVER_TIME_STEPPING;
   int target = iterations;
   if (timed && outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()))
   {
@@ -616,7 +639,7 @@ int vtkLightDiffusion::RequestData(
     key.push_back(bits[1]);
   }
   ld::Solver* solver = this->Internal->Active;
-  bool resume = this->Solver == SOLVER_TIME_STEPPING && solver && this->Internal->Key == key &&
+  bool resume = this->Settings.Solver == SOLVER_TIME_STEPPING && solver && this->Internal->Key == key &&
     target >= solver->GetIterationsDone();
   if (halo)
   {
@@ -701,16 +724,16 @@ int vtkLightDiffusion::RequestData(
     return true;
   };
 
-  if (this->DiffusionMode != DIFFUSION_TRANSFER_FUNCTION && this->DiffusionMode != DIFFUSION_ARRAY &&
-    !IsFiniteNonNegative(this->DiffusionCoefficient))
+  if (this->Settings.DiffusionMode != DIFFUSION_TRANSFER_FUNCTION && this->Settings.DiffusionMode != DIFFUSION_ARRAY &&
+    !IsFiniteNonNegative(this->Settings.DiffusionCoefficient))
   {
-    vtkErrorMacro("DiffusionCoefficient is " << this->DiffusionCoefficient
+    vtkErrorMacro("DiffusionCoefficient is " << this->Settings.DiffusionCoefficient
                                              << "; it must be finite and >= 0.");
     return 0;
   }
-  this->LastGradientContrast = this->GradientContrast;
-  if ((this->AutomaticContrast && this->DiffusionMode == DIFFUSION_GRADIENT) ||
-    this->AutomaticAbsorption)
+  this->LastGradientContrast = this->Settings.GradientContrast;
+  if ((this->Settings.AutomaticContrast && this->Settings.DiffusionMode == DIFFUSION_GRADIENT) ||
+    this->Settings.AutomaticAbsorption)
   {
     // Chooses kappa and the absorption window from the data around the seeds.
     if (!this->ChooseAutomaticMedium(image, seeds, scalars.data()))
@@ -718,30 +741,30 @@ int vtkLightDiffusion::RequestData(
       return 0;
     }
   }
-  switch (this->DiffusionMode)
+  switch (this->Settings.DiffusionMode)
   {
     case DIFFUSION_CONSTANT:
-      problem.DConstant = this->DiffusionCoefficient;
+      problem.DConstant = this->Settings.DiffusionCoefficient;
       break;
     case DIFFUSION_GRADIENT:
-      if (!(std::isfinite(this->GradientContrast) && this->GradientContrast > 0.0))
+      if (!(std::isfinite(this->Settings.GradientContrast) && this->Settings.GradientContrast > 0.0))
       {
-        vtkErrorMacro("GradientContrast is " << this->GradientContrast
+        vtkErrorMacro("GradientContrast is " << this->Settings.GradientContrast
                                              << "; it must be finite and > 0.");
         return 0;
       }
       ld::Medium::EdgeStopping(scalars.data(), problem.Dims, problem.Spacing,
-        this->DiffusionCoefficient, this->LastGradientContrast, problem.DField);
+        this->Settings.DiffusionCoefficient, this->LastGradientContrast, problem.DField);
       break;
     case DIFFUSION_TRANSFER_FUNCTION:
     {
-      const std::string msg = this->Internal->DiffusionTF.Prepare("diffusion");
+      const std::string msg = this->Settings.DiffusionTF.Prepare("diffusion");
       if (!msg.empty())
       {
         vtkErrorMacro("Cannot map the scalars to D: " << msg << ".");
         return 0;
       }
-      ld::Medium::Map(scalars.data(), numPoints, this->Internal->DiffusionTF, problem.DField);
+      ld::Medium::Map(scalars.data(), numPoints, this->Settings.DiffusionTF, problem.DField);
       break;
     }
     case DIFFUSION_ARRAY:
@@ -751,15 +774,15 @@ int vtkLightDiffusion::RequestData(
       }
       break;
     default:
-      vtkErrorMacro("Unknown DiffusionMode " << this->DiffusionMode << ".");
+      vtkErrorMacro("Unknown DiffusionMode " << this->Settings.DiffusionMode << ".");
       return 0;
   }
 
-  if (this->AutomaticAbsorption)
+  if (this->Settings.AutomaticAbsorption)
   {
-    if (!IsFiniteNonNegative(this->AbsorptionCoefficient))
+    if (!IsFiniteNonNegative(this->Settings.AbsorptionCoefficient))
     {
-      vtkErrorMacro("AbsorptionCoefficient is " << this->AbsorptionCoefficient
+      vtkErrorMacro("AbsorptionCoefficient is " << this->Settings.AbsorptionCoefficient
                                                 << "; it must be finite and >= 0.");
       return 0;
     }
@@ -768,42 +791,42 @@ int vtkLightDiffusion::RequestData(
     est.SeedValue = this->LastSeedValue;
     est.EdgeValue = this->LastEdgeValue;
     problem.AbsorptionKind = ld::Absorption::Field;
-    ld::AutoContrast::Absorption(scalars.data(), problem.Dims, est, this->AbsorptionCoefficient,
-      std::max(this->AbsorptionCoefficient, 10.0 * this->DiffusionCoefficient / (hmin * hmin)),
+    ld::AutoContrast::Absorption(scalars.data(), problem.Dims, est, this->Settings.AbsorptionCoefficient,
+      std::max(this->Settings.AbsorptionCoefficient, 10.0 * this->Settings.DiffusionCoefficient / (hmin * hmin)),
       problem.KaField);
   }
   else
-  switch (this->AbsorptionMode)
+  switch (this->Settings.AbsorptionMode)
   {
     case ABSORPTION_ALBEDO:
-      if (!(this->Albedo >= 0.0 && this->Albedo <= 1.0))
+      if (!(this->Settings.Albedo >= 0.0 && this->Settings.Albedo <= 1.0))
       {
-        vtkErrorMacro("Albedo is " << this->Albedo << "; it must lie in [0, 1].");
+        vtkErrorMacro("Albedo is " << this->Settings.Albedo << "; it must lie in [0, 1].");
         return 0;
       }
       problem.AbsorptionKind = ld::Absorption::FromAlbedo;
-      problem.Albedo = this->Albedo;
+      problem.Albedo = this->Settings.Albedo;
       break;
     case ABSORPTION_CONSTANT:
-      if (!IsFiniteNonNegative(this->AbsorptionCoefficient))
+      if (!IsFiniteNonNegative(this->Settings.AbsorptionCoefficient))
       {
-        vtkErrorMacro("AbsorptionCoefficient is " << this->AbsorptionCoefficient
+        vtkErrorMacro("AbsorptionCoefficient is " << this->Settings.AbsorptionCoefficient
                                                   << "; it must be finite and >= 0.");
         return 0;
       }
       problem.AbsorptionKind = ld::Absorption::Constant;
-      problem.KaConstant = this->AbsorptionCoefficient;
+      problem.KaConstant = this->Settings.AbsorptionCoefficient;
       break;
     case ABSORPTION_TRANSFER_FUNCTION:
     {
-      const std::string msg = this->Internal->AbsorptionTF.Prepare("absorption");
+      const std::string msg = this->Settings.AbsorptionTF.Prepare("absorption");
       if (!msg.empty())
       {
         vtkErrorMacro("Cannot map the scalars to Ka: " << msg << ".");
         return 0;
       }
       problem.AbsorptionKind = ld::Absorption::Field;
-      ld::Medium::Map(scalars.data(), numPoints, this->Internal->AbsorptionTF, problem.KaField);
+      ld::Medium::Map(scalars.data(), numPoints, this->Settings.AbsorptionTF, problem.KaField);
       break;
     }
     case ABSORPTION_ARRAY:
@@ -814,29 +837,29 @@ int vtkLightDiffusion::RequestData(
       }
       break;
     default:
-      vtkErrorMacro("Unknown AbsorptionMode " << this->AbsorptionMode << ".");
+      vtkErrorMacro("Unknown AbsorptionMode " << this->Settings.AbsorptionMode << ".");
       return 0;
   }
   scalars.clear();
   scalars.shrink_to_fit();
-  if (this->UseInitialFluence && !fieldFromArray(3, "initial fluence", problem.InitialFluence))
+  if (this->Settings.UseInitialFluence && !fieldFromArray(3, "initial fluence", problem.InitialFluence))
   {
     return 0;
   }
 
   // --- Sources ----------------------------------------------------------------------------
-  if (!(std::isfinite(this->SourceStrength) && this->SourceStrength > 0.0))
+  if (!(std::isfinite(this->Settings.SourceStrength) && this->Settings.SourceStrength > 0.0))
   {
-    vtkErrorMacro("SourceStrength is " << this->SourceStrength << "; it must be finite and > 0.");
+    vtkErrorMacro("SourceStrength is " << this->Settings.SourceStrength << "; it must be finite and > 0.");
     return 0;
   }
-  if (!IsFiniteNonNegative(this->SourceRadius))
+  if (!IsFiniteNonNegative(this->Settings.SourceRadius))
   {
-    vtkErrorMacro("SourceRadius is " << this->SourceRadius << "; it must be finite and >= 0.");
+    vtkErrorMacro("SourceRadius is " << this->Settings.SourceRadius << "; it must be finite and >= 0.");
     return 0;
   }
   problem.EmissionKind =
-    this->EmissionMode == EMISSION_IMPULSE ? ld::Emission::Impulse : ld::Emission::Continuous;
+    this->Settings.EmissionMode == EMISSION_IMPULSE ? ld::Emission::Impulse : ld::Emission::Continuous;
   const vtkIdType numSeeds = seeds ? seeds->GetNumberOfPoints() : 0;
   seedsUsed = 0;
   vtkIdType seedsOutside = 0, seedsInvalid = 0;
@@ -876,16 +899,16 @@ int vtkLightDiffusion::RequestData(
       }
       ++seedsUsed;
       voxels.clear();
-      if (this->SourceRadius > 0.0)
+      if (this->Settings.SourceRadius > 0.0)
       {
         int lo[3], hi[3];
         for (int a = 0; a < 3; ++a)
         {
-          const double reach = this->SourceRadius / problem.Spacing[a];
+          const double reach = this->Settings.SourceRadius / problem.Spacing[a];
           lo[a] = std::max(0, static_cast<int>(std::ceil(ijk[a] - reach)));
           hi[a] = std::min(grid[a] - 1, static_cast<int>(std::floor(ijk[a] + reach)));
         }
-        const double r2 = this->SourceRadius * this->SourceRadius;
+        const double r2 = this->Settings.SourceRadius * this->Settings.SourceRadius;
         for (int k = lo[2]; k <= hi[2]; ++k)
         {
           for (int j = lo[1]; j <= hi[1]; ++j)
@@ -907,7 +930,7 @@ int vtkLightDiffusion::RequestData(
       {
         voxels.push_back(nearest);
       }
-      const double rate = this->SourceStrength / (static_cast<double>(voxels.size()) * voxelVolume);
+      const double rate = this->Settings.SourceStrength / (static_cast<double>(voxels.size()) * voxelVolume);
       for (const std::array<int, 3>& v : voxels)
       {
         const int l[3] = { v[0] - offset[0], v[1] - offset[1], v[2] - offset[2] };
@@ -939,7 +962,7 @@ int vtkLightDiffusion::RequestData(
                     << " seed points lie outside the image bounds and " << seedsInvalid
                     << " have non-finite coordinates; they are ignored.");
   }
-  if (seedsUsed == 0 && !(this->UseInitialFluence && numSeeds == 0))
+  if (seedsUsed == 0 && !(this->Settings.UseInitialFluence && numSeeds == 0))
   {
     double bounds[6];
     input->GetBounds(bounds);
@@ -956,10 +979,10 @@ int vtkLightDiffusion::RequestData(
     vtkErrorMacro("Invalid problem: " << invalid << ".");
     return 0;
   }
-  this->Internal->Factor = this->ResolutionFactor;
-  if (this->ResolutionFactor > 1)
+  this->Internal->Factor = this->Settings.ResolutionFactor;
+  if (this->Settings.ResolutionFactor > 1)
   {
-    problem = ld::Coarsening::Coarsen(problem, this->ResolutionFactor);
+    problem = ld::Coarsening::Coarsen(problem, this->Settings.ResolutionFactor);
   }
   std::copy(problem.Dims, problem.Dims + 3, this->Internal->SolvedDims);
   return true;
@@ -1002,30 +1025,30 @@ int vtkLightDiffusion::RequestData(
   }
   this->LastStabilityLimit = limit;
   dt = 0.0;
-  if (this->TimeStepMode == TIME_STEP_EXPLICIT)
+  if (this->Settings.TimeStepMode == TIME_STEP_EXPLICIT)
   {
-    if (!(std::isfinite(this->TimeStep) && this->TimeStep > 0.0))
+    if (!(std::isfinite(this->Settings.TimeStep) && this->Settings.TimeStep > 0.0))
     {
-      vtkErrorMacro("TimeStep is " << this->TimeStep << "; it must be finite and > 0.");
+      vtkErrorMacro("TimeStep is " << this->Settings.TimeStep << "; it must be finite and > 0.");
       return 0;
     }
-    if (this->TimeStep > limit)
+    if (this->Settings.TimeStep > limit)
     {
       std::ostringstream msg;
-      msg << std::setprecision(17) << "The time step " << this->TimeStep
+      msg << std::setprecision(17) << "The time step " << this->Settings.TimeStep
           << " exceeds the stability limit " << limit
           << " of this medium and spacing; FTCS would be unstable. Use a step <= " << limit
           << " or the fraction-of-limit mode.";
       vtkErrorMacro(<< msg.str());
       return 0;
     }
-    dt = this->TimeStep;
+    dt = this->Settings.TimeStep;
   }
   else
   {
-    if (!(this->TimeStepFraction > 0.0 && this->TimeStepFraction <= 1.0))
+    if (!(this->Settings.TimeStepFraction > 0.0 && this->Settings.TimeStepFraction <= 1.0))
     {
-      vtkErrorMacro("TimeStepFraction is " << this->TimeStepFraction
+      vtkErrorMacro("TimeStepFraction is " << this->Settings.TimeStepFraction
                                            << "; it must lie in (0, 1].");
       return 0;
     }
@@ -1035,13 +1058,13 @@ int vtkLightDiffusion::RequestData(
                     "limit to take a fraction of; raise D or give an explicit time step.");
       return 0;
     }
-    dt = this->TimeStepFraction * limit;
+    dt = this->Settings.TimeStepFraction * limit;
   }
   this->LastTimeStep = dt;
 
   // --- Backend ----------------------------------------------------------------------------
   solver = nullptr;
-  if (this->Backend == BACKEND_OPENCL)
+  if (this->Settings.Backend == BACKEND_OPENCL)
   {
     std::vector<ld::OpenCLDeviceInfo> devices;
     std::string why;
@@ -1056,11 +1079,11 @@ int vtkLightDiffusion::RequestData(
       {
         this->Internal->OpenCL.reset(new ld::OpenCLSolver);
       }
-      const auto precision = this->Precision == PRECISION_DOUBLE
+      const auto precision = this->Settings.Precision == PRECISION_DOUBLE
         ? ld::OpenCLSolver::Precision::Double
-        : this->Precision == PRECISION_HALF ? ld::OpenCLSolver::Precision::Half
+        : this->Settings.Precision == PRECISION_HALF ? ld::OpenCLSolver::Precision::Half
                                             : ld::OpenCLSolver::Precision::Single;
-      const bool configured = this->Internal->OpenCL->Configure(this->Device, precision);
+      const bool configured = this->Internal->OpenCL->Configure(this->Settings.Device, precision);
       if (!configured)
       {
         vtkErrorMacro("OpenCL: " << this->Internal->OpenCL->GetError());
@@ -1069,26 +1092,26 @@ int vtkLightDiffusion::RequestData(
       {
         return 0;
       }
-      if (!(std::isfinite(this->DeviceMemoryLimit) && this->DeviceMemoryLimit >= 0.0))
+      if (!(std::isfinite(this->Settings.DeviceMemoryLimit) && this->Settings.DeviceMemoryLimit >= 0.0))
       {
-        vtkErrorMacro("DeviceMemoryLimit is " << this->DeviceMemoryLimit << "; it must be >= 0 (MiB).");
+        vtkErrorMacro("DeviceMemoryLimit is " << this->Settings.DeviceMemoryLimit << "; it must be >= 0 (MiB).");
         return 0;
       }
       this->Internal->OpenCL->SetMemoryLimit(
-        static_cast<std::uint64_t>(this->DeviceMemoryLimit * 1024.0 * 1024.0));
+        static_cast<std::uint64_t>(this->Settings.DeviceMemoryLimit * 1024.0 * 1024.0));
       solver = this->Internal->OpenCL.get();
     }
   }
-  else if (this->Backend != BACKEND_REFERENCE)
+  else if (this->Settings.Backend != BACKEND_REFERENCE)
   {
-    vtkErrorMacro("Unknown Backend " << this->Backend << ".");
+    vtkErrorMacro("Unknown Backend " << this->Settings.Backend << ".");
     return 0;
   }
   if (!solver)
   {
     solver = useReference();
   }
-  if (this->Precision == PRECISION_HALF && solver == this->Internal->Reference.get())
+  if (this->Settings.Precision == PRECISION_HALF && solver == this->Internal->Reference.get())
   {
     // The reference backend is the test oracle and stays double only; computing more
     // accurately than asked for is a safe fallback, but the memory saving is not there.
@@ -1258,14 +1281,14 @@ int vtkLightDiffusion::RequestData(
   {
     halo->ResetCounters();
   }
-  if (this->Solver == SOLVER_STEADY_STATE)
+  if (this->Settings.Solver == SOLVER_STEADY_STATE)
   {
     ld::SteadyOptions options;
     const int largest = std::max({ dims[0], dims[1], dims[2] });
     options.MaxIterations =
-      this->NumberOfIterations > 0 ? this->NumberOfIterations : std::max(200, 20 * largest);
-    options.Tolerance = this->ConvergenceTolerance > 0.0 ? this->ConvergenceTolerance : 1e-6;
-    options.CheckInterval = this->ConvergenceCheckInterval;
+      this->Settings.NumberOfIterations > 0 ? this->Settings.NumberOfIterations : std::max(200, 20 * largest);
+    options.Tolerance = this->Settings.ConvergenceTolerance > 0.0 ? this->Settings.ConvergenceTolerance : 1e-6;
+    options.CheckInterval = this->Settings.ConvergenceCheckInterval;
     const int total = options.MaxIterations;
     options.Progress = [&progress, total](int done) { return progress(done, total); };
     ld::SteadyResult steady;
@@ -1291,19 +1314,19 @@ int vtkLightDiffusion::RequestData(
     result.PointUpdates = static_cast<std::int64_t>(steady.Iterations) *
       this->Internal->SolvedDims[0] * this->Internal->SolvedDims[1] * this->Internal->SolvedDims[2];
   }
-  else if (this->Solver == SOLVER_TIME_STEPPING)
+  else if (this->Settings.Solver == SOLVER_TIME_STEPPING)
   {
     ld::RunOptions options;
     const int remaining = target - solver->GetIterationsDone();
     options.Iterations = remaining;
     // Every frame must be the iteration it names: no early stop with time steps.
-    options.Tolerance = timed ? 0.0 : this->ConvergenceTolerance;
-    options.CheckInterval = this->ConvergenceCheckInterval;
+    options.Tolerance = timed ? 0.0 : this->Settings.ConvergenceTolerance;
+    options.CheckInterval = this->Settings.ConvergenceCheckInterval;
     options.Progress = [&progress, remaining](int done) {
       return progress(done, std::max(1, remaining));
     };
     bool energyOk = true;
-    if (this->ComputeHistory)
+    if (this->Settings.ComputeHistory)
     {
       const double voxel = solver->GetProblem().VoxelVolume();
       options.Record = [this, solver, dt, voxel, &energyOk](int done, double change, int chunk) {
@@ -1333,7 +1356,7 @@ int vtkLightDiffusion::RequestData(
   }
   else
   {
-    vtkErrorMacro("Unknown Solver " << this->Solver << ".");
+    vtkErrorMacro("Unknown Solver " << this->Settings.Solver << ".");
     return 0;
   }
   this->LastIterations = result.Iterations;
@@ -1433,7 +1456,7 @@ int vtkLightDiffusion::RequestData(
   output->GetPointData()->AddArray(fluence);
   output->GetPointData()->SetActiveScalars("Fluence");
 
-  if (this->ComputeIrradiance)
+  if (this->Settings.ComputeIrradiance)
   {
     vtkNew<vtkFloatArray> irradiance;
     irradiance->SetName("Irradiance");
@@ -1465,7 +1488,7 @@ int vtkLightDiffusion::RequestData(
     // Distributed, the rows are global already: one rank holds them, or views would merge
     // a copy from every rank.
     const bool holder = !halo || halo->GetPartition().GetRank() == 0;
-    if (this->ComputeHistory && this->Internal->History && holder)
+    if (this->Settings.ComputeHistory && this->Internal->History && holder)
     {
       history->ShallowCopy(this->Internal->History);
     }
@@ -1480,14 +1503,14 @@ int vtkLightDiffusion::RequestData(
   if (halo)
   {
     AddFieldValue(fd, "LightDiffusionRanks", this->LastNumberOfRanks);
-    AddFieldValue(fd, "LightDiffusionGhostLayers", this->GhostLayers);
+    AddFieldValue(fd, "LightDiffusionGhostLayers", this->Settings.GhostLayers);
     AddFieldValue(fd, "LightDiffusionBytesExchanged", this->Internal->BytesExchanged);
     AddFieldValue(fd, "LightDiffusionExchangeTime", this->Internal->ExchangeSeconds);
   }
   AddFieldValue(fd, "LightDiffusionIterations", result.Iterations);
   AddFieldValue(fd, "LightDiffusionTimeStep", dt);
   AddFieldValue(fd, "LightDiffusionTau",
-    this->Solver == SOLVER_TIME_STEPPING ? result.Iterations * dt : std::numeric_limits<double>::infinity());
+    this->Settings.Solver == SOLVER_TIME_STEPPING ? result.Iterations * dt : std::numeric_limits<double>::infinity());
   AddFieldValue(fd, "LightDiffusionStabilityLimit", limit);
   AddFieldValue(fd, "LightDiffusionRelativeChange", result.RelativeChange);
   AddFieldValue(fd, "LightDiffusionConverged", result.Converged ? 1 : 0);
@@ -1500,7 +1523,7 @@ int vtkLightDiffusion::RequestData(
   AddFieldString(fd, "LightDiffusionBackend", this->LastBackend);
   AddFieldString(fd, "LightDiffusionDevice", this->LastDevice);
   AddFieldString(fd, "LightDiffusionSolver",
-    this->Solver == SOLVER_STEADY_STATE ? "steady state (conjugate gradients)" : "time stepping (FTCS)");
+    this->Settings.Solver == SOLVER_STEADY_STATE ? "steady state (conjugate gradients)" : "time stepping (FTCS)");
   this->UpdateProgress(1.0);
   return 1;
 }
@@ -1508,46 +1531,46 @@ int vtkLightDiffusion::RequestData(
 void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
 {
   this->Superclass::PrintSelf(os, indent);
-  os << indent << "Backend: " << this->Backend << "\n";
-  os << indent << "Device: \"" << this->Device << "\"\n";
-  os << indent << "Precision: " << this->Precision
-     << (this->Precision == PRECISION_SINGLE ? " (single)"
-           : this->Precision == PRECISION_DOUBLE ? " (double)"
-           : this->Precision == PRECISION_HALF   ? " (half storage)"
+  os << indent << "Backend: " << this->Settings.Backend << "\n";
+  os << indent << "Device: \"" << this->Settings.Device << "\"\n";
+  os << indent << "Precision: " << this->Settings.Precision
+     << (this->Settings.Precision == PRECISION_SINGLE ? " (single)"
+           : this->Settings.Precision == PRECISION_DOUBLE ? " (double)"
+           : this->Settings.Precision == PRECISION_HALF   ? " (half storage)"
                                                  : " (unknown)")
      << "\n";
-  os << indent << "DiffusionMode: " << this->DiffusionMode << "\n";
-  os << indent << "DiffusionCoefficient: " << this->DiffusionCoefficient << "\n";
-  os << indent << "GradientContrast: " << this->GradientContrast << "\n";
+  os << indent << "DiffusionMode: " << this->Settings.DiffusionMode << "\n";
+  os << indent << "DiffusionCoefficient: " << this->Settings.DiffusionCoefficient << "\n";
+  os << indent << "GradientContrast: " << this->Settings.GradientContrast << "\n";
   os << indent << "DiffusionPoints: " << this->GetNumberOfDiffusionPoints() << "\n";
-  os << indent << "AbsorptionMode: " << this->AbsorptionMode << "\n";
-  os << indent << "Albedo: " << this->Albedo << "\n";
-  os << indent << "AbsorptionCoefficient: " << this->AbsorptionCoefficient << "\n";
+  os << indent << "AbsorptionMode: " << this->Settings.AbsorptionMode << "\n";
+  os << indent << "Albedo: " << this->Settings.Albedo << "\n";
+  os << indent << "AbsorptionCoefficient: " << this->Settings.AbsorptionCoefficient << "\n";
   os << indent << "AbsorptionPoints: " << this->GetNumberOfAbsorptionPoints() << "\n";
-  os << indent << "SourceRadius: " << this->SourceRadius << "\n";
-  os << indent << "SourceStrength: " << this->SourceStrength << "\n";
-  os << indent << "EmissionMode: " << this->EmissionMode << "\n";
-  os << indent << "TimeStepMode: " << this->TimeStepMode << "\n";
-  os << indent << "TimeStepFraction: " << this->TimeStepFraction << "\n";
-  os << indent << "TimeStep: " << this->TimeStep << "\n";
-  os << indent << "BoundaryCondition: " << this->BoundaryCondition << "\n";
-  os << indent << "Solver: " << this->Solver << "\n";
-  os << indent << "ResolutionFactor: " << this->ResolutionFactor << "\n";
-  os << indent << "NumberOfIterations: " << this->NumberOfIterations << "\n";
-  os << indent << "ConvergenceTolerance: " << this->ConvergenceTolerance << "\n";
-  os << indent << "ConvergenceCheckInterval: " << this->ConvergenceCheckInterval << "\n";
-  os << indent << "ComputeIrradiance: " << this->ComputeIrradiance << "\n";
-  os << indent << "UseInitialFluence: " << this->UseInitialFluence << "\n";
+  os << indent << "SourceRadius: " << this->Settings.SourceRadius << "\n";
+  os << indent << "SourceStrength: " << this->Settings.SourceStrength << "\n";
+  os << indent << "EmissionMode: " << this->Settings.EmissionMode << "\n";
+  os << indent << "TimeStepMode: " << this->Settings.TimeStepMode << "\n";
+  os << indent << "TimeStepFraction: " << this->Settings.TimeStepFraction << "\n";
+  os << indent << "TimeStep: " << this->Settings.TimeStep << "\n";
+  os << indent << "BoundaryCondition: " << this->Settings.BoundaryCondition << "\n";
+  os << indent << "Solver: " << this->Settings.Solver << "\n";
+  os << indent << "ResolutionFactor: " << this->Settings.ResolutionFactor << "\n";
+  os << indent << "NumberOfIterations: " << this->Settings.NumberOfIterations << "\n";
+  os << indent << "ConvergenceTolerance: " << this->Settings.ConvergenceTolerance << "\n";
+  os << indent << "ConvergenceCheckInterval: " << this->Settings.ConvergenceCheckInterval << "\n";
+  os << indent << "ComputeIrradiance: " << this->Settings.ComputeIrradiance << "\n";
+  os << indent << "UseInitialFluence: " << this->Settings.UseInitialFluence << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
-  os << indent << "GhostLayers: " << this->GhostLayers << "\n";
+  os << indent << "GhostLayers: " << this->Settings.GhostLayers << "\n";
   os << indent << "LastNumberOfRanks: " << this->LastNumberOfRanks << "\n";
-  os << indent << "RegionThreshold: " << this->RegionThreshold << "\n";
-  os << indent << "RegionScale: " << this->RegionScale << "\n";
-  os << indent << "RegionDecades: " << this->RegionDecades << "\n";
-  os << indent << "AutomaticContrast: " << this->AutomaticContrast << "\n";
-  os << indent << "AutomaticAbsorption: " << this->AutomaticAbsorption << "\n";
-  os << indent << "AutomaticRadius: " << this->AutomaticRadius << "\n";
-  os << indent << "SeedLabelArray: \"" << this->SeedLabelArray << "\"\n";
+  os << indent << "RegionThreshold: " << this->Settings.RegionThreshold << "\n";
+  os << indent << "RegionScale: " << this->Settings.RegionScale << "\n";
+  os << indent << "RegionDecades: " << this->Settings.RegionDecades << "\n";
+  os << indent << "AutomaticContrast: " << this->Settings.AutomaticContrast << "\n";
+  os << indent << "AutomaticAbsorption: " << this->Settings.AutomaticAbsorption << "\n";
+  os << indent << "AutomaticRadius: " << this->Settings.AutomaticRadius << "\n";
+  os << indent << "SeedLabelArray: \"" << this->Settings.SeedLabelArray << "\"\n";
   os << indent << "LastGradientContrast: " << this->LastGradientContrast << "\n";
   os << indent << "LastIterations: " << this->LastIterations << "\n";
   os << indent << "LastTimeStep: " << this->LastTimeStep << "\n";

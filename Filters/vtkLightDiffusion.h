@@ -30,6 +30,14 @@
  *
  * Backends: OpenCL (default; any OpenCL 1.2 device, PoCL on CPUs) and a plain C++ reference
  * in double precision, used when no OpenCL platform is installed (with a warning).
+ *
+ * The properties live in one ld::Settings value, so that a per-label run copies them in one
+ * assignment and the VTK-free core reads them. Their accessors are therefore written out as
+ * plain inline methods instead of vtkSetMacro/vtkGetMacro, which name a member of the class:
+ * ParaView's client-server wrapper (and VTK's Python wrapper) parse this header, and plain
+ * methods are wrapped whatever the wrapper knows of macros. They keep the macros' semantics:
+ * virtual, Modified() only when the value changes (Assign), clamped where the macro clamped,
+ * with the same MinValue/MaxValue, On/Off and char* string methods.
  */
 #ifndef vtkLightDiffusion_h
 #define vtkLightDiffusion_h
@@ -39,6 +47,8 @@
 
 class vtkImageData;
 class vtkPointSet;
+
+#include "ldSettings.h" // the properties, held in one value
 
 #include <memory>
 #include <string>
@@ -105,22 +115,22 @@ public:
 
   ///@{
   /// OpenCL (default) or the C++ reference backend.
-  vtkSetMacro(Backend, int);
-  vtkGetMacro(Backend, int);
+  virtual void SetBackend(int v) { this->Assign(this->Settings.Backend, v); }
+  virtual int GetBackend() { return this->Settings.Backend; }
   ///@}
 
   ///@{
   /// OpenCL device: empty picks the first GPU, else the first device; otherwise a
   /// case-insensitive substring of "platform / device". No match is an error that lists them.
-  vtkSetStdStringFromCharMacro(Device);
-  vtkGetCharFromStdStringMacro(Device);
+  virtual void SetDevice(const char* v) { this->Assign(this->Settings.Device, std::string(v ? v : "")); }
+  virtual const char* GetDevice() { return this->Settings.Device.c_str(); }
   ///@}
 
   ///@{
   /// Device memory the OpenCL backend may use, in MiB (0, default: the device's own limits).
   /// A problem that does not fit falls back to the C++ reference backend, with a warning.
-  vtkSetMacro(DeviceMemoryLimit, double);
-  vtkGetMacro(DeviceMemoryLimit, double);
+  virtual void SetDeviceMemoryLimit(double v) { this->Assign(this->Settings.DeviceMemoryLimit, v); }
+  virtual double GetDeviceMemoryLimit() { return this->Settings.DeviceMemoryLimit; }
   ///@}
 
   ///@{
@@ -130,27 +140,27 @@ public:
   /// brightest source flush to 0, and D (Ka) below 6e-8 of its maximum becomes 0. For time
   /// stepping only: the steady-state solver refuses it. The C++ reference backend has no half
   /// mode and computes in double, with a warning.
-  vtkSetMacro(Precision, int);
-  vtkGetMacro(Precision, int);
+  virtual void SetPrecision(int v) { this->Assign(this->Settings.Precision, v); }
+  virtual int GetPrecision() { return this->Settings.Precision; }
   ///@}
 
   ///@{
   /// How D is obtained: constant, edge-stopping function of the scalar gradient (default),
   /// transfer function of the scalar, or a point array (input array index 1).
-  vtkSetMacro(DiffusionMode, int);
-  vtkGetMacro(DiffusionMode, int);
+  virtual void SetDiffusionMode(int v) { this->Assign(this->Settings.DiffusionMode, v); }
+  virtual int GetDiffusionMode() { return this->Settings.DiffusionMode; }
   ///@}
 
   ///@{
   /// D0: the constant D, and the D of homogeneous regions in gradient mode (spacing units).
-  vtkSetMacro(DiffusionCoefficient, double);
-  vtkGetMacro(DiffusionCoefficient, double);
+  virtual void SetDiffusionCoefficient(double v) { this->Assign(this->Settings.DiffusionCoefficient, v); }
+  virtual double GetDiffusionCoefficient() { return this->Settings.DiffusionCoefficient; }
   ///@}
 
   ///@{
   /// kappa, in scalar units per spacing unit: D = D0 / (1 + (|grad s|/kappa)^2).
-  vtkSetMacro(GradientContrast, double);
-  vtkGetMacro(GradientContrast, double);
+  virtual void SetGradientContrast(double v) { this->Assign(this->Settings.GradientContrast, v); }
+  virtual double GetGradientContrast() { return this->Settings.GradientContrast; }
   ///@}
 
   ///@{
@@ -165,20 +175,20 @@ public:
   /// (default), transfer function of the scalar, or a point array (input array index 2).
   /// The albedo mode makes low-D edges strong absorbers, which drains light out of narrow
   /// tubes; a small constant Ka lets it travel along them while edges only block it.
-  vtkSetMacro(AbsorptionMode, int);
-  vtkGetMacro(AbsorptionMode, int);
+  virtual void SetAbsorptionMode(int v) { this->Assign(this->Settings.AbsorptionMode, v); }
+  virtual int GetAbsorptionMode() { return this->Settings.AbsorptionMode; }
   ///@}
 
   ///@{
   /// Scattering albedo Ks/Kt in [0, 1]; 1 means no absorption.
-  vtkSetMacro(Albedo, double);
-  vtkGetMacro(Albedo, double);
+  virtual void SetAlbedo(double v) { this->Assign(this->Settings.Albedo, v); }
+  virtual double GetAlbedo() { return this->Settings.Albedo; }
   ///@}
 
   ///@{
   /// Constant Ka (inverse spacing units); default 3e-4, a diffusion length sqrt(D0/Ka) of ~58.
-  vtkSetMacro(AbsorptionCoefficient, double);
-  vtkGetMacro(AbsorptionCoefficient, double);
+  virtual void SetAbsorptionCoefficient(double v) { this->Assign(this->Settings.AbsorptionCoefficient, v); }
+  virtual double GetAbsorptionCoefficient() { return this->Settings.AbsorptionCoefficient; }
   ///@}
 
   ///@{
@@ -190,30 +200,30 @@ public:
 
   ///@{
   /// Emission radius around each seed, in world units (0: the nearest voxel only).
-  vtkSetMacro(SourceRadius, double);
-  vtkGetMacro(SourceRadius, double);
+  virtual void SetSourceRadius(double v) { this->Assign(this->Settings.SourceRadius, v); }
+  virtual double GetSourceRadius() { return this->Settings.SourceRadius; }
   ///@}
 
   ///@{
   /// Energy per unit tau emitted by each seed (continuous), or injected once (impulse).
-  vtkSetMacro(SourceStrength, double);
-  vtkGetMacro(SourceStrength, double);
+  virtual void SetSourceStrength(double v) { this->Assign(this->Settings.SourceStrength, v); }
+  virtual double GetSourceStrength() { return this->Settings.SourceStrength; }
   ///@}
 
   ///@{
   /// Continuous emission (steady injection, default) or an initial impulse.
-  vtkSetMacro(EmissionMode, int);
-  vtkGetMacro(EmissionMode, int);
+  virtual void SetEmissionMode(int v) { this->Assign(this->Settings.EmissionMode, v); }
+  virtual int GetEmissionMode() { return this->Settings.EmissionMode; }
   ///@}
 
   ///@{
   /// A fraction of the stability limit (default) or an explicit step.
-  vtkSetMacro(TimeStepMode, int);
-  vtkGetMacro(TimeStepMode, int);
-  vtkSetMacro(TimeStepFraction, double);
-  vtkGetMacro(TimeStepFraction, double);
-  vtkSetMacro(TimeStep, double);
-  vtkGetMacro(TimeStep, double);
+  virtual void SetTimeStepMode(int v) { this->Assign(this->Settings.TimeStepMode, v); }
+  virtual int GetTimeStepMode() { return this->Settings.TimeStepMode; }
+  virtual void SetTimeStepFraction(double v) { this->Assign(this->Settings.TimeStepFraction, v); }
+  virtual double GetTimeStepFraction() { return this->Settings.TimeStepFraction; }
+  virtual void SetTimeStep(double v) { this->Assign(this->Settings.TimeStep, v); }
+  virtual double GetTimeStep() { return this->Settings.TimeStep; }
   ///@}
 
   ///@{
@@ -222,8 +232,8 @@ public:
   /// Jacobi-preconditioned conjugate gradients (much faster than stepping to convergence).
   /// In steady-state mode NumberOfIterations bounds the CG iterations (0: max(200, 20 x the
   /// largest dimension)) and ConvergenceTolerance is the relative residual ||q - A phi||/||q||.
-  vtkSetMacro(Solver, int);
-  vtkGetMacro(Solver, int);
+  virtual void SetSolver(int v) { this->Assign(this->Settings.Solver, v); }
+  virtual int GetSolver() { return this->Settings.Solver; }
   ///@}
 
   ///@{
@@ -232,39 +242,42 @@ public:
   /// Fluence and Irradiance back to the input grid trilinearly. Coarse D is the harmonic mean
   /// of each block (walls stay closed), Ka the mean. Trades accuracy for speed and memory; the
   /// measured trade is in Testing/SPEED-ACCURACY.md. Iterations count coarse steps.
-  vtkSetClampMacro(ResolutionFactor, int, 1, 8);
-  vtkGetMacro(ResolutionFactor, int);
+  virtual void SetResolutionFactor(int v) { this->Assign(this->Settings.ResolutionFactor, v < 1 ? 1 : (v > 8 ? 8 : v)); }
+  virtual int GetResolutionFactorMinValue() { return 1; }
+  virtual int GetResolutionFactorMaxValue() { return 8; }
+  virtual int GetResolutionFactor() { return this->Settings.ResolutionFactor; }
   ///@}
 
   ///@{
   /// Vacuum (phi = 0 outside, default) or reflective (no flux through the image faces).
-  vtkSetMacro(BoundaryCondition, int);
-  vtkGetMacro(BoundaryCondition, int);
+  virtual void SetBoundaryCondition(int v) { this->Assign(this->Settings.BoundaryCondition, v); }
+  virtual int GetBoundaryCondition() { return this->Settings.BoundaryCondition; }
   ///@}
 
   ///@{
   /// Iterations to run; 0 (default) chooses max(100, (largest dimension / 2)^2), enough
   /// for light to spread over half the volume in a homogeneous medium.
-  vtkSetMacro(NumberOfIterations, int);
-  vtkGetMacro(NumberOfIterations, int);
+  virtual void SetNumberOfIterations(int v) { this->Assign(this->Settings.NumberOfIterations, v); }
+  virtual int GetNumberOfIterations() { return this->Settings.NumberOfIterations; }
   ///@}
 
   ///@{
   /// Stop early when ||phi' - phi|| / ||phi'|| of one step falls below this (0 disables),
   /// measured every ConvergenceCheckInterval iterations (which also paces progress events).
-  vtkSetMacro(ConvergenceTolerance, double);
-  vtkGetMacro(ConvergenceTolerance, double);
-  vtkSetMacro(ConvergenceCheckInterval, int);
-  vtkGetMacro(ConvergenceCheckInterval, int);
+  virtual void SetConvergenceTolerance(double v) { this->Assign(this->Settings.ConvergenceTolerance, v); }
+  virtual double GetConvergenceTolerance() { return this->Settings.ConvergenceTolerance; }
+  virtual void SetConvergenceCheckInterval(int v) { this->Assign(this->Settings.ConvergenceCheckInterval, v); }
+  virtual int GetConvergenceCheckInterval() { return this->Settings.ConvergenceCheckInterval; }
   ///@}
 
   ///@{
   /// Start from the fluence in input array index 3 (a point array of the image) instead of
   /// zero: resumes an earlier run from its Fluence output, or sets up a given initial state.
   /// The seeds are then optional.
-  vtkSetMacro(UseInitialFluence, bool);
-  vtkGetMacro(UseInitialFluence, bool);
-  vtkBooleanMacro(UseInitialFluence, bool);
+  virtual void SetUseInitialFluence(bool v) { this->Assign(this->Settings.UseInitialFluence, v); }
+  virtual bool GetUseInitialFluence() { return this->Settings.UseInitialFluence; }
+  virtual void UseInitialFluenceOn() { this->SetUseInitialFluence(true); }
+  virtual void UseInitialFluenceOff() { this->SetUseInitialFluence(false); }
   ///@}
 
   ///@{
@@ -274,8 +287,8 @@ public:
   /// the field data), so that ParaView's animation controls play the propagation. A request
   /// for a later time continues from the cached state; an earlier time is recomputed from 0.
   /// The convergence test is off in this mode, so every frame is the requested iteration.
-  vtkSetMacro(IterationsPerTimeStep, int);
-  vtkGetMacro(IterationsPerTimeStep, int);
+  virtual void SetIterationsPerTimeStep(int v) { this->Assign(this->Settings.IterationsPerTimeStep, v); }
+  virtual int GetIterationsPerTimeStep() { return this->Settings.IterationsPerTimeStep; }
   ///@}
 
   ///@{
@@ -284,9 +297,10 @@ public:
   /// InjectedEnergy, AbsorbedEnergy, OutflowEnergy (energies: sums times the voxel volume; the
   /// absorbed and outflow columns add the last step's rates times the interval, so they are
   /// exact with an interval of 1). Off (default) costs nothing.
-  vtkSetMacro(ComputeHistory, bool);
-  vtkGetMacro(ComputeHistory, bool);
-  vtkBooleanMacro(ComputeHistory, bool);
+  virtual void SetComputeHistory(bool v) { this->Assign(this->Settings.ComputeHistory, v); }
+  virtual bool GetComputeHistory() { return this->Settings.ComputeHistory; }
+  virtual void ComputeHistoryOn() { this->SetComputeHistory(true); }
+  virtual void ComputeHistoryOff() { this->SetComputeHistory(false); }
   ///@}
 
   ///@{
@@ -295,42 +309,44 @@ public:
   /// and the field data LightDiffusionEdgeFlowFraction, ...OpenBoundaryFraction and
   /// ...RegionAdvice (which way to turn the contrast; see ld::Region). Values outside [0, 1]
   /// are refused.
-  vtkSetMacro(RegionThreshold, double);
-  vtkGetMacro(RegionThreshold, double);
+  virtual void SetRegionThreshold(double v) { this->Assign(this->Settings.RegionThreshold, v); }
+  virtual double GetRegionThreshold() { return this->Settings.RegionThreshold; }
   ///@}
 
   ///@{
   /// How the fluence is normalised for the region: 0 linear (phi / max phi), 1 logarithmic
   /// (default: 1 + log10(phi / max phi) / RegionDecades, clamped to [0, 1]).
-  vtkSetMacro(RegionScale, int);
-  vtkGetMacro(RegionScale, int);
-  vtkSetMacro(RegionDecades, double);
-  vtkGetMacro(RegionDecades, double);
+  virtual void SetRegionScale(int v) { this->Assign(this->Settings.RegionScale, v); }
+  virtual int GetRegionScale() { return this->Settings.RegionScale; }
+  virtual void SetRegionDecades(double v) { this->Assign(this->Settings.RegionDecades, v); }
+  virtual double GetRegionDecades() { return this->Settings.RegionDecades; }
   ///@}
 
   ///@{
   /// Choose kappa (Gradient mode) from the data around the seeds instead of GradientContrast
   /// (off by default; see ld::AutoContrast). The chosen value is in the field data
   /// LightDiffusionGradientContrast and in GetLastGradientContrast().
-  vtkSetMacro(AutomaticContrast, bool);
-  vtkGetMacro(AutomaticContrast, bool);
-  vtkBooleanMacro(AutomaticContrast, bool);
+  virtual void SetAutomaticContrast(bool v) { this->Assign(this->Settings.AutomaticContrast, v); }
+  virtual bool GetAutomaticContrast() { return this->Settings.AutomaticContrast; }
+  virtual void AutomaticContrastOn() { this->SetAutomaticContrast(true); }
+  virtual void AutomaticContrastOff() { this->SetAutomaticContrast(false); }
   ///@}
 
   ///@{
   /// Replace the absorption mode with a field chosen from the data around the seeds (off by
   /// default): AbsorptionCoefficient for values like the seeded structure, 10 D0 / h^2 (absorbed
   /// within a fraction of a voxel) past the value of its walls, linear in between.
-  vtkSetMacro(AutomaticAbsorption, bool);
-  vtkGetMacro(AutomaticAbsorption, bool);
-  vtkBooleanMacro(AutomaticAbsorption, bool);
+  virtual void SetAutomaticAbsorption(bool v) { this->Assign(this->Settings.AutomaticAbsorption, v); }
+  virtual bool GetAutomaticAbsorption() { return this->Settings.AutomaticAbsorption; }
+  virtual void AutomaticAbsorptionOn() { this->SetAutomaticAbsorption(true); }
+  virtual void AutomaticAbsorptionOff() { this->SetAutomaticAbsorption(false); }
   ///@}
 
   ///@{
   /// Radius (world units) of the neighbourhood of the seeds that the automatic choices read
   /// (0, default: 12 voxels of the smallest spacing).
-  vtkSetMacro(AutomaticRadius, double);
-  vtkGetMacro(AutomaticRadius, double);
+  virtual void SetAutomaticRadius(double v) { this->Assign(this->Settings.AutomaticRadius, v); }
+  virtual double GetAutomaticRadius() { return this->Settings.AutomaticRadius; }
   ///@}
 
   ///@{
@@ -339,8 +355,8 @@ public:
   /// "Fluence_<label>" per label, "Fluence" = their sum, and "DominantSeed" (int): the label
   /// whose normalised fluence is the highest at each point, 0 where none reaches
   /// RegionThreshold (or where no light arrives, when the threshold is off).
-  vtkSetStdStringFromCharMacro(SeedLabelArray);
-  vtkGetCharFromStdStringMacro(SeedLabelArray);
+  virtual void SetSeedLabelArray(const char* v) { this->Assign(this->Settings.SeedLabelArray, std::string(v ? v : "")); }
+  virtual const char* GetSeedLabelArray() { return this->Settings.SeedLabelArray.c_str(); }
   ///@}
 
   /// The kappa used by the last execution (the chosen one with AutomaticContrast).
@@ -352,9 +368,10 @@ public:
 
   ///@{
   /// Compute the "Irradiance" array (on by default); off saves its memory and time.
-  vtkSetMacro(ComputeIrradiance, bool);
-  vtkGetMacro(ComputeIrradiance, bool);
-  vtkBooleanMacro(ComputeIrradiance, bool);
+  virtual void SetComputeIrradiance(bool v) { this->Assign(this->Settings.ComputeIrradiance, v); }
+  virtual bool GetComputeIrradiance() { return this->Settings.ComputeIrradiance; }
+  virtual void ComputeIrradianceOn() { this->SetComputeIrradiance(true); }
+  virtual void ComputeIrradianceOff() { this->SetComputeIrradiance(false); }
   ///@}
 
   ///@{
@@ -387,8 +404,10 @@ public:
    * ranks exchange every k iterations: k times fewer messages, each about k times larger, for
    * some redundant work on the ghost layers.
    */
-  vtkSetClampMacro(GhostLayers, int, 1, 64);
-  vtkGetMacro(GhostLayers, int);
+  virtual void SetGhostLayers(int v) { this->Assign(this->Settings.GhostLayers, v < 1 ? 1 : (v > 64 ? 64 : v)); }
+  virtual int GetGhostLayersMinValue() { return 1; }
+  virtual int GetGhostLayersMaxValue() { return 64; }
+  virtual int GetGhostLayers() { return this->Settings.GhostLayers; }
   ///@}
 
   ///@{
@@ -396,6 +415,15 @@ public:
   vtkGetMacro(LastNumberOfRanks, int);
   vtkGetMacro(LastBytesSentPerIteration, double);
   ///@}
+
+#if !defined(__VTK_WRAP__)
+  ///@{
+  /// Every property above in one value (C++ only). SetSettings always marks the filter
+  /// modified: comparing would need a list of the members, which is what the struct avoids.
+  const ld::Settings& GetSettings() const { return this->Settings; }
+  void SetSettings(const ld::Settings& settings);
+  ///@}
+#endif
 
 protected:
   vtkLightDiffusion();
@@ -412,15 +440,6 @@ protected:
   int RequestDataPerLabel(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
   bool ChooseAutomaticMedium(vtkImageData* input, vtkPointSet* seeds, const double* scalars);
   bool AddRegionOutput(vtkImageData* input, vtkImageData* output, vtkInformationVector** inputVector);
-  void CopySettingsTo(vtkLightDiffusion* other);
-  void CopyTransferFunctionsTo(vtkLightDiffusion* other);
-  double RegionThreshold = 0.0;
-  int RegionScale = 1;
-  double RegionDecades = 4.0;
-  bool AutomaticContrast = false;
-  bool AutomaticAbsorption = false;
-  double AutomaticRadius = 0.0;
-  std::string SeedLabelArray;
   double LastGradientContrast = 0.0;
   double LastSeedValue = 0.0;
   double LastEdgeValue = 0.0;
@@ -433,36 +452,11 @@ protected:
   };
   std::unique_ptr<vtkLightDiffusion, InnerDeleter> LabelRunner;
 
-  int Backend = BACKEND_OPENCL;
-  std::string Device;
-  int Precision = PRECISION_SINGLE;
-  double DeviceMemoryLimit = 0.0;
-  int DiffusionMode = DIFFUSION_GRADIENT;
-  double DiffusionCoefficient = 1.0;
-  double GradientContrast = 25.0;
-  int AbsorptionMode = ABSORPTION_CONSTANT;
-  double Albedo = 0.995;
-  double AbsorptionCoefficient = 3e-4;
-  double SourceRadius = 0.0;
-  double SourceStrength = 1.0;
-  int EmissionMode = EMISSION_CONTINUOUS;
-  int TimeStepMode = TIME_STEP_FRACTION;
-  double TimeStepFraction = 0.9;
-  double TimeStep = 0.0;
-  int BoundaryCondition = BOUNDARY_VACUUM;
-  int Solver = SOLVER_TIME_STEPPING;
-  int ResolutionFactor = 1;
-  int NumberOfIterations = 0;
-  double ConvergenceTolerance = 1e-5;
-  int ConvergenceCheckInterval = 20;
-  bool ComputeIrradiance = true;
-  bool UseInitialFluence = false;
-  int IterationsPerTimeStep = 0;
-  bool ComputeHistory = false;
+  // Every property above, in one value (see the class comment).
+  ld::Settings Settings;
   int NumberOfSolverStarts = 0;
   vtkIdType TotalIterationsRun = 0;
   vtkMultiProcessController* Controller = nullptr;
-  int GhostLayers = 1;
   int LastNumberOfRanks = 1;
   double LastBytesSentPerIteration = 0.0;
 
@@ -477,6 +471,17 @@ protected:
   std::string LastDevice;
 
 private:
+  // What vtkSetMacro does, for a member of Settings: Modified() only on a change.
+  template <typename T>
+  void Assign(T& setting, const T& value)
+  {
+    if (setting != value)
+    {
+      setting = value;
+      this->Modified();
+    }
+  }
+
   vtkLightDiffusion(const vtkLightDiffusion&) = delete;
   void operator=(const vtkLightDiffusion&) = delete;
 

@@ -100,27 +100,10 @@ void vtkLightDiffusion::InnerDeleter::operator()(vtkLightDiffusion* inner) const
 
 bool vtkLightDiffusion::CheckRegionSettings()
 {
-  if (!(std::isfinite(this->RegionThreshold) && this->RegionThreshold >= 0.0 &&
-        this->RegionThreshold <= 1.0))
+  const std::string invalid = this->Settings.CheckRegion();
+  if (!invalid.empty())
   {
-    vtkErrorMacro("RegionThreshold is " << this->RegionThreshold
-                                        << "; it must lie in (0, 1] (or be 0: no region).");
-    return false;
-  }
-  if (this->RegionScale != 0 && this->RegionScale != 1)
-  {
-    vtkErrorMacro("RegionScale is " << this->RegionScale << "; it must be 0 (linear) or 1 (logarithmic).");
-    return false;
-  }
-  if (!(std::isfinite(this->RegionDecades) && this->RegionDecades > 0.0))
-  {
-    vtkErrorMacro("RegionDecades is " << this->RegionDecades << "; it must be finite and > 0.");
-    return false;
-  }
-  if (!(std::isfinite(this->AutomaticRadius) && this->AutomaticRadius >= 0.0))
-  {
-    vtkErrorMacro("AutomaticRadius is " << this->AutomaticRadius
-                                        << "; it must be finite and >= 0 (0: 12 voxels).");
+    vtkErrorMacro(<< invalid);
     return false;
   }
   return true;
@@ -157,13 +140,13 @@ bool vtkLightDiffusion::ChooseAutomaticMedium(
   }
   ld::AutoContrast::Estimate est;
   if (!ld::AutoContrast::Choose(
-        scalars, dims, spacing, ijk, this->AutomaticRadius, this->SourceRadius, est))
+        scalars, dims, spacing, ijk, this->Settings.AutomaticRadius, this->Settings.SourceRadius, est))
   {
     vtkErrorMacro("The automatic contrast found no seed inside the image, or no gradient "
                   "around the seeds (a constant image): set GradientContrast by hand.");
     return false;
   }
-  if (this->AutomaticContrast && this->DiffusionMode == DIFFUSION_GRADIENT)
+  if (this->Settings.AutomaticContrast && this->Settings.DiffusionMode == DIFFUSION_GRADIENT)
   {
     this->LastGradientContrast = est.Kappa;
   }
@@ -178,19 +161,19 @@ bool vtkLightDiffusion::AddRegionOutput(
   vtkImageData* input, vtkImageData* output, vtkInformationVector** inputVector)
 {
   vtkFieldData* fd = output->GetFieldData();
-  if (this->DiffusionMode == DIFFUSION_GRADIENT)
+  if (this->Settings.DiffusionMode == DIFFUSION_GRADIENT)
   {
     SetFieldValue(fd, "LightDiffusionGradientContrast", this->LastGradientContrast);
   }
-  if ((this->AutomaticContrast && this->DiffusionMode == DIFFUSION_GRADIENT) ||
-    this->AutomaticAbsorption)
+  if ((this->Settings.AutomaticContrast && this->Settings.DiffusionMode == DIFFUSION_GRADIENT) ||
+    this->Settings.AutomaticAbsorption)
   {
     SetFieldValue(fd, "LightDiffusionSeedValue", this->LastSeedValue);
     SetFieldValue(fd, "LightDiffusionEdgeValue", this->LastEdgeValue);
     SetFieldValue(fd, "LightDiffusionNoiseGradient", this->LastNoiseGradient);
     SetFieldValue(fd, "LightDiffusionEdgeGradient", this->LastEdgeGradient);
   }
-  if (!(this->RegionThreshold > 0.0))
+  if (!(this->Settings.RegionThreshold > 0.0))
   {
     return true;
   }
@@ -203,10 +186,10 @@ bool vtkLightDiffusion::AddRegionOutput(
   const vtkIdType n = fluence->GetNumberOfTuples();
   std::vector<float> normalized;
   ld::Region::Normalize(fluence->GetPointer(0), n,
-    this->RegionScale == 0 ? ld::Region::Scale::Linear : ld::Region::Scale::Logarithmic,
-    this->RegionDecades, normalized);
+    this->Settings.RegionScale == 0 ? ld::Region::Scale::Linear : ld::Region::Scale::Logarithmic,
+    this->Settings.RegionDecades, normalized);
   std::vector<unsigned char> mask;
-  ld::Region::Threshold(normalized, this->RegionThreshold, mask);
+  ld::Region::Threshold(normalized, this->Settings.RegionThreshold, mask);
   vtkNew<vtkUnsignedCharArray> region;
   region->SetName("Region");
   region->SetNumberOfTuples(n);
@@ -226,16 +209,16 @@ bool vtkLightDiffusion::AddRegionOutput(
   vtkDataArray* array = MediumScalars(input, this->GetInputArrayToProcess(0, inputVector));
   int dims[3];
   input->GetDimensions(dims);
-  if (array && (this->DiffusionMode == DIFFUSION_GRADIENT || this->DiffusionMode == DIFFUSION_CONSTANT))
+  if (array && (this->Settings.DiffusionMode == DIFFUSION_GRADIENT || this->Settings.DiffusionMode == DIFFUSION_CONSTANT))
   {
     std::vector<double> s(static_cast<std::size_t>(n));
     for (vtkIdType i = 0; i < n; ++i)
     {
       s[i] = array->GetComponent(i, 0);
     }
-    if (this->DiffusionMode == DIFFUSION_GRADIENT)
+    if (this->Settings.DiffusionMode == DIFFUSION_GRADIENT)
     {
-      ld::Medium::EdgeStopping(s.data(), dims, input->GetSpacing(), this->DiffusionCoefficient,
+      ld::Medium::EdgeStopping(s.data(), dims, input->GetSpacing(), this->Settings.DiffusionCoefficient,
         this->LastGradientContrast, d);
     }
     vtkPointSet* seeds = vtkPointSet::GetData(inputVector[1]);
@@ -251,7 +234,7 @@ bool vtkLightDiffusion::AddRegionOutput(
     }
     ld::AutoContrast::Estimate est;
     if (ld::AutoContrast::Choose(
-          s.data(), dims, input->GetSpacing(), ijk, this->AutomaticRadius, this->SourceRadius, est))
+          s.data(), dims, input->GetSpacing(), ijk, this->Settings.AutomaticRadius, this->Settings.SourceRadius, est))
     {
       // D = 1/(1 + (g/wall)^2) <= 1/2 exactly where g >= wall.
       std::vector<float> unit;
@@ -271,60 +254,15 @@ bool vtkLightDiffusion::AddRegionOutput(
       }
     }
   }
-  if (this->DiffusionMode == DIFFUSION_GRADIENT || this->DiffusionMode == DIFFUSION_CONSTANT)
+  if (this->Settings.DiffusionMode == DIFFUSION_GRADIENT || this->Settings.DiffusionMode == DIFFUSION_CONSTANT)
   {
     const ld::Region::Diagnostics diag = ld::Region::Diagnose(fluence->GetPointer(0), d,
-      this->DiffusionCoefficient, edges, like, dims, input->GetSpacing(), mask);
+      this->Settings.DiffusionCoefficient, edges, like, dims, input->GetSpacing(), mask);
     SetFieldValue(fd, "LightDiffusionEdgeFlowFraction", diag.EdgeFlowFraction);
     SetFieldValue(fd, "LightDiffusionOpenBoundaryFraction", diag.OpenBoundaryFraction);
     SetFieldString(fd, "LightDiffusionRegionAdvice", diag.Advice);
   }
   return true;
-}
-
-void vtkLightDiffusion::CopySettingsTo(vtkLightDiffusion* o)
-{
-  o->SetBackend(this->Backend);
-  o->SetDevice(this->Device.c_str());
-  o->SetDeviceMemoryLimit(this->DeviceMemoryLimit);
-  o->SetPrecision(this->Precision);
-  o->SetDiffusionMode(this->DiffusionMode);
-  o->SetDiffusionCoefficient(this->DiffusionCoefficient);
-  o->SetGradientContrast(this->GradientContrast);
-  o->SetAbsorptionMode(this->AbsorptionMode);
-  o->SetAlbedo(this->Albedo);
-  o->SetAbsorptionCoefficient(this->AbsorptionCoefficient);
-  o->SetSourceRadius(this->SourceRadius);
-  o->SetSourceStrength(this->SourceStrength);
-  o->SetEmissionMode(this->EmissionMode);
-  o->SetTimeStepMode(this->TimeStepMode);
-  o->SetTimeStepFraction(this->TimeStepFraction);
-  o->SetTimeStep(this->TimeStep);
-  o->SetBoundaryCondition(this->BoundaryCondition);
-  o->SetSolver(this->Solver);
-  o->SetResolutionFactor(this->ResolutionFactor);
-  o->SetNumberOfIterations(this->NumberOfIterations);
-  o->SetConvergenceTolerance(this->ConvergenceTolerance);
-  o->SetConvergenceCheckInterval(this->ConvergenceCheckInterval);
-  o->SetComputeIrradiance(this->ComputeIrradiance);
-  o->SetUseInitialFluence(this->UseInitialFluence);
-  o->SetIterationsPerTimeStep(this->IterationsPerTimeStep);
-  o->SetComputeHistory(false);
-  o->SetRegionThreshold(0.0); // the region of several labels is assembled here
-  o->SetRegionScale(this->RegionScale);
-  o->SetRegionDecades(this->RegionDecades);
-  o->SetAutomaticContrast(this->AutomaticContrast);
-  o->SetAutomaticAbsorption(this->AutomaticAbsorption);
-  o->SetAutomaticRadius(this->AutomaticRadius);
-  o->SetSeedLabelArray("");
-  this->CopyTransferFunctionsTo(o);
-  for (int index = 0; index < 4; ++index)
-  {
-    if (vtkInformation* info = this->GetInputArrayInformation(index))
-    {
-      o->SetInputArrayToProcess(index, info);
-    }
-  }
 }
 
 int vtkLightDiffusion::RequestDataPerLabel(
@@ -341,11 +279,11 @@ int vtkLightDiffusion::RequestDataPerLabel(
   }
   if (!seeds)
   {
-    vtkErrorMacro("SeedLabelArray is \"" << this->SeedLabelArray
+    vtkErrorMacro("SeedLabelArray is \"" << this->Settings.SeedLabelArray
                                          << "\" but no seed points are connected to port 1.");
     return 0;
   }
-  vtkDataArray* labels = seeds->GetPointData()->GetArray(this->SeedLabelArray.c_str());
+  vtkDataArray* labels = seeds->GetPointData()->GetArray(this->Settings.SeedLabelArray.c_str());
   if (!labels)
   {
     std::ostringstream names;
@@ -354,7 +292,7 @@ int vtkLightDiffusion::RequestDataPerLabel(
       const char* name = seeds->GetPointData()->GetArrayName(a);
       names << (a ? ", " : "") << '"' << (name ? name : "(unnamed)") << '"';
     }
-    vtkErrorMacro("The seeds have no point array \"" << this->SeedLabelArray
+    vtkErrorMacro("The seeds have no point array \"" << this->Settings.SeedLabelArray
                                                      << "\" (their point arrays: "
                                                      << (names.str().empty() ? "none" : names.str())
                                                      << ").");
@@ -362,7 +300,7 @@ int vtkLightDiffusion::RequestDataPerLabel(
   }
   if (!IsIntegerType(labels->GetDataType()) || labels->GetNumberOfComponents() != 1)
   {
-    vtkErrorMacro("The seed label array \"" << this->SeedLabelArray << "\" is of type "
+    vtkErrorMacro("The seed label array \"" << this->Settings.SeedLabelArray << "\" is of type "
                                             << labels->GetDataTypeAsString() << " with "
                                             << labels->GetNumberOfComponents()
                                             << " components; it must be a single-component integer array.");
@@ -391,7 +329,20 @@ int vtkLightDiffusion::RequestDataPerLabel(
     this->LabelRunner.reset(vtkLightDiffusion::New());
   }
   vtkLightDiffusion* inner = this->LabelRunner.get();
-  this->CopySettingsTo(inner);
+  // The inner runs solve one label each: no history, no seed labels, and the region of all the
+  // labels is assembled here.
+  ld::Settings settings = this->Settings;
+  settings.ComputeHistory = false;
+  settings.RegionThreshold = 0.0;
+  settings.SeedLabelArray.clear();
+  inner->SetSettings(settings);
+  for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
+  {
+    if (vtkInformation* info = this->GetInputArrayInformation(index))
+    {
+      inner->SetInputArrayToProcess(index, info);
+    }
+  }
   vtkNew<vtkImageData> image;
   image->ShallowCopy(input);
   inner->SetInputData(0, image);
@@ -406,7 +357,7 @@ int vtkLightDiffusion::RequestDataPerLabel(
   } release{ inner };
   const vtkIdType n = input->GetNumberOfPoints();
   std::vector<double> sum(static_cast<std::size_t>(n), 0.0), irradiance;
-  if (this->ComputeIrradiance)
+  if (this->Settings.ComputeIrradiance)
   {
     irradiance.assign(static_cast<std::size_t>(3 * n), 0.0);
   }
@@ -423,9 +374,9 @@ int vtkLightDiffusion::RequestDataPerLabel(
   labelKappas->SetName("LightDiffusionLabelGradientContrasts");
   vtkSmartPointer<vtkFieldData> innerFields;
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  const bool timed = this->IterationsPerTimeStep > 0 && this->Solver == SOLVER_TIME_STEPPING &&
+  const bool timed = this->Settings.IterationsPerTimeStep > 0 && this->Settings.Solver == SOLVER_TIME_STEPPING &&
     outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
-  const float threshold = static_cast<float>(this->RegionThreshold);
+  const float threshold = static_cast<float>(this->Settings.RegionThreshold);
   int done = 0;
   for (const auto& entry : byLabel)
   {
@@ -466,7 +417,7 @@ int vtkLightDiffusion::RequestDataPerLabel(
     {
       sum[i] += phi[i];
     }
-    if (this->ComputeIrradiance)
+    if (this->Settings.ComputeIrradiance)
     {
       vtkFloatArray* e = vtkFloatArray::SafeDownCast(result->GetPointData()->GetArray("Irradiance"));
       for (vtkIdType i = 0; e && i < 3 * n; ++i)
@@ -476,8 +427,8 @@ int vtkLightDiffusion::RequestDataPerLabel(
     }
     std::vector<float> normalized;
     ld::Region::Normalize(phi, n,
-      this->RegionScale == 0 ? ld::Region::Scale::Linear : ld::Region::Scale::Logarithmic,
-      this->RegionDecades, normalized);
+      this->Settings.RegionScale == 0 ? ld::Region::Scale::Linear : ld::Region::Scale::Logarithmic,
+      this->Settings.RegionDecades, normalized);
     for (vtkIdType i = 0; i < n; ++i)
     {
       const float v = normalized[i];
@@ -512,7 +463,7 @@ int vtkLightDiffusion::RequestDataPerLabel(
   }
   output->GetPointData()->AddArray(total);
   output->GetPointData()->SetActiveScalars("Fluence");
-  if (this->ComputeIrradiance)
+  if (this->Settings.ComputeIrradiance)
   {
     vtkNew<vtkFloatArray> e;
     e->SetName("Irradiance");
@@ -526,7 +477,7 @@ int vtkLightDiffusion::RequestDataPerLabel(
     output->GetPointData()->SetActiveVectors("Irradiance");
   }
   output->GetPointData()->AddArray(dominant);
-  if (this->RegionThreshold > 0.0)
+  if (this->Settings.RegionThreshold > 0.0)
   {
     vtkNew<vtkUnsignedCharArray> region;
     region->SetName("Region");

@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ldSettings.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+
+namespace ld
+{
+
+namespace
+{
+int AutomaticIterations(const int dims[3])
+{
+  const double half = 0.5 * std::max({ dims[0], dims[1], dims[2] });
+  return static_cast<int>(std::min(1e8, std::max(100.0, std::ceil(half * half))));
+}
+}
+
+bool Settings::UsesInputArray(int index) const
+{
+  switch (index)
+  {
+    case InputScalars:
+      return this->DiffusionMode == DiffusionGradient ||
+        this->DiffusionMode == DiffusionTransferFunction || this->AutomaticAbsorption ||
+        this->AbsorptionMode == AbsorptionTransferFunction;
+    case InputDiffusion:
+      return this->DiffusionMode == DiffusionArray;
+    case InputAbsorption:
+      return this->AbsorptionMode == AbsorptionArray;
+    case InputInitialFluence:
+      return this->UseInitialFluence;
+    default:
+      return false;
+  }
+}
+
+bool Settings::UsesAutomaticMedium() const
+{
+  return (this->AutomaticContrast && this->DiffusionMode == DiffusionGradient) ||
+    this->AutomaticAbsorption;
+}
+
+bool Settings::IsTimed() const
+{
+  return this->IterationsPerTimeStep > 0 && this->Solver == SolverTimeStepping;
+}
+
+std::string Settings::CheckRegion() const
+{
+  std::ostringstream os;
+  if (!(std::isfinite(this->RegionThreshold) && this->RegionThreshold >= 0.0 &&
+        this->RegionThreshold <= 1.0))
+  {
+    os << "RegionThreshold is " << this->RegionThreshold
+       << "; it must lie in (0, 1] (or be 0: no region).";
+  }
+  else if (this->RegionScale != 0 && this->RegionScale != 1)
+  {
+    os << "RegionScale is " << this->RegionScale << "; it must be 0 (linear) or 1 (logarithmic).";
+  }
+  else if (!(std::isfinite(this->RegionDecades) && this->RegionDecades > 0.0))
+  {
+    os << "RegionDecades is " << this->RegionDecades << "; it must be finite and > 0.";
+  }
+  else if (!(std::isfinite(this->AutomaticRadius) && this->AutomaticRadius >= 0.0))
+  {
+    os << "AutomaticRadius is " << this->AutomaticRadius
+       << "; it must be finite and >= 0 (0: 12 voxels).";
+  }
+  return os.str();
+}
+
+std::string Settings::CheckIterations() const
+{
+  std::ostringstream os;
+  if (this->NumberOfIterations < 0)
+  {
+    os << "NumberOfIterations is " << this->NumberOfIterations
+       << "; it must be >= 0 (0 chooses automatically).";
+  }
+  else if (!(std::isfinite(this->ConvergenceTolerance) && this->ConvergenceTolerance >= 0.0) ||
+    this->ConvergenceCheckInterval < 1 || this->IterationsPerTimeStep < 0)
+  {
+    os << "ConvergenceTolerance must be finite and >= 0, ConvergenceCheckInterval >= 1 "
+          "and IterationsPerTimeStep >= 0.";
+  }
+  return os.str();
+}
+
+int Settings::Iterations(const int dims[3]) const
+{
+  return this->NumberOfIterations > 0 ? this->NumberOfIterations : AutomaticIterations(dims);
+}
+
+int Settings::SteadyIterations(const int dims[3]) const
+{
+  const int largest = std::max({ dims[0], dims[1], dims[2] });
+  return this->NumberOfIterations > 0 ? this->NumberOfIterations : std::max(200, 20 * largest);
+}
+
+double Settings::SteadyTolerance() const
+{
+  return this->ConvergenceTolerance > 0.0 ? this->ConvergenceTolerance : 1e-6;
+}
+
+std::vector<double> Settings::TimeSteps(const int dims[3]) const
+{
+  std::vector<double> steps;
+  if (!this->IsTimed())
+  {
+    return steps;
+  }
+  const int last = this->Iterations(dims);
+  for (long long it = 0; it < last; it += this->IterationsPerTimeStep)
+  {
+    steps.push_back(static_cast<double>(it));
+  }
+  steps.push_back(static_cast<double>(last));
+  return steps;
+}
+
+std::string Settings::ChooseTimeStep(double limit, double& dt) const
+{
+  std::ostringstream os;
+  if (this->TimeStepMode == TimeStepModeExplicit)
+  {
+    if (!(std::isfinite(this->TimeStep) && this->TimeStep > 0.0))
+    {
+      os << "TimeStep is " << this->TimeStep << "; it must be finite and > 0.";
+    }
+    else if (this->TimeStep > limit)
+    {
+      // All digits: the user compares this limit with the step they typed.
+      os << std::setprecision(17) << "The time step " << this->TimeStep
+         << " exceeds the stability limit " << limit
+         << " of this medium and spacing; FTCS would be unstable. Use a step <= " << limit
+         << " or the fraction-of-limit mode.";
+    }
+    else
+    {
+      dt = this->TimeStep;
+    }
+    return os.str();
+  }
+  if (!(this->TimeStepFraction > 0.0 && this->TimeStepFraction <= 1.0))
+  {
+    os << "TimeStepFraction is " << this->TimeStepFraction << "; it must lie in (0, 1].";
+  }
+  else if (!std::isfinite(limit))
+  {
+    os << "D is zero everywhere, so nothing can diffuse and there is no stability "
+          "limit to take a fraction of; raise D or give an explicit time step.";
+  }
+  else
+  {
+    dt = this->TimeStepFraction * limit;
+  }
+  return os.str();
+}
+
+} // namespace ld
