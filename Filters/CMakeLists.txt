@@ -44,6 +44,7 @@ vtk_module_add_module(LightDiffusion::Filters
     ldReferenceSolver
     ldRegion
     ldSettings
+    ldSources
     ldSolver
     ldTransferFunction
     vtkLightDiffusionHalo

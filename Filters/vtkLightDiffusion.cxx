@@ -7,6 +7,7 @@
 #include "ldOpenCLSolver.h"
 #include "ldProblem.h"
 #include "ldReferenceSolver.h"
+#include "ldSources.h"
 #include "ldTransferFunction.h"
 #include "vtkLightDiffusionHalo.h"
 
@@ -307,6 +308,33 @@ vtkIdType CopyToDouble(vtkDataArray* array, std::vector<double>& out)
     bad += std::isfinite(out[i]) ? 0 : 1;
   }
   return bad;
+}
+}
+
+namespace
+{
+// The seeds in continuous index coordinates of `image`'s grid, from its lower corner `corner`;
+// NaN for a seed with a non-finite coordinate, which the core counts as invalid.
+ld::SeedIndices ContinuousIndices(vtkImageData* image, vtkPointSet* seeds, const int corner[3])
+{
+  const vtkIdType count = seeds ? seeds->GetNumberOfPoints() : 0;
+  ld::SeedIndices indices(static_cast<std::size_t>(count));
+  for (vtkIdType s = 0; s < count; ++s)
+  {
+    double x[3], ijk[3];
+    seeds->GetPoint(s, x);
+    if (!(std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2])))
+    {
+      indices[s].fill(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    image->TransformPhysicalPointToContinuousIndex(x, ijk);
+    for (int a = 0; a < 3; ++a)
+    {
+      indices[s][a] = ijk[a] - corner[a];
+    }
+  }
+  return indices;
 }
 }
 
@@ -861,100 +889,24 @@ int vtkLightDiffusion::RequestData(
   problem.EmissionKind =
     this->Settings.EmissionMode == EMISSION_IMPULSE ? ld::Emission::Impulse : ld::Emission::Continuous;
   const vtkIdType numSeeds = seeds ? seeds->GetNumberOfPoints() : 0;
-  seedsUsed = 0;
   vtkIdType seedsOutside = 0, seedsInvalid = 0;
   {
     // Seeds are placed on the whole grid (global indices), so that a ball that crosses
     // pieces has the same voxels and rate on every rank; this rank keeps those in its box.
-    const double voxelVolume = problem.VoxelVolume();
-    const int grid[3] = { dims[0], dims[1], dims[2] };
-    const int offset[3] = { extent[0] - whole[0], extent[2] - whole[2], extent[4] - whole[4] };
-    const std::int64_t sy = problem.Dims[0];
-    const std::int64_t sz = sy * problem.Dims[1];
-    std::vector<ld::SourceVoxel> raw;
-    std::vector<std::array<int, 3>> voxels;
-    for (vtkIdType s = 0; s < numSeeds; ++s)
+    const int corner[3] = { whole[0], whole[2], whole[4] };
+    ld::Box keep;
+    for (int a = 0; a < 3; ++a)
     {
-      double x[3], ijk[3];
-      seeds->GetPoint(s, x);
-      if (!(std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2])))
-      {
-        ++seedsInvalid;
-        continue;
-      }
-      image->TransformPhysicalPointToContinuousIndex(x, ijk);
-      bool inside = true;
-      std::array<int, 3> nearest;
-      for (int a = 0; a < 3; ++a)
-      {
-        ijk[a] -= whole[2 * a];
-        // A seed belongs to the grid when it lies within half a voxel of it.
-        inside = inside && ijk[a] >= -0.5 && ijk[a] <= grid[a] - 0.5;
-        nearest[a] = std::min(grid[a] - 1, std::max(0, static_cast<int>(std::floor(ijk[a] + 0.5))));
-      }
-      if (!inside)
-      {
-        ++seedsOutside;
-        continue;
-      }
-      ++seedsUsed;
-      voxels.clear();
-      if (this->Settings.SourceRadius > 0.0)
-      {
-        int lo[3], hi[3];
-        for (int a = 0; a < 3; ++a)
-        {
-          const double reach = this->Settings.SourceRadius / problem.Spacing[a];
-          lo[a] = std::max(0, static_cast<int>(std::ceil(ijk[a] - reach)));
-          hi[a] = std::min(grid[a] - 1, static_cast<int>(std::floor(ijk[a] + reach)));
-        }
-        const double r2 = this->Settings.SourceRadius * this->Settings.SourceRadius;
-        for (int k = lo[2]; k <= hi[2]; ++k)
-        {
-          for (int j = lo[1]; j <= hi[1]; ++j)
-          {
-            for (int i = lo[0]; i <= hi[0]; ++i)
-            {
-              const double dx = (i - ijk[0]) * problem.Spacing[0];
-              const double dy = (j - ijk[1]) * problem.Spacing[1];
-              const double dz = (k - ijk[2]) * problem.Spacing[2];
-              if (dx * dx + dy * dy + dz * dz <= r2)
-              {
-                voxels.push_back({ i, j, k });
-              }
-            }
-          }
-        }
-      }
-      if (voxels.empty())
-      {
-        voxels.push_back(nearest);
-      }
-      const double rate = this->Settings.SourceStrength / (static_cast<double>(voxels.size()) * voxelVolume);
-      for (const std::array<int, 3>& v : voxels)
-      {
-        const int l[3] = { v[0] - offset[0], v[1] - offset[1], v[2] - offset[2] };
-        if (!idle && l[0] >= 0 && l[0] < problem.Dims[0] && l[1] >= 0 && l[1] < problem.Dims[1] &&
-          l[2] >= 0 && l[2] < problem.Dims[2])
-        {
-          raw.push_back({ l[0] + l[1] * sy + l[2] * sz, rate });
-        }
-      }
+      keep.Lo[a] = extent[2 * a] - whole[2 * a];
+      keep.Hi[a] = idle ? keep.Lo[a] : keep.Lo[a] + problem.Dims[a];
     }
-    // Stable: overlapping balls add up in seed order on every rank, bit for bit.
-    std::stable_sort(raw.begin(), raw.end(),
-      [](const ld::SourceVoxel& a, const ld::SourceVoxel& b) { return a.Index < b.Index; });
-    for (const ld::SourceVoxel& v : raw)
-    {
-      if (!problem.Sources.empty() && problem.Sources.back().Index == v.Index)
-      {
-        problem.Sources.back().Rate += v.Rate;
-      }
-      else
-      {
-        problem.Sources.push_back(v);
-      }
-    }
+    ld::Sources::Placement placed = ld::Sources::Place(ContinuousIndices(image, seeds, corner),
+      dims, problem.Spacing, this->Settings.SourceRadius, this->Settings.SourceStrength,
+      problem.VoxelVolume(), keep);
+    problem.Sources = std::move(placed.Voxels);
+    seedsUsed = placed.Used;
+    seedsOutside = placed.Outside;
+    seedsInvalid = placed.Invalid;
   }
   if (seedsUsed > 0 && (seedsOutside > 0 || seedsInvalid > 0))
   {
@@ -1124,76 +1076,32 @@ int vtkLightDiffusion::RequestData(
   // Energy bookkeeping for the history table, in the caller's units.
   // Distributed: each point counts on its owner only, and the solvers get the global extent
   // of the sources and the global scale.
-  ld::Box sourceBox;
-  double maximum = 0.0;
+  ld::Box local, owned;
+  if (halo)
   {
-    const double dv = problem.VoxelVolume();
-    const int* n = problem.Dims;
-    ld::Box owned, box;
-    if (halo)
-    {
-      const ld::Partition& part = halo->GetPartition();
-      box = part.GetLocal(part.GetRank());
-      owned = part.GetOwned(part.GetRank());
-    }
-    else
-    {
-      owned.Hi[0] = n[0];
-      owned.Hi[1] = n[1];
-      owned.Hi[2] = n[2];
-    }
-    double lo[3] = { std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-      std::numeric_limits<double>::max() };
-    double hi[3] = { -lo[0], -lo[1], -lo[2] };
-    double sums[2] = { 0.0, 0.0 }; // rates, initial
-    auto account = [&](std::int64_t index, double value, int which) {
-      const int g[3] = { static_cast<int>(index % n[0]) + box.Lo[0],
-        static_cast<int>((index / n[0]) % n[1]) + box.Lo[1],
-        static_cast<int>(index / (static_cast<std::int64_t>(n[0]) * n[1])) + box.Lo[2] };
-      for (int a = 0; a < 3; ++a)
-      {
-        lo[a] = std::min(lo[a], static_cast<double>(g[a]));
-        hi[a] = std::max(hi[a], static_cast<double>(g[a] + 1));
-      }
-      maximum = std::max(maximum, value);
-      const bool mine = g[0] >= owned.Lo[0] && g[0] < owned.Hi[0] && g[1] >= owned.Lo[1] &&
-        g[1] < owned.Hi[1] && g[2] >= owned.Lo[2] && g[2] < owned.Hi[2];
-      sums[which] += mine ? value * dv : 0.0;
-    };
-    for (const ld::SourceVoxel& v : problem.Sources)
-    {
-      account(v.Index, v.Rate, 0);
-    }
-    const std::int64_t count = static_cast<std::int64_t>(problem.InitialFluence.size());
-    for (std::int64_t i = 0; i < count; ++i)
-    {
-      if (problem.InitialFluence[i] != 0.0f)
-      {
-        account(i, problem.InitialFluence[i], 1);
-      }
-    }
-    if (halo)
-    {
-      halo->SumAll(sums, 2);
-      for (int a = 0; a < 3; ++a)
-      {
-        lo[a] = halo->MinAll(lo[a]);
-        hi[a] = halo->MaxAll(hi[a]);
-      }
-      maximum = halo->MaxAll(maximum);
-    }
-    if (lo[0] < hi[0])
-    {
-      for (int a = 0; a < 3; ++a)
-      {
-        sourceBox.Lo[a] = static_cast<int>(lo[a]);
-        sourceBox.Hi[a] = static_cast<int>(hi[a]);
-      }
-    }
-    const bool impulse = problem.EmissionKind == ld::Emission::Impulse;
-    this->Internal->InjectedRate = impulse ? 0.0 : sums[0];
-    this->Internal->InjectedAtStart = sums[1] + (impulse ? sums[0] : 0.0);
+    const ld::Partition& part = halo->GetPartition();
+    local = part.GetLocal(part.GetRank());
+    owned = part.GetOwned(part.GetRank());
   }
+  else
+  {
+    std::copy(problem.Dims, problem.Dims + 3, owned.Hi);
+  }
+  ld::SourceSummary summary = ld::SourceSummary::Measure(problem, local, owned);
+  if (halo)
+  {
+    halo->SumAll(summary.Sums, 2);
+    for (int a = 0; a < 3; ++a)
+    {
+      summary.Lo[a] = halo->MinAll(summary.Lo[a]);
+      summary.Hi[a] = halo->MaxAll(summary.Hi[a]);
+    }
+    summary.Maximum = halo->MaxAll(summary.Maximum);
+  }
+  const ld::Box sourceBox = summary.Bounds();
+  const double maximum = summary.Maximum;
+  this->Internal->InjectedRate = summary.InjectedRate(problem.EmissionKind);
+  this->Internal->InjectedAtStart = summary.InjectedAtStart(problem.EmissionKind);
   solver->SetDistribution(halo, sourceBox, maximum);
   // Distributed, a copy in case another rank has to fall back to the C++ backend (below).
   ld::Problem spare;

@@ -2,6 +2,7 @@
 set(lightdiffusion_cxx_tests
   TestLightDiffusionBackends.cxx
   TestLightDiffusionBadInput.cxx
+  TestLightDiffusionCore.cxx
   TestLightDiffusionDevices.cxx
   TestLightDiffusionFilter.cxx
   TestLightDiffusionHalf.cxx

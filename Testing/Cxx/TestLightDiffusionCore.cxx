@@ -1,0 +1,269 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The VTK-free core behind the filter, without a pipeline: source placement (ld::Sources), the
+// summaries of what the sources inject (ld::SourceSummary) and what the settings mean
+// (ld::Settings). Each check compares with an
+// independent reference: a brute-force count over the whole grid, a hand computation on a tiny
+// grid, the rule the documentation states.
+#include "ldProblem.h"
+#include "ldSettings.h"
+#include "ldSources.h"
+#include "ldTestUtilities.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace
+{
+using ldtest::Check;
+
+bool Near(double a, double b, double tolerance)
+{
+  return std::abs(a - b) <= tolerance * std::max(std::abs(a), std::abs(b));
+}
+
+// Voxels of the grid within `radius` of c: every voxel of the grid, one by one.
+std::map<std::int64_t, int> BruteForceBall(
+  const double c[3], const int grid[3], const double spacing[3], double radius)
+{
+  std::map<std::int64_t, int> voxels;
+  for (int k = 0; k < grid[2]; ++k)
+  {
+    for (int j = 0; j < grid[1]; ++j)
+    {
+      for (int i = 0; i < grid[0]; ++i)
+      {
+        const double d[3] = { (i - c[0]) * spacing[0], (j - c[1]) * spacing[1],
+          (k - c[2]) * spacing[2] };
+        if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] <= radius * radius)
+        {
+          voxels[i + grid[0] * (j + static_cast<std::int64_t>(grid[1]) * k)] = 1;
+        }
+      }
+    }
+  }
+  return voxels;
+}
+
+ld::Box WholeBox(const int grid[3])
+{
+  ld::Box b;
+  std::copy(grid, grid + 3, b.Hi);
+  return b;
+}
+
+void TestBalls(int& failures)
+{
+  const int grid[3] = { 23, 19, 11 };
+  const double spacings[][3] = { { 1.0, 1.0, 1.0 }, { 0.7, 0.7, 1.9 }, { 2.0, 0.5, 1.0 } };
+  const double centres[][3] = { { 11.0, 9.0, 5.0 }, { 0.2, 17.6, 3.4 }, { -0.4, -0.3, 10.4 },
+    { 6.5, 6.5, 6.5 } };
+  for (const auto& h : spacings)
+  {
+    for (const auto& c : centres)
+    {
+      for (double r : { 0.9, 2.5, 4.0, 7.3 })
+      {
+        const ld::SeedIndices seeds = { { c[0], c[1], c[2] } };
+        const double dv = h[0] * h[1] * h[2];
+        const ld::Sources::Placement p =
+          ld::Sources::Place(seeds, grid, h, r, 3.0, dv, WholeBox(grid));
+        const std::map<std::int64_t, int> truth = BruteForceBall(c, grid, h, r);
+        std::ostringstream what;
+        what << "ball r=" << r << " at (" << c[0] << ", " << c[1] << ", " << c[2]
+             << "), spacing " << h[0] << "x" << h[1] << "x" << h[2] << ": ";
+        bool same = p.Voxels.size() == (truth.empty() ? 1 : truth.size());
+        for (const ld::SourceVoxel& v : p.Voxels)
+        {
+          same = same && (truth.empty() || truth.count(v.Index) == 1);
+        }
+        Check(same, what.str() + "the voxels of a brute-force count (" +
+            std::to_string(truth.size()) + ")", failures);
+        double total = 0.0;
+        for (const ld::SourceVoxel& v : p.Voxels)
+        {
+          total += v.Rate * dv;
+        }
+        Check(Near(total, 3.0, 1e-12), what.str() + "rates x voxel volume sum to the strength",
+          failures);
+      }
+    }
+  }
+}
+
+void TestSeedCounts(int& failures)
+{
+  const int grid[3] = { 10, 8, 1 };
+  const double h[3] = { 1.0, 1.0, 1.0 };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  // Within half a voxel of the grid belongs to it; NaN and infinite coordinates are invalid.
+  const ld::SeedIndices seeds = { { -0.5, 0.0, 0.0 }, { -0.51, 3.0, 0.0 }, { 9.5, 7.5, 0.4 },
+    { 9.6, 1.0, 0.0 }, { nan, 1.0, 0.0 }, { 2.0, inf, 0.0 }, { 4.4, 2.6, 0.0 },
+    { 2.0, 2.0, -0.7 } };
+  const ld::Sources::Placement p = ld::Sources::Place(seeds, grid, h, 0.0, 1.0, 1.0, WholeBox(grid));
+  Check(p.Used == 3 && p.Outside == 3 && p.Invalid == 2,
+    "seeds: 3 used, 3 outside (beyond half a voxel), 2 invalid (NaN, inf): got " +
+      std::to_string(p.Used) + ", " + std::to_string(p.Outside) + ", " +
+      std::to_string(p.Invalid),
+    failures);
+  // Radius 0: the nearest voxel, (0, 0), (9, 7) and (4, 3).
+  const std::vector<std::int64_t> nearest = { 0, 4 + 10 * 3, 9 + 10 * 7 };
+  bool ok = p.Voxels.size() == nearest.size();
+  for (std::size_t i = 0; ok && i < nearest.size(); ++i)
+  {
+    ok = p.Voxels[i].Index == nearest[i] && p.Voxels[i].Rate == 1.0;
+  }
+  Check(ok, "radius 0: each seed into its nearest voxel, sorted by index", failures);
+}
+
+void TestOverlaps(int& failures)
+{
+  const int grid[3] = { 16, 14, 9 };
+  const double h[3] = { 0.8, 0.8, 1.5 };
+  const double dv = h[0] * h[1] * h[2];
+  const double r = 2.6, strength = 1.7;
+  const ld::SeedIndices seeds = { { 7.2, 6.1, 4.0 }, { 8.0, 6.6, 4.4 }, { 7.2, 6.1, 4.0 },
+    { 2.0, 3.0, 1.0 } };
+  const ld::Sources::Placement p =
+    ld::Sources::Place(seeds, grid, h, r, strength, dv, WholeBox(grid));
+  // The reference: each seed's ball by brute force, its rates added in seed order.
+  std::map<std::int64_t, double> expected;
+  for (const auto& c : seeds)
+  {
+    const std::map<std::int64_t, int> ball = BruteForceBall(c.data(), grid, h, r);
+    const double rate = strength / (static_cast<double>(ball.size()) * dv);
+    for (const auto& v : ball)
+    {
+      expected[v.first] += rate;
+    }
+  }
+  bool ok = p.Voxels.size() == expected.size() && p.Used == 4;
+  std::size_t i = 0;
+  for (const auto& e : expected)
+  {
+    ok = ok && p.Voxels[i].Index == e.first && p.Voxels[i].Rate == e.second;
+    ++i;
+  }
+  Check(ok, "overlapping balls: one entry per voxel, the rates of all seeds added in seed order",
+    failures);
+
+  // Split along y in two boxes: together they hold the same voxels and the same bits.
+  ld::Box lower = WholeBox(grid), upper = WholeBox(grid);
+  lower.Hi[1] = 6;
+  upper.Lo[1] = 6;
+  std::map<std::int64_t, double> pieces;
+  for (const ld::Box& b : { lower, upper })
+  {
+    const int nx = b.Hi[0] - b.Lo[0], ny = b.Hi[1] - b.Lo[1];
+    for (const ld::SourceVoxel& v : ld::Sources::Place(seeds, grid, h, r, strength, dv, b).Voxels)
+    {
+      const int li = static_cast<int>(v.Index % nx), lj = static_cast<int>((v.Index / nx) % ny),
+                lk = static_cast<int>(v.Index / (static_cast<std::int64_t>(nx) * ny));
+      pieces[(li + b.Lo[0]) + grid[0] * ((lj + b.Lo[1]) + grid[1] * (lk + b.Lo[2]))] = v.Rate;
+    }
+  }
+  Check(pieces == expected, "two boxes of a split keep between them every voxel, bit for bit",
+    failures);
+  const ld::Sources::Placement none =
+    ld::Sources::Place(seeds, grid, h, r, strength, dv, ld::Box());
+  Check(none.Voxels.empty() && none.Used == 4, "an empty box keeps no voxel but counts the seeds",
+    failures);
+}
+
+void TestSummary(int& failures)
+{
+  ld::Problem problem;
+  problem.Dims[0] = 6;
+  problem.Dims[1] = 5;
+  problem.Dims[2] = 4;
+  problem.Spacing[0] = 0.5;
+  problem.Spacing[1] = 2.0;
+  problem.Spacing[2] = 1.0; // voxel volume 1
+  problem.Sources = { { 1 + 6 * (2 + 5 * 1), 3.0 }, { 4 + 6 * (3 + 5 * 2), 5.0 } };
+  problem.InitialFluence.assign(6 * 5 * 4, 0.0f);
+  problem.InitialFluence[0 + 6 * (4 + 5 * 3)] = 7.0f;
+  // The problem covers the box from (10, 20, 30) of a larger grid; this rank owns x < 12.
+  ld::Box local, owned;
+  const int lo[3] = { 10, 20, 30 };
+  for (int a = 0; a < 3; ++a)
+  {
+    local.Lo[a] = owned.Lo[a] = lo[a];
+    local.Hi[a] = owned.Hi[a] = lo[a] + problem.Dims[a];
+  }
+  owned.Hi[0] = 12;
+  const ld::SourceSummary s = ld::SourceSummary::Measure(problem, local, owned);
+  const ld::Box b = s.Bounds();
+  Check(b.Lo[0] == 10 && b.Hi[0] == 15 && b.Lo[1] == 22 && b.Hi[1] == 25 && b.Lo[2] == 31 &&
+      b.Hi[2] == 34,
+    "summary: the bounds of sources and initial fluence, in whole-grid indices", failures);
+  Check(s.Maximum == 7.0, "summary: the largest rate or initial fluence", failures);
+  // Owned: the source at x = 11 and the initial fluence at x = 10; not the source at x = 14.
+  Check(s.Sums[0] == 3.0 && s.Sums[1] == 7.0, "summary: energies of the owned points only",
+    failures);
+  Check(s.InjectedRate(ld::Emission::Continuous) == 3.0 &&
+      s.InjectedAtStart(ld::Emission::Continuous) == 7.0 &&
+      s.InjectedRate(ld::Emission::Impulse) == 0.0 &&
+      s.InjectedAtStart(ld::Emission::Impulse) == 10.0,
+    "summary: an impulse injects its sources at tau = 0, continuous emission per unit tau",
+    failures);
+  const ld::SourceSummary empty = ld::SourceSummary::Measure(ld::Problem(), ld::Box(), ld::Box());
+  Check(empty.Bounds().IsEmpty() && empty.Maximum == 0.0, "summary: nothing gives an empty box",
+    failures);
+}
+
+void TestSettings(int& failures)
+{
+  ld::Settings s;
+  const int dims[3] = { 41, 37, 25 };
+  Check(s.Iterations(dims) == 421, "automatic iterations: (41 / 2)^2 rounded up", failures);
+  const int small[3] = { 5, 5, 5 };
+  Check(s.Iterations(small) == 100 && s.SteadyIterations(small) == 200 &&
+      s.SteadyIterations(dims) == 820,
+    "automatic iterations: at least 100 steps, 200 or 20 x the largest dimension for CG",
+    failures);
+  s.NumberOfIterations = 100;
+  s.IterationsPerTimeStep = 30;
+  const std::vector<double> steps = s.TimeSteps(dims);
+  Check(steps == std::vector<double>({ 0, 30, 60, 90, 100 }), "time steps up to the last iteration",
+    failures);
+  s.Solver = ld::Settings::SolverSteadyState;
+  Check(s.TimeSteps(dims).empty(), "no time steps for a steady state", failures);
+
+  double dt = -1.0;
+  Check(s.ChooseTimeStep(0.25, dt).empty() && dt == 0.9 * 0.25, "time step: 0.9 of the limit",
+    failures);
+  s.TimeStepMode = ld::Settings::TimeStepModeExplicit;
+  s.TimeStep = 0.3;
+  dt = -1.0;
+  const std::string over = s.ChooseTimeStep(0.25, dt);
+  Check(over.find("exceeds the stability limit 0.25") != std::string::npos && dt == -1.0,
+    "time step: an explicit step over the limit is refused", failures);
+  s.TimeStepMode = ld::Settings::TimeStepModeFraction;
+  Check(s.ChooseTimeStep(std::numeric_limits<double>::infinity(), dt).find("D is zero") == 0,
+    "time step: no fraction of an infinite limit", failures);
+  s.RegionThreshold = 1.5;
+  Check(!s.CheckRegion().empty() && s.CheckIterations().empty(), "region threshold over 1 refused",
+    failures);
+  s.RegionThreshold = 0.5;
+  s.NumberOfIterations = -2;
+  Check(s.CheckRegion().empty() && s.CheckIterations().find("NumberOfIterations is -2") == 0,
+    "negative iterations refused", failures);
+}
+}
+
+int TestLightDiffusionCore(int, char*[])
+{
+  int failures = 0;
+  TestBalls(failures);
+  TestSeedCounts(failures);
+  TestOverlaps(failures);
+  TestSummary(failures);
+  TestSettings(failures);
+  std::printf("%d failure(s)\n", failures);
+  return failures == 0 ? 0 : 1;
+}
