@@ -37,6 +37,7 @@ vtk_module_add_module(LightDiffusion::Filters
     ldCoarsening
     ldConjugateGradient
     ldMedium
+    ldMediumBuilder
     ldOpenCLContext
     ldOpenCLSolver
     ldPartition

@@ -4,6 +4,7 @@
 #include "ldAutoContrast.h"
 #include "ldCoarsening.h"
 #include "ldMedium.h"
+#include "ldMediumBuilder.h"
 #include "ldOpenCLSolver.h"
 #include "ldProblem.h"
 #include "ldReferenceSolver.h"
@@ -335,6 +336,35 @@ ld::SeedIndices ContinuousIndices(vtkImageData* image, vtkPointSet* seeds, const
     }
   }
   return indices;
+}
+}
+
+namespace
+{
+// A single-component point array as floats, with the count of negative or non-finite values,
+// for the core to judge (ld::MediumBuilder).
+ld::PointField ReadPointField(vtkDataArray* array, vtkIdType numPoints)
+{
+  ld::PointField field;
+  field.Selected = array != nullptr;
+  if (!array)
+  {
+    return field;
+  }
+  field.Name = array->GetName() ? array->GetName() : "(unnamed)";
+  field.Usable = array->GetNumberOfComponents() == 1 && array->GetNumberOfTuples() == numPoints;
+  if (!field.Usable)
+  {
+    return field;
+  }
+  field.Values.resize(static_cast<std::size_t>(numPoints));
+  for (vtkIdType i = 0; i < numPoints; ++i)
+  {
+    const double v = array->GetComponent(i, 0);
+    field.Invalid += IsFiniteNonNegative(v) ? 0 : 1;
+    field.Values[i] = static_cast<float>(v);
+  }
+  return field;
 }
 }
 
@@ -720,159 +750,49 @@ int vtkLightDiffusion::RequestData(
     }
   }
 
-  // A D or Ka given as a point array (input array indices 1 and 2).
-  auto fieldFromArray = [&](int index, const char* what, std::vector<float>& out) -> bool {
-    vtkDataArray* array = arrayToProcess(index);
-    if (!array)
-    {
-      vtkErrorMacro("No point array selected for " << what << " (input array " << index << ").");
-      return false;
-    }
-    const char* name = array->GetName() ? array->GetName() : "(unnamed)";
-    if (array->GetNumberOfComponents() != 1 || array->GetNumberOfTuples() != numPoints)
-    {
-      vtkErrorMacro("The " << what << " array \"" << name
-                           << "\" must be a single-component point array of the image.");
-      return false;
-    }
-    out.resize(static_cast<std::size_t>(numPoints));
-    vtkIdType bad = 0;
-    for (vtkIdType i = 0; i < numPoints; ++i)
-    {
-      const double v = array->GetComponent(i, 0);
-      bad += IsFiniteNonNegative(v) ? 0 : 1;
-      out[i] = static_cast<float>(v);
-    }
-    if (bad)
-    {
-      vtkErrorMacro("The " << what << " array \"" << name << "\" has " << bad
-                           << " negative or non-finite values.");
-      return false;
-    }
-    return true;
-  };
-
-  if (this->Settings.DiffusionMode != DIFFUSION_TRANSFER_FUNCTION && this->Settings.DiffusionMode != DIFFUSION_ARRAY &&
-    !IsFiniteNonNegative(this->Settings.DiffusionCoefficient))
+  // D or Ka given as point arrays (input array indices 1 and 2), read for their mode only.
+  const ld::Settings& settings = this->Settings;
+  ld::PointField dArray, kaArray;
+  if (settings.DiffusionMode == DIFFUSION_ARRAY)
   {
-    vtkErrorMacro("DiffusionCoefficient is " << this->Settings.DiffusionCoefficient
-                                             << "; it must be finite and >= 0.");
+    dArray = ReadPointField(arrayToProcess(ld::Settings::InputDiffusion), numPoints);
+  }
+  if (!settings.AutomaticAbsorption && settings.AbsorptionMode == ABSORPTION_ARRAY)
+  {
+    kaArray = ReadPointField(arrayToProcess(ld::Settings::InputAbsorption), numPoints);
+  }
+  const int corner[3] = { whole[0], whole[2], whole[4] };
+  ld::MediumBuilder::Choice choice;
+  choice.GradientContrast = this->LastGradientContrast;
+  choice.Estimate.SeedValue = this->LastSeedValue;
+  choice.Estimate.EdgeValue = this->LastEdgeValue;
+  choice.Estimate.NoiseGradient = this->LastNoiseGradient;
+  choice.Estimate.EdgeGradient = this->LastEdgeGradient;
+  const std::string invalidMedium = ld::MediumBuilder::Build(settings, scalars.data(),
+    ContinuousIndices(image, seeds, corner), dArray, kaArray, problem, choice);
+  this->LastGradientContrast = choice.GradientContrast;
+  this->LastSeedValue = choice.Estimate.SeedValue;
+  this->LastEdgeValue = choice.Estimate.EdgeValue;
+  this->LastNoiseGradient = choice.Estimate.NoiseGradient;
+  this->LastEdgeGradient = choice.Estimate.EdgeGradient;
+  if (!invalidMedium.empty())
+  {
+    vtkErrorMacro(<< invalidMedium);
     return 0;
-  }
-  this->LastGradientContrast = this->Settings.GradientContrast;
-  if ((this->Settings.AutomaticContrast && this->Settings.DiffusionMode == DIFFUSION_GRADIENT) ||
-    this->Settings.AutomaticAbsorption)
-  {
-    // Chooses kappa and the absorption window from the data around the seeds.
-    if (!this->ChooseAutomaticMedium(image, seeds, scalars.data()))
-    {
-      return 0;
-    }
-  }
-  switch (this->Settings.DiffusionMode)
-  {
-    case DIFFUSION_CONSTANT:
-      problem.DConstant = this->Settings.DiffusionCoefficient;
-      break;
-    case DIFFUSION_GRADIENT:
-      if (!(std::isfinite(this->Settings.GradientContrast) && this->Settings.GradientContrast > 0.0))
-      {
-        vtkErrorMacro("GradientContrast is " << this->Settings.GradientContrast
-                                             << "; it must be finite and > 0.");
-        return 0;
-      }
-      ld::Medium::EdgeStopping(scalars.data(), problem.Dims, problem.Spacing,
-        this->Settings.DiffusionCoefficient, this->LastGradientContrast, problem.DField);
-      break;
-    case DIFFUSION_TRANSFER_FUNCTION:
-    {
-      const std::string msg = this->Settings.DiffusionTF.Prepare("diffusion");
-      if (!msg.empty())
-      {
-        vtkErrorMacro("Cannot map the scalars to D: " << msg << ".");
-        return 0;
-      }
-      ld::Medium::Map(scalars.data(), numPoints, this->Settings.DiffusionTF, problem.DField);
-      break;
-    }
-    case DIFFUSION_ARRAY:
-      if (!fieldFromArray(1, "diffusion coefficient", problem.DField))
-      {
-        return 0;
-      }
-      break;
-    default:
-      vtkErrorMacro("Unknown DiffusionMode " << this->Settings.DiffusionMode << ".");
-      return 0;
-  }
-
-  if (this->Settings.AutomaticAbsorption)
-  {
-    if (!IsFiniteNonNegative(this->Settings.AbsorptionCoefficient))
-    {
-      vtkErrorMacro("AbsorptionCoefficient is " << this->Settings.AbsorptionCoefficient
-                                                << "; it must be finite and >= 0.");
-      return 0;
-    }
-    const double hmin = std::min({ problem.Spacing[0], problem.Spacing[1], problem.Spacing[2] });
-    ld::AutoContrast::Estimate est;
-    est.SeedValue = this->LastSeedValue;
-    est.EdgeValue = this->LastEdgeValue;
-    problem.AbsorptionKind = ld::Absorption::Field;
-    ld::AutoContrast::Absorption(scalars.data(), problem.Dims, est, this->Settings.AbsorptionCoefficient,
-      std::max(this->Settings.AbsorptionCoefficient, 10.0 * this->Settings.DiffusionCoefficient / (hmin * hmin)),
-      problem.KaField);
-  }
-  else
-  switch (this->Settings.AbsorptionMode)
-  {
-    case ABSORPTION_ALBEDO:
-      if (!(this->Settings.Albedo >= 0.0 && this->Settings.Albedo <= 1.0))
-      {
-        vtkErrorMacro("Albedo is " << this->Settings.Albedo << "; it must lie in [0, 1].");
-        return 0;
-      }
-      problem.AbsorptionKind = ld::Absorption::FromAlbedo;
-      problem.Albedo = this->Settings.Albedo;
-      break;
-    case ABSORPTION_CONSTANT:
-      if (!IsFiniteNonNegative(this->Settings.AbsorptionCoefficient))
-      {
-        vtkErrorMacro("AbsorptionCoefficient is " << this->Settings.AbsorptionCoefficient
-                                                  << "; it must be finite and >= 0.");
-        return 0;
-      }
-      problem.AbsorptionKind = ld::Absorption::Constant;
-      problem.KaConstant = this->Settings.AbsorptionCoefficient;
-      break;
-    case ABSORPTION_TRANSFER_FUNCTION:
-    {
-      const std::string msg = this->Settings.AbsorptionTF.Prepare("absorption");
-      if (!msg.empty())
-      {
-        vtkErrorMacro("Cannot map the scalars to Ka: " << msg << ".");
-        return 0;
-      }
-      problem.AbsorptionKind = ld::Absorption::Field;
-      ld::Medium::Map(scalars.data(), numPoints, this->Settings.AbsorptionTF, problem.KaField);
-      break;
-    }
-    case ABSORPTION_ARRAY:
-      problem.AbsorptionKind = ld::Absorption::Field;
-      if (!fieldFromArray(2, "absorption coefficient", problem.KaField))
-      {
-        return 0;
-      }
-      break;
-    default:
-      vtkErrorMacro("Unknown AbsorptionMode " << this->Settings.AbsorptionMode << ".");
-      return 0;
   }
   scalars.clear();
   scalars.shrink_to_fit();
-  if (this->Settings.UseInitialFluence && !fieldFromArray(3, "initial fluence", problem.InitialFluence))
+  if (settings.UseInitialFluence)
   {
-    return 0;
+    ld::PointField initial =
+      ReadPointField(arrayToProcess(ld::Settings::InputInitialFluence), numPoints);
+    const std::string invalid = ld::MediumBuilder::TakeField(
+      initial, ld::Settings::InputInitialFluence, "initial fluence", problem.InitialFluence);
+    if (!invalid.empty())
+    {
+      vtkErrorMacro(<< invalid);
+      return 0;
+    }
   }
 
   // --- Sources ----------------------------------------------------------------------------

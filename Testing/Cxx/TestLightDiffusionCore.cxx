@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The VTK-free core behind the filter, without a pipeline: source placement (ld::Sources), the
-// summaries of what the sources inject (ld::SourceSummary) and what the settings mean
-// (ld::Settings). Each check compares with an
+// summaries of what the sources inject (ld::SourceSummary), the medium from the settings
+// (ld::MediumBuilder) and what the settings mean (ld::Settings). Each check compares with an
 // independent reference: a brute-force count over the whole grid, a hand computation on a tiny
 // grid, the rule the documentation states.
+#include "ldMediumBuilder.h"
 #include "ldProblem.h"
 #include "ldSettings.h"
 #include "ldSources.h"
@@ -216,6 +217,140 @@ void TestSummary(int& failures)
     failures);
 }
 
+ld::Problem Grid(int nx, int ny, int nz, double h)
+{
+  ld::Problem p;
+  p.Dims[0] = nx;
+  p.Dims[1] = ny;
+  p.Dims[2] = nz;
+  p.Spacing[0] = p.Spacing[1] = p.Spacing[2] = h;
+  return p;
+}
+
+std::string Build(const ld::Settings& s, const std::vector<double>& scalars, ld::Problem& p,
+  ld::MediumBuilder::Choice& choice, const ld::SeedIndices& seeds = ld::SeedIndices())
+{
+  ld::PointField d, ka;
+  return ld::MediumBuilder::Build(s, scalars.data(), seeds, d, ka, p, choice);
+}
+
+void TestEdgeStopping(int& failures)
+{
+  // 3 x 2 x 1 points, spacing 2; D0 = 2, kappa = 5. Central differences inside, one-sided on
+  // the faces, the z axis (one point) skipped:
+  //   s = 0 10 30      gx = 5 7.5 10       gy = 20 20 20
+  //       40 50 70          5 7.5 10
+  // D = D0 / (1 + (gx^2 + gy^2) / kappa^2).
+  ld::Settings s;
+  s.DiffusionMode = ld::Settings::DiffusionGradient;
+  s.DiffusionCoefficient = 2.0;
+  s.GradientContrast = 5.0;
+  const std::vector<double> scalars = { 0, 10, 30, 40, 50, 70 };
+  ld::Problem p = Grid(3, 2, 1, 2.0);
+  ld::MediumBuilder::Choice choice;
+  const std::string error = Build(s, scalars, p, choice);
+  const double gx[3] = { 5.0, 7.5, 10.0 };
+  bool ok = error.empty() && p.DField.size() == 6;
+  for (int i = 0; ok && i < 6; ++i)
+  {
+    const double g2 = gx[i % 3] * gx[i % 3] + 20.0 * 20.0;
+    ok = Near(p.DField[i], 2.0 / (1.0 + g2 / 25.0), 1e-6);
+  }
+  Check(ok, "edge stopping: D from the hand-computed gradients of a 3 x 2 grid", failures);
+  Check(choice.GradientContrast == 5.0, "edge stopping: the kappa used is GradientContrast",
+    failures);
+
+  s.DiffusionMode = ld::Settings::DiffusionConstant;
+  ld::Problem c = Grid(3, 2, 1, 2.0);
+  Check(Build(s, scalars, c, choice).empty() && c.DField.empty() && c.DConstant == 2.0 &&
+      c.AbsorptionKind == ld::Absorption::Constant && c.KaConstant == 3e-4,
+    "constant D and the default constant Ka, without fields", failures);
+
+  s.DiffusionMode = ld::Settings::DiffusionTransferFunction;
+  s.DiffusionTF.AddPoint(60.0, 0.5);
+  s.DiffusionTF.AddPoint(20.0, 1.5); // out of order: sorted by the build
+  ld::Problem t = Grid(3, 2, 1, 2.0);
+  const float expectedTF[6] = { 1.5f, 1.5f, 1.25f, 1.0f, 0.75f, 0.5f };
+  Check(Build(s, scalars, t, choice).empty() && std::equal(t.DField.begin(), t.DField.end(),
+                                                  expectedTF),
+    "transfer function: piecewise linear, clamped outside its points", failures);
+  Check(s.DiffusionTF.GetPoints().front().first == 60.0,
+    "transfer function: the settings' own points are left as given", failures);
+}
+
+void TestMessages(int& failures)
+{
+  const std::vector<double> scalars(8, 1.0);
+  ld::MediumBuilder::Choice choice;
+  ld::Settings s;
+  s.DiffusionMode = ld::Settings::DiffusionConstant;
+  s.DiffusionCoefficient = -1.0;
+  s.AbsorptionMode = ld::Settings::AbsorptionAlbedo;
+  s.Albedo = 1.5;
+  ld::Problem p = Grid(2, 2, 2, 1.0);
+  const std::string first = Build(s, scalars, p, choice);
+  Check(first == "DiffusionCoefficient is -1; it must be finite and >= 0.",
+    "two mistakes: D0 is named first (got \"" + first + "\")", failures);
+  s.DiffusionCoefficient = 1.0;
+  const std::string second = Build(s, scalars, p, choice);
+  Check(second == "Albedo is 1.5; it must lie in [0, 1].",
+    "then the albedo (got \"" + second + "\")", failures);
+
+  s = ld::Settings();
+  s.DiffusionMode = ld::Settings::DiffusionArray;
+  ld::PointField d, ka;
+  const std::string missing = ld::MediumBuilder::Build(s, nullptr, {}, d, ka, p, choice);
+  Check(missing == "No point array selected for diffusion coefficient (input array 1).",
+    "array mode without an array (got \"" + missing + "\")", failures);
+  d.Selected = d.Usable = true;
+  d.Name = "D";
+  d.Values.assign(8, 1.0f);
+  d.Invalid = 2;
+  const std::string bad = ld::MediumBuilder::Build(s, nullptr, {}, d, ka, p, choice);
+  Check(bad == "The diffusion coefficient array \"D\" has 2 negative or non-finite values.",
+    "array mode with bad values (got \"" + bad + "\")", failures);
+  d.Invalid = 0;
+  Check(ld::MediumBuilder::Build(s, nullptr, {}, d, ka, p, choice).empty() &&
+      p.DField.size() == 8,
+    "array mode: the values move into the problem", failures);
+
+  s = ld::Settings();
+  s.DiffusionMode = 7;
+  const std::string unknown = Build(s, scalars, p, choice);
+  Check(unknown == "Unknown DiffusionMode 7.", "unknown mode (got \"" + unknown + "\")", failures);
+}
+
+void TestAutomaticMedium(int& failures)
+{
+  // Along x: the seeded structure (0) up to i = 19, a wall (100) to i = 24, then 300. The
+  // automatic absorption keeps AbsorptionCoefficient inside and puts 10 D0 / h^2 well past the
+  // wall's value; kappa becomes a third of a hundredth of the wall gradient (no noise at all).
+  const int n = 40;
+  const double h = 0.5;
+  std::vector<double> scalars(n);
+  for (int i = 0; i < n; ++i)
+  {
+    scalars[i] = i < 20 ? 0.0 : (i < 25 ? 100.0 : 300.0);
+  }
+  ld::Settings s;
+  s.AutomaticContrast = true;
+  s.AutomaticAbsorption = true;
+  ld::Problem p = Grid(n, 1, 1, h);
+  ld::MediumBuilder::Choice choice;
+  const std::string none = Build(s, scalars, p, choice);
+  Check(none.find("connect seed points") != std::string::npos,
+    "automatic medium without seeds is refused", failures);
+  const std::string error = Build(s, scalars, p, choice, { { 10.0, 0.0, 0.0 } });
+  const double wallGradient = 100.0 / (2.0 * h);
+  Check(error.empty() && Near(choice.GradientContrast, 0.01 * wallGradient / 3.0, 1e-12) &&
+      choice.Estimate.SeedValue == 0.0 && choice.Estimate.EdgeValue == 100.0,
+    "automatic contrast: kappa, the structure's and the wall's values", failures);
+  Check(p.AbsorptionKind == ld::Absorption::Field && p.KaField.size() == n &&
+      p.KaField[5] == static_cast<float>(3e-4) &&
+      p.KaField[35] == static_cast<float>(10.0 * 1.0 / (h * h)),
+    "automatic absorption: AbsorptionCoefficient inside, 10 D0 / h^2 outside", failures);
+}
+
 void TestSettings(int& failures)
 {
   ld::Settings s;
@@ -263,6 +398,9 @@ int TestLightDiffusionCore(int, char*[])
   TestSeedCounts(failures);
   TestOverlaps(failures);
   TestSummary(failures);
+  TestEdgeStopping(failures);
+  TestMessages(failures);
+  TestAutomaticMedium(failures);
   TestSettings(failures);
   std::printf("%d failure(s)\n", failures);
   return failures == 0 ? 0 : 1;
