@@ -43,8 +43,7 @@ std::string MediumBuilder::Build(const Settings& settings, const double* scalars
   choice.GradientContrast = settings.GradientContrast;
   if (settings.UsesAutomaticMedium())
   {
-    const std::string error =
-      ChooseAutomatically(settings, scalars, seeds, problem, choice);
+    const std::string error = ChooseAutomatically(settings, scalars, seeds, problem, choice);
     if (!error.empty())
     {
       return error;
@@ -63,8 +62,8 @@ std::string MediumBuilder::ChooseAutomatically(const Settings& settings, const d
            "connect seed points.";
   }
   AutoContrast::Estimate est;
-  if (!AutoContrast::Choose(scalars, problem.Dims, problem.Spacing, seeds,
-        settings.AutomaticRadius, settings.SourceRadius, est))
+  if (!AutoContrast::Choose(scalars, problem.Dims, problem.Spacing, seeds, settings.AutomaticRadius,
+        settings.SourceRadius, est))
   {
     return "The automatic contrast found no seed inside the image, or no gradient "
            "around the seeds (a constant image): set GradientContrast by hand.";
@@ -93,12 +92,11 @@ std::string MediumBuilder::BuildDiffusion(const Settings& settings, const double
     case Settings::DiffusionGradient:
       if (!(std::isfinite(settings.GradientContrast) && settings.GradientContrast > 0.0))
       {
-        os << "GradientContrast is " << settings.GradientContrast
-           << "; it must be finite and > 0.";
+        os << "GradientContrast is " << settings.GradientContrast << "; it must be finite and > 0.";
         break;
       }
-      Medium::EdgeStopping(scalars, problem.Dims, problem.Spacing,
-        settings.DiffusionCoefficient, choice.GradientContrast, problem.DField);
+      Medium::EdgeStopping(scalars, problem.Dims, problem.Spacing, settings.DiffusionCoefficient,
+        choice.GradientContrast, problem.DField);
       break;
     case Settings::DiffusionTransferFunction:
     {

@@ -75,15 +75,16 @@ void TestBalls(int& failures)
           ld::Sources::Place(seeds, grid, h, r, 3.0, dv, WholeBox(grid));
         const std::map<std::int64_t, int> truth = BruteForceBall(c, grid, h, r);
         std::ostringstream what;
-        what << "ball r=" << r << " at (" << c[0] << ", " << c[1] << ", " << c[2]
-             << "), spacing " << h[0] << "x" << h[1] << "x" << h[2] << ": ";
+        what << "ball r=" << r << " at (" << c[0] << ", " << c[1] << ", " << c[2] << "), spacing "
+             << h[0] << "x" << h[1] << "x" << h[2] << ": ";
         bool same = p.Voxels.size() == (truth.empty() ? 1 : truth.size());
         for (const ld::SourceVoxel& v : p.Voxels)
         {
           same = same && (truth.empty() || truth.count(v.Index) == 1);
         }
-        Check(same, what.str() + "the voxels of a brute-force count (" +
-            std::to_string(truth.size()) + ")", failures);
+        Check(same,
+          what.str() + "the voxels of a brute-force count (" + std::to_string(truth.size()) + ")",
+          failures);
         double total = 0.0;
         for (const ld::SourceVoxel& v : p.Voxels)
         {
@@ -106,11 +107,11 @@ void TestSeedCounts(int& failures)
   const ld::SeedIndices seeds = { { -0.5, 0.0, 0.0 }, { -0.51, 3.0, 0.0 }, { 9.5, 7.5, 0.4 },
     { 9.6, 1.0, 0.0 }, { nan, 1.0, 0.0 }, { 2.0, inf, 0.0 }, { 4.4, 2.6, 0.0 },
     { 2.0, 2.0, -0.7 } };
-  const ld::Sources::Placement p = ld::Sources::Place(seeds, grid, h, 0.0, 1.0, 1.0, WholeBox(grid));
+  const ld::Sources::Placement p =
+    ld::Sources::Place(seeds, grid, h, 0.0, 1.0, 1.0, WholeBox(grid));
   Check(p.Used == 3 && p.Outside == 3 && p.Invalid == 2,
     "seeds: 3 used, 3 outside (beyond half a voxel), 2 invalid (NaN, inf): got " +
-      std::to_string(p.Used) + ", " + std::to_string(p.Outside) + ", " +
-      std::to_string(p.Invalid),
+      std::to_string(p.Used) + ", " + std::to_string(p.Outside) + ", " + std::to_string(p.Invalid),
     failures);
   // Radius 0: the nearest voxel, (0, 0), (9, 7) and (4, 3).
   const std::vector<std::int64_t> nearest = { 0, 4 + 10 * 3, 9 + 10 * 7 };
@@ -204,8 +205,8 @@ void TestSummary(int& failures)
     "summary: the bounds of sources and initial fluence, in whole-grid indices", failures);
   Check(s.Maximum == 7.0, "summary: the largest rate or initial fluence", failures);
   // Owned: the source at x = 11 and the initial fluence at x = 10; not the source at x = 14.
-  Check(s.Sums[0] == 3.0 && s.Sums[1] == 7.0, "summary: energies of the owned points only",
-    failures);
+  Check(
+    s.Sums[0] == 3.0 && s.Sums[1] == 7.0, "summary: energies of the owned points only", failures);
   Check(s.InjectedRate(ld::Emission::Continuous) == 3.0 &&
       s.InjectedAtStart(ld::Emission::Continuous) == 7.0 &&
       s.InjectedRate(ld::Emission::Impulse) == 0.0 &&
@@ -257,8 +258,8 @@ void TestEdgeStopping(int& failures)
     ok = Near(p.DField[i], 2.0 / (1.0 + g2 / 25.0), 1e-6);
   }
   Check(ok, "edge stopping: D from the hand-computed gradients of a 3 x 2 grid", failures);
-  Check(choice.GradientContrast == 5.0, "edge stopping: the kappa used is GradientContrast",
-    failures);
+  Check(
+    choice.GradientContrast == 5.0, "edge stopping: the kappa used is GradientContrast", failures);
 
   s.DiffusionMode = ld::Settings::DiffusionConstant;
   ld::Problem c = Grid(3, 2, 1, 2.0);
@@ -271,8 +272,8 @@ void TestEdgeStopping(int& failures)
   s.DiffusionTF.AddPoint(20.0, 1.5); // out of order: sorted by the build
   ld::Problem t = Grid(3, 2, 1, 2.0);
   const float expectedTF[6] = { 1.5f, 1.5f, 1.25f, 1.0f, 0.75f, 0.5f };
-  Check(Build(s, scalars, t, choice).empty() && std::equal(t.DField.begin(), t.DField.end(),
-                                                  expectedTF),
+  Check(Build(s, scalars, t, choice).empty() &&
+      std::equal(t.DField.begin(), t.DField.end(), expectedTF),
     "transfer function: piecewise linear, clamped outside its points", failures);
   Check(s.DiffusionTF.GetPoints().front().first == 60.0,
     "transfer function: the settings' own points are left as given", failures);
@@ -310,8 +311,7 @@ void TestMessages(int& failures)
   Check(bad == "The diffusion coefficient array \"D\" has 2 negative or non-finite values.",
     "array mode with bad values (got \"" + bad + "\")", failures);
   d.Invalid = 0;
-  Check(ld::MediumBuilder::Build(s, nullptr, {}, d, ka, p, choice).empty() &&
-      p.DField.size() == 8,
+  Check(ld::MediumBuilder::Build(s, nullptr, {}, d, ka, p, choice).empty() && p.DField.size() == 8,
     "array mode: the values move into the problem", failures);
 
   s = ld::Settings();
@@ -359,8 +359,7 @@ void TestSettings(int& failures)
   const int small[3] = { 5, 5, 5 };
   Check(s.Iterations(small) == 100 && s.SteadyIterations(small) == 200 &&
       s.SteadyIterations(dims) == 820,
-    "automatic iterations: at least 100 steps, 200 or 20 x the largest dimension for CG",
-    failures);
+    "automatic iterations: at least 100 steps, 200 or 20 x the largest dimension for CG", failures);
   s.NumberOfIterations = 100;
   s.IterationsPerTimeStep = 30;
   const std::vector<double> steps = s.TimeSteps(dims);
