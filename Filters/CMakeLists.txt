@@ -36,6 +36,7 @@ vtk_module_add_module(LightDiffusion::Filters
     ldAutoContrast
     ldCoarsening
     ldConjugateGradient
+    ldHistory
     ldMedium
     ldMediumBuilder
     ldOpenCLContext
@@ -45,10 +46,14 @@ vtk_module_add_module(LightDiffusion::Filters
     ldReferenceSolver
     ldRegion
     ldSettings
-    ldSources
+    ldSolution
     ldSolver
+    ldSources
     ldTransferFunction
     vtkLightDiffusionHalo
+    vtkLightDiffusionInputs
+    vtkLightDiffusionPieces
+    vtkLightDiffusionSolvers
   PRIVATE_CLASSES
     ldOpenCLResources
     ldOpenCLSteady

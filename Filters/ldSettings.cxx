@@ -90,6 +90,22 @@ std::string Settings::CheckIterations() const
   return os.str();
 }
 
+std::string Settings::CheckDistributed() const
+{
+  if (this->ResolutionFactor > 1 || this->RegionThreshold > 0.0 || this->AutomaticContrast ||
+    this->AutomaticAbsorption)
+  {
+    return "On several ranks, ResolutionFactor must be 1 and RegionThreshold, AutomaticContrast "
+           "and AutomaticAbsorption off (coarse grids, regions and the automatic medium are "
+           "computed on one process): change them, or run serially.";
+  }
+  if (this->Precision == PrecisionHalf && this->Backend == BackendOpenCL)
+  {
+    return "Precision = Half is not supported on several ranks yet: use Single.";
+  }
+  return std::string();
+}
+
 int Settings::Iterations(const int dims[3]) const
 {
   return this->NumberOfIterations > 0 ? this->NumberOfIterations : AutomaticIterations(dims);

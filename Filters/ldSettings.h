@@ -132,6 +132,12 @@ public:
   std::string CheckRegion() const;
   /// The same for the iteration count and the convergence settings.
   std::string CheckIterations() const;
+  /**
+   * The same for a run split over several ranks: coarse grids, regions and the automatic medium
+   * are computed on one process, and half storage scales D and Ka by their maxima, which would
+   * be each rank's own.
+   */
+  std::string CheckDistributed() const;
 
   /// The iterations a run goes to on a grid of `dims` points: NumberOfIterations, or with 0
   /// max(100, (largest dimension / 2)^2), enough for light to cross half a homogeneous volume.

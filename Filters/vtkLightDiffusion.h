@@ -45,8 +45,13 @@
 #include "LightDiffusionFiltersModule.h"
 #include "vtkImageAlgorithm.h"
 
+class vtkDataArray;
 class vtkImageData;
 class vtkPointSet;
+namespace ld
+{
+struct SourceSummary;
+}
 
 #include "ldSettings.h" // the properties, held in one value
 
@@ -122,7 +127,10 @@ public:
   ///@{
   /// OpenCL device: empty picks the first GPU, else the first device; otherwise a
   /// case-insensitive substring of "platform / device". No match is an error that lists them.
-  virtual void SetDevice(const char* v) { this->Assign(this->Settings.Device, std::string(v ? v : "")); }
+  virtual void SetDevice(const char* v)
+  {
+    this->Assign(this->Settings.Device, std::string(v ? v : ""));
+  }
   virtual const char* GetDevice() { return this->Settings.Device.c_str(); }
   ///@}
 
@@ -153,7 +161,10 @@ public:
 
   ///@{
   /// D0: the constant D, and the D of homogeneous regions in gradient mode (spacing units).
-  virtual void SetDiffusionCoefficient(double v) { this->Assign(this->Settings.DiffusionCoefficient, v); }
+  virtual void SetDiffusionCoefficient(double v)
+  {
+    this->Assign(this->Settings.DiffusionCoefficient, v);
+  }
   virtual double GetDiffusionCoefficient() { return this->Settings.DiffusionCoefficient; }
   ///@}
 
@@ -187,7 +198,10 @@ public:
 
   ///@{
   /// Constant Ka (inverse spacing units); default 3e-4, a diffusion length sqrt(D0/Ka) of ~58.
-  virtual void SetAbsorptionCoefficient(double v) { this->Assign(this->Settings.AbsorptionCoefficient, v); }
+  virtual void SetAbsorptionCoefficient(double v)
+  {
+    this->Assign(this->Settings.AbsorptionCoefficient, v);
+  }
   virtual double GetAbsorptionCoefficient() { return this->Settings.AbsorptionCoefficient; }
   ///@}
 
@@ -242,7 +256,10 @@ public:
   /// Fluence and Irradiance back to the input grid trilinearly. Coarse D is the harmonic mean
   /// of each block (walls stay closed), Ka the mean. Trades accuracy for speed and memory; the
   /// measured trade is in Testing/SPEED-ACCURACY.md. Iterations count coarse steps.
-  virtual void SetResolutionFactor(int v) { this->Assign(this->Settings.ResolutionFactor, v < 1 ? 1 : (v > 8 ? 8 : v)); }
+  virtual void SetResolutionFactor(int v)
+  {
+    this->Assign(this->Settings.ResolutionFactor, v < 1 ? 1 : (v > 8 ? 8 : v));
+  }
   virtual int GetResolutionFactorMinValue() { return 1; }
   virtual int GetResolutionFactorMaxValue() { return 8; }
   virtual int GetResolutionFactor() { return this->Settings.ResolutionFactor; }
@@ -264,9 +281,15 @@ public:
   ///@{
   /// Stop early when ||phi' - phi|| / ||phi'|| of one step falls below this (0 disables),
   /// measured every ConvergenceCheckInterval iterations (which also paces progress events).
-  virtual void SetConvergenceTolerance(double v) { this->Assign(this->Settings.ConvergenceTolerance, v); }
+  virtual void SetConvergenceTolerance(double v)
+  {
+    this->Assign(this->Settings.ConvergenceTolerance, v);
+  }
   virtual double GetConvergenceTolerance() { return this->Settings.ConvergenceTolerance; }
-  virtual void SetConvergenceCheckInterval(int v) { this->Assign(this->Settings.ConvergenceCheckInterval, v); }
+  virtual void SetConvergenceCheckInterval(int v)
+  {
+    this->Assign(this->Settings.ConvergenceCheckInterval, v);
+  }
   virtual int GetConvergenceCheckInterval() { return this->Settings.ConvergenceCheckInterval; }
   ///@}
 
@@ -287,7 +310,10 @@ public:
   /// the field data), so that ParaView's animation controls play the propagation. A request
   /// for a later time continues from the cached state; an earlier time is recomputed from 0.
   /// The convergence test is off in this mode, so every frame is the requested iteration.
-  virtual void SetIterationsPerTimeStep(int v) { this->Assign(this->Settings.IterationsPerTimeStep, v); }
+  virtual void SetIterationsPerTimeStep(int v)
+  {
+    this->Assign(this->Settings.IterationsPerTimeStep, v);
+  }
   virtual int GetIterationsPerTimeStep() { return this->Settings.IterationsPerTimeStep; }
   ///@}
 
@@ -336,7 +362,10 @@ public:
   /// Replace the absorption mode with a field chosen from the data around the seeds (off by
   /// default): AbsorptionCoefficient for values like the seeded structure, 10 D0 / h^2 (absorbed
   /// within a fraction of a voxel) past the value of its walls, linear in between.
-  virtual void SetAutomaticAbsorption(bool v) { this->Assign(this->Settings.AutomaticAbsorption, v); }
+  virtual void SetAutomaticAbsorption(bool v)
+  {
+    this->Assign(this->Settings.AutomaticAbsorption, v);
+  }
   virtual bool GetAutomaticAbsorption() { return this->Settings.AutomaticAbsorption; }
   virtual void AutomaticAbsorptionOn() { this->SetAutomaticAbsorption(true); }
   virtual void AutomaticAbsorptionOff() { this->SetAutomaticAbsorption(false); }
@@ -355,7 +384,10 @@ public:
   /// "Fluence_<label>" per label, "Fluence" = their sum, and "DominantSeed" (int): the label
   /// whose normalised fluence is the highest at each point, 0 where none reaches
   /// RegionThreshold (or where no light arrives, when the threshold is off).
-  virtual void SetSeedLabelArray(const char* v) { this->Assign(this->Settings.SeedLabelArray, std::string(v ? v : "")); }
+  virtual void SetSeedLabelArray(const char* v)
+  {
+    this->Assign(this->Settings.SeedLabelArray, std::string(v ? v : ""));
+  }
   virtual const char* GetSeedLabelArray() { return this->Settings.SeedLabelArray.c_str(); }
   ///@}
 
@@ -404,7 +436,10 @@ public:
    * ranks exchange every k iterations: k times fewer messages, each about k times larger, for
    * some redundant work on the ghost layers.
    */
-  virtual void SetGhostLayers(int v) { this->Assign(this->Settings.GhostLayers, v < 1 ? 1 : (v > 64 ? 64 : v)); }
+  virtual void SetGhostLayers(int v)
+  {
+    this->Assign(this->Settings.GhostLayers, v < 1 ? 1 : (v > 64 ? 64 : v));
+  }
   virtual int GetGhostLayersMinValue() { return 1; }
   virtual int GetGhostLayersMaxValue() { return 64; }
   virtual int GetGhostLayers() { return this->Settings.GhostLayers; }
@@ -420,7 +455,10 @@ public:
   ///@{
   /// Every property above in one value (C++ only). SetSettings always marks the filter
   /// modified: comparing would need a list of the members, which is what the struct avoids.
-  const ld::Settings& GetSettings() const { return this->Settings; }
+  const ld::Settings& GetSettings() const
+  {
+    return this->Settings;
+  }
   void SetSettings(const ld::Settings& settings);
   ///@}
 #endif
@@ -438,8 +476,8 @@ protected:
   // Regions of interest, automatic medium and seed labels (vtkLightDiffusionRegions.cxx).
   bool CheckRegionSettings();
   int RequestDataPerLabel(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
-  bool ChooseAutomaticMedium(vtkImageData* input, vtkPointSet* seeds, const double* scalars);
-  bool AddRegionOutput(vtkImageData* input, vtkImageData* output, vtkInformationVector** inputVector);
+  bool AddRegionOutput(
+    vtkImageData* input, vtkImageData* output, vtkInformationVector** inputVector);
   double LastGradientContrast = 0.0;
   double LastSeedValue = 0.0;
   double LastEdgeValue = 0.0;
@@ -471,6 +509,22 @@ protected:
   std::string LastDevice;
 
 private:
+  // The stages of RequestData, in their order, on what one execution works on.
+  struct Execution;
+  bool FindInputs(Execution& run);
+  bool GatherPieces(Execution& run);
+  bool CheckGrid(Execution& run);
+  void PlanRun(Execution& run);
+  bool StartSolver(Execution& run);
+  bool BuildProblem(Execution& run);
+  bool ChooseTimeStep(Execution& run);
+  ld::SourceSummary MeasureSources(Execution& run);
+  bool RunSolver(Execution& run);
+  void GatherTotals(Execution& run);
+  bool WriteFields(Execution& run);
+  void WriteFieldData(Execution& run);
+  vtkDataArray* ArrayToProcess(Execution& run, int index);
+
   // What vtkSetMacro does, for a member of Settings: Modified() only on a change.
   template <typename T>
   void Assign(T& setting, const T& value)

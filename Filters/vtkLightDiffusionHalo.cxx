@@ -3,6 +3,7 @@
 
 #include "vtkCommunicator.h"
 #include "vtkMultiProcessController.h"
+#include "vtkObject.h"
 
 #include <algorithm>
 #include <chrono>
@@ -76,6 +77,20 @@ double vtkLightDiffusionHalo::MaxAll(double value)
 bool vtkLightDiffusionHalo::AllTrue(bool ok)
 {
   return this->MinAll(ok ? 1.0 : 0.0) > 0.0;
+}
+
+bool vtkLightDiffusionHalo::Agree(
+  vtkLightDiffusionHalo* halo, vtkObject* reporter, bool ok, const char* what)
+{
+  if (halo && !halo->AllTrue(ok))
+  {
+    if (ok)
+    {
+      vtkErrorWithObjectMacro(reporter, "Another rank could not " << what << " (see its error).");
+    }
+    return false;
+  }
+  return ok;
 }
 
 bool vtkLightDiffusionHalo::Exchange(ld::Solver& solver, const ld::Box& active, bool all)

@@ -19,6 +19,7 @@
 #include <vector>
 
 class vtkMultiProcessController;
+class vtkObject;
 
 class vtkLightDiffusionHalo : public ld::Distribution
 {
@@ -34,6 +35,14 @@ public:
   double MaxAll(double value);
   /// True on every rank when `ok` is true on every rank.
   bool AllTrue(bool ok);
+
+  /**
+   * Whether a step succeeded everywhere. Distributed (`halo` not null), a step that failed on
+   * one rank fails on all, so that none waits in a collective for it: the rank that failed gave
+   * its own error, the others report on `reporter` that another rank could not do `what`.
+   * Serial, `ok` itself.
+   */
+  static bool Agree(vtkLightDiffusionHalo* halo, vtkObject* reporter, bool ok, const char* what);
 
   /**
    * Fills `local` (this rank's local box, x fastest, `components` per point) from the values

@@ -109,54 +109,6 @@ bool vtkLightDiffusion::CheckRegionSettings()
   return true;
 }
 
-bool vtkLightDiffusion::ChooseAutomaticMedium(
-  vtkImageData* input, vtkPointSet* seeds, const double* scalars)
-{
-  if (!seeds || seeds->GetNumberOfPoints() == 0)
-  {
-    vtkErrorMacro("AutomaticContrast and AutomaticAbsorption read the data around the seeds: "
-                  "connect seed points.");
-    return false;
-  }
-  int extent[6], dims[3];
-  input->GetExtent(extent);
-  double spacing[3];
-  input->GetSpacing(spacing);
-  for (int a = 0; a < 3; ++a)
-  {
-    dims[a] = extent[2 * a + 1] - extent[2 * a] + 1;
-  }
-  std::vector<std::array<double, 3>> ijk;
-  for (vtkIdType s = 0; s < seeds->GetNumberOfPoints(); ++s)
-  {
-    double x[3], c[3];
-    seeds->GetPoint(s, x);
-    if (!(std::isfinite(x[0]) && std::isfinite(x[1]) && std::isfinite(x[2])))
-    {
-      continue;
-    }
-    input->TransformPhysicalPointToContinuousIndex(x, c);
-    ijk.push_back({ c[0] - extent[0], c[1] - extent[2], c[2] - extent[4] });
-  }
-  ld::AutoContrast::Estimate est;
-  if (!ld::AutoContrast::Choose(
-        scalars, dims, spacing, ijk, this->Settings.AutomaticRadius, this->Settings.SourceRadius, est))
-  {
-    vtkErrorMacro("The automatic contrast found no seed inside the image, or no gradient "
-                  "around the seeds (a constant image): set GradientContrast by hand.");
-    return false;
-  }
-  if (this->Settings.AutomaticContrast && this->Settings.DiffusionMode == DIFFUSION_GRADIENT)
-  {
-    this->LastGradientContrast = est.Kappa;
-  }
-  this->LastSeedValue = est.SeedValue;
-  this->LastEdgeValue = est.EdgeValue;
-  this->LastNoiseGradient = est.NoiseGradient;
-  this->LastEdgeGradient = est.EdgeGradient;
-  return true;
-}
-
 bool vtkLightDiffusion::AddRegionOutput(
   vtkImageData* input, vtkImageData* output, vtkInformationVector** inputVector)
 {

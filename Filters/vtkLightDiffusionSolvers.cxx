@@ -1,0 +1,236 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkLightDiffusionSolvers.h"
+
+#include "ldOpenCLSolver.h"
+#include "ldProblem.h"
+#include "ldReferenceSolver.h"
+#include "ldSettings.h"
+#include "vtkLightDiffusionHalo.h"
+
+#include "vtkAlgorithm.h"
+#include "vtkObject.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+namespace
+{
+// Progress of a solve, and whether the user asked to stop it.
+std::function<bool(int)> ProgressOf(vtkAlgorithm* filter, int total)
+{
+  return [filter, total](int done) {
+    filter->UpdateProgress(static_cast<double>(done) / total);
+    return filter->CheckAbort();
+  };
+}
+}
+
+vtkLightDiffusionSolvers::vtkLightDiffusionSolvers() = default;
+
+vtkLightDiffusionSolvers::~vtkLightDiffusionSolvers() = default;
+
+bool vtkLightDiffusionSolvers::Choose(
+  vtkObject* filter, const ld::Settings& s, vtkLightDiffusionHalo* halo)
+{
+  this->Current = nullptr;
+  if (s.Backend == ld::Settings::BackendOpenCL)
+  {
+    std::vector<ld::OpenCLDeviceInfo> devices;
+    std::string why;
+    if (!ld::OpenCLContext::ListDevices(devices, why))
+    {
+      vtkWarningWithObjectMacro(
+        filter, "OpenCL is not available (" << why << "); using the C++ reference backend.");
+    }
+    else
+    {
+      if (!this->OpenCL)
+      {
+        this->OpenCL.reset(new ld::OpenCLSolver);
+      }
+      const auto precision = s.Precision == ld::Settings::PrecisionDouble
+        ? ld::OpenCLSolver::Precision::Double
+        : s.Precision == ld::Settings::PrecisionHalf ? ld::OpenCLSolver::Precision::Half
+                                                     : ld::OpenCLSolver::Precision::Single;
+      const bool configured = this->OpenCL->Configure(s.Device, precision);
+      if (!configured)
+      {
+        vtkErrorWithObjectMacro(filter, "OpenCL: " << this->OpenCL->GetError());
+      }
+      if (!vtkLightDiffusionHalo::Agree(halo, filter, configured, "set up its OpenCL device"))
+      {
+        return false;
+      }
+      if (!(std::isfinite(s.DeviceMemoryLimit) && s.DeviceMemoryLimit >= 0.0))
+      {
+        vtkErrorWithObjectMacro(
+          filter, "DeviceMemoryLimit is " << s.DeviceMemoryLimit << "; it must be >= 0 (MiB).");
+        return false;
+      }
+      this->OpenCL->SetMemoryLimit(
+        static_cast<std::uint64_t>(s.DeviceMemoryLimit * 1024.0 * 1024.0));
+      this->Current = this->OpenCL.get();
+    }
+  }
+  else if (s.Backend != ld::Settings::BackendReference)
+  {
+    vtkErrorWithObjectMacro(filter, "Unknown Backend " << s.Backend << ".");
+    return false;
+  }
+  if (!this->Current)
+  {
+    if (!this->Reference)
+    {
+      this->Reference.reset(new ld::ReferenceSolver);
+    }
+    this->Current = this->Reference.get();
+  }
+  if (s.Precision == ld::Settings::PrecisionHalf && this->Current == this->Reference.get())
+  {
+    // The reference backend is the test oracle and stays double only; computing more
+    // accurately than asked for is a safe fallback, but the memory saving is not there.
+    vtkWarningWithObjectMacro(filter,
+      "Precision is Half (storage), which only the OpenCL backend has; the C++ reference "
+      "backend computes in double precision (8 bytes per field and voxel).");
+  }
+  return true;
+}
+
+ld::Solver* vtkLightDiffusionSolvers::UseReference(
+  vtkLightDiffusionHalo* halo, const ld::Box& sources, double maximum)
+{
+  if (!this->Reference)
+  {
+    this->Reference.reset(new ld::ReferenceSolver);
+  }
+  this->Current = this->Reference.get();
+  this->Current->SetDistribution(halo, sources, maximum);
+  return this->Current;
+}
+
+bool vtkLightDiffusionSolvers::SetUp(vtkObject* filter, ld::Problem& problem, double dt,
+  vtkLightDiffusionHalo* halo, const ld::Box& sources, double maximum)
+{
+  ld::OpenCLSolver* opencl = this->OpenCL.get();
+  this->Current->SetDistribution(halo, sources, maximum);
+  // Distributed, a copy in case another rank has to fall back to the C++ backend (below).
+  ld::Problem spare;
+  if (halo && this->Current == opencl)
+  {
+    spare = problem;
+  }
+  if (this->Current == opencl)
+  {
+    const std::uint64_t need = opencl->RequiredBytes(problem);
+    if (!opencl->SetProblem(problem, dt))
+    {
+      // Too large for the device (or its allocation failed): the C++ backend holds it in host
+      // memory instead, single-threaded and slower, but correct.
+      vtkWarningWithObjectMacro(filter,
+        "OpenCL cannot hold this problem (" << opencl->GetError() << "; " << need
+                                            << " bytes); using the C++ reference backend instead.");
+      this->UseReference(halo, sources, maximum);
+    }
+    else
+    {
+      problem = ld::Problem(); // the solver holds its own copy
+    }
+  }
+  bool ready = this->Current == opencl || this->Current->SetProblem(std::move(problem), dt);
+  if (!ready)
+  {
+    vtkErrorWithObjectMacro(
+      filter, << this->Current->GetBackendName() << ": " << this->Current->GetError());
+  }
+  if (halo)
+  {
+    // The backends differ in when they test convergence: all ranks must run the same one, so
+    // if one fell back to the C++ backend (no OpenCL there, or too little device memory), all
+    // do.
+    if (!vtkLightDiffusionHalo::Agree(halo, filter, ready, "set up its solver"))
+    {
+      return false;
+    }
+    const bool onOpenCL = this->Current == opencl;
+    if (!halo->AllTrue(onOpenCL) && onOpenCL)
+    {
+      vtkWarningWithObjectMacro(filter,
+        "Another rank runs the C++ reference backend: this one "
+        "does too, so that all ranks iterate alike.");
+      ready = this->UseReference(halo, sources, maximum)->SetProblem(std::move(spare), dt);
+      if (!ready)
+      {
+        vtkErrorWithObjectMacro(
+          filter, << this->Current->GetBackendName() << ": " << this->Current->GetError());
+      }
+    }
+  }
+  return vtkLightDiffusionHalo::Agree(halo, filter, ready, "set up its solver");
+}
+
+bool vtkLightDiffusionSolvers::RunSteadyState(vtkAlgorithm* filter, ld::Solver* solver,
+  const ld::Settings& s, const int dims[3], ld::RunResult& result)
+{
+  ld::SteadyOptions options;
+  options.MaxIterations = s.SteadyIterations(dims);
+  options.Tolerance = s.SteadyTolerance();
+  options.CheckInterval = s.ConvergenceCheckInterval;
+  options.Progress = ProgressOf(filter, options.MaxIterations);
+  ld::SteadyResult steady;
+  this->Active = nullptr; // a steady state is not continued in time
+  if (!solver->SolveSteady(options, steady))
+  {
+    vtkErrorWithObjectMacro(filter, << solver->GetBackendName() << ": " << solver->GetError());
+    return false;
+  }
+  if (!steady.Converged && !steady.Aborted)
+  {
+    vtkWarningWithObjectMacro(filter,
+      "The steady-state solve stopped after "
+        << steady.Iterations << " iterations at a relative residual of " << steady.RelativeResidual
+        << ", above the tolerance " << options.Tolerance << "; raise NumberOfIterations.");
+  }
+  result.Iterations = steady.Iterations;
+  result.RelativeChange = steady.RelativeResidual;
+  result.Converged = steady.Converged;
+  result.Aborted = steady.Aborted;
+  const int* solved = this->SolvedDims;
+  result.PointUpdates =
+    static_cast<std::int64_t>(steady.Iterations) * solved[0] * solved[1] * solved[2];
+  return true;
+}
+
+bool vtkLightDiffusionSolvers::RunTimeStepping(vtkAlgorithm* filter, ld::Solver* solver,
+  const ld::Settings& s, int target, bool timed, ld::RunResult& result, int& ran)
+{
+  ld::RunOptions options;
+  const int remaining = target - solver->GetIterationsDone();
+  options.Iterations = remaining;
+  // Every frame must be the iteration it names: no early stop with time steps.
+  options.Tolerance = timed ? 0.0 : s.ConvergenceTolerance;
+  options.CheckInterval = s.ConvergenceCheckInterval;
+  options.Progress = ProgressOf(filter, std::max(1, remaining));
+  bool energyOk = true;
+  if (s.ComputeHistory)
+  {
+    const double dt = solver->GetTimeStep(), voxel = solver->GetProblem().VoxelVolume();
+    ld::History& history = this->History;
+    options.Record = [&history, solver, dt, voxel, &energyOk](int done, double change, int chunk) {
+      ld::EnergySums e;
+      energyOk = energyOk && solver->GetEnergy(e);
+      history.Record(done, change, chunk, e, dt, voxel);
+    };
+  }
+  if (!solver->Advance(options, result) || !energyOk)
+  {
+    vtkErrorWithObjectMacro(filter, << solver->GetBackendName() << ": " << solver->GetError());
+    this->Active = nullptr;
+    return false;
+  }
+  ran = result.Iterations;
+  result.Iterations = solver->GetIterationsDone();
+  return true;
+}
