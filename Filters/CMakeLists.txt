@@ -37,6 +37,7 @@ vtk_module_add_module(LightDiffusion::Filters
     ldCoarsening
     ldConjugateGradient
     ldHistory
+    ldLabels
     ldMedium
     ldMediumBuilder
     ldOpenCLContext
@@ -52,6 +53,8 @@ vtk_module_add_module(LightDiffusion::Filters
     ldTransferFunction
     vtkLightDiffusionHalo
     vtkLightDiffusionInputs
+    vtkLightDiffusionLabels
+    vtkLightDiffusionOutput
     vtkLightDiffusionPieces
     vtkLightDiffusionSolvers
   PRIVATE_CLASSES
@@ -59,7 +62,6 @@ vtk_module_add_module(LightDiffusion::Filters
     ldOpenCLSteady
     ldOpenCLStepper
   SOURCES
-    vtkLightDiffusionRegions.cxx
     "${kernels_source}"
   PRIVATE_HEADERS
     ldOpenCLKernels.h

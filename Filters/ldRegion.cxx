@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ldRegion.h"
 
+#include "ldAutoContrast.h"
+#include "ldMedium.h"
+#include "ldSettings.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -53,7 +57,8 @@ Region::Overlap Region::Compare(const unsigned char* p, const unsigned char* t, 
     o.Truth += b;
     o.Common += a && b;
   }
-  o.Dice = o.Predicted + o.Truth > 0 ? 2.0 * o.Common / static_cast<double>(o.Predicted + o.Truth) : 1.0;
+  o.Dice =
+    o.Predicted + o.Truth > 0 ? 2.0 * o.Common / static_cast<double>(o.Predicted + o.Truth) : 1.0;
   o.Leak = o.Predicted > 0 ? static_cast<double>(o.Predicted - o.Common) / o.Predicted : 0.0;
   return o;
 }
@@ -89,12 +94,13 @@ Region::Diagnostics Region::Diagnose(const float* phi, const std::vector<float>&
             const double dp = d[p], dq = d[q];
             df = dp + dq > 0.0 ? 2.0 * dp * dq / (dp + dq) : 0.0;
           }
-          const bool edge = !edgePoints.empty() ? (edgePoints[p] || edgePoints[q])
-                                                : (!d.empty() && df <= edgeD);
+          const bool edge =
+            !edgePoints.empty() ? (edgePoints[p] || edgePoints[q]) : (!d.empty() && df <= edgeD);
           // Flow through the face per unit area: D_f |phi_q - phi_p| / h (the area factor is
           // common to the faces of one axis; weight by it so anisotropic grids add up).
           const double area = spacing[0] * spacing[1] * spacing[2] / spacing[a];
-          const double flow = df * std::abs(static_cast<double>(phi[q]) - phi[p]) / spacing[a] * area;
+          const double flow =
+            df * std::abs(static_cast<double>(phi[q]) - phi[p]) / spacing[a] * area;
           flowAll += flow;
           flowEdge += edge ? flow : 0.0;
           if (withRegion && region[p] != region[q])
@@ -130,6 +136,59 @@ Region::Diagnostics Region::Diagnose(const float* phi, const std::vector<float>&
   {
     out.Advice = "ok: the light stays inside edges and fills the structure";
   }
+  return out;
+}
+
+Region::Analysis Region::Analyze(const float* phi, const int dims[3], const double spacing[3],
+  const double* scalars, const SeedIndices& seeds, const Settings& s, double kappa)
+{
+  Analysis out;
+  const std::int64_t n = static_cast<std::int64_t>(dims[0]) * dims[1] * dims[2];
+  std::vector<float> normalized;
+  Normalize(
+    phi, n, s.RegionScale == 0 ? Scale::Linear : Scale::Logarithmic, s.RegionDecades, normalized);
+  Threshold(normalized, s.RegionThreshold, out.Mask);
+  for (unsigned char m : out.Mask)
+  {
+    out.Inside += m;
+  }
+  const bool gradient = s.DiffusionMode == Settings::DiffusionGradient;
+  if (!gradient && s.DiffusionMode != Settings::DiffusionConstant)
+  {
+    return out;
+  }
+  std::vector<float> d;
+  std::vector<unsigned char> edges, like;
+  if (scalars)
+  {
+    if (gradient)
+    {
+      Medium::EdgeStopping(scalars, dims, spacing, s.DiffusionCoefficient, kappa, d);
+    }
+    AutoContrast::Estimate est;
+    if (AutoContrast::Choose(scalars, dims, spacing, seeds, s.AutomaticRadius, s.SourceRadius, est))
+    {
+      // D = 1/(1 + (g/wall)^2) <= 1/2 exactly where g >= wall.
+      std::vector<float> unit;
+      Medium::EdgeStopping(scalars, dims, spacing, 1.0, est.WallGradient, unit);
+      edges.resize(unit.size());
+      for (std::size_t i = 0; i < unit.size(); ++i)
+      {
+        edges[i] = unit[i] <= 0.5f ? 1 : 0;
+      }
+      out.HasWallGradient = true;
+      out.WallGradient = est.WallGradient;
+      // Like the structure: within the inner window of the automatic absorption.
+      const double w = std::abs(est.EdgeValue - est.SeedValue);
+      like.resize(static_cast<std::size_t>(n));
+      for (std::int64_t i = 0; i < n; ++i)
+      {
+        like[i] = std::abs(scalars[i] - est.SeedValue) <= w ? 1 : 0;
+      }
+    }
+  }
+  out.HasDiagnostics = true;
+  out.Diagnosis = Diagnose(phi, d, s.DiffusionCoefficient, edges, like, dims, spacing, out.Mask);
   return out;
 }
 

@@ -15,13 +15,18 @@
  * outside point is no edge point and its value is like the structure's). Light that
  * overflows sends much of its flow through edges; light that stops short leaves a boundary
  * open onto the structure it should have filled. Advice: "overflow" above an edge-flow
- * fraction of 0.5, else "stops short" above an open-boundary fraction of 0.04, else "ok"
- * (thresholds read off the phantoms of Testing/Regions, REGIONS.md). VTK-free.
+ * fraction of 0.5, else "stops short" above an open-boundary fraction of 0.04, else "ok": the
+ * thresholds that separate the overflowing runs from the short ones on the phantoms with
+ * ground truth of Testing/Regions.
+ *
+ * Analyze() is the filter's region output: the mask from the settings, and the diagnostics with
+ * the D of the run and the edges the automatic contrast sees around the seeds. VTK-free.
  */
 #ifndef ldRegion_h
 #define ldRegion_h
 
 #include "LightDiffusionFiltersModule.h"
+#include "ldSources.h" // SeedIndices
 
 #include <cstdint>
 #include <string>
@@ -29,6 +34,8 @@
 
 namespace ld
 {
+
+class Settings;
 
 class LIGHTDIFFUSIONFILTERS_EXPORT Region
 {
@@ -40,21 +47,22 @@ public:
   };
 
   /// out[i] = normalised phi[i] in [0, 1] (all 0 when max(phi) <= 0).
-  static void Normalize(const float* phi, std::int64_t n, Scale scale, double decades,
-    std::vector<float>& out);
+  static void Normalize(
+    const float* phi, std::int64_t n, Scale scale, double decades, std::vector<float>& out);
 
   /// region[i] = normalized[i] >= threshold (and > 0).
-  static void Threshold(const std::vector<float>& normalized, double threshold,
-    std::vector<unsigned char>& region);
+  static void Threshold(
+    const std::vector<float>& normalized, double threshold, std::vector<unsigned char>& region);
 
   struct Overlap
   {
-    double Dice = 0.0;  ///< 2 |P and T| / (|P| + |T|) (1 when both are empty)
-    double Leak = 0.0;  ///< |P \ T| / |P| (0 when P is empty)
+    double Dice = 0.0; ///< 2 |P and T| / (|P| + |T|) (1 when both are empty)
+    double Leak = 0.0; ///< |P \ T| / |P| (0 when P is empty)
     std::int64_t Predicted = 0, Truth = 0, Common = 0;
   };
   /// Compares a predicted mask with a ground truth (non-zero = inside).
-  static Overlap Compare(const unsigned char* predicted, const unsigned char* truth, std::int64_t n);
+  static Overlap Compare(
+    const unsigned char* predicted, const unsigned char* truth, std::int64_t n);
 
   struct Diagnostics
   {
@@ -72,6 +80,30 @@ public:
   static Diagnostics Diagnose(const float* phi, const std::vector<float>& d, double d0,
     const std::vector<unsigned char>& edge, const std::vector<unsigned char>& like,
     const int dims[3], const double spacing[3], const std::vector<unsigned char>& region);
+
+  /// The region of one run and what it says about the contrast.
+  struct Analysis
+  {
+    /// 1 at the points of the region (RegionThreshold of the normalised fluence).
+    std::vector<unsigned char> Mask;
+    std::int64_t Inside = 0;
+    /// The wall gradient the automatic contrast measured around the seeds, when it could.
+    bool HasWallGradient = false;
+    double WallGradient = 0.0;
+    /// The diagnostics, for the diffusion modes whose D they can recompute (constant and
+    /// gradient).
+    bool HasDiagnostics = false;
+    Diagnostics Diagnosis;
+  };
+  /**
+   * The region of the fluence `phi` (over `dims` points) by the settings' threshold and scale,
+   * and its diagnostics: D by edge stopping with the `kappa` the run used; the edge points,
+   * whose gradient reaches the walls' (ld::AutoContrast on `scalars` around `seeds`, in
+   * continuous indices); the points like the structure, within the automatic absorption's inner
+   * window. scalars: null when there is no single-component scalar array (then no edges).
+   */
+  static Analysis Analyze(const float* phi, const int dims[3], const double spacing[3],
+    const double* scalars, const SeedIndices& seeds, const Settings& settings, double kappa);
 };
 
 } // namespace ld

@@ -17,9 +17,11 @@ bool Solution::ReadAll(Solver& solver, int components, float* out)
   return components == 1 ? solver.GetFluence(out) : solver.GetIrradiance(out);
 }
 
-bool Solution::Read(Solver& solver, int components, const Partition* part, int factor,
-  const int solved[3], const int dims[3], float* out)
+bool Solution::Read(Solver& solver, int components, const Layout& layout, float* out)
 {
+  const Partition* part = layout.Part;
+  const int factor = layout.Factor;
+  const int* solved = layout.Solved;
   const std::size_t solvedPoints = static_cast<std::size_t>(solved[0]) * solved[1] * solved[2];
   if (part)
   {
@@ -56,7 +58,7 @@ bool Solution::Read(Solver& solver, int components, const Partition* part, int f
   {
     return false;
   }
-  Coarsening::Interpolate(coarse.data(), solved, factor, components, dims, out);
+  Coarsening::Interpolate(coarse.data(), solved, factor, components, layout.Dims, out);
   return true;
 }
 

@@ -22,14 +22,21 @@ class Solver;
 class LIGHTDIFFUSIONFILTERS_EXPORT Solution
 {
 public:
-  /**
-   * Writes the fluence (components 1) or the irradiance (3) into `out`, x fastest.
-   * part: the partition of a distributed run (null when serial); `out` then covers this rank's
-   * piece, the solver's grid its local box. factor: the resolution factor of a serial run;
-   * `solved` is the solver's grid and `dims` the output's. False when the solver fails.
-   */
-  static bool Read(Solver& solver, int components, const Partition* part, int factor,
-    const int solved[3], const int dims[3], float* out);
+  /// How the solver's grid lies on the output's.
+  struct Layout
+  {
+    /// The partition of a distributed run (null when serial): the output is this rank's piece,
+    /// the solver's grid its local box.
+    const Partition* Part = nullptr;
+    /// The resolution factor of a serial run, the solver's grid and the output's.
+    int Factor = 1;
+    int Solved[3] = { 1, 1, 1 };
+    int Dims[3] = { 1, 1, 1 };
+  };
+
+  /// Writes the fluence (components 1) or the irradiance (3) into `out`, x fastest. False when
+  /// the solver fails.
+  static bool Read(Solver& solver, int components, const Layout& layout, float* out);
 
 private:
   static bool ReadAll(Solver& solver, int components, float* out);

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "vtkLightDiffusion.h"
 
-#include "ldCoarsening.h"
 #include "ldMediumBuilder.h"
 #include "ldProblem.h"
 #include "ldSolution.h"
@@ -9,12 +8,12 @@
 #include "ldSources.h"
 #include "vtkLightDiffusionHalo.h"
 #include "vtkLightDiffusionInputs.h"
+#include "vtkLightDiffusionLabels.h"
+#include "vtkLightDiffusionOutput.h"
 #include "vtkLightDiffusionPieces.h"
 #include "vtkLightDiffusionSolvers.h"
 
-#include "vtkCellData.h"
 #include "vtkDataArray.h"
-#include "vtkDoubleArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -24,16 +23,13 @@
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
-#include "vtkPolyData.h"
 #include "vtkStreamingDemandDrivenPipeline.h"
-#include "vtkStringArray.h"
 #include "vtkTable.h"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -72,6 +68,8 @@ struct vtkLightDiffusion::Internals
   vtkLightDiffusionSolvers Solvers;
   // Distributed runs: the partition and the exchange, rebuilt when the pieces change.
   std::unique_ptr<vtkLightDiffusionHalo> Halo;
+  // The runs per seed label, and their inner filter.
+  vtkLightDiffusionLabels Labels;
   double BytesExchanged = 0.0;  // by all ranks in the last execution
   double ExchangeSeconds = 0.0; // the slowest rank's time in exchanges
 };
@@ -125,23 +123,6 @@ struct vtkLightDiffusion::Execution
 
 namespace
 {
-template <typename T>
-void AddFieldValue(vtkFieldData* fd, const char* name, T value)
-{
-  vtkNew<vtkDoubleArray> a;
-  a->SetName(name);
-  a->InsertNextValue(static_cast<double>(value));
-  fd->AddArray(a);
-}
-
-void AddFieldString(vtkFieldData* fd, const char* name, const std::string& value)
-{
-  vtkNew<vtkStringArray> a;
-  a->SetName(name);
-  a->InsertNextValue(value);
-  fd->AddArray(a);
-}
-
 // Several ranks, each asked for its own piece: the distributed mode.
 bool IsDistributed(vtkMultiProcessController* controller, vtkInformation* outInfo)
 {
@@ -310,19 +291,15 @@ int vtkLightDiffusion::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
   // The region settings come first: the per-label runs use them too.
-  if (!this->CheckRegionSettings())
+  const std::string invalid = this->Settings.CheckRegion();
+  if (!invalid.empty())
   {
+    vtkErrorMacro(<< invalid);
     return 0;
   }
   if (!this->Settings.SeedLabelArray.empty())
   {
-    if (IsDistributed(this->Controller, outputVector->GetInformationObject(0)))
-    {
-      vtkErrorMacro("SeedLabelArray is not supported on several ranks yet (each label's inner "
-                    "run would see only this rank's piece): run serially.");
-      return 0;
-    }
-    return this->RequestDataPerLabel(inputVector, outputVector);
+    return this->RunPerLabel(inputVector, outputVector);
   }
   Execution run(inputVector, outputVector);
   if (!this->FindInputs(run) || !this->GatherPieces(run) || !this->CheckGrid(run))
@@ -343,8 +320,38 @@ int vtkLightDiffusion::RequestData(
     run.Output->Initialize();
     return 0;
   }
+  this->WriteRegion(run);
   this->WriteFieldData(run);
   this->UpdateProgress(1.0);
+  return 1;
+}
+
+int vtkLightDiffusion::RunPerLabel(
+  vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  if (IsDistributed(this->Controller, outputVector->GetInformationObject(0)))
+  {
+    vtkErrorMacro("SeedLabelArray is not supported on several ranks yet (each label's inner "
+                  "run would see only this rank's piece): run serially.");
+    return 0;
+  }
+  vtkLightDiffusionLabels& labels = this->Internal->Labels;
+  if (!labels.Execute(this, inputVector, outputVector))
+  {
+    return 0;
+  }
+  // What the runs did is what the last one did, and the time all of them took.
+  vtkLightDiffusion* inner = labels.GetInner();
+  this->LastIterations = inner->GetLastIterations();
+  this->LastTimeStep = inner->GetLastTimeStep();
+  this->LastStabilityLimit = inner->GetLastStabilityLimit();
+  this->LastRelativeChange = inner->GetLastRelativeChange();
+  this->LastStateBytes = inner->GetLastStateBytes();
+  this->LastPointUpdates = inner->GetLastPointUpdates();
+  this->LastBackend = inner->GetLastBackend();
+  this->LastDevice = inner->GetLastDevice();
+  this->LastGradientContrast = inner->GetLastGradientContrast();
+  this->LastWallTime = labels.GetWallTime();
   return 1;
 }
 
@@ -486,34 +493,17 @@ void vtkLightDiffusion::PlanRun(Execution& run)
     const double t = run.OutInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
     run.Target = static_cast<int>(std::min<double>(iterations, std::max(0.0, std::floor(t + 0.5))));
   }
-
-  // What the cached state was computed from: if nothing changed and the request is at or after
-  // it, the solver continues instead of starting again from tau = 0.
-  run.Key = { this->GetMTime(), run.SeedsTime };
+  // If nothing changed since the cached state and the request is at or after it, the solver
+  // continues instead of starting again from tau = 0.
+  vtkDataArray* arrays[ld::Settings::NumberOfInputArrays];
   for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
   {
-    vtkDataArray* a = this->Settings.UsesInputArray(index)
+    arrays[index] = this->Settings.UsesInputArray(index)
       ? this->GetInputArrayToProcess(index, run.InputVector)
       : nullptr;
-    run.Key.push_back(a ? a->GetMTime() : 0);
-    run.Key.push_back(a ? static_cast<vtkMTimeType>(reinterpret_cast<std::uintptr_t>(a)) : 0);
   }
-  if (vtkDataArray* active = run.Input->GetPointData()->GetScalars())
-  {
-    run.Key.push_back(active->GetMTime());
-  }
-  for (int a = 0; a < 6; ++a)
-  {
-    run.Key.push_back(static_cast<vtkMTimeType>(run.Extent[a]));
-  }
-  for (int a = 0; a < 3; ++a)
-  {
-    double h[2] = { run.Problem.Spacing[a], run.Input->GetOrigin()[a] };
-    vtkMTimeType bits[2];
-    std::memcpy(bits, h, sizeof bits);
-    run.Key.push_back(bits[0]);
-    run.Key.push_back(bits[1]);
-  }
+  run.Key = vtkLightDiffusionSolvers::KeyOf(
+    this->GetMTime(), run.SeedsTime, arrays, run.Input, run.Extent, run.Problem.Spacing);
   const vtkLightDiffusionSolvers& solvers = this->Internal->Solvers;
   run.Solver = solvers.Active;
   run.Resume = this->Settings.Solver == SOLVER_TIME_STEPPING && run.Solver &&
@@ -736,84 +726,58 @@ void vtkLightDiffusion::GatherTotals(Execution& run)
     std::chrono::duration<double>(std::chrono::steady_clock::now() - run.Start).count());
 }
 
-namespace
-{
-// The history rows as the table of output port 1.
-void WriteHistory(const ld::History& rows, vtkTable* table)
-{
-  for (int c = 0; c < ld::History::NumberOfColumns; ++c)
-  {
-    vtkNew<vtkDoubleArray> column;
-    column->SetName(ld::History::ColumnName(c));
-    column->SetNumberOfTuples(static_cast<vtkIdType>(rows.GetRows().size()));
-    for (std::size_t r = 0; r < rows.GetRows().size(); ++r)
-    {
-      column->SetValue(static_cast<vtkIdType>(r), rows.GetRows()[r][c]);
-    }
-    table->AddColumn(column);
-  }
-}
-
-}
-
 bool vtkLightDiffusion::WriteFields(Execution& run)
 {
-  vtkImageData* input = run.Input;
-  vtkImageData* output = run.Output;
-  output->CopyStructure(input);
-  output->GetPointData()->PassData(input->GetPointData());
-  output->GetCellData()->PassData(input->GetCellData());
-  output->GetFieldData()->PassData(input->GetFieldData());
-
-  // A solver field, interpolated back to the input grid when solved on a coarser one, or cut
-  // from the local box to this rank's piece when distributed.
-  const vtkIdType outPoints = input->GetNumberOfPoints();
-  const ld::Partition* part = run.Halo ? &run.Halo->GetPartition() : nullptr;
+  // Interpolated back to the input grid when solved on a coarser one, or cut from the local box
+  // to this rank's piece when distributed.
   const vtkLightDiffusionSolvers& solvers = this->Internal->Solvers;
-  auto read = [&](vtkFloatArray* field, int components) {
-    field->SetNumberOfComponents(components);
-    field->SetNumberOfTuples(outPoints);
-    if (ld::Solution::Read(*run.Solver, components, part, solvers.Factor, solvers.SolvedDims,
-          run.Dims, field->GetPointer(0)))
-    {
-      return true;
-    }
-    vtkErrorMacro(<< this->LastBackend << ": " << run.Solver->GetError());
-    return false;
-  };
-  vtkNew<vtkFloatArray> fluence;
-  fluence->SetName("Fluence");
-  if (!read(fluence, 1))
+  ld::Solution::Layout layout;
+  layout.Part = run.Halo ? &run.Halo->GetPartition() : nullptr;
+  layout.Factor = solvers.Factor;
+  std::copy(solvers.SolvedDims, solvers.SolvedDims + 3, layout.Solved);
+  std::copy(run.Dims, run.Dims + 3, layout.Dims);
+  return vtkLightDiffusionOutput::WriteSolution(
+    this, *run.Solver, layout, this->Settings.ComputeIrradiance, run.Input, run.Output);
+}
+
+void vtkLightDiffusion::WriteRegion(Execution& run)
+{
+  const ld::Settings& s = this->Settings;
+  vtkFieldData* fd = run.Output->GetFieldData();
+  if (s.DiffusionMode == DIFFUSION_GRADIENT)
   {
-    return false;
+    vtkLightDiffusionOutput::SetValue(
+      fd, "LightDiffusionGradientContrast", this->LastGradientContrast);
   }
-  vtkIdType nonFinite = 0;
-  for (vtkIdType i = 0; i < outPoints; ++i)
+  if (s.UsesAutomaticMedium())
   {
-    nonFinite += std::isfinite(fluence->GetValue(i)) ? 0 : 1;
+    vtkLightDiffusionOutput::SetValue(fd, "LightDiffusionSeedValue", this->LastSeedValue);
+    vtkLightDiffusionOutput::SetValue(fd, "LightDiffusionEdgeValue", this->LastEdgeValue);
+    vtkLightDiffusionOutput::SetValue(fd, "LightDiffusionNoiseGradient", this->LastNoiseGradient);
+    vtkLightDiffusionOutput::SetValue(fd, "LightDiffusionEdgeGradient", this->LastEdgeGradient);
   }
-  if (nonFinite)
+  if (!(s.RegionThreshold > 0.0))
   {
-    vtkErrorMacro(<< nonFinite << " fluence values do not fit in single precision (over "
-                  << std::numeric_limits<float>::max()
-                  << "); lower SourceStrength or the number of iterations.");
-    return false;
+    return;
   }
-  output->GetPointData()->AddArray(fluence);
-  output->GetPointData()->SetActiveScalars("Fluence");
-  if (this->Settings.ComputeIrradiance)
-  {
-    vtkNew<vtkFloatArray> irradiance;
-    irradiance->SetName("Irradiance");
-    if (!read(irradiance, 3))
-    {
-      return false;
-    }
-    output->GetPointData()->AddArray(irradiance);
-    output->GetPointData()->SetActiveVectors("Irradiance");
-  }
-  // Region of interest and its diagnostics (RegionThreshold > 0 only).
-  return this->AddRegionOutput(input, output, run.InputVector);
+  // The diagnostics recompute D from the scalars in the modes where it is a function of them.
+  std::vector<double> scalars;
+  const bool diagnosed =
+    s.DiffusionMode == DIFFUSION_GRADIENT || s.DiffusionMode == DIFFUSION_CONSTANT;
+  const bool haveScalars = diagnosed &&
+    vtkLightDiffusionInputs::ReadOptionalScalars(run.Input,
+      this->GetInputArrayToProcess(ld::Settings::InputScalars, run.InputVector), scalars);
+  int dims[3], extent[6];
+  run.Input->GetDimensions(dims);
+  run.Input->GetExtent(extent);
+  const int corner[3] = { extent[0], extent[2], extent[4] };
+  vtkFloatArray* fluence =
+    vtkFloatArray::SafeDownCast(run.Output->GetPointData()->GetArray("Fluence"));
+  const ld::Region::Analysis analysis = ld::Region::Analyze(fluence->GetPointer(0), dims,
+    run.Input->GetSpacing(), haveScalars ? scalars.data() : nullptr,
+    vtkLightDiffusionInputs::ContinuousIndices(run.Input, run.Seeds, corner), s,
+    this->LastGradientContrast);
+  vtkLightDiffusionOutput::WriteRegion(analysis, run.Output);
 }
 
 void vtkLightDiffusion::WriteFieldData(Execution& run)
@@ -832,7 +796,7 @@ void vtkLightDiffusion::WriteFieldData(Execution& run)
     history->Initialize();
     if (this->Settings.ComputeHistory && holder)
     {
-      WriteHistory(this->Internal->Solvers.History, history);
+      vtkLightDiffusionOutput::WriteHistory(this->Internal->Solvers.History, history);
     }
   }
   this->LastWallTime = run.Halo
@@ -841,29 +805,32 @@ void vtkLightDiffusion::WriteFieldData(Execution& run)
   vtkFieldData* fd = run.Output->GetFieldData();
   if (run.Halo)
   {
-    AddFieldValue(fd, "LightDiffusionRanks", this->LastNumberOfRanks);
-    AddFieldValue(fd, "LightDiffusionGhostLayers", this->Settings.GhostLayers);
-    AddFieldValue(fd, "LightDiffusionBytesExchanged", this->Internal->BytesExchanged);
-    AddFieldValue(fd, "LightDiffusionExchangeTime", this->Internal->ExchangeSeconds);
+    vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionRanks", this->LastNumberOfRanks);
+    vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionGhostLayers", this->Settings.GhostLayers);
+    vtkLightDiffusionOutput::AddValue(
+      fd, "LightDiffusionBytesExchanged", this->Internal->BytesExchanged);
+    vtkLightDiffusionOutput::AddValue(
+      fd, "LightDiffusionExchangeTime", this->Internal->ExchangeSeconds);
   }
   const bool steady = this->Settings.Solver == SOLVER_STEADY_STATE;
-  AddFieldValue(fd, "LightDiffusionIterations", result.Iterations);
-  AddFieldValue(fd, "LightDiffusionTimeStep", run.Dt);
-  AddFieldValue(fd, "LightDiffusionTau",
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionIterations", result.Iterations);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionTimeStep", run.Dt);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionTau",
     this->Settings.Solver == SOLVER_TIME_STEPPING ? result.Iterations * run.Dt
                                                   : std::numeric_limits<double>::infinity());
-  AddFieldValue(fd, "LightDiffusionStabilityLimit", run.Limit);
-  AddFieldValue(fd, "LightDiffusionRelativeChange", result.RelativeChange);
-  AddFieldValue(fd, "LightDiffusionConverged", result.Converged ? 1 : 0);
-  AddFieldValue(fd, "LightDiffusionAborted", result.Aborted ? 1 : 0);
-  AddFieldValue(fd, "LightDiffusionPointUpdates", result.PointUpdates);
-  AddFieldValue(fd, "LightDiffusionStateBytes", this->LastStateBytes);
-  AddFieldValue(fd, "LightDiffusionSeedsUsed", run.SeedsUsed);
-  AddFieldValue(fd, "LightDiffusionResolutionFactor", this->Internal->Solvers.Factor);
-  AddFieldValue(fd, "LightDiffusionWallTime", this->LastWallTime);
-  AddFieldString(fd, "LightDiffusionBackend", this->LastBackend);
-  AddFieldString(fd, "LightDiffusionDevice", this->LastDevice);
-  AddFieldString(fd, "LightDiffusionSolver",
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionStabilityLimit", run.Limit);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionRelativeChange", result.RelativeChange);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionConverged", result.Converged ? 1 : 0);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionAborted", result.Aborted ? 1 : 0);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionPointUpdates", result.PointUpdates);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionStateBytes", this->LastStateBytes);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionSeedsUsed", run.SeedsUsed);
+  vtkLightDiffusionOutput::AddValue(
+    fd, "LightDiffusionResolutionFactor", this->Internal->Solvers.Factor);
+  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionWallTime", this->LastWallTime);
+  vtkLightDiffusionOutput::AddString(fd, "LightDiffusionBackend", this->LastBackend);
+  vtkLightDiffusionOutput::AddString(fd, "LightDiffusionDevice", this->LastDevice);
+  vtkLightDiffusionOutput::AddString(fd, "LightDiffusionSolver",
     steady ? "steady state (conjugate gradients)" : "time stepping (FTCS)");
 }
 

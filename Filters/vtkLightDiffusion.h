@@ -473,31 +473,15 @@ protected:
   int RequestUpdateExtent(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
   int RequestData(vtkInformation*, vtkInformationVector**, vtkInformationVector*) override;
 
-  // Regions of interest, automatic medium and seed labels (vtkLightDiffusionRegions.cxx).
-  bool CheckRegionSettings();
-  int RequestDataPerLabel(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
-  bool AddRegionOutput(
-    vtkImageData* input, vtkImageData* output, vtkInformationVector** inputVector);
-  double LastGradientContrast = 0.0;
-  double LastSeedValue = 0.0;
-  double LastEdgeValue = 0.0;
-  double LastNoiseGradient = 0.0;
-  double LastEdgeGradient = 0.0;
-  // The inner filter of the per-label runs, kept so its OpenCL context and kernels are reused.
-  struct InnerDeleter
-  {
-    void operator()(vtkLightDiffusion* inner) const;
-  };
-  std::unique_ptr<vtkLightDiffusion, InnerDeleter> LabelRunner;
-
   // Every property above, in one value (see the class comment).
   ld::Settings Settings;
+  vtkMultiProcessController* Controller = nullptr;
+
+  // What the executions did (see the getters and the field data).
   int NumberOfSolverStarts = 0;
   vtkIdType TotalIterationsRun = 0;
-  vtkMultiProcessController* Controller = nullptr;
   int LastNumberOfRanks = 1;
   double LastBytesSentPerIteration = 0.0;
-
   int LastIterations = 0;
   double LastTimeStep = 0.0;
   double LastStabilityLimit = 0.0;
@@ -507,10 +491,17 @@ protected:
   vtkIdType LastPointUpdates = 0;
   std::string LastBackend;
   std::string LastDevice;
+  // What the automatic choice of the medium found (ld::AutoContrast).
+  double LastGradientContrast = 0.0;
+  double LastSeedValue = 0.0;
+  double LastEdgeValue = 0.0;
+  double LastNoiseGradient = 0.0;
+  double LastEdgeGradient = 0.0;
 
 private:
   // The stages of RequestData, in their order, on what one execution works on.
   struct Execution;
+  int RunPerLabel(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
   bool FindInputs(Execution& run);
   bool GatherPieces(Execution& run);
   bool CheckGrid(Execution& run);
@@ -522,6 +513,7 @@ private:
   bool RunSolver(Execution& run);
   void GatherTotals(Execution& run);
   bool WriteFields(Execution& run);
+  void WriteRegion(Execution& run);
   void WriteFieldData(Execution& run);
   vtkDataArray* ArrayToProcess(Execution& run, int index);
 

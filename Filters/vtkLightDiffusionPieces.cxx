@@ -18,6 +18,16 @@
 #include <algorithm>
 #include <vector>
 
+vtkImageData* vtkLightDiffusionPieces::GetImage() const
+{
+  return this->Image;
+}
+
+vtkPointSet* vtkLightDiffusionPieces::GetSeeds() const
+{
+  return this->Seeds;
+}
+
 bool vtkLightDiffusionPieces::Split(vtkObject* filter, vtkMultiProcessController* controller,
   vtkLightDiffusionHalo* halo, vtkImageData* input, const int whole[6], int ghostLayers,
   bool& replicated)

@@ -47,11 +47,11 @@ public:
     vtkImageData* input, const int whole[6], vtkDataArray* const arrays[4], const bool used[4],
     vtkPointSet* seeds);
 
-  vtkImageData* GetImage() const { return this->Image; }
+  vtkImageData* GetImage() const;
   /// The exchanged input array `index` over the local box (null when unused).
   vtkDataArray* GetArray(int index) const { return this->Arrays[index]; }
   /// Every rank's seeds, the same on all ranks.
-  vtkPolyData* GetSeeds() const { return this->Seeds; }
+  vtkPointSet* GetSeeds() const;
   /// This rank owns no point (its image is the one-point stand-in).
   bool IsIdle() const { return this->Idle; }
 

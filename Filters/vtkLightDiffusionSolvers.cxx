@@ -8,11 +8,15 @@
 #include "vtkLightDiffusionHalo.h"
 
 #include "vtkAlgorithm.h"
+#include "vtkDataArray.h"
+#include "vtkImageData.h"
 #include "vtkObject.h"
+#include "vtkPointData.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <string>
 
@@ -29,6 +33,36 @@ std::function<bool(int)> ProgressOf(vtkAlgorithm* filter, int total)
 }
 
 vtkLightDiffusionSolvers::vtkLightDiffusionSolvers() = default;
+
+std::vector<vtkMTimeType> vtkLightDiffusionSolvers::KeyOf(vtkMTimeType filter, vtkMTimeType seeds,
+  vtkDataArray* const arrays[4], vtkImageData* input, const int extent[6], const double spacing[3])
+{
+  std::vector<vtkMTimeType> key = { filter, seeds };
+  for (int index = 0; index < 4; ++index)
+  {
+    vtkDataArray* a = arrays[index];
+    key.push_back(a ? a->GetMTime() : 0);
+    key.push_back(a ? static_cast<vtkMTimeType>(reinterpret_cast<std::uintptr_t>(a)) : 0);
+  }
+  if (vtkDataArray* active = input->GetPointData()->GetScalars())
+  {
+    key.push_back(active->GetMTime());
+  }
+  for (int a = 0; a < 6; ++a)
+  {
+    key.push_back(static_cast<vtkMTimeType>(extent[a]));
+  }
+  // The bits of the spacing and the origin: any change restarts.
+  for (int a = 0; a < 3; ++a)
+  {
+    double h[2] = { spacing[a], input->GetOrigin()[a] };
+    vtkMTimeType bits[2];
+    std::memcpy(bits, h, sizeof bits);
+    key.push_back(bits[0]);
+    key.push_back(bits[1]);
+  }
+  return key;
+}
 
 vtkLightDiffusionSolvers::~vtkLightDiffusionSolvers() = default;
 

@@ -38,6 +38,8 @@ class Settings;
 class Solver;
 }
 class vtkAlgorithm;
+class vtkDataArray;
+class vtkImageData;
 class vtkLightDiffusionHalo;
 class vtkObject;
 
@@ -83,6 +85,17 @@ public:
    */
   bool RunTimeStepping(vtkAlgorithm* filter, ld::Solver* solver, const ld::Settings& settings,
     int target, bool timed, ld::RunResult& result, int& ran);
+
+  /**
+   * What a state is computed from, to compare with the key of the cached one: the filter's
+   * MTime, the seeds' (before a distributed run gathers them), the used input arrays' (by
+   * index; null where unused) and their identity, the active scalars' MTime, the extent, the
+   * spacing and the origin. Not the input's MTime: ParaView re-executes upstream filters on
+   * every time change.
+   */
+  static std::vector<vtkMTimeType> KeyOf(vtkMTimeType filter, vtkMTimeType seeds,
+    vtkDataArray* const arrays[4], vtkImageData* input, const int extent[6],
+    const double spacing[3]);
 
   /// The solver that holds a state a later request may continue from (null: none), and the
   /// key of what that state was computed from.

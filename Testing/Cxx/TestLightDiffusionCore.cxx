@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The VTK-free core behind the filter, without a pipeline: source placement (ld::Sources), the
 // summaries of what the sources inject (ld::SourceSummary), the medium from the settings
-// (ld::MediumBuilder) and what the settings mean (ld::Settings). Each check compares with an
+// (ld::MediumBuilder), what the settings mean (ld::Settings), the region output (ld::Region)
+// and the assembly of per-label runs (ld::Labels). Each check compares with an
 // independent reference: a brute-force count over the whole grid, a hand computation on a tiny
 // grid, the rule the documentation states.
+#include "ldLabels.h"
 #include "ldMediumBuilder.h"
 #include "ldProblem.h"
+#include "ldRegion.h"
 #include "ldSettings.h"
 #include "ldSources.h"
 #include "ldTestUtilities.h"
@@ -390,6 +393,72 @@ void TestSettings(int& failures)
 }
 }
 
+void TestLabels(int& failures)
+{
+  ld::Labels::Groups groups;
+  Check(ld::Labels::Group({ 2, 1, 2, 3 }, groups).empty() && groups.size() == 3 &&
+      groups[1] == std::vector<std::int64_t>({ 1 }) &&
+      groups[2] == std::vector<std::int64_t>({ 0, 2 }) &&
+      groups[3] == std::vector<std::int64_t>({ 3 }),
+    "labels: seeds grouped by label, in seed order", failures);
+  const std::string zero = ld::Labels::Group({ 4, 0 }, groups);
+  Check(
+    zero.find("Seed 1 has label 0;") == 0, "labels: 0 is refused (got \"" + zero + "\")", failures);
+  Check(!ld::Labels::Group({ 1LL << 40 }, groups).empty(), "labels: beyond an int is refused",
+    failures);
+  Check(ld::Labels::Group({}, groups) == "No seed points: the seed label array is empty.",
+    "labels: none", failures);
+
+  // Two labels on four points, linear scale: each fluence normalised by its own maximum.
+  //   label 1: 4 2 0 1   -> 1    0.5 0 0.25
+  //   label 7: 1 3 0 0   -> 1/3  1   0 0
+  ld::Settings s;
+  s.RegionScale = 0;
+  s.RegionThreshold = 0.3;
+  ld::Labels labels(4, true, s);
+  const float phi1[4] = { 4, 2, 0, 1 }, phi7[4] = { 1, 3, 0, 0 };
+  const float e1[12] = { 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 1 };
+  labels.Add(1, phi1, e1);
+  labels.Add(7, phi7, nullptr);
+  float sum[4], e[12];
+  labels.GetFluence(sum);
+  labels.GetIrradiance(e);
+  Check(sum[0] == 5 && sum[1] == 5 && sum[2] == 0 && sum[3] == 1 && std::equal(e, e + 12, e1),
+    "labels: fluences and irradiances summed", failures);
+  Check(labels.GetDominant() == std::vector<int>({ 1, 7, 0, 0 }),
+    "labels: the dominant label reaches the threshold (0.25 at the last point does not)", failures);
+  unsigned char region[4];
+  Check(labels.GetRegion(region) == 2 && region[0] == 1 && region[1] == 1 && region[2] == 0 &&
+      region[3] == 0,
+    "labels: the region is where a label dominates", failures);
+}
+
+void TestRegion(int& failures)
+{
+  // Linear scale, threshold 0.5: the points with at least half the peak.
+  const int dims[3] = { 5, 1, 1 };
+  const double h[3] = { 1.0, 1.0, 1.0 };
+  const float phi[5] = { 1, 4, 8, 4, 1 };
+  ld::Settings s;
+  s.RegionScale = 0;
+  s.RegionThreshold = 0.5;
+  s.DiffusionMode = ld::Settings::DiffusionConstant;
+  const ld::Region::Analysis a = ld::Region::Analyze(phi, dims, h, nullptr, {}, s, 1.0);
+  Check(a.Mask == std::vector<unsigned char>({ 0, 1, 1, 1, 0 }) && a.Inside == 3,
+    "region: the points at or over half the peak", failures);
+  Check(
+    a.HasDiagnostics && !a.HasWallGradient && a.Diagnosis.Advice.find("no edges (constant D)") == 0,
+    "region: a constant D without scalars has no edges to diagnose", failures);
+  // Logarithmic, 4 decades, threshold 0.75: within one decade of the peak.
+  s.RegionScale = 1;
+  s.RegionThreshold = 0.75;
+  s.DiffusionMode = ld::Settings::DiffusionTransferFunction;
+  const float decades[5] = { 1e-3f, 0.05f, 1.0f, 0.2f, 0.09f };
+  const ld::Region::Analysis b = ld::Region::Analyze(decades, dims, h, nullptr, {}, s, 1.0);
+  Check(b.Mask == std::vector<unsigned char>({ 0, 0, 1, 1, 0 }) && !b.HasDiagnostics,
+    "region: logarithmic scale; no diagnostics for a transfer-function D", failures);
+}
+
 int TestLightDiffusionCore(int, char*[])
 {
   int failures = 0;
@@ -401,6 +470,8 @@ int TestLightDiffusionCore(int, char*[])
   TestMessages(failures);
   TestAutomaticMedium(failures);
   TestSettings(failures);
+  TestLabels(failures);
+  TestRegion(failures);
   std::printf("%d failure(s)\n", failures);
   return failures == 0 ? 0 : 1;
 }

@@ -1,0 +1,329 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "vtkLightDiffusionLabels.h"
+
+#include "ldSettings.h"
+#include "vtkLightDiffusion.h"
+
+#include "vtkCellData.h"
+#include "vtkDataArray.h"
+#include "vtkDoubleArray.h"
+#include "vtkExecutive.h"
+#include "vtkFieldData.h"
+#include "vtkFloatArray.h"
+#include "vtkImageData.h"
+#include "vtkInformation.h"
+#include "vtkInformationVector.h"
+#include "vtkIntArray.h"
+#include "vtkNew.h"
+#include "vtkPointData.h"
+#include "vtkPointSet.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkStreamingDemandDrivenPipeline.h"
+#include "vtkTable.h"
+#include "vtkUnsignedCharArray.h"
+
+#include <chrono>
+#include <sstream>
+#include <string>
+
+namespace
+{
+bool IsIntegerType(int type)
+{
+  switch (type)
+  {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR:
+    case VTK_UNSIGNED_CHAR:
+    case VTK_SHORT:
+    case VTK_UNSIGNED_SHORT:
+    case VTK_INT:
+    case VTK_UNSIGNED_INT:
+    case VTK_LONG:
+    case VTK_UNSIGNED_LONG:
+    case VTK_LONG_LONG:
+    case VTK_UNSIGNED_LONG_LONG:
+    case VTK_ID_TYPE:
+      return true;
+    default:
+      return false;
+  }
+}
+
+void SetFieldValue(vtkFieldData* fd, const char* name, double value)
+{
+  fd->RemoveArray(name);
+  vtkNew<vtkDoubleArray> a;
+  a->SetName(name);
+  a->InsertNextValue(value);
+  fd->AddArray(a);
+}
+
+// Drops the inner filter's references to a request's data on every return.
+struct ReleaseInputs
+{
+  vtkLightDiffusion* Inner;
+  ~ReleaseInputs()
+  {
+    this->Inner->SetInputData(0, nullptr);
+    this->Inner->SetInputData(1, nullptr);
+  }
+};
+}
+
+// What the runs of one execution gather for the output.
+struct vtkLightDiffusionLabels::Runs
+{
+  Runs(vtkIdType points, const ld::Settings& settings)
+    : Points(points)
+    , Assembly(points, settings.ComputeIrradiance, settings)
+  {
+    this->LabelList->SetName("LightDiffusionLabels");
+    this->LabelTimes->SetName("LightDiffusionLabelWallTimes");
+    this->LabelKappas->SetName("LightDiffusionLabelGradientContrasts");
+  }
+
+  vtkIdType Points;
+  ld::Labels Assembly;
+  bool Timed = false;
+  double Time = 0.0;
+  std::vector<vtkSmartPointer<vtkFloatArray>> PerLabel;
+  vtkNew<vtkIntArray> LabelList;
+  vtkNew<vtkDoubleArray> LabelTimes;
+  vtkNew<vtkDoubleArray> LabelKappas;
+  // The field data of the last inner run, copied to the output under names not yet there.
+  vtkSmartPointer<vtkFieldData> InnerFields;
+};
+
+vtkLightDiffusionLabels::vtkLightDiffusionLabels() = default;
+
+vtkLightDiffusionLabels::~vtkLightDiffusionLabels() = default;
+
+vtkLightDiffusion* vtkLightDiffusionLabels::GetInner() const
+{
+  return this->Inner;
+}
+
+bool vtkLightDiffusionLabels::Execute(
+  vtkLightDiffusion* outer, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  const auto start = std::chrono::steady_clock::now();
+  vtkImageData* input = vtkImageData::GetData(inputVector[0]);
+  vtkPointSet* seeds = vtkPointSet::GetData(inputVector[1]);
+  vtkImageData* output = vtkImageData::GetData(outputVector);
+  if (!input || !output)
+  {
+    vtkErrorWithObjectMacro(outer, "The input on port 0 must be a vtkImageData.");
+    return false;
+  }
+  vtkDataArray* labels = this->FindLabels(outer, seeds);
+  if (!labels)
+  {
+    return false;
+  }
+  std::vector<long long> values(static_cast<std::size_t>(seeds->GetNumberOfPoints()));
+  for (vtkIdType s = 0; s < seeds->GetNumberOfPoints(); ++s)
+  {
+    values[s] = static_cast<long long>(labels->GetComponent(s, 0));
+  }
+  ld::Labels::Groups groups;
+  const std::string invalid = ld::Labels::Group(values, groups);
+  if (!invalid.empty())
+  {
+    vtkErrorWithObjectMacro(outer, << invalid);
+    return false;
+  }
+
+  this->PrepareInner(outer, input);
+  ReleaseInputs release{ this->Inner };
+  Runs runs(input->GetNumberOfPoints(), outer->GetSettings());
+  vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  runs.Timed = outer->GetSettings().IsTimed() &&
+    outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
+  runs.Time = runs.Timed ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()) : 0.0;
+  int done = 0;
+  for (const auto& group : groups)
+  {
+    if (!this->RunLabel(outer, group.first, group.second, seeds, runs))
+    {
+      return false;
+    }
+    outer->UpdateProgress(static_cast<double>(++done) / groups.size());
+  }
+  this->WriteOutput(outer, input, output, runs);
+  this->WallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  SetFieldValue(output->GetFieldData(), "LightDiffusionWallTime", this->WallTime);
+  if (runs.Timed)
+  {
+    output->GetInformation()->Set(vtkDataObject::DATA_TIME_STEP(), runs.Time);
+  }
+  if (vtkTable* history = vtkTable::GetData(outputVector, 1))
+  {
+    history->Initialize();
+  }
+  return true;
+}
+
+vtkDataArray* vtkLightDiffusionLabels::FindLabels(vtkLightDiffusion* outer, vtkPointSet* seeds)
+{
+  const char* name = outer->GetSettings().SeedLabelArray.c_str();
+  if (!seeds)
+  {
+    vtkErrorWithObjectMacro(
+      outer, "SeedLabelArray is \"" << name << "\" but no seed points are connected to port 1.");
+    return nullptr;
+  }
+  vtkDataArray* labels = seeds->GetPointData()->GetArray(name);
+  if (!labels)
+  {
+    std::ostringstream names;
+    for (int a = 0; a < seeds->GetPointData()->GetNumberOfArrays(); ++a)
+    {
+      const char* arrayName = seeds->GetPointData()->GetArrayName(a);
+      names << (a ? ", " : "") << '"' << (arrayName ? arrayName : "(unnamed)") << '"';
+    }
+    vtkErrorWithObjectMacro(outer,
+      "The seeds have no point array \"" << name << "\" (their point arrays: "
+                                         << (names.str().empty() ? "none" : names.str()) << ").");
+    return nullptr;
+  }
+  if (!IsIntegerType(labels->GetDataType()) || labels->GetNumberOfComponents() != 1)
+  {
+    vtkErrorWithObjectMacro(outer,
+      "The seed label array \"" << name << "\" is of type " << labels->GetDataTypeAsString()
+                                << " with " << labels->GetNumberOfComponents()
+                                << " components; it must be a single-component integer array.");
+    return nullptr;
+  }
+  return labels;
+}
+
+void vtkLightDiffusionLabels::PrepareInner(vtkLightDiffusion* outer, vtkImageData* input)
+{
+  if (!this->Inner)
+  {
+    this->Inner = vtkSmartPointer<vtkLightDiffusion>::New();
+  }
+  // The inner runs solve one label each: no history, no seed labels, and the region of all the
+  // labels is assembled here.
+  ld::Settings settings = outer->GetSettings();
+  settings.ComputeHistory = false;
+  settings.RegionThreshold = 0.0;
+  settings.SeedLabelArray.clear();
+  this->Inner->SetSettings(settings);
+  for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
+  {
+    if (vtkInformation* info = outer->GetInputArrayInformation(index))
+    {
+      this->Inner->SetInputArrayToProcess(index, info);
+    }
+  }
+  vtkNew<vtkImageData> image;
+  image->ShallowCopy(input);
+  this->Inner->SetInputData(0, image);
+}
+
+bool vtkLightDiffusionLabels::RunLabel(vtkLightDiffusion* outer, long long label,
+  const std::vector<std::int64_t>& ids, vtkPointSet* seeds, Runs& runs)
+{
+  vtkLightDiffusion* inner = this->Inner;
+  vtkNew<vtkPolyData> subset;
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  for (std::int64_t s : ids)
+  {
+    points->InsertNextPoint(seeds->GetPoint(s));
+  }
+  subset->SetPoints(points);
+  inner->SetInputData(1, subset);
+  const int ok = runs.Timed ? inner->UpdateTimeStep(runs.Time) : inner->GetExecutive()->Update();
+  vtkImageData* result = inner->GetOutput();
+  vtkFloatArray* fluence =
+    result ? vtkFloatArray::SafeDownCast(result->GetPointData()->GetArray("Fluence")) : nullptr;
+  if (!ok || !fluence || fluence->GetNumberOfTuples() != runs.Points)
+  {
+    vtkErrorWithObjectMacro(outer,
+      "The run for seed label " << label << " (" << ids.size()
+                                << " seeds) failed; see the error above.");
+    return false;
+  }
+  vtkNew<vtkFloatArray> copy;
+  copy->DeepCopy(fluence);
+  const std::string name = "Fluence_" + std::to_string(label);
+  copy->SetName(name.c_str());
+  runs.PerLabel.push_back(copy.Get());
+  vtkFloatArray* irradiance = outer->GetSettings().ComputeIrradiance
+    ? vtkFloatArray::SafeDownCast(result->GetPointData()->GetArray("Irradiance"))
+    : nullptr;
+  runs.Assembly.Add(label, copy->GetPointer(0), irradiance ? irradiance->GetPointer(0) : nullptr);
+  runs.LabelList->InsertNextValue(static_cast<int>(label));
+  vtkDataArray* wall = result->GetFieldData()->GetArray("LightDiffusionWallTime");
+  runs.LabelTimes->InsertNextValue(wall ? wall->GetComponent(0, 0) : 0.0);
+  runs.LabelKappas->InsertNextValue(inner->GetLastGradientContrast());
+  runs.InnerFields = result->GetFieldData();
+  return true;
+}
+
+void vtkLightDiffusionLabels::WriteOutput(
+  vtkLightDiffusion* outer, vtkImageData* input, vtkImageData* output, Runs& runs)
+{
+  const ld::Settings& settings = outer->GetSettings();
+  const vtkIdType n = runs.Points;
+  output->CopyStructure(input);
+  output->GetPointData()->PassData(input->GetPointData());
+  output->GetCellData()->PassData(input->GetCellData());
+  output->GetFieldData()->PassData(input->GetFieldData());
+  vtkPointData* pd = output->GetPointData();
+  for (auto& a : runs.PerLabel)
+  {
+    pd->AddArray(a);
+  }
+  vtkNew<vtkFloatArray> total;
+  total->SetName("Fluence");
+  total->SetNumberOfTuples(n);
+  runs.Assembly.GetFluence(total->GetPointer(0));
+  pd->AddArray(total);
+  pd->SetActiveScalars("Fluence");
+  if (settings.ComputeIrradiance)
+  {
+    vtkNew<vtkFloatArray> e;
+    e->SetName("Irradiance");
+    e->SetNumberOfComponents(3);
+    e->SetNumberOfTuples(n);
+    runs.Assembly.GetIrradiance(e->GetPointer(0));
+    pd->AddArray(e);
+    pd->SetActiveVectors("Irradiance");
+  }
+  vtkNew<vtkIntArray> dominant;
+  dominant->SetName("DominantSeed");
+  dominant->SetNumberOfTuples(n);
+  std::copy(runs.Assembly.GetDominant().begin(), runs.Assembly.GetDominant().end(),
+    dominant->GetPointer(0));
+  pd->AddArray(dominant);
+  vtkFieldData* fd = output->GetFieldData();
+  if (settings.RegionThreshold > 0.0)
+  {
+    vtkNew<vtkUnsignedCharArray> region;
+    region->SetName("Region");
+    region->SetNumberOfTuples(n);
+    const std::int64_t inside = runs.Assembly.GetRegion(region->GetPointer(0));
+    pd->AddArray(region);
+    SetFieldValue(fd, "LightDiffusionRegionPoints", static_cast<double>(inside));
+  }
+  vtkFieldData* inner = runs.InnerFields;
+  for (int a = 0; inner && a < inner->GetNumberOfArrays(); ++a)
+  {
+    vtkAbstractArray* array = inner->GetAbstractArray(a);
+    const char* name = array->GetName();
+    if (name && std::string(name).rfind("LightDiffusion", 0) == 0 && !fd->GetAbstractArray(name))
+    {
+      vtkSmartPointer<vtkAbstractArray> copy = vtk::TakeSmartPointer(array->NewInstance());
+      copy->DeepCopy(array);
+      fd->AddArray(copy);
+    }
+  }
+  fd->AddArray(runs.LabelList);
+  fd->AddArray(runs.LabelTimes);
+  fd->AddArray(runs.LabelKappas);
+}
