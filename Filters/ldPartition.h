@@ -41,7 +41,8 @@ struct Box
   bool IsEmpty() const { return Hi[0] <= Lo[0] || Hi[1] <= Lo[1] || Hi[2] <= Lo[2]; }
   std::int64_t Size() const
   {
-    return IsEmpty() ? 0 : static_cast<std::int64_t>(Hi[0] - Lo[0]) * (Hi[1] - Lo[1]) * (Hi[2] - Lo[2]);
+    return IsEmpty() ? 0
+                     : static_cast<std::int64_t>(Hi[0] - Lo[0]) * (Hi[1] - Lo[1]) * (Hi[2] - Lo[2]);
   }
   Box Intersect(const Box& o) const;
   /// Grown by n on every side, then clamped to `limit`.
@@ -97,6 +98,16 @@ public:
   const std::vector<Transfer>& GetRefreshTransfers() const { return this->Refresh; }
 
 private:
+  // The steps of Compute, in their order.
+  bool SetPieces(const std::vector<int>& extents, const int whole[6]);
+  bool IsReplicated() const;
+  void CutSharedPlanes(int rank);
+  void DropDuplicates();
+  void KeepNestedPlanes();
+  bool CheckTiling();
+  void GrowLocalBoxes();
+  void PlanTransfers();
+
   int Rank = 0;
   int Ghost = 1;
   Box Whole;
