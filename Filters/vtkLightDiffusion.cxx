@@ -117,8 +117,6 @@ struct vtkLightDiffusion::Execution
   ld::RunResult Result;
   int IterationsThisCall = 0;
   double WallTime = 0.0;
-
-  vtkIdType NumberOfPoints() const { return this->Image->GetNumberOfPoints(); }
 };
 
 namespace
@@ -803,35 +801,36 @@ void vtkLightDiffusion::WriteFieldData(Execution& run)
     ? run.WallTime
     : std::chrono::duration<double>(std::chrono::steady_clock::now() - run.Start).count();
   vtkFieldData* fd = run.Output->GetFieldData();
+  auto value = [fd](const char* name, double v) { vtkLightDiffusionOutput::AddValue(fd, name, v); };
+  auto text = [fd](const char* name, const std::string& v) {
+    vtkLightDiffusionOutput::AddString(fd, name, v);
+  };
   if (run.Halo)
   {
-    vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionRanks", this->LastNumberOfRanks);
-    vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionGhostLayers", this->Settings.GhostLayers);
-    vtkLightDiffusionOutput::AddValue(
-      fd, "LightDiffusionBytesExchanged", this->Internal->BytesExchanged);
-    vtkLightDiffusionOutput::AddValue(
-      fd, "LightDiffusionExchangeTime", this->Internal->ExchangeSeconds);
+    value("LightDiffusionRanks", this->LastNumberOfRanks);
+    value("LightDiffusionGhostLayers", this->Settings.GhostLayers);
+    value("LightDiffusionBytesExchanged", this->Internal->BytesExchanged);
+    value("LightDiffusionExchangeTime", this->Internal->ExchangeSeconds);
   }
   const bool steady = this->Settings.Solver == SOLVER_STEADY_STATE;
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionIterations", result.Iterations);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionTimeStep", run.Dt);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionTau",
+  value("LightDiffusionIterations", result.Iterations);
+  value("LightDiffusionTimeStep", run.Dt);
+  value("LightDiffusionTau",
     this->Settings.Solver == SOLVER_TIME_STEPPING ? result.Iterations * run.Dt
                                                   : std::numeric_limits<double>::infinity());
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionStabilityLimit", run.Limit);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionRelativeChange", result.RelativeChange);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionConverged", result.Converged ? 1 : 0);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionAborted", result.Aborted ? 1 : 0);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionPointUpdates", result.PointUpdates);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionStateBytes", this->LastStateBytes);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionSeedsUsed", run.SeedsUsed);
-  vtkLightDiffusionOutput::AddValue(
-    fd, "LightDiffusionResolutionFactor", this->Internal->Solvers.Factor);
-  vtkLightDiffusionOutput::AddValue(fd, "LightDiffusionWallTime", this->LastWallTime);
-  vtkLightDiffusionOutput::AddString(fd, "LightDiffusionBackend", this->LastBackend);
-  vtkLightDiffusionOutput::AddString(fd, "LightDiffusionDevice", this->LastDevice);
-  vtkLightDiffusionOutput::AddString(fd, "LightDiffusionSolver",
-    steady ? "steady state (conjugate gradients)" : "time stepping (FTCS)");
+  value("LightDiffusionStabilityLimit", run.Limit);
+  value("LightDiffusionRelativeChange", result.RelativeChange);
+  value("LightDiffusionConverged", result.Converged ? 1 : 0);
+  value("LightDiffusionAborted", result.Aborted ? 1 : 0);
+  value("LightDiffusionPointUpdates", static_cast<double>(result.PointUpdates));
+  value("LightDiffusionStateBytes", static_cast<double>(this->LastStateBytes));
+  value("LightDiffusionSeedsUsed", static_cast<double>(run.SeedsUsed));
+  value("LightDiffusionResolutionFactor", this->Internal->Solvers.Factor);
+  value("LightDiffusionWallTime", this->LastWallTime);
+  text("LightDiffusionBackend", this->LastBackend);
+  text("LightDiffusionDevice", this->LastDevice);
+  text(
+    "LightDiffusionSolver", steady ? "steady state (conjugate gradients)" : "time stepping (FTCS)");
 }
 
 void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
