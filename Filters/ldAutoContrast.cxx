@@ -22,7 +22,8 @@ double Median(std::vector<double>& v)
 }
 
 // |grad s| at point (i, j, k), as ld::Medium computes it for the edge-stopping D.
-double GradientMagnitude(const double* s, const int dims[3], const double spacing[3], int i, int j, int k)
+double GradientMagnitude(
+  const double* s, const int dims[3], const double spacing[3], int i, int j, int k)
 {
   return std::sqrt(Medium::GradientSquared(s, dims, spacing, i, j, k));
 }
@@ -98,7 +99,8 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
   std::vector<double> sorted = g;
   std::sort(sorted.begin(), sorted.end());
   const double gNoise = sorted[sorted.size() / 2];
-  const std::size_t top = std::min(sorted.size() - 1, static_cast<std::size_t>(0.9 * sorted.size()));
+  const std::size_t top =
+    std::min(sorted.size() - 1, static_cast<std::size_t>(0.9 * sorted.size()));
   std::vector<double> upper(sorted.begin() + static_cast<std::ptrdiff_t>(top), sorted.end());
   const double gEdge = Median(upper);
   if (!(gEdge > 0.0))
@@ -172,8 +174,8 @@ void AutoContrast::Absorption(const double* s, const int dims[3], const Estimate
             }
           }
           std::nth_element(window, window + 13, window + 27);
-          a[i + j * static_cast<std::int64_t>(dims[0]) + k * static_cast<std::int64_t>(dims[0]) * dims[1]] =
-            window[13];
+          a[i + j * static_cast<std::int64_t>(dims[0]) +
+            k * static_cast<std::int64_t>(dims[0]) * dims[1]] = window[13];
         }
       }
     }

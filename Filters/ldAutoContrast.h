@@ -42,13 +42,13 @@ class LIGHTDIFFUSIONFILTERS_EXPORT AutoContrast
 public:
   struct Estimate
   {
-    double Kappa = 0.0;       ///< chosen gradient contrast (scalar units per length)
+    double Kappa = 0.0;         ///< chosen gradient contrast (scalar units per length)
     double NoiseGradient = 0.0; ///< median |grad s| around the seeds
     double EdgeGradient = 0.0;  ///< median |grad s| of the top decile around the seeds
     double WallGradient = 0.0;  ///< sqrt(NoiseGradient EdgeGradient): voxels above are walls
-    double SeedValue = 0.0;   ///< median s within SeedRadius of the seeds
-    double EdgeValue = 0.0;   ///< median s over the wall voxels (|grad s| >= WallGradient)
-    std::int64_t Samples = 0; ///< voxels read
+    double SeedValue = 0.0;     ///< median s within SeedRadius of the seeds
+    double EdgeValue = 0.0;     ///< median s over the wall voxels (|grad s| >= WallGradient)
+    std::int64_t Samples = 0;   ///< voxels read
   };
 
   /**

@@ -105,8 +105,8 @@ Problem Coarsening::Coarsen(const Problem& fine, int factor)
   std::map<std::int64_t, double> merged;
   for (const SourceVoxel& s : fine.Sources)
   {
-    const int idx[3] = { static_cast<int>(s.Index % fsy), static_cast<int>((s.Index / fsy) % fine.Dims[1]),
-      static_cast<int>(s.Index / fsz) };
+    const int idx[3] = { static_cast<int>(s.Index % fsy),
+      static_cast<int>((s.Index / fsy) % fine.Dims[1]), static_cast<int>(s.Index / fsz) };
     int l[3], h[3];
     double t[3];
     for (int a = 0; a < 3; ++a)
@@ -122,8 +122,10 @@ Problem Coarsening::Coarsen(const Problem& fine, int factor)
         (corner & 4 ? t[2] : 1 - t[2]);
       if (w > 0.0)
       {
-        const int cx = corner & 1 ? h[0] : l[0], cy = corner & 2 ? h[1] : l[1], cz = corner & 4 ? h[2] : l[2];
-        merged[cx + c.Dims[0] * (cy + static_cast<std::int64_t>(c.Dims[1]) * cz)] += w * s.Rate * ratio;
+        const int cx = corner & 1 ? h[0] : l[0], cy = corner & 2 ? h[1] : l[1],
+                  cz = corner & 4 ? h[2] : l[2];
+        merged[cx + c.Dims[0] * (cy + static_cast<std::int64_t>(c.Dims[1]) * cz)] +=
+          w * s.Rate * ratio;
       }
     }
   }
@@ -134,8 +136,8 @@ Problem Coarsening::Coarsen(const Problem& fine, int factor)
   return c;
 }
 
-void Coarsening::Interpolate(const float* coarse, const int cd[3], int factor, int components,
-  const int fd[3], float* fine)
+void Coarsening::Interpolate(
+  const float* coarse, const int cd[3], int factor, int components, const int fd[3], float* fine)
 {
   const std::int64_t csy = cd[0], csz = csy * cd[1];
   for (int k = 0; k < fd[2]; ++k)
@@ -154,7 +156,8 @@ void Coarsening::Interpolate(const float* coarse, const int cd[3], int factor, i
           h[a] = std::min(cd[a] - 1, l[a] + 1);
           t[a] = x - l[a];
         }
-        const std::int64_t out = (i + fd[0] * (j + static_cast<std::int64_t>(fd[1]) * k)) * components;
+        const std::int64_t out =
+          (i + fd[0] * (j + static_cast<std::int64_t>(fd[1]) * k)) * components;
         for (int comp = 0; comp < components; ++comp)
         {
           double v = 0.0;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   ld::Coarsening
- * @brief   Solve on a grid coarser by a factor, then interpolate back (speed and memory for accuracy).
+ * @brief   Solve on a coarser grid, then interpolate back: speed and memory for accuracy.
  *
  * Coarse point c stands at fine point c*f along each axis with more than one point. Its D is the
  * harmonic mean of the fine D over the block of fine points nearest to it (so a wall, D = 0,

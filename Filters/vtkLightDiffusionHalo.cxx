@@ -26,7 +26,8 @@ void ForEachRow(const ld::Box& b, const ld::Box& frame, int components, Row row)
   {
     for (int j = b.Lo[1]; j < b.Hi[1]; ++j)
     {
-      const std::int64_t at = ((k - frame.Lo[2]) * ny + (j - frame.Lo[1])) * nx + (b.Lo[0] - frame.Lo[0]);
+      const std::int64_t at =
+        ((k - frame.Lo[2]) * ny + (j - frame.Lo[1])) * nx + (b.Lo[0] - frame.Lo[0]);
       row(at * components, packed, length);
       packed += length;
     }
@@ -103,7 +104,10 @@ bool vtkLightDiffusionHalo::Exchange(ld::Solver& solver, const ld::Box& active, 
   {
     double& Total;
     std::chrono::steady_clock::time_point Start;
-    ~Clock() { Total += std::chrono::duration<double>(std::chrono::steady_clock::now() - Start).count(); }
+    ~Clock()
+    {
+      Total += std::chrono::duration<double>(std::chrono::steady_clock::now() - Start).count();
+    }
   } clock{ this->Seconds, start };
   for (const ld::Partition::Transfer& t : all ? p.GetTransfers() : p.GetRefreshTransfers())
   {
