@@ -1,4 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// The filter is pipeline glue: RequestData runs named stages on one Execution, in the order a
+// reader can follow (inputs, pieces, grid, plan, problem, time step, solver, run, outputs), and
+// each stage hands its work on. What needs no VTK is in the ld:: core, where the unit tests reach
+// it (ldSettings, ldMediumBuilder, ldSources, ldRegion, ldLabels, ldSolution, ldHistory); what
+// converts between VTK and the core is in helper classes (vtkLightDiffusionInputs, ...Pieces for
+// distributed runs, ...Solvers, ...Output, ...Labels for the runs per seed label).
 #include "vtkLightDiffusion.h"
 
 #include "ldMediumBuilder.h"

@@ -254,8 +254,8 @@ public:
   /// Solve on a grid coarser by this factor along each axis (1, default: the input grid; 2 or
   /// 4: 8 or 64 times fewer points, and a time step 4 or 16 times longer), then interpolate
   /// Fluence and Irradiance back to the input grid trilinearly. Coarse D is the harmonic mean
-  /// of each block (walls stay closed), Ka the mean. Trades accuracy for speed and memory; the
-  /// measured trade is in Testing/SPEED-ACCURACY.md. Iterations count coarse steps.
+  /// of each block (walls stay closed), Ka the mean. Trades accuracy for speed and memory.
+  /// Iterations count coarse steps.
   virtual void SetResolutionFactor(int v)
   {
     this->Assign(this->Settings.ResolutionFactor, v < 1 ? 1 : (v > 8 ? 8 : v));
