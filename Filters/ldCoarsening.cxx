@@ -34,6 +34,13 @@ Problem Coarsening::Coarsen(const Problem& fine, int factor)
   c.KaConstant = fine.KaConstant;
   c.Albedo = fine.Albedo;
   c.EmissionKind = fine.EmissionKind;
+  CoarsenFields(fine, factor, c);
+  CoarsenSources(fine, factor, c);
+  return c;
+}
+
+void Coarsening::CoarsenFields(const Problem& fine, int factor, Problem& c)
+{
   const std::int64_t n = c.NumberOfPoints();
   const bool dfield = fine.HasDField(), kafield = !fine.KaField.empty(),
              initial = !fine.InitialFluence.empty();
@@ -99,8 +106,13 @@ Problem Coarsening::Coarsen(const Problem& fine, int factor)
       }
     }
   }
-  // Sources: spread over the surrounding coarse points with the trilinear weights (the adjoint
-  // of the interpolation back), so that the power and the centroid are kept.
+}
+
+void Coarsening::CoarsenSources(const Problem& fine, int factor, Problem& c)
+{
+  // Spread over the surrounding coarse points with the trilinear weights (the adjoint of the
+  // interpolation back), so that the power and the centroid are kept.
+  const std::int64_t fsy = fine.Dims[0], fsz = fsy * fine.Dims[1];
   const double ratio = fine.VoxelVolume() / c.VoxelVolume();
   std::map<std::int64_t, double> merged;
   for (const SourceVoxel& s : fine.Sources)
@@ -133,7 +145,6 @@ Problem Coarsening::Coarsen(const Problem& fine, int factor)
   {
     c.Sources.push_back({ m.first, m.second });
   }
-  return c;
 }
 
 void Coarsening::Interpolate(

@@ -28,6 +28,11 @@ public:
   /// Trilinear interpolation of a coarse field with `components` values per point.
   static void Interpolate(const float* coarse, const int coarseDims[3], int factor, int components,
     const int fineDims[3], float* fine);
+
+private:
+  /// D (harmonic), Ka and initial fluence (arithmetic) means over each coarse point's block.
+  static void CoarsenFields(const Problem& fine, int factor, Problem& coarse);
+  static void CoarsenSources(const Problem& fine, int factor, Problem& coarse);
 };
 
 } // namespace ld
