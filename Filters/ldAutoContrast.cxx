@@ -27,20 +27,14 @@ double GradientMagnitude(
 {
   return std::sqrt(Medium::GradientSquared(s, dims, spacing, i, j, k));
 }
-}
 
-bool AutoContrast::Choose(const double* s, const int dims[3], const double spacing[3],
-  const std::vector<std::array<double, 3>>& seeds, double radius, double seedRadius, Estimate& est)
+// Every voxel within `radius` of any seed inside the grid (ball), and within `seedRadius`
+// (core), each once and in index order.
+void Neighbourhood(const int dims[3], const double spacing[3],
+  const std::vector<std::array<double, 3>>& seeds, double radius, double seedRadius,
+  std::vector<std::int64_t>& ball, std::vector<std::int64_t>& core)
 {
-  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
-  if (!(radius > 0.0))
-  {
-    radius = 12.0 * hmin;
-  }
-  seedRadius = std::max(seedRadius, 1.01 * hmin);
   const std::int64_t sy = dims[0], sz = static_cast<std::int64_t>(dims[0]) * dims[1];
-  // Every voxel within the radius of any seed, once.
-  std::vector<std::int64_t> ball, core;
   for (const auto& c : seeds)
   {
     bool inside = true;
@@ -84,6 +78,21 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
   ball.erase(std::unique(ball.begin(), ball.end()), ball.end());
   std::sort(core.begin(), core.end());
   core.erase(std::unique(core.begin(), core.end()), core.end());
+}
+}
+
+bool AutoContrast::Choose(const double* s, const int dims[3], const double spacing[3],
+  const std::vector<std::array<double, 3>>& seeds, double radius, double seedRadius, Estimate& est)
+{
+  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
+  if (!(radius > 0.0))
+  {
+    radius = 12.0 * hmin;
+  }
+  seedRadius = std::max(seedRadius, 1.01 * hmin);
+  const std::int64_t sy = dims[0], sz = static_cast<std::int64_t>(dims[0]) * dims[1];
+  std::vector<std::int64_t> ball, core;
+  Neighbourhood(dims, spacing, seeds, radius, seedRadius, ball, core);
   if (ball.empty() || core.empty())
   {
     return false;
