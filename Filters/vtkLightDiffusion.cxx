@@ -74,8 +74,10 @@ struct vtkLightDiffusion::Internals
   vtkLightDiffusionSolvers Solvers;
   // Distributed runs: the partition and the exchange, rebuilt when the pieces change.
   std::unique_ptr<vtkLightDiffusionHalo> Halo;
-  // The runs per seed label, and their inner filter.
+  // The runs per seed label, and their inner filter, kept so that its OpenCL context and
+  // compiled kernels are reused.
   vtkLightDiffusionLabels Labels;
+  vtkSmartPointer<vtkLightDiffusion> LabelRunner;
   double BytesExchanged = 0.0;  // by all ranks in the last execution
   double ExchangeSeconds = 0.0; // the slowest rank's time in exchanges
 };
@@ -339,13 +341,31 @@ int vtkLightDiffusion::RunPerLabel(
                   "run would see only this rank's piece): run serially.");
     return 0;
   }
+  if (!this->Internal->LabelRunner)
+  {
+    this->Internal->LabelRunner = vtkSmartPointer<vtkLightDiffusion>::New();
+  }
+  vtkLightDiffusion* inner = this->Internal->LabelRunner;
+  // The inner runs solve one label each: no history, no seed labels, and the region of all the
+  // labels is assembled by the outer run.
+  ld::Settings settings = this->GetSettings();
+  settings.ComputeHistory = false;
+  settings.RegionThreshold = 0.0;
+  settings.SeedLabelArray.clear();
+  inner->SetSettings(settings);
+  for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
+  {
+    if (vtkInformation* info = this->GetInputArrayInformation(index))
+    {
+      inner->SetInputArrayToProcess(index, info);
+    }
+  }
   vtkLightDiffusionLabels& labels = this->Internal->Labels;
-  if (!labels.Execute(this, inputVector, outputVector))
+  if (!labels.Execute(this, inner, this->GetSettings(), inputVector, outputVector))
   {
     return 0;
   }
   // What the runs did is what the last one did, and the time all of them took.
-  vtkLightDiffusion* inner = labels.GetInner();
   this->LastIterations = inner->GetLastIterations();
   this->LastTimeStep = inner->GetLastTimeStep();
   this->LastStabilityLimit = inner->GetLastStabilityLimit();

@@ -2,8 +2,8 @@
 #include "vtkLightDiffusionLabels.h"
 
 #include "ldSettings.h"
-#include "vtkLightDiffusion.h"
 
+#include "vtkAlgorithm.h"
 #include "vtkCellData.h"
 #include "vtkDataArray.h"
 #include "vtkDoubleArray.h"
@@ -63,11 +63,11 @@ void SetFieldValue(vtkFieldData* fd, const char* name, double value)
 // Drops the inner filter's references to a request's data on every return.
 struct ReleaseInputs
 {
-  vtkLightDiffusion* Inner;
+  vtkAlgorithm* Inner;
   ~ReleaseInputs()
   {
-    this->Inner->SetInputData(0, nullptr);
-    this->Inner->SetInputData(1, nullptr);
+    this->Inner->SetInputDataObject(0, nullptr);
+    this->Inner->SetInputDataObject(1, nullptr);
   }
 };
 }
@@ -75,8 +75,10 @@ struct ReleaseInputs
 // What the runs of one execution gather for the output.
 struct vtkLightDiffusionLabels::Runs
 {
-  Runs(vtkIdType points, const ld::Settings& settings)
-    : Points(points)
+  Runs(vtkAlgorithm* inner, vtkIdType points, const ld::Settings& settings)
+    : Inner(inner)
+    , Settings(settings)
+    , Points(points)
     , Assembly(points, settings.ComputeIrradiance, settings)
   {
     this->LabelList->SetName("LightDiffusionLabels");
@@ -84,6 +86,8 @@ struct vtkLightDiffusionLabels::Runs
     this->LabelKappas->SetName("LightDiffusionLabelGradientContrasts");
   }
 
+  vtkAlgorithm* Inner;
+  const ld::Settings& Settings;
   vtkIdType Points;
   ld::Labels Assembly;
   bool Timed = false;
@@ -96,17 +100,9 @@ struct vtkLightDiffusionLabels::Runs
   vtkSmartPointer<vtkFieldData> InnerFields;
 };
 
-vtkLightDiffusionLabels::vtkLightDiffusionLabels() = default;
-
-vtkLightDiffusionLabels::~vtkLightDiffusionLabels() = default;
-
-vtkLightDiffusion* vtkLightDiffusionLabels::GetInner() const
-{
-  return this->Inner;
-}
-
-bool vtkLightDiffusionLabels::Execute(
-  vtkLightDiffusion* outer, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+bool vtkLightDiffusionLabels::Execute(vtkAlgorithm* outer, vtkAlgorithm* inner,
+  const ld::Settings& settings, vtkInformationVector** inputVector,
+  vtkInformationVector* outputVector)
 {
   const auto start = std::chrono::steady_clock::now();
   vtkImageData* input = vtkImageData::GetData(inputVector[0]);
@@ -117,7 +113,7 @@ bool vtkLightDiffusionLabels::Execute(
     vtkErrorWithObjectMacro(outer, "The input on port 0 must be a vtkImageData.");
     return false;
   }
-  vtkDataArray* labels = this->FindLabels(outer, seeds);
+  vtkDataArray* labels = this->FindLabels(outer, settings, seeds);
   if (!labels)
   {
     return false;
@@ -135,11 +131,13 @@ bool vtkLightDiffusionLabels::Execute(
     return false;
   }
 
-  this->PrepareInner(outer, input);
-  ReleaseInputs release{ this->Inner };
-  Runs runs(input->GetNumberOfPoints(), outer->GetSettings());
+  vtkNew<vtkImageData> image;
+  image->ShallowCopy(input);
+  inner->SetInputDataObject(0, image);
+  ReleaseInputs release{ inner };
+  Runs runs(inner, input->GetNumberOfPoints(), settings);
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
-  runs.Timed = outer->GetSettings().IsTimed() &&
+  runs.Timed = settings.IsTimed() &&
     outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
   runs.Time = runs.Timed ? outInfo->Get(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP()) : 0.0;
   int done = 0;
@@ -151,7 +149,7 @@ bool vtkLightDiffusionLabels::Execute(
     }
     outer->UpdateProgress(static_cast<double>(++done) / groups.size());
   }
-  this->WriteOutput(outer, input, output, runs);
+  this->WriteOutput(input, output, runs);
   this->WallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   SetFieldValue(output->GetFieldData(), "LightDiffusionWallTime", this->WallTime);
   if (runs.Timed)
@@ -165,9 +163,10 @@ bool vtkLightDiffusionLabels::Execute(
   return true;
 }
 
-vtkDataArray* vtkLightDiffusionLabels::FindLabels(vtkLightDiffusion* outer, vtkPointSet* seeds)
+vtkDataArray* vtkLightDiffusionLabels::FindLabels(
+  vtkAlgorithm* outer, const ld::Settings& settings, vtkPointSet* seeds)
 {
-  const char* name = outer->GetSettings().SeedLabelArray.c_str();
+  const char* name = settings.SeedLabelArray.c_str();
   if (!seeds)
   {
     vtkErrorWithObjectMacro(
@@ -199,35 +198,10 @@ vtkDataArray* vtkLightDiffusionLabels::FindLabels(vtkLightDiffusion* outer, vtkP
   return labels;
 }
 
-void vtkLightDiffusionLabels::PrepareInner(vtkLightDiffusion* outer, vtkImageData* input)
-{
-  if (!this->Inner)
-  {
-    this->Inner = vtkSmartPointer<vtkLightDiffusion>::New();
-  }
-  // The inner runs solve one label each: no history, no seed labels, and the region of all the
-  // labels is assembled here.
-  ld::Settings settings = outer->GetSettings();
-  settings.ComputeHistory = false;
-  settings.RegionThreshold = 0.0;
-  settings.SeedLabelArray.clear();
-  this->Inner->SetSettings(settings);
-  for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
-  {
-    if (vtkInformation* info = outer->GetInputArrayInformation(index))
-    {
-      this->Inner->SetInputArrayToProcess(index, info);
-    }
-  }
-  vtkNew<vtkImageData> image;
-  image->ShallowCopy(input);
-  this->Inner->SetInputData(0, image);
-}
-
-bool vtkLightDiffusionLabels::RunLabel(vtkLightDiffusion* outer, long long label,
+bool vtkLightDiffusionLabels::RunLabel(vtkAlgorithm* outer, long long label,
   const std::vector<std::int64_t>& ids, vtkPointSet* seeds, Runs& runs)
 {
-  vtkLightDiffusion* inner = this->Inner;
+  vtkAlgorithm* inner = runs.Inner;
   vtkNew<vtkPolyData> subset;
   vtkNew<vtkPoints> points;
   points->SetDataTypeToDouble();
@@ -236,9 +210,9 @@ bool vtkLightDiffusionLabels::RunLabel(vtkLightDiffusion* outer, long long label
     points->InsertNextPoint(seeds->GetPoint(s));
   }
   subset->SetPoints(points);
-  inner->SetInputData(1, subset);
+  inner->SetInputDataObject(1, subset);
   const int ok = runs.Timed ? inner->UpdateTimeStep(runs.Time) : inner->GetExecutive()->Update();
-  vtkImageData* result = inner->GetOutput();
+  vtkImageData* result = vtkImageData::SafeDownCast(inner->GetOutputDataObject(0));
   vtkFloatArray* fluence =
     result ? vtkFloatArray::SafeDownCast(result->GetPointData()->GetArray("Fluence")) : nullptr;
   if (!ok || !fluence || fluence->GetNumberOfTuples() != runs.Points)
@@ -253,22 +227,25 @@ bool vtkLightDiffusionLabels::RunLabel(vtkLightDiffusion* outer, long long label
   const std::string name = "Fluence_" + std::to_string(label);
   copy->SetName(name.c_str());
   runs.PerLabel.push_back(copy.Get());
-  vtkFloatArray* irradiance = outer->GetSettings().ComputeIrradiance
+  vtkFloatArray* irradiance = runs.Settings.ComputeIrradiance
     ? vtkFloatArray::SafeDownCast(result->GetPointData()->GetArray("Irradiance"))
     : nullptr;
   runs.Assembly.Add(label, copy->GetPointer(0), irradiance ? irradiance->GetPointer(0) : nullptr);
   runs.LabelList->InsertNextValue(static_cast<int>(label));
   vtkDataArray* wall = result->GetFieldData()->GetArray("LightDiffusionWallTime");
   runs.LabelTimes->InsertNextValue(wall ? wall->GetComponent(0, 0) : 0.0);
-  runs.LabelKappas->InsertNextValue(inner->GetLastGradientContrast());
+  // The kappa the run used (the chosen one with AutomaticContrast); the field is written in
+  // Gradient mode, and kappa is the setting's in the others.
+  vtkDataArray* kappa = result->GetFieldData()->GetArray("LightDiffusionGradientContrast");
+  runs.LabelKappas->InsertNextValue(
+    kappa ? kappa->GetComponent(0, 0) : runs.Settings.GradientContrast);
   runs.InnerFields = result->GetFieldData();
   return true;
 }
 
-void vtkLightDiffusionLabels::WriteOutput(
-  vtkLightDiffusion* outer, vtkImageData* input, vtkImageData* output, Runs& runs)
+void vtkLightDiffusionLabels::WriteOutput(vtkImageData* input, vtkImageData* output, Runs& runs)
 {
-  const ld::Settings& settings = outer->GetSettings();
+  const ld::Settings& settings = runs.Settings;
   const vtkIdType n = runs.Points;
   output->CopyStructure(input);
   output->GetPointData()->PassData(input->GetPointData());

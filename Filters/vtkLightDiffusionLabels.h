@@ -3,13 +3,15 @@
  * @class   vtkLightDiffusionLabels
  * @brief   vtkLightDiffusion's runs per seed label (SeedLabelArray), and their output.
  *
- * For each distinct label of the seeds' label array, an inner vtkLightDiffusion with the outer
- * filter's settings (and no history, region or labels of its own) diffuses the light of that
- * label's seeds; ld::Labels assembles the runs into the outer output: "Fluence_<label>",
- * "Fluence" (their sum), "Irradiance", "DominantSeed", "Region" with a threshold, the inner
- * runs' field data and the per-label lists. The inner filter is kept across executions, so
- * that its OpenCL context and compiled kernels are reused. Errors are reported on the outer
- * filter.
+ * For each distinct label of the seeds' label array, an inner filter (a vtkLightDiffusion that
+ * the outer one configured with its settings, and no history, region or labels of its own)
+ * diffuses the light of that label's seeds; ld::Labels assembles the runs into the outer
+ * output: "Fluence_<label>", "Fluence" (their sum), "Irradiance", "DominantSeed", "Region"
+ * with a threshold, the inner runs' field data and the per-label lists. Errors are reported
+ * on the outer filter.
+ *
+ * It sees both filters as plain vtkAlgorithms (inputs, update, output) and the settings as
+ * ld::Settings, so that it does not depend on vtkLightDiffusion, which depends on it.
  */
 #ifndef vtkLightDiffusionLabels_h
 #define vtkLightDiffusionLabels_h
@@ -18,38 +20,31 @@
 
 #include "vtkSmartPointer.h"
 
+class vtkAlgorithm;
 class vtkDataArray;
 class vtkImageData;
 class vtkInformationVector;
-class vtkLightDiffusion;
 class vtkPointSet;
 
 class vtkLightDiffusionLabels
 {
 public:
-  vtkLightDiffusionLabels();
-  ~vtkLightDiffusionLabels();
-
   /**
-   * Runs `outer`'s settings once per label on its inputs and writes its outputs. Returns false
-   * after reporting on `outer`.
+   * Runs `inner` (configured with `settings`, the outer filter's) once per label of `outer`'s
+   * inputs and writes `outer`'s outputs. Returns false after reporting on `outer`.
    */
-  bool Execute(vtkLightDiffusion* outer, vtkInformationVector** inputVector,
-    vtkInformationVector* outputVector);
-  /// The inner filter of the last runs (what they did: its Last* values).
-  vtkLightDiffusion* GetInner() const;
+  bool Execute(vtkAlgorithm* outer, vtkAlgorithm* inner, const ld::Settings& settings,
+    vtkInformationVector** inputVector, vtkInformationVector* outputVector);
   /// Seconds the last Execute took.
   double GetWallTime() const { return this->WallTime; }
 
 private:
   struct Runs;
-  vtkDataArray* FindLabels(vtkLightDiffusion* outer, vtkPointSet* seeds);
-  void PrepareInner(vtkLightDiffusion* outer, vtkImageData* input);
-  bool RunLabel(vtkLightDiffusion* outer, long long label, const std::vector<std::int64_t>& ids,
+  vtkDataArray* FindLabels(vtkAlgorithm* outer, const ld::Settings& settings, vtkPointSet* seeds);
+  bool RunLabel(vtkAlgorithm* outer, long long label, const std::vector<std::int64_t>& ids,
     vtkPointSet* seeds, Runs& runs);
-  void WriteOutput(vtkLightDiffusion* outer, vtkImageData* input, vtkImageData* output, Runs& runs);
+  void WriteOutput(vtkImageData* input, vtkImageData* output, Runs& runs);
 
-  vtkSmartPointer<vtkLightDiffusion> Inner;
   double WallTime = 0.0;
 };
 
