@@ -7,6 +7,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionHalf.cxx
   TestLightDiffusionOpticalModel.cxx
   TestLightDiffusionPartition.cxx
+  TestLightDiffusionProperties.cxx
   TestLightDiffusionRandomized.cxx
   TestLightDiffusionRegions.cxx
   TestLightDiffusionResolution.cxx
