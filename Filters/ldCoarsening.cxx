@@ -30,6 +30,8 @@ Problem Coarsening::Coarsen(const Problem& fine, int factor)
   }
   c.BoundaryKind = fine.BoundaryKind;
   c.DConstant = fine.DConstant;
+  c.DFieldScale = fine.DFieldScale; // the block means are taken of the stored values
+  c.KaFieldScale = fine.KaFieldScale;
   c.AbsorptionKind = fine.AbsorptionKind;
   c.KaConstant = fine.KaConstant;
   c.Albedo = fine.Albedo;

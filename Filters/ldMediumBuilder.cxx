@@ -95,8 +95,12 @@ std::string MediumBuilder::BuildDiffusion(const Settings& settings, const double
         os << "GradientContrast is " << settings.GradientContrast << "; it must be finite and > 0.";
         break;
       }
-      Medium::EdgeStopping(scalars, problem.Dims, problem.Spacing, settings.DiffusionCoefficient,
-        choice.GradientContrast, problem.DField);
+      // D0 / (1 + ...) as float values times the double DFieldScale: D0 beyond float's range
+      // (or near its ends) stays representable; a power of two, so ordinary D keep their bits.
+      problem.DFieldScale = Problem::PowerOfTwo(settings.DiffusionCoefficient);
+      Medium::EdgeStopping(scalars, problem.Dims, problem.Spacing,
+        settings.DiffusionCoefficient / problem.DFieldScale, choice.GradientContrast,
+        problem.DField);
       break;
     case Settings::DiffusionTransferFunction:
     {
@@ -132,8 +136,12 @@ std::string MediumBuilder::BuildAbsorption(const Settings& settings, const doubl
     const double* h = problem.Spacing;
     const double hmin = std::min({ h[0], h[1], h[2] });
     problem.AbsorptionKind = Absorption::Field;
-    AutoContrast::Absorption(scalars, problem.Dims, choice.Estimate, ka0,
-      std::max(ka0, 10.0 * settings.DiffusionCoefficient / (hmin * hmin)), problem.KaField);
+    // In double, held as float values times KaFieldScale (see BuildDiffusion): 10 D0 / h^2
+    // leaves float's range long before D0 or h do.
+    const double outside = std::max(ka0, 10.0 * settings.DiffusionCoefficient / (hmin * hmin));
+    problem.KaFieldScale = Problem::PowerOfTwo(outside);
+    AutoContrast::Absorption(scalars, problem.Dims, choice.Estimate, ka0 / problem.KaFieldScale,
+      outside / problem.KaFieldScale, problem.KaField);
     return std::string();
   }
   switch (settings.AbsorptionMode)

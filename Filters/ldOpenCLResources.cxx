@@ -278,9 +278,18 @@ bool OpenCLResources::UploadReals(BufferId b, const std::vector<double>& values)
 bool OpenCLResources::UploadField(
   BufferId b, const std::vector<float>& v, double scale, bool truncate)
 {
-  if (this->Real == Precision::Single)
+  if (this->Real == Precision::Single && scale == 1.0)
   {
     return this->Upload(b, v.data(), v.size() * sizeof(float));
+  }
+  if (this->Real == Precision::Single)
+  {
+    std::vector<float> f(v.size());
+    for (std::size_t i = 0; i < v.size(); ++i)
+    {
+      f[i] = static_cast<float>(static_cast<double>(v[i]) / scale);
+    }
+    return this->Upload(b, f.data(), f.size() * sizeof(float));
   }
   if (this->Real == Precision::Half)
   {
@@ -291,7 +300,11 @@ bool OpenCLResources::UploadField(
     }
     return this->Upload(b, h.data(), h.size() * sizeof(std::uint16_t));
   }
-  const std::vector<double> d(v.begin(), v.end());
+  std::vector<double> d(v.begin(), v.end());
+  for (double& x : d)
+  {
+    x /= scale;
+  }
   return this->Upload(b, d.data(), d.size() * sizeof(double));
 }
 

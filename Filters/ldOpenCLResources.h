@@ -145,10 +145,13 @@ public:
   /// Bytes of the arithmetic type (scalars, sums) and of a stored per-point value.
   std::size_t RealSize() const { return this->RealBytes; }
   std::size_t StoreSize() const { return this->StoreBytes; }
-  /// Half storage holds D / DScale and Ka / KaScale (their maxima), so that both fit half's
-  /// range; the kernels' scalar arguments undo it. 1 otherwise.
+  /// The device holds D / DScale and Ka / KaScale, both O(1): half storage divides the fields
+  /// by their maxima (half's range), single and double by powers of two near them (exact, so
+  /// that ordinary media keep their bits; D0 = 1e39 or Ka = 1e45 fit). A constant D is passed
+  /// as D0 / DScale (D0Stored). The kernels' scalar arguments, formed in double, undo it.
   double DScale = 1.0;
   double KaScale = 1.0;
+  double D0Stored = 1.0;
 
   /// Creates every kernel from the program for these build options (nothing when they are the
   /// options of the kernels there are). Checks each kernel's parameter count against the host's

@@ -202,12 +202,22 @@ std::string OpenCLSolver::ProgramOptions(const Problem& p) const
 
 bool OpenCLSolver::UploadFields(const Problem& p)
 {
-  // Half storage divides D and Ka by their maxima, so that both lie in [0, 1] (half's largest
-  // value is 65504, its smallest normal 6.1e-5); the sources and the initial fluence are
-  // already scaled to a unit maximum by SetProblem.
+  // D and Ka go to the device divided by scales near their maxima (see OpenCLResources::DScale):
+  // half by the maxima themselves, so that both lie in [0, 1] (half's largest value is 65504,
+  // its smallest normal 6.1e-5); single and double by the nearest powers of two. The fields of
+  // the problem are already float values times a double scale (Problem::DFieldScale); the
+  // sources and the initial fluence are scaled by SetProblem.
   const bool kaField = KaMode(p) == 3;
-  this->Res->DScale = this->Res->IsHalf() && p.HasDField() ? FieldScale(p.DField) : 1.0;
-  this->Res->KaScale = this->Res->IsHalf() && kaField ? FieldScale(p.KaField) : 1.0;
+  const bool half = this->Res->IsHalf();
+  auto divisor = [half](const std::vector<float>& v) {
+    return half ? FieldScale(v) : Problem::PowerOfTwo(FieldScale(v));
+  };
+  const double dDivisor = p.HasDField() ? divisor(p.DField) : 1.0;
+  const double kaDivisor = kaField ? divisor(p.KaField) : 1.0;
+  this->Res->DScale =
+    p.HasDField() ? p.DFieldScale * dDivisor : Problem::PowerOfTwo(p.DConstant);
+  this->Res->KaScale = kaField ? p.KaFieldScale * kaDivisor : 1.0;
+  this->Res->D0Stored = p.DConstant / this->Res->DScale;
   const std::size_t bytes = static_cast<std::size_t>(p.NumberOfPoints()) * this->Res->StoreSize();
   for (BufferId b : { BufferId::Phi0, BufferId::Phi1 })
   {
@@ -231,7 +241,7 @@ bool OpenCLSolver::UploadFields(const Problem& p)
   {
     this->Res->Release(BufferId::DField);
   }
-  else if (!this->Res->UploadField(BufferId::DField, p.DField, this->Res->DScale, true))
+  else if (!this->Res->UploadField(BufferId::DField, p.DField, dDivisor, true))
   {
     return false;
   }
@@ -240,7 +250,7 @@ bool OpenCLSolver::UploadFields(const Problem& p)
     this->Res->Release(BufferId::KaField);
     return true;
   }
-  return this->Res->UploadField(BufferId::KaField, p.KaField, this->Res->KaScale, false);
+  return this->Res->UploadField(BufferId::KaField, p.KaField, kaDivisor, false);
 }
 
 bool OpenCLSolver::UploadSources(const Problem& p)
@@ -279,33 +289,25 @@ bool OpenCLSolver::Iterate(int n)
   return this->Stepper->Iterate(this->GetProblem(), n, this->PreviousStateNeeded, boxOf);
 }
 
-void OpenCLSolver::OperatorScalars(double values[6]) const
+void OpenCLSolver::OperatorScalars(double values[6], double unit) const
 {
+  // unit x the operator, for the device's D / DScale and Ka / KaScale (see UploadFields): each
+  // scalar a product of O(1) factors formed in double (unit D / h^2, unit Ka), so that no
+  // float coefficient overflows or flushes at extreme D, Ka or h.
   const Problem& p = this->GetProblem();
   const double ka = p.AbsorptionKind == Absorption::Constant ? p.KaConstant
     : (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()) ? p.Ka(0)
                                                                     : 0.0;
-  values[0] = p.DConstant;
-  values[1] = std::isinf(ka) ? 0.0 : ka;
-  values[2] = p.AbsorptionKind == Absorption::FromAlbedo ? (1.0 - p.Albedo) / 3.0 : 0.0;
+  const double ds = this->Res->DScale;
+  values[0] = this->Res->D0Stored;
+  // ld_absorption's field mode multiplies the stored Ka by ka0.
+  values[1] = p.AbsorptionKind == Absorption::Field ? unit * this->Res->KaScale
+                                                    : (std::isinf(ka) ? 0.0 : unit * ka);
+  values[2] =
+    p.AbsorptionKind == Absorption::FromAlbedo ? unit * ((1.0 - p.Albedo) / 3.0) / ds : 0.0;
   for (int a = 0; a < 3; ++a)
   {
-    values[3 + a] = p.InverseSpacingSquared(a);
-  }
-}
-
-void OpenCLSolver::StorageScalars(double values[6]) const
-{
-  // See OpenCLStepper::SetCommonArgs: half storage holds D / DScale and Ka / KaScale.
-  this->OperatorScalars(values);
-  if (this->Res->IsHalf() && this->GetProblem().AbsorptionKind == Absorption::Field)
-  {
-    values[1] = this->Res->KaScale; // ld_absorption's field mode multiplies by ka0
-  }
-  values[2] /= this->Res->DScale;
-  for (int a = 3; a < 6; ++a)
-  {
-    values[a] *= this->Res->DScale;
+    values[3 + a] = unit * ds * p.InverseSpacingSquared(a);
   }
 }
 
@@ -325,8 +327,10 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
   {
     return false;
   }
+  // The rates in units of the time unit (O(1) coefficients), divided out below in double.
+  const double unit = this->GetTimeUnit();
   double values[6]; // d0, ka0, kalb3, cx, cy, cz
-  this->StorageScalars(values);
+  this->OperatorScalars(values, unit);
   KernelArgs args = this->Res->Args(KernelId::EnergyRows);
   args.Mem(EnergyRowsArgs::Before, this->Res->Previous())
     .Mem(EnergyRowsArgs::After, this->Res->State())
@@ -351,6 +355,8 @@ bool OpenCLSolver::MeasureEnergy(EnergySums& sums)
     sums.AbsorptionRate += partial[3 * r + 1];
     sums.OutflowRate += partial[3 * r + 2];
   }
+  sums.AbsorptionRate /= unit;
+  sums.OutflowRate /= unit;
   return true;
 }
 
@@ -404,11 +410,14 @@ ConjugateGradientBackend* OpenCLSolver::GetSteadyBackend()
                   "for time stepping (choose Precision = Single, or the time-stepping solver)";
     return nullptr;
   }
+  // The steady equation times the time unit, A phi = q as (unit A) phi = unit q: O(1)
+  // coefficients, and (the state being in units of unit q_max) a right-hand side of at most 1.
   double scalars[6];
-  this->OperatorScalars(scalars);
+  this->OperatorScalars(scalars, this->GetTimeUnit());
   int lo[3], hi[3];
   this->OwnedBox(lo, hi);
-  this->Steady->Bind(this->GetProblem(), scalars, lo, hi, this->GetDistribution() != nullptr);
+  this->Steady->Bind(
+    this->GetProblem(), scalars, this->GetTimeUnit(), lo, hi, this->GetDistribution() != nullptr);
   return this->Steady.get();
 }
 
@@ -427,19 +436,19 @@ bool OpenCLSolver::ReadState(T* out, double scale)
     {
       return false;
     }
-    if (scale != 1.0)
+    std::size_t bad = 0;
+    for (std::size_t i = 0; i < n; ++i)
     {
-      for (std::size_t i = 0; i < n; ++i)
-      {
-        out[i] = static_cast<T>(scale * out[i]);
-      }
+      bad += std::isfinite(out[i]) ? 0 : 1;
+      out[i] = scale != 1.0 ? static_cast<T>(scale * out[i]) : out[i];
     }
-    return true;
+    return this->StateInRange(bad);
   }
   // Another type: convert slice by slice, so the host never holds a second full-size copy.
   const std::size_t slice = std::size_t(1) << 20;
   const std::size_t ss = this->Res->StoreSize();
   std::vector<char> tmp(std::min(n, slice) * ss);
+  std::size_t bad = 0;
   for (std::size_t first = 0; first < n; first += slice)
   {
     const std::size_t count = std::min(slice, n - first);
@@ -456,10 +465,28 @@ bool OpenCLSolver::ReadState(T* out, double scale)
         : this->Res->IsHalf()
         ? FromHalf(reinterpret_cast<const std::uint16_t*>(tmp.data())[i])
         : static_cast<double>(reinterpret_cast<const float*>(tmp.data())[i]);
+      bad += std::isfinite(v) ? 0 : 1;
       out[first + i] = static_cast<T>(scale * v);
     }
   }
-  return true;
+  return this->StateInRange(bad);
+}
+
+bool OpenCLSolver::StateInRange(std::size_t bad)
+{
+  if (bad == 0)
+  {
+    return true;
+  }
+  // The state itself overflowed on the device (the scaled output's range is Solver's check).
+  std::ostringstream os;
+  os << bad << " fluence values overflowed the device's storage during the run: the state, "
+     << "held in units of " << this->GetStateScale() << ", exceeded "
+     << (this->Res->IsHalf() ? "half precision's largest value (65504); choose single precision"
+                             : (this->Res->IsDouble() ? "double precision's range (1.8e308)"
+                                                      : "single precision's range (3.4e38)"));
+  this->Error = os.str();
+  return false;
 }
 
 bool OpenCLSolver::TransferBox(const int lo[3], const int hi[3], void* host, bool write)
@@ -597,11 +624,21 @@ bool OpenCLSolver::ReadIrradiance(float* out, double scale)
   args.Mem(IrradianceArgs::Phi, this->Res->State())
     .Mem(IrradianceArgs::DField, this->Res->Mem(BufferId::DField))
     .Mem(IrradianceArgs::E, this->Res->Mem(BufferId::Scratch))
-    .Real(IrradianceArgs::D0, p.DConstant);
+    .Real(IrradianceArgs::D0, this->Res->D0Stored);
+  // D / DScale is stored, and the flux is linear in the face D: the kernel gets DScale / h per
+  // axis divided by a power of two near its largest (O(1) factors, exact), and the host's
+  // double scale takes that power back.
+  double largest = 0.0;
   for (int a = 0; a < 3; ++a)
   {
-    // Half storage: D / DScale is stored, and the flux is linear in the face D.
-    args.Real(IrradianceArgs::Ihx + a, p.Dims[a] > 1 ? this->Res->DScale / p.Spacing[a] : 0.0);
+    largest = std::max(largest, p.Dims[a] > 1 ? this->Res->DScale / p.Spacing[a] : 0.0);
+  }
+  const double unit = Problem::PowerOfTwo(largest);
+  scale *= unit;
+  for (int a = 0; a < 3; ++a)
+  {
+    args.Real(
+      IrradianceArgs::Ihx + a, p.Dims[a] > 1 ? this->Res->DScale / p.Spacing[a] / unit : 0.0);
   }
   args.Int3(IrradianceArgs::Nx, p.Dims);
   std::size_t local[3], global[3];

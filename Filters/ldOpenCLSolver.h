@@ -114,13 +114,14 @@ private:
   bool UploadFields(const Problem& p);
   /// The source voxels' indices and increments (or impulse), and the impulse into the state.
   bool UploadSources(const Problem& p);
-  /// d0, constant Ka, (1 - albedo)/3 and 1/h^2 per axis: the scalars of the steady operator.
-  void OperatorScalars(double values[6]) const;
-  /// Scalars of the steady operator (OperatorScalars) as the kernels need them for this storage.
-  void StorageScalars(double values[6]) const;
+  /// d0, Ka (constant, or the scale of the stored field), (1 - albedo)/3 and 1/h^2 per axis:
+  /// the scalars of `unit` times the steady operator, for the stored D / DScale, Ka / KaScale.
+  void OperatorScalars(double values[6], double unit) const;
   /// Reads the state in slices of the device's type and converts it to T, times scale.
   template <typename T>
   bool ReadState(T* out, double scale);
+  /// False, with the reason, when `bad` stored values are not finite.
+  bool StateInRange(std::size_t bad);
   /// Reads or writes a box of the state (BoxTarget, else the fluence) in its storage type.
   bool TransferBox(const int lo[3], const int hi[3], void* host, bool write);
   /// The same through a contiguous copy made on the device (ld_pack_box).

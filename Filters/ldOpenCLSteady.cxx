@@ -16,10 +16,11 @@ constexpr std::size_t ReduceGroup = 256;
 constexpr std::size_t UpdateGroup = 256;
 }
 
-void OpenCLSteady::Bind(const Problem& p, const double scalars[6], const int ownedLo[3],
-  const int ownedHi[3], bool distributed)
+void OpenCLSteady::Bind(const Problem& p, const double scalars[6], double rhsScale,
+  const int ownedLo[3], const int ownedHi[3], bool distributed)
 {
   this->P = &p;
+  this->RhsScale = rhsScale;
   std::copy(scalars, scalars + 6, this->Scalars);
   for (int a = 0; a < 3; ++a)
   {
@@ -55,7 +56,7 @@ bool OpenCLSteady::Prepare()
     std::vector<double> rate(ns);
     for (std::size_t i = 0; i < ns; ++i)
     {
-      rate[i] = p.Sources[i].Rate;
+      rate[i] = this->RhsScale * p.Sources[i].Rate;
     }
     if (!this->Res.UploadReals(BufferId::SourceRate, rate) ||
       !this->Res.AddAtSources(this->Res.Mem(BufferId::CGR), BufferId::SourceRate, ns))

@@ -34,8 +34,8 @@ public:
 
   /// The problem to solve next: its operator's scalars (d0, constant Ka, (1 - albedo)/3, 1/h^2
   /// per axis) and, distributed, the box [lo, hi) of the points this rank owns.
-  void Bind(const Problem& p, const double scalars[6], const int ownedLo[3], const int ownedHi[3],
-    bool distributed);
+  void Bind(const Problem& p, const double scalars[6], double rhsScale, const int ownedLo[3],
+    const int ownedHi[3], bool distributed);
 
   ResidualReads GetResidualReads() const override { return ResidualReads::AtChecks; }
   bool Prepare() override;
@@ -60,6 +60,8 @@ private:
   const OpenCLStepper& Stepper;
   const Problem* P = nullptr;
   double Scalars[6] = {};
+  /// The right-hand side is rhsScale x the (scaled) source rates.
+  double RhsScale = 1.0;
   int OwnedLo[3] = { 0, 0, 0 };
   int OwnedSize[3] = { 0, 0, 0 };
   bool Distributed = false;

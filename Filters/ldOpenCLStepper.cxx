@@ -169,7 +169,7 @@ bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt)
     (p.AbsorptionKind == Absorption::Constant ||
       (p.AbsorptionKind == Absorption::FromAlbedo && !p.HasDField()));
   const double ka = constantKa ? p.Ka(0) : 0.0;
-  // Half storage: the kernels see D / DScale and Ka / KaScale. The face D is homogeneous of
+  // The kernels see D / DScale and Ka / KaScale (OpenCLResources::DScale). The face D is homogeneous of
   // degree 1 in the two D values, so multiplying dt/h^2 by DScale restores every flux (and
   // the vacuum wall terms, dt/h^2 D_i); the albedo term D/(D + kalb) needs kalb / DScale, and
   // the Ka field term dt Ka needs dt KaScale. Both neighbours of a face read the same stored
@@ -177,7 +177,9 @@ bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt)
   // rounded (toward zero) to half, stepped with half-rounded fluence.
   const double ds = this->Res.DScale;
   // d0, kinv, kalb, dt, cx, cy, cz
-  const double scalars[7] = { p.DConstant, 1.0 / (1.0 + dt * ka),
+  // Every coefficient is formed here in double as a product of O(1) factors (dt D / h^2 is at
+  // most 1/2 by the stability limit), so none overflows or flushes in float at extreme D or h.
+  const double scalars[7] = { this->Res.D0Stored, 1.0 / (1.0 + dt * ka),
     p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 / ds : 0.0,
     dt * this->Res.KaScale, dt * ds * p.InverseSpacingSquared(0),
     dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };

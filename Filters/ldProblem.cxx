@@ -25,9 +25,20 @@ double Problem::Ka(std::int64_t i) const
       return d > 0.0 ? (1.0 - this->Albedo) / (3.0 * d) : std::numeric_limits<double>::infinity();
     }
     case Absorption::Field:
-      return static_cast<double>(this->KaField[i]);
+      return static_cast<double>(this->KaField[i]) * this->KaFieldScale;
   }
   return 0.0;
+}
+
+double Problem::PowerOfTwo(double x)
+{
+  if (!(x > 0.0) || !std::isfinite(x))
+  {
+    return 1.0;
+  }
+  int e = 0;
+  const double m = std::frexp(x, &e); // x = m 2^e, m in [0.5, 1)
+  return std::ldexp(1.0, m < 0.70710678118654752 ? e - 1 : e);
 }
 
 bool Problem::HasAbsorption() const
@@ -89,6 +100,11 @@ std::string Problem::Validate() const
     }
   }
   const std::int64_t n = this->NumberOfPoints();
+  if (!(std::isfinite(this->DFieldScale) && this->DFieldScale > 0.0 &&
+        std::isfinite(this->KaFieldScale) && this->KaFieldScale > 0.0))
+  {
+    return "the scale of the diffusion or absorption field must be finite and positive";
+  }
   if (this->HasDField())
   {
     if (static_cast<std::int64_t>(this->DField.size()) != n)
@@ -233,6 +249,7 @@ double Problem::StabilityLimit(const int lo[3], const int hi[3]) const
         }
       }
     }
+    worst *= this->DFieldScale; // the faces are homogeneous of degree 1 in D
   }
   return worst > 0.0 ? 1.0 / worst : std::numeric_limits<double>::infinity();
 }

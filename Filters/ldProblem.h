@@ -64,14 +64,19 @@ public:
   double Spacing[3] = { 1.0, 1.0, 1.0 };
   Boundary BoundaryKind = Boundary::Vacuum;
 
-  /// D is DConstant unless DField holds one value per point.
+  /// D is DConstant unless DField holds one value per point; then D = DField * DFieldScale,
+  /// so that a field beyond float's range (D0 = 1e39, say) is held as float values of order 1
+  /// times a double scale (ld::MediumBuilder uses a power of two: exact, the same bits).
   double DConstant = 1.0;
   std::vector<float> DField;
+  double DFieldScale = 1.0;
 
   Absorption AbsorptionKind = Absorption::Constant;
   double KaConstant = 0.0;
   double Albedo = 1.0;
+  /// Ka = KaField * KaFieldScale (as DFieldScale).
   std::vector<float> KaField;
+  double KaFieldScale = 1.0;
 
   Emission EmissionKind = Emission::Continuous;
   /// Sorted by Index, one entry per voxel.
@@ -87,7 +92,8 @@ public:
   bool HasDField() const { return !this->DField.empty(); }
   double D(std::int64_t i) const
   {
-    return this->HasDField() ? static_cast<double>(this->DField[i]) : this->DConstant;
+    return this->HasDField() ? static_cast<double>(this->DField[i]) * this->DFieldScale
+                            : this->DConstant;
   }
   /// Absorption at point i (+inf for FromAlbedo where D = 0 and Albedo < 1).
   double Ka(std::int64_t i) const;
@@ -114,6 +120,11 @@ public:
 
   /// Coefficient of the face between two points: harmonic mean, 0 when either side is 0;
   /// written so that it cannot overflow and is exactly symmetric in a and b.
+  /// The power of two nearest to x (> 0, finite), else 1: the scales by which the backends
+  /// make their numbers O(1) (exact in binary floating point, so ordinary results keep their
+  /// bits).
+  static double PowerOfTwo(double x);
+
   static double FaceD(double a, double b)
   {
     const double s = a + b, lo = a < b ? a : b, hi = a < b ? b : a;

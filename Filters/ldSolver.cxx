@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <sstream>
 #include <utility>
+#include <vector>
 
 namespace ld
 {
@@ -86,6 +89,18 @@ bool Solver::SetProblem(Problem problem, double timeStep)
     maxValue = this->GlobalMaximum;
   }
   this->Scale = maxValue > 0.0 ? maxValue : 1.0;
+  // Continuous sources add dt q per step: the state is held in units of (about) dt q_max, so
+  // that a step's increments are O(1) whatever dt, D and h are (dt D / h^2 is O(1) by the
+  // stability limit). The fluence in units of q_max alone is of order dt x steps, which
+  // flushes to zero or overflows in float at extreme scales (D0 = 1e39, h = 1e-20). A power of
+  // two: exact, so ordinary results keep their bits. The rule depends on dt and the global
+  // maximum only, so all ranks of a distributed run agree. With an initial fluence, which is
+  // at most the maximum, the state keeps the unit maximum.
+  this->TimeUnit = Problem::PowerOfTwo(timeStep);
+  if (this->Scaled.EmissionKind == Emission::Continuous && this->Scaled.InitialFluence.empty())
+  {
+    this->Scale *= this->TimeUnit;
+  }
   for (SourceVoxel& s : this->Scaled.Sources)
   {
     s.Rate /= this->Scale;
@@ -352,9 +367,62 @@ bool Solver::GetEnergy(EnergySums& sums)
   return true;
 }
 
+namespace
+{
+// Why a float field of n values (3 per point for the irradiance) cannot be returned, or empty.
+std::string FloatRange(const float* v, std::int64_t n, const char* what)
+{
+  std::int64_t bad = 0;
+  float largest = 0.0f;
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    bad += std::isfinite(v[i]) ? 0 : 1;
+    largest = std::max(largest, std::fabs(v[i]));
+  }
+  std::ostringstream os;
+  if (bad > 0)
+  {
+    os << bad << " " << what << " values would exceed float's range ("
+       << std::numeric_limits<float>::max()
+       << "); lower SourceStrength (the result is linear in it)";
+  }
+  else if (largest > 0.0f && largest < std::numeric_limits<float>::min())
+  {
+    os << "the " << what << " would lie below float's smallest normal ("
+       << std::numeric_limits<float>::min() << "; largest value " << largest
+       << "); raise SourceStrength (the result is linear in it)";
+  }
+  return os.str();
+}
+}
+
 bool Solver::GetFluence(float* out)
 {
-  return this->ReadFluence(out, this->Scale);
+  if (!this->ReadFluence(out, this->Scale))
+  {
+    return false;
+  }
+  const std::int64_t n = this->Scaled.NumberOfPoints();
+  this->Error = FloatRange(out, n, "fluence");
+  if (this->Error.empty() && n > 0 && *std::max_element(out, out + n) == 0.0f)
+  {
+    // All zero in float: lit points whose fluence is below float's smallest subnormal?
+    std::vector<double> exact(static_cast<std::size_t>(n));
+    if (!this->ReadFluence(exact.data(), this->Scale))
+    {
+      return false;
+    }
+    const double largest = *std::max_element(exact.begin(), exact.end());
+    if (largest > 0.0)
+    {
+      std::ostringstream os;
+      os << "the fluence would lie below float's smallest normal ("
+         << std::numeric_limits<float>::min() << "; largest value " << largest
+         << "); raise SourceStrength (the result is linear in it)";
+      this->Error = os.str();
+    }
+  }
+  return this->Error.empty();
 }
 
 bool Solver::GetFluence(double* out)
@@ -364,7 +432,18 @@ bool Solver::GetFluence(double* out)
 
 bool Solver::GetIrradiance(float* out)
 {
-  return this->ReadIrradiance(out, this->Scale);
+  if (!this->ReadIrradiance(out, this->Scale))
+  {
+    return false;
+  }
+  this->Error = FloatRange(out, 3 * this->Scaled.NumberOfPoints(), "irradiance");
+  // A field below float's normals but not zero is still the right answer there (the
+  // fluence's check refuses a problem whose whole answer is that small).
+  if (!this->Error.empty() && this->Error.find("below") != std::string::npos)
+  {
+    this->Error.clear();
+  }
+  return this->Error.empty();
 }
 
 } // namespace ld

@@ -13,8 +13,12 @@
  * balance per step is sum(phi') - sum(phi) = dt (sum q - sum Ka phi') - outflow.
  *
  * The equation is linear in the sources and the initial fluence, so the backends solve with
- * both scaled to a unit maximum and the results are scaled back in double precision:
- * strengths from 1e-30 to 1e30 neither overflow nor underflow single precision.
+ * both scaled to a unit maximum, and continuous sources further in units of the time step
+ * (a power of two near dt), so that each step adds O(1); the backends hold D and Ka divided
+ * by powers of two near their maxima and form every coefficient in double as a product of
+ * O(1) factors (dt D / h^2, dt Ka). The results are scaled back in double precision; a
+ * fluence or irradiance that does not fit float is refused with the reason, never returned
+ * as inf or flushed to zero.
  *
  * Light moves at most one point per step, so the backends only update the box that the
  * sources and the initial fluence can have reached (the active box); everything outside it is
@@ -218,6 +222,12 @@ public:
   const Problem& GetProblem() const { return this->Scaled; }
   /// The time step of the current problem.
   double GetTimeStep() const { return this->TimeStep; }
+  /// The power of two nearest the time step (1 if none): the unit in which the backends scale
+  /// the steady operator, so that its coefficients dt D / h^2 and dt Ka are O(1).
+  double GetTimeUnit() const { return this->TimeUnit; }
+  /// The backend's state times this is the fluence: the largest source rate (or initial
+  /// fluence), times the time unit for continuous sources without an initial fluence.
+  double GetStateScale() const { return this->Scale; }
 
 protected:
   /// dt q_i / (1 + dt Ka_i) per source voxel, aligned with GetProblem().Sources.
@@ -237,6 +247,7 @@ private:
   double GlobalMaximum = 0.0;
   bool HasSources = false;
   double TimeStep = 0.0;
+  double TimeUnit = 1.0;
   double Scale = 1.0;
   /// Bounding box (inclusive) of the sources and the non-zero initial fluence; empty: hi < 0.
   int SourceBox[6] = { 0, 0, 0, 0, 0, 0 };

@@ -11,8 +11,9 @@
 //   LD_DOUBLE      real is double (needs cl_khr_fp64), else float
 //   LD_HALF        fields (fluence, D, Ka) are stored as half and computed in float: vload_half
 //                  and vstore_half are core OpenCL 1.2, so no cl_khr_fp16 is needed. The host
-//                  stores D / max D and Ka / max Ka (both in [0, 1]) and folds the maxima into
-//                  the scalar arguments
+//                  stores D / max D and Ka / max Ka (both in [0, 1]; in single and double
+//                  divided by powers of two near the maxima) and folds the scales into the
+//                  scalar arguments, formed in double
 //   LD_D_FIELD     D varies per point (buffer), else the argument d0
 //   LD_KA_MODE     0: no absorption; 1: constant (argument kinv = 1/(1+dt Ka));
 //                  2: from the albedo, Ka = (1-albedo)/(3 D), computed from D
@@ -205,7 +206,7 @@ inline realv ld_face_half_v(realv a, realv b)
 
 // ---- Absorption ------------------------------------------------------------------------------
 // Ka at point p (D there: dc) for the steady operator and the energy sums; kalb3 = (1-albedo)/3.
-// With LD_HALF the Ka field holds Ka / max Ka and ka0 is max Ka.
+// The Ka field holds Ka / KaScale and ka0 is KaScale (times the steady operator's unit).
 inline real ld_absorption(const real dc, const long p, __global const store* restrict kafield,
   const real ka0, const real kalb3)
 {
@@ -213,10 +214,8 @@ inline real ld_absorption(const real dc, const long p, __global const store* res
   return ka0;
 #elif LD_KA_MODE == 2
   return dc > (real)0 ? kalb3 / dc : (real)INFINITY;
-#elif LD_KA_MODE == 3 && LD_HALF
-  return LD_LD(kafield, p) * ka0;
 #elif LD_KA_MODE == 3
-  return kafield[p];
+  return LD_LD(kafield, p) * ka0;
 #else
   return (real)0;
 #endif

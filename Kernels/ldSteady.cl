@@ -180,7 +180,7 @@ __kernel void ld_apply_vector(__global const real* restrict phi, __global real* 
 #elif LD_KA_MODE == 2
     const realv ka = select((realv)INFINITY, kalb3 / dc, dc > (realv)0);
 #elif LD_KA_MODE == 3
-    const realv ka = LD_SVLOAD(kafield, p);
+    const realv ka = LD_SVLOAD(kafield, p) * ka0; // ld_absorption's field mode
 #else
     const realv ka = none;
 #endif

@@ -13,6 +13,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionRegions.cxx
   TestLightDiffusionResolution.cxx
   TestLightDiffusionResume.cxx
+  TestLightDiffusionScales.cxx
   TestLightDiffusionTime.cxx
   TestLightDiffusionWriteRead.cxx)
 create_test_sourcelist(lightdiffusion_test_sources LightDiffusionCxxTests.cxx
