@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <sstream>
 #include <utility>
 
 namespace ld
@@ -17,11 +19,12 @@ bool ConjugateGradientBackend::Dot(Product what, int slot0, int slot1)
     (what == Product::PQ || this->WriteSlot(slot1, sums[1]));
 }
 
-ConjugateGradient::ConjugateGradient(
-  ConjugateGradientBackend& backend, Distribution* dist, std::function<bool()> refreshDirection)
+ConjugateGradient::ConjugateGradient(ConjugateGradientBackend& backend, Distribution* dist,
+  std::function<bool()> refreshDirection, std::function<bool()> refreshSolution)
   : B(backend)
   , Dist(dist)
   , RefreshDirection(std::move(refreshDirection))
+  , RefreshSolution(std::move(refreshSolution))
 {
 }
 
@@ -52,6 +55,20 @@ bool ConjugateGradient::Iterate(int k)
     this->B.UpdateDirection(rzOld, rzNew, false);
 }
 
+bool ConjugateGradient::TrueResidual(int k, double bnorm, double& relative)
+{
+  const int rz = k % 2 ? Backend::RZOdd : Backend::RZEven;
+  double rr = 0.0;
+  if (!this->B.ClampSolution() || (this->Dist && !this->RefreshSolution()) ||
+    !this->B.Residual() || !this->Dot(Backend::Product::Residual, rz, Backend::RR) ||
+    !this->B.ReadSlot(Backend::RR, rr))
+  {
+    return false;
+  }
+  relative = std::sqrt(std::max(rr, 0.0)) / bnorm;
+  return true;
+}
+
 bool ConjugateGradient::Run(const SteadyOptions& options, SteadyResult& result)
 {
   // The first direction p = z = M^-1 b; r.r is then b.b, the scale of the residual.
@@ -72,34 +89,74 @@ bool ConjugateGradient::Run(const SteadyOptions& options, SteadyResult& result)
   const int interval = std::max(1, options.CheckInterval);
   const bool everyIteration =
     this->B.GetResidualReads() == Backend::ResidualReads::EveryIteration;
-  for (int k = 1; k <= options.MaxIterations; ++k)
+  int k = 0;
+  int restarts = 0;
+  double previous = std::numeric_limits<double>::infinity();
+  while (true)
   {
-    if (!this->Iterate(k))
+    // CG until the recurrence's residual is below the tolerance, the iterations run out or the
+    // caller aborts.
+    bool recurrence = false;
+    while (k < options.MaxIterations && !recurrence && !result.Aborted)
     {
-      return false;
-    }
-    result.Iterations = k;
-    // Checks: every CheckInterval iterations, and the last where the residual is read only at
-    // checks, so that the result reports the final one.
-    const bool check = k % interval == 0 || (!everyIteration && k == options.MaxIterations);
-    if (everyIteration || check)
-    {
-      double rr = 0.0;
-      if (!this->B.ReadSlot(Backend::RR, rr))
+      if (!this->Iterate(++k))
       {
         return false;
       }
-      result.RelativeResidual = std::sqrt(std::max(rr, 0.0)) / bnorm;
-      if (result.RelativeResidual < options.Tolerance)
+      result.Iterations = k;
+      // Checks: every CheckInterval iterations, and the last where the residual is read only
+      // at checks.
+      const bool check = k % interval == 0 || (!everyIteration && k == options.MaxIterations);
+      if (everyIteration || check)
       {
-        result.Converged = true;
-        break;
+        double rr = 0.0;
+        if (!this->B.ReadSlot(Backend::RR, rr))
+        {
+          return false;
+        }
+        recurrence = std::sqrt(std::max(rr, 0.0)) / bnorm < options.Tolerance;
+      }
+      if (!recurrence && check && ReportProgress(options.Progress, k, this->Dist))
+      {
+        result.Aborted = true;
       }
     }
-    if (check && ReportProgress(options.Progress, k, this->Dist))
+    // What is reported and decides: the true residual of the solution.
+    double relative = 0.0;
+    if (!this->TrueResidual(k, bnorm, relative))
     {
-      result.Aborted = true;
+      return false;
+    }
+    result.RelativeResidual = relative;
+    if (relative < options.Tolerance)
+    {
+      result.Converged = true;
       break;
+    }
+    if (!recurrence || result.Aborted)
+    {
+      break; // out of iterations (or aborted) before the tolerance
+    }
+    // The recurrence says converged, the solution is not: rounding has separated them.
+    if (restarts == MaxRestarts || !(relative < 0.5 * previous))
+    {
+      std::ostringstream warning;
+      warning << "the true relative residual ||q - A phi||/||q|| stays at " << relative
+              << " after " << restarts << (restarts == 1 ? " restart" : " restarts")
+              << " of conjugate gradients, above the tolerance " << options.Tolerance
+              << ": this is the rounding floor of the arithmetic; use double precision or a "
+                 "tolerance above "
+              << relative;
+      result.Warning = warning.str();
+      break;
+    }
+    // Restart from x: r = b - A x (its r.z is in the slot of k's parity), p = z.
+    previous = relative;
+    ++restarts;
+    const int rz = k % 2 ? Backend::RZOdd : Backend::RZEven;
+    if (!this->B.UpdateDirection(rz, rz, true))
+    {
+      return false;
     }
   }
   return this->B.Finish();

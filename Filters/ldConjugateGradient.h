@@ -76,7 +76,12 @@ public:
   /// that the solver's ghost exchange refreshes p.
   virtual void AddressDirection(bool on) = 0;
   /// x = max(x, 0): the exact solution is non-negative (A is an M-matrix), CG leaves rounding
-  /// noise. The other vectors are not needed any more.
+  /// noise. Before the true residual is measured, so that it is the output's.
+  virtual bool ClampSolution() = 0;
+  /// The true residual r = b - A x in place of the recurrence's (distributed, the caller has
+  /// refreshed x's ghost points first); the algorithm then measures r.r with Dot.
+  virtual bool Residual() = 0;
+  /// x = max(x, 0) again (a no-op after ClampSolution); the other vectors are not needed any more.
   virtual bool Finish() = 0;
 };
 
@@ -84,12 +89,22 @@ class LIGHTDIFFUSIONFILTERS_EXPORT ConjugateGradient
 {
 public:
   /// Distributed (dist not null): `refreshDirection` refreshes p's ghost points from their
-  /// owners (through AddressDirection and the solver's exchange).
-  ConjugateGradient(
-    ConjugateGradientBackend& backend, Distribution* dist, std::function<bool()> refreshDirection);
+  /// owners (through AddressDirection and the solver's exchange), `refreshSolution` x's.
+  ConjugateGradient(ConjugateGradientBackend& backend, Distribution* dist,
+    std::function<bool()> refreshDirection, std::function<bool()> refreshSolution);
+
+  /// Restarts from the current x at most this many times when the recurrence's residual says
+  /// converged but the true one does not (rounding has separated them).
+  static constexpr int MaxRestarts = 3;
 
   /// Solves from x = 0 into the backend's state. False on a backend failure (the backend's
   /// solver has the error); not converging within MaxIterations is not a failure.
+  ///
+  /// The stopping rule is the recurrence's residual, but what decides and what is reported is
+  /// the true one, ||b - A x|| / ||b|| of the (clamped) solution, measured once whenever the
+  /// recurrence says converged and at the end. Above the tolerance, CG restarts from x (r = b -
+  /// A x, p = z), at most MaxRestarts times; when a restart does not halve it, the arithmetic's
+  /// rounding floor is reached: Converged stays false and result.Warning says so.
   bool Run(const SteadyOptions& options, SteadyResult& result);
 
 private:
@@ -98,10 +113,14 @@ private:
   bool Dot(Backend::Product what, int slot0, int slot1);
   /// One iteration (k from 1): the direction's product, the updates, the new direction.
   bool Iterate(int k);
+  /// x = max(x, 0), then r = b - A x and its r.z (into the slot of iteration k's parity) and r.r;
+  /// `relative` = ||r|| / bnorm.
+  bool TrueResidual(int k, double bnorm, double& relative);
 
   Backend& B;
   Distribution* Dist;
   std::function<bool()> RefreshDirection;
+  std::function<bool()> RefreshSolution;
 };
 
 } // namespace ld

@@ -37,6 +37,7 @@ enum class KernelId : int
   Clamp,
   DotBox,
   PackBox,
+  CGResidual,
   Count
 };
 
@@ -260,6 +261,18 @@ struct CGPArgs
     RZOld,
     RZNew,
     First,
+    N,
+    Count
+  };
+};
+
+/// ld_cg_residual
+struct CGResidualArgs
+{
+  enum : unsigned int
+  {
+    R,
+    Q,
     N,
     Count
   };

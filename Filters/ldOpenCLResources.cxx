@@ -35,6 +35,7 @@ const KernelInfo KernelTable[] = {
   { "ld_clamp", ClampArgs::Count },
   { "ld_dot_box", DotBoxArgs::Count },
   { "ld_pack_box", PackBoxArgs::Count },
+  { "ld_cg_residual", CGResidualArgs::Count },
 };
 static_assert(sizeof(KernelTable) / sizeof(KernelTable[0]) == static_cast<int>(KernelId::Count),
   "one entry per KernelId");

@@ -44,25 +44,9 @@ bool OpenCLSteady::Prepare()
     !this->Res.Ensure(BufferId::CGScalars, slots) ||
     !this->Res.Ensure(BufferId::CGPartial, 2 * rows * rs) ||
     !this->Res.Zero(this->Res.State(), rs, bytes) ||
-    !this->Res.Zero(this->Res.Mem(BufferId::CGR), rs, bytes) ||
-    !this->Res.Zero(this->Res.Mem(BufferId::CGScalars), rs, slots))
+    !this->Res.Zero(this->Res.Mem(BufferId::CGScalars), rs, slots) || !this->RightHandSide())
   {
     return false;
-  }
-  // r = b: the (scaled) source rates scattered into the zeroed residual.
-  const std::size_t ns = p.Sources.size();
-  if (ns > 0)
-  {
-    std::vector<double> rate(ns);
-    for (std::size_t i = 0; i < ns; ++i)
-    {
-      rate[i] = this->RhsScale * p.Sources[i].Rate;
-    }
-    if (!this->Res.UploadReals(BufferId::SourceRate, rate) ||
-      !this->Res.AddAtSources(this->Res.Mem(BufferId::CGR), BufferId::SourceRate, ns))
-    {
-      return false;
-    }
   }
   // Distributed, the owned rows' partial sums (ld_dot_box) share the buffer.
   const std::size_t owned = static_cast<std::size_t>(this->OwnedSize[1]) * this->OwnedSize[2];
@@ -72,6 +56,55 @@ bool OpenCLSteady::Prepare()
     return false;
   }
   return this->ApplyOperator(this->Res.State(), this->Res.Mem(BufferId::CGQ), true);
+}
+
+bool OpenCLSteady::RightHandSide()
+{
+  const Problem& p = *this->P;
+  const std::size_t rs = this->Res.RealSize();
+  const std::size_t bytes = static_cast<std::size_t>(p.NumberOfPoints()) * rs;
+  if (!this->Res.Zero(this->Res.Mem(BufferId::CGR), rs, bytes))
+  {
+    return false;
+  }
+  const std::size_t ns = p.Sources.size();
+  if (ns == 0)
+  {
+    return true;
+  }
+  std::vector<double> rate(ns);
+  for (std::size_t i = 0; i < ns; ++i)
+  {
+    rate[i] = this->RhsScale * p.Sources[i].Rate;
+  }
+  return this->Res.UploadReals(BufferId::SourceRate, rate) &&
+    this->Res.AddAtSources(this->Res.Mem(BufferId::CGR), BufferId::SourceRate, ns);
+}
+
+bool OpenCLSteady::Residual()
+{
+  // r = b, q = A x (the vector operator where it runs: the same bits), then r -= q.
+  const std::size_t n = static_cast<std::size_t>(this->P->NumberOfPoints());
+  const std::size_t global = RoundUp(n, UpdateGroup);
+  if (!this->RightHandSide() ||
+    !this->ApplyOperator(this->Res.State(), this->Res.Mem(BufferId::CGQ), false))
+  {
+    return false;
+  }
+  KernelArgs args = this->Res.Args(KernelId::CGResidual);
+  args.Mem(CGResidualArgs::R, this->Res.Mem(BufferId::CGR))
+    .Mem(CGResidualArgs::Q, this->Res.Mem(BufferId::CGQ))
+    .Long(CGResidualArgs::N, static_cast<std::int64_t>(n));
+  return this->Res.Launch(KernelId::CGResidual, args, 1, &global, nullptr);
+}
+
+bool OpenCLSteady::ClampSolution()
+{
+  const std::size_t n = static_cast<std::size_t>(this->P->NumberOfPoints());
+  const std::size_t global = RoundUp(n, UpdateGroup);
+  KernelArgs args = this->Res.Args(KernelId::Clamp);
+  args.Mem(ClampArgs::X, this->Res.State()).Long(ClampArgs::N, static_cast<std::int64_t>(n));
+  return this->Res.Launch(KernelId::Clamp, args, 1, &global, nullptr);
 }
 
 bool OpenCLSteady::Apply()
@@ -232,11 +265,7 @@ void OpenCLSteady::AddressDirection(bool on)
 
 bool OpenCLSteady::Finish()
 {
-  const std::size_t n = static_cast<std::size_t>(this->P->NumberOfPoints());
-  const std::size_t global = RoundUp(n, UpdateGroup);
-  KernelArgs args = this->Res.Args(KernelId::Clamp);
-  args.Mem(ClampArgs::X, this->Res.State()).Long(ClampArgs::N, static_cast<std::int64_t>(n));
-  return this->Res.Launch(KernelId::Clamp, args, 1, &global, nullptr) && this->Res.Finish();
+  return this->ClampSolution() && this->Res.Finish();
 }
 
 } // namespace ld

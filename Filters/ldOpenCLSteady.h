@@ -47,9 +47,13 @@ public:
   bool ReadSlot(int slot, double& value) override;
   bool WriteSlot(int slot, double value) override;
   void AddressDirection(bool on) override;
+  bool ClampSolution() override;
+  bool Residual() override;
   bool Finish() override;
 
 private:
+  /// r = b: the (scaled) source rates scattered into the zeroed residual.
+  bool RightHandSide();
   /// out = A in; with `diagonal`, also 1/diag(A) into CGInvDiag (the point kernel only).
   bool ApplyOperator(cl_mem in, cl_mem out, bool diagonal);
   /// The vectors that a product multiplies, and whether it is the weighted one (r.(invdiag r)

@@ -243,6 +243,15 @@ public:
     return true;
   }
   void AddressDirection(bool on) override { this->S.BoxTarget = on ? &this->P : nullptr; }
+  bool ClampSolution() override
+  {
+    for (double& v : this->S.Phi)
+    {
+      v = std::max(v, 0.0);
+    }
+    return true;
+  }
+  bool Residual() override;
   bool Finish() override;
 
 private:
@@ -340,6 +349,22 @@ bool ReferenceSolver::Steady::UpdateDirection(int rzOld, int rzNew, bool first)
   for (std::size_t i = 0; i < this->P.size(); ++i)
   {
     this->P[i] = this->Z[i] + beta * this->P[i];
+  }
+  return true;
+}
+
+bool ReferenceSolver::Steady::Residual()
+{
+  // r = b - A x, with b the source rates as Prepare forms them.
+  std::fill(this->R.begin(), this->R.end(), 0.0);
+  for (const SourceVoxel& s : this->S.GetProblem().Sources)
+  {
+    this->R[s.Index] += s.Rate;
+  }
+  this->S.Apply(this->S.Phi, this->Q, nullptr);
+  for (std::size_t i = 0; i < this->R.size(); ++i)
+  {
+    this->R[i] -= this->Q[i];
   }
   return true;
 }

@@ -334,7 +334,10 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
     backend->AddressDirection(false);
     return ok;
   };
-  if (!backend || !ConjugateGradient(*backend, this->Dist, refresh).Run(options, result))
+  // ... and the solution's before the true residual b - A x is formed.
+  auto refreshSolution = [this]() { return this->ExchangeGhosts(false, true); };
+  if (!backend ||
+    !ConjugateGradient(*backend, this->Dist, refresh, refreshSolution).Run(options, result))
   {
     return false;
   }

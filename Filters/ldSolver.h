@@ -58,7 +58,8 @@ struct SteadyOptions
 {
   /// Conjugate-gradient iterations at most.
   int MaxIterations = 1000;
-  /// Stop when ||q - A phi|| / ||q|| falls below this.
+  /// Stop when the true relative residual ||q - A phi|| / ||q|| of the solution is below this
+  /// (the CG recurrence's residual decides when to measure it; see ld::ConjugateGradient::Run).
   double Tolerance = 1e-6;
   /// How often (in iterations) the residual is read and progress reported.
   int CheckInterval = 10;
@@ -69,9 +70,15 @@ struct SteadyOptions
 struct SteadyResult
 {
   int Iterations = 0;
+  /// The true relative residual ||q - A phi|| / ||q|| of the solution returned (clamped to
+  /// phi >= 0), computed from phi in the backend's arithmetic; not the CG recurrence's.
   double RelativeResidual = -1.0;
   bool Converged = false;
   bool Aborted = false;
+  /// Set when the tolerance is out of the arithmetic's reach (the true residual stopped
+  /// decreasing over restarts): what happened and what to change (double precision or a looser
+  /// tolerance). Empty otherwise.
+  std::string Warning;
 };
 
 /// Energy of the current state and the rates of the last step, in the caller's units

@@ -220,7 +220,12 @@ bool vtkLightDiffusionSolvers::RunSteadyState(vtkAlgorithm* filter, ld::Solver* 
     vtkErrorWithObjectMacro(filter, << solver->GetBackendName() << ": " << solver->GetError());
     return false;
   }
-  if (!steady.Converged && !steady.Aborted)
+  if (!steady.Warning.empty())
+  {
+    vtkWarningWithObjectMacro(filter, "The steady-state solve stopped after "
+        << steady.Iterations << " iterations: " << steady.Warning << ".");
+  }
+  else if (!steady.Converged && !steady.Aborted)
   {
     vtkWarningWithObjectMacro(filter,
       "The steady-state solve stopped after "

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The steady state, Jacobi-preconditioned conjugate gradients on A phi = q: the operator
-// (ld_apply, ld_apply_vector) and the updates (ld_cg_xr, ld_cg_p, ld_clamp); the dot products
+// (ld_apply, ld_apply_vector) and the updates (ld_cg_xr, ld_cg_p, ld_cg_residual, ld_clamp); the dot products
 // are in ldReduce.cl.
 //
 // (A x)_i = sum_faces D_f (x_i - x_nb)/h^2 + (sum of W over the missing sides) D_i x_i + Ka_i x_i
@@ -221,6 +221,16 @@ __kernel void ld_cg_p(__global real* restrict p, __global const real* restrict r
   const real old = s[rzOld];
   const real beta = first || !(old > (real)0) ? (real)0 : s[rzNew] / old;
   p[i] = invdiag[i] * r[i] + (first ? (real)0 : beta * p[i]);
+}
+
+// The true residual: r = b - A x, with r = b and q = A x on entry.
+__kernel void ld_cg_residual(__global real* restrict r, __global const real* restrict q, const long n)
+{
+  const long i = get_global_id(0);
+  if (i < n)
+  {
+    r[i] -= q[i];
+  }
 }
 
 // x = max(x, 0): the exact solution is non-negative (A is an M-matrix); CG leaves rounding noise.

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 
 namespace
@@ -114,6 +115,70 @@ std::size_t CountDiffering(const std::vector<float>& a, const std::vector<float>
   }
   return differ;
 }
+
+// The true relative residual ||q - A phi|| / ||q|| of a fluence, in double, with A written out
+// here (Solver::SolveSteady's operator: harmonic face D, W = 1 for a vacuum side, rows nothing
+// reaches held at 0), and the scale of the rounding in forming it: || |q| + |A| |phi| || / ||q||
+// (a residual formed in precision u is within a few u of that of the true one).
+void TrueResidual(const ld::Problem& p, const std::vector<double>& phi, double& relative,
+  double& roundingScale)
+{
+  const int* n = p.Dims;
+  const std::int64_t stride[3] = { 1, n[0], static_cast<std::int64_t>(n[0]) * n[1] };
+  std::vector<double> b(phi.size(), 0.0);
+  for (const ld::SourceVoxel& s : p.Sources)
+  {
+    b[s.Index] += s.Rate;
+  }
+  double rr = 0.0, bb = 0.0, mm = 0.0;
+  for (int k = 0; k < n[2]; ++k)
+  {
+    for (int j = 0; j < n[1]; ++j)
+    {
+      for (int i = 0; i < n[0]; ++i)
+      {
+        const int idx[3] = { i, j, k };
+        const std::int64_t q = i + stride[1] * j + stride[2] * k;
+        const double dc = p.D(q);
+        double d = 0.0, off = 0.0, offAbs = 0.0;
+        for (int a = 0; a < 3; ++a)
+        {
+          if (n[a] < 2)
+          {
+            continue;
+          }
+          const double c = p.InverseSpacingSquared(a);
+          for (int side = -1; side <= 1; side += 2)
+          {
+            if (side < 0 ? idx[a] > 0 : idx[a] < n[a] - 1)
+            {
+              const std::int64_t m = q + side * stride[a];
+              const double f = c * ld::Problem::FaceD(dc, p.D(m));
+              d += f;
+              off += f * phi[m];
+              offAbs += f * std::abs(phi[m]);
+            }
+            else if (p.BoundaryKind == ld::Boundary::Vacuum)
+            {
+              d += c * dc;
+            }
+          }
+        }
+        const double ka = p.Ka(q);
+        const bool decoupled = std::isinf(ka) || d + ka == 0.0;
+        const double ax = decoupled ? 0.0 : (d + ka) * phi[q] - off;
+        const double r = b[q] - ax;
+        const double m = std::abs(b[q]) + (decoupled ? 0.0 : (d + ka) * std::abs(phi[q]) + offAbs);
+        rr += r * r;
+        bb += b[q] * b[q];
+        mm += m * m;
+      }
+    }
+  }
+  relative = std::sqrt(rr / bb);
+  roundingScale = std::sqrt(mm / bb);
+}
+
 }
 
 int TestLightDiffusionBackends(int, char*[])
@@ -361,6 +426,75 @@ int TestLightDiffusionBackends(int, char*[])
             results[0].Iterations == results[1].Iterations &&
             results[0].RelativeResidual == results[1].RelativeResidual,
           msg.str(), failures);
+      }
+    }
+  }
+  // The reported residual is the true one, ||q - A phi|| / ||q|| of the fluence returned,
+  // recomputed here in double (TrueResidual): equal to within the rounding of forming it in the
+  // backend's precision (u times || |q| + |A| |phi| || / ||q||, u its unit roundoff; the fp32
+  // differences measured are below 0.2 of that), for the reference, fp64 and
+  // fp32; where fp32 is asked for more than its rounding allows (1e-10), it says so: not
+  // converged, a residual that is the true one, and a warning.
+  {
+    struct Run
+    {
+      const char* Name;
+      int Precision; // -1: the reference; else an OpenCLSolver::Precision
+      double Tolerance;
+      bool Reachable;
+      double Unit;
+    };
+    const Run runs[] = { { "reference", -1, 1e-10, true, 0x1p-53 },
+      { "fp64", static_cast<int>(ld::OpenCLSolver::Precision::Double), 1e-10, true, 0x1p-53 },
+      { "fp32", static_cast<int>(ld::OpenCLSolver::Precision::Single), 1e-5, true, 0x1p-24 },
+      { "fp32", static_cast<int>(ld::OpenCLSolver::Precision::Single), 1e-10, false, 0x1p-24 } };
+    for (const Case& c : { cases[0], cases[4] })
+    {
+      for (ld::Boundary b : { ld::Boundary::Vacuum, ld::Boundary::Reflective })
+      {
+        const ld::Problem problem = MakeProblem(c.DField, c.Kind, b, ld::Emission::Continuous);
+        const double dt = 0.95 * problem.StabilityLimit();
+        for (const Run& run : runs)
+        {
+          std::unique_ptr<ld::Solver> solver;
+          if (run.Precision < 0)
+          {
+            solver.reset(new ld::ReferenceSolver);
+          }
+          else
+          {
+            auto* cl = new ld::OpenCLSolver;
+            solver.reset(cl);
+            if (!cl->Configure("", static_cast<ld::OpenCLSolver::Precision>(run.Precision)))
+            {
+              std::printf("note: %s\n", cl->GetError().c_str());
+              continue;
+            }
+          }
+          ld::SteadyOptions options;
+          options.Tolerance = run.Tolerance;
+          options.MaxIterations = 2000;
+          ld::SteadyResult result;
+          std::vector<double> phi(static_cast<std::size_t>(problem.NumberOfPoints()));
+          const bool ran = solver->SetProblem(problem, dt) && solver->SolveSteady(options, result) &&
+            solver->GetFluence(phi.data());
+          double trueResidual = 0.0, scale = 0.0;
+          TrueResidual(problem, phi, trueResidual, scale);
+          const double rounding = run.Unit * scale;
+          std::ostringstream msg;
+          msg << "steady state, " << Describe(c.DField, c.Kind, b) << ", " << run.Name
+              << ", tolerance " << run.Tolerance << ": reported residual " << result.RelativeResidual
+              << ", true " << trueResidual << " (rounding " << rounding << "), "
+              << result.Iterations << " iterations, "
+              << (result.Converged ? "converged" : "not converged")
+              << (result.Warning.empty() ? "" : "; warning: ") << result.Warning;
+          const bool honest = ran && std::abs(result.RelativeResidual - trueResidual) <= rounding;
+          const bool outcome = run.Reachable
+            ? result.Converged && result.Warning.empty() && trueResidual < run.Tolerance + rounding
+            : !result.Converged && !result.Warning.empty() &&
+              result.RelativeResidual >= run.Tolerance && trueResidual >= run.Tolerance;
+          ldtest::Check(honest && outcome, msg.str(), failures);
+        }
       }
     }
   }
