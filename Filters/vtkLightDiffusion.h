@@ -245,7 +245,10 @@ public:
   /// watch grow) or the steady state of the same discrete equation, solved directly by
   /// Jacobi-preconditioned conjugate gradients (much faster than stepping to convergence).
   /// In steady-state mode NumberOfIterations bounds the CG iterations (0: max(200, 20 x the
-  /// largest dimension)) and ConvergenceTolerance is the relative residual ||q - A phi||/||q||.
+  /// largest dimension)) and ConvergenceTolerance is the true relative residual
+  /// ||q - A phi||/||q|| of the output fluence (not the CG recurrence's), which is also what
+  /// LastRelativeChange and the field data's LightDiffusionRelativeChange report. A tolerance
+  /// below what the precision can reach (about 1e-6 in fp32) ends not converged, with a warning.
   virtual void SetSolver(int v) { this->Assign(this->Settings.Solver, v); }
   virtual int GetSolver() { return this->Settings.Solver; }
   ///@}

@@ -195,7 +195,9 @@
           fluence of the same discrete equation (continuous emission), solved directly with
           preconditioned conjugate gradients, typically tens of times faster than stepping to
           convergence. There, Number Of Iterations bounds the CG iterations (0: automatic) and
-          Convergence Tolerance is the relative residual.
+          Convergence Tolerance is the true relative residual ||q - A phi|| / ||q|| of the
+          output fluence, which the field data reports as LightDiffusionRelativeChange; single
+          precision reaches about 1e-6 (below that it warns: use Double or a looser tolerance).
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="GhostLayers" command="SetGhostLayers" number_of_elements="1"
@@ -236,7 +238,9 @@
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
           Stop early when the relative change of one iteration, ||phi' - phi|| / ||phi'||, falls
-          below this (0 disables the test and runs all iterations).
+          below this (0 disables the test and runs all iterations). With the Steady State solver:
+          the true relative residual ||q - A phi|| / ||q|| to reach (0: 1e-6); single precision
+          reaches about 1e-6, below that the solve ends not converged with a warning.
         </Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="BoundaryCondition" command="SetBoundaryCondition" number_of_elements="1" default_values="0">
