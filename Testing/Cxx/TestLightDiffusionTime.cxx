@@ -123,10 +123,16 @@ int TestLightDiffusionTime(int, char*[])
     frame(timed, 200);
     ldtest::Check(timed->GetNumberOfSolverStarts() == 3, name + ": a parameter change restarts", failures);
 
-    // History: the energy columns balance at every row (check interval 1: exact).
+    // History: the energy columns balance at every row (check interval 1: exact), to the
+    // bound README.md (Guarantees) states: 5e-6 of the injected energy with OpenCL fp32 (its
+    // sums are per row in float; measured here <= 1e-7, elsewhere up to 1.8e-6 with an
+    // impulse), 1e-12 with the C++ reference (double; measured 1.3e-14).
+    const double balanceBound = backend == vtkLightDiffusion::BACKEND_OPENCL ? 5e-6 : 1e-12;
+    for (int emission : { vtkLightDiffusion::EMISSION_CONTINUOUS, vtkLightDiffusion::EMISSION_IMPULSE })
     for (int boundary : { vtkLightDiffusion::BOUNDARY_VACUUM, vtkLightDiffusion::BOUNDARY_REFLECTIVE })
     {
       auto h = make(150, 0);
+      h->SetEmissionMode(emission);
       h->SetBoundaryCondition(boundary);
       h->SetAbsorptionCoefficient(0.01);
       h->SetConvergenceTolerance(0.0);
@@ -145,9 +151,10 @@ int TestLightDiffusionTime(int, char*[])
         worst = std::max(worst, std::abs(injected - total - lost) / injected);
       }
       std::ostringstream m;
-      m << name << (boundary ? ", reflective" : ", vacuum") << ": history has " << rows
-        << " rows; injected - total = absorbed + outflow within " << worst;
-      ldtest::Check(rows == 150 && worst < 1e-5, m.str(), failures);
+      m << name << (emission ? ", impulse" : ", continuous") << (boundary ? ", reflective" : ", vacuum")
+        << ": history has " << rows << " rows; injected - total = absorbed + outflow within "
+        << worst << " < " << balanceBound << " of the injected energy";
+      ldtest::Check(rows == 150 && worst < balanceBound, m.str(), failures);
     }
 
     // Abort part-way, then request again: the result equals an uninterrupted run.
