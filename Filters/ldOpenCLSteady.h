@@ -34,8 +34,8 @@ public:
 
   /// The problem to solve next: its operator's scalars (d0, constant Ka, (1 - albedo)/3, 1/h^2
   /// per axis) and, distributed, the box [lo, hi) of the points this rank owns.
-  void Bind(const Problem& p, const double scalars[6], const int ownedLo[3], const int ownedHi[3],
-    bool distributed);
+  void Bind(const Problem& p, const double scalars[6], double rhsScale, const int ownedLo[3],
+    const int ownedHi[3], bool distributed);
 
   ResidualReads GetResidualReads() const override { return ResidualReads::AtChecks; }
   bool Prepare() override;
@@ -47,9 +47,13 @@ public:
   bool ReadSlot(int slot, double& value) override;
   bool WriteSlot(int slot, double value) override;
   void AddressDirection(bool on) override;
+  bool ClampSolution() override;
+  bool Residual() override;
   bool Finish() override;
 
 private:
+  /// r = b: the (scaled) source rates scattered into the zeroed residual.
+  bool RightHandSide();
   /// out = A in; with `diagonal`, also 1/diag(A) into CGInvDiag (the point kernel only).
   bool ApplyOperator(cl_mem in, cl_mem out, bool diagonal);
   /// The vectors that a product multiplies, and whether it is the weighted one (r.(invdiag r)
@@ -60,6 +64,8 @@ private:
   const OpenCLStepper& Stepper;
   const Problem* P = nullptr;
   double Scalars[6] = {};
+  /// The right-hand side is rhsScale x the (scaled) source rates.
+  double RhsScale = 1.0;
   int OwnedLo[3] = { 0, 0, 0 };
   int OwnedSize[3] = { 0, 0, 0 };
   bool Distributed = false;

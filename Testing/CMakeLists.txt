@@ -8,10 +8,12 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionHalf.cxx
   TestLightDiffusionOpticalModel.cxx
   TestLightDiffusionPartition.cxx
+  TestLightDiffusionProperties.cxx
   TestLightDiffusionRandomized.cxx
   TestLightDiffusionRegions.cxx
   TestLightDiffusionResolution.cxx
   TestLightDiffusionResume.cxx
+  TestLightDiffusionScales.cxx
   TestLightDiffusionTime.cxx
   TestLightDiffusionWriteRead.cxx)
 create_test_sourcelist(lightdiffusion_test_sources LightDiffusionCxxTests.cxx
