@@ -258,7 +258,7 @@ void TestEdgeStopping(int& failures)
   for (int i = 0; ok && i < 6; ++i)
   {
     const double g2 = gx[i % 3] * gx[i % 3] + 20.0 * 20.0;
-    ok = Near(p.DField[i], 2.0 / (1.0 + g2 / 25.0), 1e-6);
+    ok = Near(p.D(i), 2.0 / (1.0 + g2 / 25.0), 1e-6);
   }
   Check(ok, "edge stopping: D from the hand-computed gradients of a 3 x 2 grid", failures);
   Check(
@@ -349,8 +349,8 @@ void TestAutomaticMedium(int& failures)
       choice.Estimate.SeedValue == 0.0 && choice.Estimate.EdgeValue == 100.0,
     "automatic contrast: kappa, the structure's and the wall's values", failures);
   Check(p.AbsorptionKind == ld::Absorption::Field && p.KaField.size() == n &&
-      p.KaField[5] == static_cast<float>(3e-4) &&
-      p.KaField[35] == static_cast<float>(10.0 * 1.0 / (h * h)),
+      static_cast<float>(p.Ka(5)) == static_cast<float>(3e-4) &&
+      static_cast<float>(p.Ka(35)) == static_cast<float>(10.0 * 1.0 / (h * h)),
     "automatic absorption: AbsorptionCoefficient inside, 10 D0 / h^2 outside", failures);
 }
 
