@@ -218,13 +218,57 @@ void vtkLightDiffusion::SetSettings(const ld::Settings& settings)
 
 int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
 {
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), port == 0 ? "vtkImageData" : "vtkPointSet");
-  if (port == 1)
+  // The executive refuses an input of another type before the filter runs, and leaves the
+  // previous output in place. So the ports accept wider types and the filter refuses those it
+  // cannot use itself (CheckInputTypes), clearing its outputs. Port 0 still names vtkImageData
+  // first and no composite type, so that a composite pipeline iterates over image blocks.
+  if (port == 0)
   {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+    info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataSet");
+  }
+  else
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
     // Required unless an initial fluence is given; RequestData says which is missing.
     info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
   }
   return 1;
+}
+
+bool vtkLightDiffusion::CheckInputTypes(vtkInformationVector** inputVector)
+{
+  vtkDataObject* image = vtkDataObject::GetData(inputVector[0]);
+  if (!vtkImageData::SafeDownCast(image))
+  {
+    vtkErrorMacro("The input on port 0 is " << (image ? image->GetClassName() : "missing")
+                                            << "; it must be a vtkImageData (a uniform grid).");
+    return false;
+  }
+  vtkDataObject* seeds = vtkDataObject::GetData(inputVector[1]);
+  if (seeds && !vtkPointSet::SafeDownCast(seeds))
+  {
+    vtkErrorMacro("The seeds on port 1 are a "
+      << seeds->GetClassName()
+      << "; they must be a vtkPointSet (for example a Point Cloud, a vtkPolyData or a "
+         "vtkUnstructuredGrid).");
+    return false;
+  }
+  return true;
+}
+
+void vtkLightDiffusion::ClearOutputs(vtkInformationVector* outputVector)
+{
+  // Initialize, not PrepareForNewData: vtkImageData keeps its active scalars through the
+  // latter, which would leave the previous Fluence on a refused request.
+  if (vtkDataObject* image = vtkDataObject::GetData(outputVector, 0))
+  {
+    image->Initialize();
+  }
+  if (vtkDataObject* history = vtkDataObject::GetData(outputVector, 1))
+  {
+    history->Initialize();
+  }
 }
 
 int vtkLightDiffusion::FillOutputPortInformation(int port, vtkInformation* info)
@@ -236,8 +280,10 @@ int vtkLightDiffusion::FillOutputPortInformation(int port, vtkInformation* info)
 int vtkLightDiffusion::RequestInformation(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  if (!this->Superclass::RequestInformation(request, inputVector, outputVector))
+  if (!this->CheckInputTypes(inputVector) ||
+    !this->Superclass::RequestInformation(request, inputVector, outputVector))
   {
+    this->ClearOutputs(outputVector);
     return 0;
   }
   // The history table is not an image: the executive copied the extent to it.
@@ -268,6 +314,11 @@ int vtkLightDiffusion::RequestUpdateExtent(
   // All seeds are needed wherever they are.
   vtkInformation* imageInfo = inputVector[0]->GetInformationObject(0);
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  if (!imageInfo || !imageInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    // Not an image (refused in RequestData): nothing to ask for.
+    return 1;
+  }
   int whole[6];
   imageInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
   if (IsDistributed(this->Controller, outInfo) &&
@@ -294,6 +345,23 @@ int vtkLightDiffusion::RequestUpdateExtent(
 int vtkLightDiffusion::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
+  // A refusal, on any path, leaves empty outputs rather than a previous result.
+  if (!this->Execute(inputVector, outputVector))
+  {
+    this->ClearOutputs(outputVector);
+    return 0;
+  }
+  return 1;
+}
+
+int vtkLightDiffusion::Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // The information pass checked the input types, but a later request can reach RequestData
+  // without it (the executive marks the information up to date even when it failed).
+  if (!this->CheckInputTypes(inputVector))
+  {
+    return 0;
+  }
   // The region settings come first: the per-label runs use them too.
   const std::string invalid = this->Settings.CheckRegion();
   if (!invalid.empty())
@@ -321,7 +389,6 @@ int vtkLightDiffusion::RequestData(
   }
   if (!this->WriteFields(run))
   {
-    run.Output->Initialize();
     return 0;
   }
   this->WriteRegion(run);

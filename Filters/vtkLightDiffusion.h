@@ -501,6 +501,9 @@ protected:
 private:
   // The stages of RequestData, in their order, on what one execution works on.
   struct Execution;
+  int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+  bool CheckInputTypes(vtkInformationVector** inputVector);
+  void ClearOutputs(vtkInformationVector* outputVector);
   int RunPerLabel(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
   bool FindInputs(Execution& run);
   bool GatherPieces(Execution& run);

@@ -13,6 +13,7 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
+#include "vtkTable.h"
 
 #include <cmath>
 #include <iomanip>
@@ -74,6 +75,18 @@ int TestLightDiffusionBadInput(int, char*[])
     ldtest::Check(pass, std::string(what) + " -> \"" +
         (observer->Errors.empty() ? std::string("no error") : observer->Errors.front()) + "\"",
       failures);
+    // A refusal leaves empty outputs, never the previous result (vtkImageData keeps its active
+    // scalars through the executive's PrepareForNewData).
+    vtkImageData* out = filter->GetOutput();
+    vtkTable* history = vtkTable::SafeDownCast(filter->GetOutputDataObject(1));
+    ldtest::Check(out->GetNumberOfPoints() == 0 && !out->GetPointData()->GetArray("Fluence") &&
+        !out->GetPointData()->GetArray("Irradiance") && out->GetPointData()->GetNumberOfArrays() == 0 &&
+        (!history || history->GetNumberOfColumns() == 0),
+      std::string(what) + ": the output is empty (" + std::to_string(out->GetNumberOfPoints()) +
+        " points, " + std::to_string(out->GetPointData()->GetNumberOfArrays()) + " point arrays, " +
+        std::to_string(history ? history->GetNumberOfColumns() : 0) + " history columns)",
+      failures);
+    filter->SetComputeHistory(false);
   };
   auto expectSuccess = [&](const char* what) {
     filter->SetInputData(good);
@@ -94,6 +107,22 @@ int TestLightDiffusionBadInput(int, char*[])
   };
 
   expectSuccess("a valid request runs");
+  // The executive used to refuse these itself, before the filter ran, and left the old output.
+  filter->SetComputeHistory(true);
+  expectSuccess("a valid request with a history table");
+  expectError("seeds given as an image", "seeds on port 1 are a vtkImageData", [&]() {
+    filter->SetComputeHistory(true);
+    filter->SetSourceData(MakeImage(1));
+  });
+  expectSuccess("a valid request after the image seeds");
+  expectError("a table as seeds", "seeds on port 1 are a vtkTable", [&]() {
+    filter->SetSourceData(vtkSmartPointer<vtkTable>::New());
+  });
+  expectSuccess("a valid request after the table seeds");
+  expectError("a poly data as the image", "input on port 0 is vtkPolyData", [&]() {
+    filter->SetInputData(MakeSeeds(1, 1, 1));
+  });
+  expectSuccess("a valid request after the poly data image");
   expectError("all seeds outside the image", "None of the 2 seed points lies inside", [&]() {
     auto seeds = MakeSeeds(100, 100, 100);
     seeds->GetPoints()->InsertNextPoint(-50, 0, 0);
