@@ -338,6 +338,17 @@ int vtkLightDiffusion::RequestUpdateExtent(
     seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
     seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
     seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+    // The executive copied the image's update extent here: seeds that honour extents (a
+    // vtkStructuredGrid) would be asked for a box outside their own. They are wanted whole.
+    if (seedInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+    {
+      seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
+        seedInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
+    }
+    else
+    {
+      seedInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT());
+    }
   }
   return 1;
 }

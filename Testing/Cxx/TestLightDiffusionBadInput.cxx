@@ -13,7 +13,9 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
+#include "vtkStructuredGrid.h"
 #include "vtkTable.h"
+#include "vtkTrivialProducer.h"
 
 #include <cmath>
 #include <iomanip>
@@ -331,6 +333,33 @@ int TestLightDiffusionBadInput(int, char*[])
     fresh->Update();
     ldtest::Check(!first.empty() && first == again && second == fluence(fresh) && first != second,
       "one filter on two inputs in turn equals fresh filters on each", failures);
+  }
+  {
+    // Seeds that honour extents (a structured grid of 2 x 1 x 1 points) are asked for their
+    // whole extent, not for the image's update extent that the executive copies to every
+    // input: their producer must not report "update extent ... outside the whole extent".
+    vtkNew<vtkStructuredGrid> grid;
+    grid->SetDimensions(2, 1, 1);
+    vtkNew<vtkPoints> p;
+    p->InsertNextPoint(5, 5, 4);
+    p->InsertNextPoint(6, 5, 4);
+    grid->SetPoints(p);
+    vtkNew<vtkTrivialProducer> producer;
+    producer->SetOutput(grid);
+    vtkNew<ldtest::MessageObserver> upstream;
+    producer->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, upstream);
+    producer->AddObserver(vtkCommand::ErrorEvent, upstream);
+    vtkNew<vtkLightDiffusion> f;
+    f->SetNumberOfIterations(20);
+    f->SetInputData(good);
+    f->SetSourceConnection(producer->GetOutputPort());
+    f->UpdateInformation();
+    const int okGrid = f->UpdateExtent(good->GetExtent());
+    vtkDataArray* phi = f->GetOutput()->GetPointData()->GetArray("Fluence");
+    ldtest::Check(okGrid == 1 && phi && upstream->Errors.empty(),
+      "structured-grid seeds run without an extent error upstream (" +
+        (upstream->Errors.empty() ? std::string("none") : upstream->Errors.front()) + ")",
+      failures);
   }
   return failures == 0 ? 0 : 1;
 }
