@@ -122,10 +122,40 @@ double Settings::SteadyTolerance() const
   return this->ConvergenceTolerance > 0.0 ? this->ConvergenceTolerance : 1e-6;
 }
 
+long long Settings::NumberOfTimeSteps(const int dims[3]) const
+{
+  if (!this->IsTimed())
+  {
+    return 0;
+  }
+  // 0, n, 2n, ... below the last iteration, and the last one.
+  const long long last = this->Iterations(dims);
+  const long long n = this->IterationsPerTimeStep;
+  return (last + n - 1) / n + 1;
+}
+
+std::string Settings::CheckTimeSteps(const int dims[3]) const
+{
+  const long long count = this->NumberOfTimeSteps(dims);
+  if (count <= MaximumTimeSteps)
+  {
+    return std::string();
+  }
+  const long long last = this->Iterations(dims);
+  const long long least = (last + MaximumTimeSteps - 2) / (MaximumTimeSteps - 1);
+  std::ostringstream os;
+  os << "IterationsPerTimeStep = " << this->IterationsPerTimeStep << " with " << last
+     << " iterations would advertise " << count << " time steps; at most " << MaximumTimeSteps
+     << " are allowed (every pipeline update copies the list): raise IterationsPerTimeStep to at "
+        "least "
+     << least << ", lower NumberOfIterations, or set IterationsPerTimeStep to 0 (no time steps).";
+  return os.str();
+}
+
 std::vector<double> Settings::TimeSteps(const int dims[3]) const
 {
   std::vector<double> steps;
-  if (!this->IsTimed())
+  if (!this->IsTimed() || !this->CheckTimeSteps(dims).empty())
   {
     return steps;
   }

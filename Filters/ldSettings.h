@@ -146,7 +146,15 @@ public:
   /// max(200, 20 x the largest dimension)) and the relative residual a steady solve stops at.
   int SteadyIterations(const int dims[3]) const;
   double SteadyTolerance() const;
-  /// The times the filter advertises: 0, n, 2n, ... and the last iteration (empty if untimed).
+  /// The most time steps the filter advertises: every pipeline information pass copies the
+  /// list (2e7 steps took a minute and 3 GB per pass; 2^31 exhausted memory).
+  static constexpr long long MaximumTimeSteps = 100000;
+  /// The number of time steps a run on `dims` advertises (0 if untimed), in 64 bits.
+  long long NumberOfTimeSteps(const int dims[3]) const;
+  /// Refuses more than MaximumTimeSteps time steps, saying what to change; empty when valid.
+  std::string CheckTimeSteps(const int dims[3]) const;
+  /// The times the filter advertises: 0, n, 2n, ... and the last iteration (empty if untimed,
+  /// or if CheckTimeSteps refuses them).
   std::vector<double> TimeSteps(const int dims[3]) const;
 
   /**

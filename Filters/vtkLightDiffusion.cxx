@@ -297,6 +297,13 @@ int vtkLightDiffusion::RequestInformation(
     inputVector[0]->GetInformationObject(0)->Get(
       vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
     ExtentDims(whole, dims);
+    const std::string refused = this->Settings.CheckTimeSteps(dims);
+    if (!refused.empty())
+    {
+      vtkErrorMacro(<< refused);
+      this->ClearOutputs(outputVector);
+      return 0;
+    }
     const std::vector<double> steps = this->Settings.TimeSteps(dims);
     outInfo->Set(
       vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(), static_cast<int>(steps.size()));
@@ -555,7 +562,12 @@ bool vtkLightDiffusion::CheckGrid(Execution& run)
   problem.BoundaryKind = this->Settings.BoundaryCondition == BOUNDARY_REFLECTIVE
     ? ld::Boundary::Reflective
     : ld::Boundary::Vacuum;
-  const std::string invalid = this->Settings.CheckIterations();
+  std::string invalid = this->Settings.CheckIterations();
+  if (invalid.empty())
+  {
+    // Also here: a request can reach RequestData after a refused information pass.
+    invalid = this->Settings.CheckTimeSteps(run.Dims);
+  }
   if (!invalid.empty())
   {
     vtkErrorMacro(<< invalid);

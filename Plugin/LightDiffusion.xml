@@ -289,6 +289,8 @@
           spreading frame by frame. The time value is the iteration count (tau = time x the
           time step recorded in the field data). A later frame continues from the previous one;
           an earlier frame is recomputed from 0. 0 (default): one result, no time steps.
+          At most 100000 time steps are offered (every pipeline update copies the list): a
+          smaller n is refused with the least n that the iteration count allows.
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="TimestepValues" information_only="1" repeatable="1">

@@ -17,6 +17,7 @@
 #include "vtkTable.h"
 #include "vtkTrivialProducer.h"
 
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -125,6 +126,29 @@ int TestLightDiffusionBadInput(int, char*[])
     filter->SetInputData(MakeSeeds(1, 1, 1));
   });
   expectSuccess("a valid request after the poly data image");
+  {
+    // Time steps are bounded: 2^31 - 1 iterations at one per time step exhausted memory in
+    // RequestInformation (std::bad_alloc); now a refusal that says what to change, at once.
+    const auto t0 = std::chrono::steady_clock::now();
+    expectError("2147483647 iterations, one per time step",
+      "would advertise 2147483648 time steps; at most 100000 are allowed (every pipeline "
+      "update copies the list): raise IterationsPerTimeStep to at least 21476,",
+      [&]() {
+        filter->SetNumberOfIterations(2147483647);
+        filter->SetIterationsPerTimeStep(1);
+      });
+    const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ldtest::Check(seconds < 5.0, "the refusal is immediate (" + std::to_string(seconds) + " s)",
+      failures);
+    filter->SetIterationsPerTimeStep(1);
+    filter->SetNumberOfIterations(99999); // 100000 time steps: the most allowed
+    observer->Clear();
+    ldtest::Check(filter->GetExecutive()->UpdateInformation() == 1 && observer->Errors.empty(),
+      "100000 time steps are advertised", failures);
+    filter->SetIterationsPerTimeStep(0);
+    filter->SetNumberOfIterations(50);
+  }
   expectError("all seeds outside the image", "None of the 2 seed points lies inside", [&]() {
     auto seeds = MakeSeeds(100, 100, 100);
     seeds->GetPoints()->InsertNextPoint(-50, 0, 0);
