@@ -399,7 +399,8 @@ public:
   vtkGetMacro(TotalIterationsRun, vtkIdType);
 
   ///@{
-  /// Compute the "Irradiance" array (on by default); off saves its memory and time.
+  /// Compute the "Irradiance" array (on by default; in world axes, through the image's
+  /// direction matrix); off saves its memory and time.
   virtual void SetComputeIrradiance(bool v) { this->Assign(this->Settings.ComputeIrradiance, v); }
   virtual bool GetComputeIrradiance() { return this->Settings.ComputeIrradiance; }
   virtual void ComputeIrradianceOn() { this->SetComputeIrradiance(true); }

@@ -9,6 +9,7 @@
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
+#include "vtkMatrix3x3.h"
 #include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkPointData.h"
@@ -48,6 +49,28 @@ void vtkLightDiffusionOutput::SetString(
 {
   fd->RemoveArray(name);
   AddString(fd, name, value);
+}
+
+void vtkLightDiffusionOutput::RotateToWorld(vtkImageData* image, vtkFloatArray* vectors)
+{
+  // The solver's gradients are along the index axes; an image with a direction matrix R has
+  // them in world axes as R E. The identity keeps its bits (no arithmetic at all).
+  vtkMatrix3x3* direction = image->GetDirectionMatrix();
+  if (!direction || direction->IsIdentity())
+  {
+    return;
+  }
+  const double* r = direction->GetData(); // row-major
+  float* e = vectors->GetPointer(0);
+  const vtkIdType n = vectors->GetNumberOfTuples();
+  for (vtkIdType p = 0; p < n; ++p)
+  {
+    const double x = e[3 * p], y = e[3 * p + 1], z = e[3 * p + 2];
+    for (int a = 0; a < 3; ++a)
+    {
+      e[3 * p + a] = static_cast<float>(r[3 * a] * x + r[3 * a + 1] * y + r[3 * a + 2] * z);
+    }
+  }
 }
 
 bool vtkLightDiffusionOutput::WriteSolution(vtkObject* filter, ld::Solver& solver,
@@ -97,6 +120,7 @@ bool vtkLightDiffusionOutput::WriteSolution(vtkObject* filter, ld::Solver& solve
     {
       return false;
     }
+    RotateToWorld(input, e);
     output->GetPointData()->AddArray(e);
     output->GetPointData()->SetActiveVectors("Irradiance");
   }

@@ -22,6 +22,7 @@ class History;
 class Solver;
 }
 class vtkFieldData;
+class vtkFloatArray;
 class vtkImageData;
 class vtkObject;
 class vtkTable;
@@ -40,9 +41,14 @@ public:
   /**
    * Makes `output` a copy of `input` (structure, point, cell and field data) with the solver's
    * "Fluence" (the active scalars) and, when `irradiance`, "Irradiance" (the active vectors),
-   * read onto the output grid as `layout` says. A fluence that overflowed single precision is
-   * refused. Returns false after reporting on `filter`.
+   * read onto the output grid as `layout` says, Irradiance in world axes (rotated by the
+   * input's direction matrix). A fluence that overflowed single precision is refused. Returns
+   * false after reporting on `filter`.
    */
+  /// Rotates 3-component vectors given along the index axes of `image` into world axes
+  /// (E_world = R E_index, R its direction matrix); nothing for the identity.
+  static void RotateToWorld(vtkImageData* image, vtkFloatArray* vectors);
+
   static bool WriteSolution(vtkObject* filter, ld::Solver& solver,
     const ld::Solution::Layout& layout, bool irradiance, vtkImageData* input, vtkImageData* output);
 

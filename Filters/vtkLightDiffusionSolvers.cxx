@@ -10,6 +10,7 @@
 #include "vtkAlgorithm.h"
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
+#include "vtkMatrix3x3.h"
 #include "vtkObject.h"
 #include "vtkPointData.h"
 
@@ -60,6 +61,15 @@ std::vector<vtkMTimeType> vtkLightDiffusionSolvers::KeyOf(vtkMTimeType filter, v
     std::memcpy(bits, h, sizeof bits);
     key.push_back(bits[0]);
     key.push_back(bits[1]);
+  }
+  // And of the direction matrix: a rotated image places its seeds elsewhere.
+  const double* direction = input->GetDirectionMatrix()->GetData();
+  for (int e = 0; e < 9; ++e)
+  {
+    vtkMTimeType bits;
+    static_assert(sizeof bits == sizeof(double), "the key holds a double's bits");
+    std::memcpy(&bits, direction + e, sizeof bits);
+    key.push_back(bits);
   }
   return key;
 }

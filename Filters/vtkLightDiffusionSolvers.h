@@ -90,7 +90,7 @@ public:
    * What a state is computed from, to compare with the key of the cached one: the filter's
    * MTime, the seeds' (before a distributed run gathers them), the used input arrays' (by
    * index; null where unused) and their identity, the active scalars' MTime, the extent, the
-   * spacing and the origin. Not the input's MTime: ParaView re-executes upstream filters on
+   * spacing, the origin and the direction matrix. Not the input's MTime: ParaView re-executes upstream filters on
    * every time change.
    */
   static std::vector<vtkMTimeType> KeyOf(vtkMTimeType filter, vtkMTimeType seeds,

@@ -329,7 +329,8 @@
         <BooleanDomain name="bool"/>
         <Documentation>
           Also output the Irradiance vector E = -D grad(phi) (3 floats per point; for glyphs and
-          stream lines). Off saves its memory and time.
+          stream lines), in world axes: an image with a direction matrix R gets R times the
+          gradient along its index axes. Off saves its memory and time.
         </Documentation>
       </IntVectorProperty>
       <!-- automatic medium -->

@@ -4,6 +4,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionBadInput.cxx
   TestLightDiffusionCore.cxx
   TestLightDiffusionDevices.cxx
+  TestLightDiffusionDirection.cxx
   TestLightDiffusionFilter.cxx
   TestLightDiffusionHalf.cxx
   TestLightDiffusionOpticalModel.cxx
