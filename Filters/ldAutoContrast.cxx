@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ldAutoContrast.h"
 #include "ldMedium.h"
+#include "ldSources.h"
 
 #include <algorithm>
 #include <cmath>
@@ -49,9 +50,7 @@ void Neighbourhood(const int dims[3], const double spacing[3],
     int lo[3], hi[3];
     for (int a = 0; a < 3; ++a)
     {
-      const double reach = radius / spacing[a];
-      lo[a] = std::max(0, static_cast<int>(std::ceil(c[a] - reach)));
-      hi[a] = std::min(dims[a] - 1, static_cast<int>(std::floor(c[a] + reach)));
+      Sources::Reach(c[a], radius / spacing[a], dims[a], lo[a], hi[a]);
     }
     for (int k = lo[2]; k <= hi[2]; ++k)
     {

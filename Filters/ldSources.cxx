@@ -8,6 +8,13 @@
 namespace ld
 {
 
+void Sources::Reach(double c, double reach, int n, int& lo, int& hi)
+{
+  const double top = static_cast<double>(n - 1);
+  lo = static_cast<int>(std::min(top + 1.0, std::max(0.0, std::ceil(c - reach))));
+  hi = static_cast<int>(std::max(-1.0, std::min(top, std::floor(c + reach))));
+}
+
 std::vector<std::array<int, 3>> Sources::Ball(
   const double c[3], const int grid[3], const double spacing[3], double radius)
 {
@@ -19,9 +26,7 @@ std::vector<std::array<int, 3>> Sources::Ball(
   int lo[3], hi[3];
   for (int a = 0; a < 3; ++a)
   {
-    const double reach = radius / spacing[a];
-    lo[a] = std::max(0, static_cast<int>(std::ceil(c[a] - reach)));
-    hi[a] = std::min(grid[a] - 1, static_cast<int>(std::floor(c[a] + reach)));
+    Reach(c[a], radius / spacing[a], grid[a], lo[a], hi[a]);
   }
   const double r2 = radius * radius;
   for (int k = lo[2]; k <= hi[2]; ++k)
@@ -63,7 +68,9 @@ Sources::Placement Sources::Place(const SeedIndices& seeds, const int grid[3],
     for (int a = 0; a < 3; ++a)
     {
       inside = inside && ijk[a] >= -0.5 && ijk[a] <= grid[a] - 0.5;
-      nearest[a] = std::min(grid[a] - 1, std::max(0, static_cast<int>(std::floor(ijk[a] + 0.5))));
+      // Clamped in double: a finite index far outside (1e300) must not wrap in the conversion.
+      nearest[a] = static_cast<int>(
+        std::min<double>(grid[a] - 1, std::max(0.0, std::floor(ijk[a] + 0.5))));
     }
     if (!inside)
     {

@@ -55,6 +55,13 @@ public:
   static Placement Place(const SeedIndices& seeds, const int grid[3], const double spacing[3],
     double radius, double strength, double voxelVolume, const Box& keep);
 
+  /**
+   * The indices [lo, hi] within `reach` (in voxels, >= 0, possibly huge or infinite) of the
+   * continuous index `c` on an axis of `n` points, clamped to [0, n - 1] in double before any
+   * conversion to int: a reach beyond 2^31 voxels covers the axis instead of wrapping. lo > hi
+   * when none is that close.
+   */
+  static void Reach(double c, double reach, int n, int& lo, int& hi);
   /// The voxels of the whole grid within `radius` of point c (the ball of Place, unclipped by a
   /// box, in i, j, k order), or none.
   static std::vector<std::array<int, 3>> Ball(

@@ -359,6 +359,34 @@ int TestLightDiffusionBadInput(int, char*[])
       "one filter on two inputs in turn equals fresh filters on each", failures);
   }
   {
+    // Radii beyond 2^31 voxels covered nothing (a wrapped double -> int conversion): they must
+    // act like one that covers the grid, for the source ball and the automatic neighbourhood.
+    auto run = [&](double sourceRadius, double automaticRadius) {
+      vtkNew<vtkLightDiffusion> f;
+      f->SetBackend(vtkLightDiffusion::BACKEND_REFERENCE);
+      f->SetNumberOfIterations(20);
+      f->SetSourceRadius(sourceRadius);
+      f->SetAutomaticContrast(automaticRadius > 0.0);
+      f->SetAutomaticRadius(automaticRadius);
+      f->SetInputData(good);
+      f->SetSourceData(inside);
+      f->Update();
+      std::vector<float> v;
+      if (vtkFloatArray* phi =
+            vtkFloatArray::SafeDownCast(f->GetOutput()->GetPointData()->GetArray("Fluence")))
+      {
+        v.assign(phi->GetPointer(0), phi->GetPointer(0) + phi->GetNumberOfValues());
+      }
+      return v;
+    };
+    const std::vector<float> covering = run(1000.0, 0.0);
+    ldtest::Check(!covering.empty() && run(3e9, 0.0) == covering && run(1e300, 0.0) == covering,
+      "SourceRadius 3e9 and 1e300 act like a radius that covers the grid", failures);
+    const std::vector<float> wide = run(0.0, 1000.0);
+    ldtest::Check(!wide.empty() && run(0.0, 3e9) == wide && run(0.0, 1e300) == wide,
+      "AutomaticRadius 3e9 and 1e300 act like a radius that covers the grid", failures);
+  }
+  {
     // Seeds that honour extents (a structured grid of 2 x 1 x 1 points) are asked for their
     // whole extent, not for the image's update extent that the executive copies to every
     // input: their producer must not report "update extent ... outside the whole extent".
