@@ -4,6 +4,7 @@
 #include "ldTransferFunction.h"
 
 #include <cmath>
+#include <limits>
 
 namespace ld
 {
@@ -14,7 +15,12 @@ void Medium::EdgeStopping(const double* s, const int dims[3], const double spaci
   const int nx = dims[0], ny = dims[1], nz = dims[2];
   const std::int64_t stride[3] = { 1, nx, static_cast<std::int64_t>(nx) * ny };
   d.resize(static_cast<std::size_t>(stride[2] * nz));
-  const double inv2k2 = 1.0 / (kappa * kappa);
+  // 1 / kappa^2 when kappa^2 is a normal double; for a tiny kappa (1e-200) it would be
+  // 1 / 0 and 0 x inf a NaN D, so there (g^2 / kappa) / kappa, which may overflow to inf
+  // (D = 0, the limit) but is never NaN. Any finite positive kappa works.
+  const double k2 = kappa * kappa;
+  const bool scaled = !(k2 >= std::numeric_limits<double>::min());
+  const double inv2k2 = scaled ? 0.0 : 1.0 / k2;
   for (int k = 0; k < nz; ++k)
   {
     for (int j = 0; j < ny; ++j)
@@ -23,7 +29,7 @@ void Medium::EdgeStopping(const double* s, const int dims[3], const double spaci
       {
         const std::int64_t p = i + j * stride[1] + k * stride[2];
         const double g2 = GradientSquared(s, dims, spacing, i, j, k);
-        d[p] = static_cast<float>(d0 / (1.0 + g2 * inv2k2));
+        d[p] = static_cast<float>(d0 / (1.0 + (scaled ? g2 / kappa / kappa : g2 * inv2k2)));
       }
     }
   }

@@ -18,6 +18,77 @@ int AutomaticIterations(const int dims[3])
 }
 }
 
+std::string Settings::Number(double v)
+{
+  std::ostringstream os;
+  for (int digits = 6; digits <= 17; ++digits)
+  {
+    os.str(std::string());
+    os << std::setprecision(digits) << v;
+    std::istringstream back(os.str());
+    double read = 0.0;
+    if (!std::isfinite(v) || ((back >> read) && read == v))
+    {
+      break;
+    }
+  }
+  return os.str();
+}
+
+namespace
+{
+// "Name is v; it must be one of ..." for an enumeration outside [0, count).
+bool Choice(std::ostringstream& os, const char* name, int value, int count, const char* values)
+{
+  if (value >= 0 && value < count)
+  {
+    return true;
+  }
+  os << name << " is " << value << "; it must be " << values << ".";
+  return false;
+}
+}
+
+std::string Settings::CheckChoices() const
+{
+  std::ostringstream os;
+  const bool chosen = Choice(os, "Backend", this->Backend, 2, "0 (OpenCL) or 1 (C++ reference)") &&
+    Choice(os, "Precision", this->Precision, 3, "0 (single), 1 (double) or 2 (half storage)") &&
+    Choice(os, "DiffusionMode", this->DiffusionMode, 4,
+      "0 (constant), 1 (gradient), 2 (transfer function) or 3 (array)") &&
+    Choice(os, "AbsorptionMode", this->AbsorptionMode, 4,
+      "0 (albedo), 1 (constant), 2 (transfer function) or 3 (array)") &&
+    Choice(os, "EmissionMode", this->EmissionMode, 2, "0 (continuous) or 1 (impulse)") &&
+    Choice(os, "TimeStepMode", this->TimeStepMode, 2, "0 (fraction of the limit) or 1 (explicit)") &&
+    Choice(os, "Solver", this->Solver, 2, "0 (time stepping) or 1 (steady state)") &&
+    Choice(os, "BoundaryCondition", this->BoundaryCondition, 2, "0 (vacuum) or 1 (reflective)");
+  if (!chosen)
+  {
+    return os.str();
+  }
+  if (std::isnan(this->DeviceMemoryLimit) || this->DeviceMemoryLimit < 0.0)
+  {
+    os << "DeviceMemoryLimit is " << Number(this->DeviceMemoryLimit)
+       << "; it must be >= 0 MiB (0 or inf: the device's own limits).";
+  }
+  else if (this->AbsorptionMode == AbsorptionAlbedo && !this->AutomaticAbsorption &&
+    !(this->Albedo >= 0.0 && this->Albedo <= 1.0))
+  {
+    os << "Albedo is " << Number(this->Albedo) << "; it must lie in [0, 1].";
+  }
+  return os.str();
+}
+
+unsigned long long Settings::DeviceMemoryBytes() const
+{
+  const double bytes = this->DeviceMemoryLimit * 1024.0 * 1024.0;
+  if (!(bytes > 0.0) || !(bytes < 18446744073709551615.0))
+  {
+    return 0; // 0, inf, beyond 64 bits (NaN and negative are refused by CheckChoices)
+  }
+  return static_cast<unsigned long long>(std::max(1.0, bytes));
+}
+
 bool Settings::UsesInputArray(int index) const
 {
   switch (index)
@@ -54,7 +125,7 @@ std::string Settings::CheckRegion() const
   if (!(std::isfinite(this->RegionThreshold) && this->RegionThreshold >= 0.0 &&
         this->RegionThreshold <= 1.0))
   {
-    os << "RegionThreshold is " << this->RegionThreshold
+    os << "RegionThreshold is " << Number(this->RegionThreshold)
        << "; it must lie in (0, 1] (or be 0: no region).";
   }
   else if (this->RegionScale != 0 && this->RegionScale != 1)
@@ -63,11 +134,11 @@ std::string Settings::CheckRegion() const
   }
   else if (!(std::isfinite(this->RegionDecades) && this->RegionDecades > 0.0))
   {
-    os << "RegionDecades is " << this->RegionDecades << "; it must be finite and > 0.";
+    os << "RegionDecades is " << Number(this->RegionDecades) << "; it must be finite and > 0.";
   }
   else if (!(std::isfinite(this->AutomaticRadius) && this->AutomaticRadius >= 0.0))
   {
-    os << "AutomaticRadius is " << this->AutomaticRadius
+    os << "AutomaticRadius is " << Number(this->AutomaticRadius)
        << "; it must be finite and >= 0 (0: 12 voxels).";
   }
   return os.str();
@@ -84,7 +155,10 @@ std::string Settings::CheckIterations() const
   else if (!(std::isfinite(this->ConvergenceTolerance) && this->ConvergenceTolerance >= 0.0) ||
     this->ConvergenceCheckInterval < 1 || this->IterationsPerTimeStep < 0)
   {
-    os << "ConvergenceTolerance must be finite and >= 0, ConvergenceCheckInterval >= 1 "
+    os << "ConvergenceTolerance is " << Number(this->ConvergenceTolerance)
+       << ", ConvergenceCheckInterval " << this->ConvergenceCheckInterval
+       << " and IterationsPerTimeStep " << this->IterationsPerTimeStep
+       << "; ConvergenceTolerance must be finite and >= 0, ConvergenceCheckInterval >= 1 "
           "and IterationsPerTimeStep >= 0.";
   }
   return os.str();
@@ -175,7 +249,7 @@ std::string Settings::ChooseTimeStep(double limit, double& dt) const
   {
     if (!(std::isfinite(this->TimeStep) && this->TimeStep > 0.0))
     {
-      os << "TimeStep is " << this->TimeStep << "; it must be finite and > 0.";
+      os << "TimeStep is " << Number(this->TimeStep) << "; it must be finite and > 0.";
     }
     else if (this->TimeStep > limit)
     {
@@ -193,7 +267,7 @@ std::string Settings::ChooseTimeStep(double limit, double& dt) const
   }
   if (!(this->TimeStepFraction > 0.0 && this->TimeStepFraction <= 1.0))
   {
-    os << "TimeStepFraction is " << this->TimeStepFraction << "; it must lie in (0, 1].";
+    os << "TimeStepFraction is " << Number(this->TimeStepFraction) << "; it must lie in (0, 1].";
   }
   else if (!std::isfinite(limit))
   {

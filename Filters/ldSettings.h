@@ -127,6 +127,21 @@ public:
   /// The filter advertises time steps (IterationsPerTimeStep with time stepping).
   bool IsTimed() const;
 
+  /// `v` with as many digits as it takes to read back the same double (17 at most), so that a
+  /// message about 1.0000001 does not say 1: for the values that range messages print.
+  static std::string Number(double v);
+
+  /**
+   * The first refused choice (an enumeration outside its values: Backend, Precision,
+   * DiffusionMode, AbsorptionMode, EmissionMode, TimeStepMode, Solver, BoundaryCondition) or
+   * value (DeviceMemoryLimit NaN or negative, on every backend; Albedo outside [0, 1] where it
+   * is used), as a message for the user; empty when all are valid.
+   */
+  std::string CheckChoices() const;
+  /// DeviceMemoryLimit (MiB) in bytes for the OpenCL backend: 0 (the device's own limits) for
+  /// 0, +inf or more than 2^64 bytes; at least 1 byte for any other positive value.
+  unsigned long long DeviceMemoryBytes() const;
+
   /// The first refused region or automatic-medium setting, as a message for the user; empty
   /// when all are valid. Checked before the per-label runs, which share them.
   std::string CheckRegion() const;

@@ -25,6 +25,7 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkMatrix3x3.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -380,8 +381,12 @@ int vtkLightDiffusion::Execute(vtkInformationVector** inputVector, vtkInformatio
   {
     return 0;
   }
-  // The region settings come first: the per-label runs use them too.
-  const std::string invalid = this->Settings.CheckRegion();
+  // The choices and the region settings come first: the per-label runs use them too.
+  std::string invalid = this->Settings.CheckChoices();
+  if (invalid.empty())
+  {
+    invalid = this->Settings.CheckRegion();
+  }
   if (!invalid.empty())
   {
     vtkErrorMacro(<< invalid);
@@ -554,8 +559,29 @@ bool vtkLightDiffusion::CheckGrid(Execution& run)
   {
     if (!(std::isfinite(problem.Spacing[a]) && problem.Spacing[a] > 0.0))
     {
-      vtkErrorMacro("The input spacing along axis " << a << " is " << problem.Spacing[a]
-                                                    << "; it must be finite and positive.");
+      vtkErrorMacro("The input spacing along axis "
+        << a << " is " << ld::Settings::Number(problem.Spacing[a])
+        << "; it must be finite and positive.");
+      return false;
+    }
+  }
+  // Seeds are placed through the origin and the direction: a non-finite one would put every
+  // seed "outside the image", blaming the seeds for the image's geometry.
+  const double* origin = run.Input->GetOrigin();
+  const double* direction = run.Input->GetDirectionMatrix()->GetData();
+  for (int a = 0; a < 9; ++a)
+  {
+    if (a < 3 && !std::isfinite(origin[a]))
+    {
+      vtkErrorMacro("The input origin along axis "
+        << a << " is " << origin[a]
+        << "; it must be finite: fix the image's origin (for example with Change Information).");
+      return false;
+    }
+    if (!std::isfinite(direction[a]))
+    {
+      vtkErrorMacro("The input direction matrix holds " << direction[a]
+                                                        << "; all its entries must be finite.");
       return false;
     }
   }

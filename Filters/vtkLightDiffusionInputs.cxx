@@ -162,13 +162,13 @@ bool vtkLightDiffusionInputs::PlaceSources(ld::Problem& problem, const ld::SeedI
   if (!(std::isfinite(s.SourceStrength) && s.SourceStrength > 0.0))
   {
     vtkErrorWithObjectMacro(
-      this->Filter, "SourceStrength is " << s.SourceStrength << "; it must be finite and > 0.");
+      this->Filter, "SourceStrength is " << ld::Settings::Number(s.SourceStrength) << "; it must be finite and > 0.");
     return false;
   }
   if (!(std::isfinite(s.SourceRadius) && s.SourceRadius >= 0.0))
   {
     vtkErrorWithObjectMacro(
-      this->Filter, "SourceRadius is " << s.SourceRadius << "; it must be finite and >= 0.");
+      this->Filter, "SourceRadius is " << ld::Settings::Number(s.SourceRadius) << "; it must be finite and >= 0.");
     return false;
   }
   problem.EmissionKind = s.EmissionMode == ld::Settings::EmissionImpulse ? ld::Emission::Impulse

@@ -108,14 +108,8 @@ bool vtkLightDiffusionSolvers::Choose(
       {
         return false;
       }
-      if (!(std::isfinite(s.DeviceMemoryLimit) && s.DeviceMemoryLimit >= 0.0))
-      {
-        vtkErrorWithObjectMacro(
-          filter, "DeviceMemoryLimit is " << s.DeviceMemoryLimit << "; it must be >= 0 (MiB).");
-        return false;
-      }
-      this->OpenCL->SetMemoryLimit(
-        static_cast<std::uint64_t>(s.DeviceMemoryLimit * 1024.0 * 1024.0));
+      // Refused when NaN or negative on every backend (ld::Settings::CheckChoices).
+      this->OpenCL->SetMemoryLimit(static_cast<std::uint64_t>(s.DeviceMemoryBytes()));
       this->Current = this->OpenCL.get();
     }
   }

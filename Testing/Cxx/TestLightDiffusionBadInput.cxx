@@ -126,6 +126,92 @@ int TestLightDiffusionBadInput(int, char*[])
     filter->SetInputData(MakeSeeds(1, 1, 1));
   });
   expectSuccess("a valid request after the poly data image");
+  // Each message names the real cause, with the value as given.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  expectError("NaN origin (blamed on the seeds before)", "input origin along axis 1 is nan", [&]() {
+    auto image = MakeImage(1);
+    image->SetOrigin(0.0, nan, 0.0);
+    filter->SetInputData(image);
+  });
+  expectError("infinite origin", "input origin along axis 2 is inf", [&]() {
+    auto image = MakeImage(1);
+    image->SetOrigin(0.0, 0.0, inf);
+    filter->SetInputData(image);
+  });
+  expectError("Albedo a hair above 1 (printed as 1 before)", "Albedo is 1.0000001; it must lie in [0, 1]",
+    [&]() {
+      filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_ALBEDO);
+      filter->SetAlbedo(1.0000001);
+    });
+  filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_CONSTANT);
+  filter->SetAlbedo(0.99);
+  expectError("TimeStepFraction a hair above 1", "TimeStepFraction is 1.0000000000000002;",
+    [&]() { filter->SetTimeStepFraction(1.0000000000000002); });
+  filter->SetTimeStepFraction(0.9);
+  // Out-of-range enumerations ran silently as a default.
+  expectError("Precision 3", "Precision is 3; it must be 0 (single), 1 (double) or 2 (half storage)",
+    [&]() { filter->SetPrecision(3); });
+  filter->SetPrecision(vtkLightDiffusion::PRECISION_SINGLE);
+  expectError("EmissionMode 2", "EmissionMode is 2; it must be 0 (continuous) or 1 (impulse)",
+    [&]() { filter->SetEmissionMode(2); });
+  filter->SetEmissionMode(0);
+  expectError("BoundaryCondition -1", "BoundaryCondition is -1; it must be 0 (vacuum)",
+    [&]() { filter->SetBoundaryCondition(-1); });
+  filter->SetBoundaryCondition(0);
+  expectError("TimeStepMode 7", "TimeStepMode is 7;", [&]() { filter->SetTimeStepMode(7); });
+  expectError("Backend 9", "Backend is 9; it must be 0 (OpenCL) or 1 (C++ reference)",
+    [&]() { filter->SetBackend(9); });
+  filter->SetBackend(vtkLightDiffusion::BACKEND_OPENCL);
+  expectError("Solver 2", "Solver is 2; it must be 0 (time stepping)", [&]() { filter->SetSolver(2); });
+  filter->SetSolver(vtkLightDiffusion::SOLVER_TIME_STEPPING);
+  expectError("RegionScale 2", "RegionScale is 2", [&]() { filter->SetRegionScale(2); });
+  filter->SetRegionScale(1);
+  // DeviceMemoryLimit: refused when NaN or negative on every backend, inf means no limit.
+  expectError("negative DeviceMemoryLimit on the reference backend", "DeviceMemoryLimit is -1; it must be >= 0 MiB",
+    [&]() {
+      filter->SetBackend(vtkLightDiffusion::BACKEND_REFERENCE);
+      filter->SetDeviceMemoryLimit(-1.0);
+    });
+  expectError("NaN DeviceMemoryLimit", "DeviceMemoryLimit is nan", [&]() {
+    filter->SetDeviceMemoryLimit(nan);
+  });
+  filter->SetBackend(vtkLightDiffusion::BACKEND_OPENCL);
+  filter->SetDeviceMemoryLimit(inf);
+  expectSuccess("DeviceMemoryLimit = inf: the device's own limits");
+  filter->SetDeviceMemoryLimit(1e300);
+  expectSuccess("DeviceMemoryLimit = 1e300 MiB: the device's own limits");
+  filter->SetDeviceMemoryLimit(0.0);
+  // Any finite positive kappa works: 1e-200 was refused as a non-finite D ((g/kappa)^2 as
+  // g^2 x (1 / kappa^2), which overflows).
+  expectError("GradientContrast = 1e-200 where the scalars vary everywhere", "D is zero everywhere",
+    [&]() { filter->SetGradientContrast(1e-200); });
+  {
+    // On a step image D is D0 on both flat sides and 0 at the step: a finite field.
+    auto step = MakeImage(1);
+    vtkDataArray* sc = step->GetPointData()->GetScalars();
+    for (vtkIdType p = 0; p < step->GetNumberOfPoints(); ++p)
+    {
+      sc->SetTuple1(p, p % 12 >= 9 ? 100.0 : 0.0);
+    }
+    for (double kappa : { 1e-200, 1e200 })
+    {
+      vtkNew<vtkLightDiffusion> f;
+      f->SetNumberOfIterations(30);
+      f->SetGradientContrast(kappa);
+      f->SetInputData(step);
+      f->SetSourceData(inside);
+      vtkNew<ldtest::MessageObserver> messages;
+      f->AddObserver(vtkCommand::ErrorEvent, messages);
+      const int okKappa = f->GetExecutive()->Update();
+      vtkDataArray* phi = f->GetOutput()->GetPointData()->GetArray("Fluence");
+      std::ostringstream what;
+      what << "GradientContrast = " << kappa << " runs on a step image ("
+           << (messages->Errors.empty() ? std::string("no error") : messages->Errors.front()) << ")";
+      ldtest::Check(okKappa == 1 && phi && phi->GetRange()[1] > 0 && std::isfinite(phi->GetRange()[1]),
+        what.str(), failures);
+    }
+  }
   {
     // Time steps are bounded: 2^31 - 1 iterations at one per time step exhausted memory in
     // RequestInformation (std::bad_alloc); now a refusal that says what to change, at once.
