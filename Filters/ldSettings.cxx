@@ -71,6 +71,19 @@ std::string Settings::CheckChoices() const
     os << "DeviceMemoryLimit is " << Number(this->DeviceMemoryLimit)
        << "; it must be >= 0 MiB (0 or inf: the device's own limits).";
   }
+  else if (this->DiffusionMode == DiffusionTransferFunction && this->DiffusionTFOddValues)
+  {
+    os << "DiffusionTransferFunction has " << this->DiffusionTFOddValues
+       << " values; it takes (scalar, D) pairs, so the count must be even: give the D of the "
+          "last scalar, or remove that scalar.";
+  }
+  else if (this->AbsorptionMode == AbsorptionTransferFunction && !this->AutomaticAbsorption &&
+    this->AbsorptionTFOddValues)
+  {
+    os << "AbsorptionTransferFunction has " << this->AbsorptionTFOddValues
+       << " values; it takes (scalar, Ka) pairs, so the count must be even: give the Ka of the "
+          "last scalar, or remove that scalar.";
+  }
   else if (this->AbsorptionMode == AbsorptionAlbedo && !this->AutomaticAbsorption &&
     !(this->Albedo >= 0.0 && this->Albedo <= 1.0))
   {

@@ -90,6 +90,10 @@ public:
   double DiffusionCoefficient = 1.0;
   double GradientContrast = 25.0;
   TransferFunction DiffusionTF;
+  // The values given as a flat list (scalar, value, ...) when their count is odd, else 0: the
+  // maps then hold the complete pairs, and CheckChoices refuses a used map with a dangling value.
+  int DiffusionTFOddValues = 0;
+  int AbsorptionTFOddValues = 0;
   int AbsorptionMode = AbsorptionConstant;
   double Albedo = 0.995;
   double AbsorptionCoefficient = 3e-4;

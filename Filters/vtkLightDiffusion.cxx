@@ -77,6 +77,9 @@ struct vtkLightDiffusion::Internals
   std::unique_ptr<vtkLightDiffusionHalo> Halo;
   // The runs per seed label, and their inner filter.
   vtkLightDiffusionLabels Labels;
+  // The transfer functions as flat lists (scalar, value, ...), as ParaView sets them.
+  std::vector<double> DiffusionValues;
+  std::vector<double> AbsorptionValues;
   double BytesExchanged = 0.0;  // by all ranks in the last execution
   double ExchangeSeconds = 0.0; // the slowest rank's time in exchanges
 };
@@ -171,19 +174,104 @@ void vtkLightDiffusion::SetSourceData(vtkDataObject* seeds)
   this->SetInputData(1, seeds);
 }
 
+namespace
+{
+// Rebuilds a map from a flat list of (scalar, value) pairs; returns the count if it is odd.
+int FromValues(const std::vector<double>& values, ld::TransferFunction& tf)
+{
+  tf.Clear();
+  for (std::size_t i = 0; i + 1 < values.size(); i += 2)
+  {
+    tf.AddPoint(values[i], values[i + 1]);
+  }
+  return values.size() % 2 ? static_cast<int>(values.size()) : 0;
+}
+}
+
 void vtkLightDiffusion::AddDiffusionPoint(double scalar, double d)
 {
-  this->Settings.DiffusionTF.AddPoint(scalar, d);
+  std::vector<double>& values = this->Internal->DiffusionValues;
+  if (values.size() % 2)
+  {
+    values.pop_back(); // a dangling scalar from the flat list: a point replaces it
+  }
+  values.push_back(scalar);
+  values.push_back(d);
+  this->Settings.DiffusionTFOddValues = FromValues(values, this->Settings.DiffusionTF);
   this->Modified();
 }
 
 void vtkLightDiffusion::RemoveAllDiffusionPoints()
 {
-  if (this->Settings.DiffusionTF.GetNumberOfPoints() > 0)
+  if (!this->Internal->DiffusionValues.empty() || this->Settings.DiffusionTF.GetNumberOfPoints())
   {
+    this->Internal->DiffusionValues.clear();
     this->Settings.DiffusionTF.Clear();
+    this->Settings.DiffusionTFOddValues = 0;
     this->Modified();
   }
+}
+
+void vtkLightDiffusion::SetNumberOfDiffusionValues(int n)
+{
+  std::vector<double>& values = this->Internal->DiffusionValues;
+  if (n >= 0 && static_cast<std::size_t>(n) != values.size())
+  {
+    values.resize(static_cast<std::size_t>(n), 0.0);
+    this->Settings.DiffusionTFOddValues = FromValues(values, this->Settings.DiffusionTF);
+    this->Modified();
+  }
+}
+
+void vtkLightDiffusion::SetDiffusionValue(int index, double value)
+{
+  std::vector<double>& values = this->Internal->DiffusionValues;
+  if (index < 0)
+  {
+    return;
+  }
+  if (static_cast<std::size_t>(index) >= values.size())
+  {
+    values.resize(static_cast<std::size_t>(index) + 1, 0.0);
+  }
+  else if (values[index] == value || (std::isnan(values[index]) && std::isnan(value)))
+  {
+    return;
+  }
+  values[index] = value;
+  this->Settings.DiffusionTFOddValues = FromValues(values, this->Settings.DiffusionTF);
+  this->Modified();
+}
+
+void vtkLightDiffusion::SetNumberOfAbsorptionValues(int n)
+{
+  std::vector<double>& values = this->Internal->AbsorptionValues;
+  if (n >= 0 && static_cast<std::size_t>(n) != values.size())
+  {
+    values.resize(static_cast<std::size_t>(n), 0.0);
+    this->Settings.AbsorptionTFOddValues = FromValues(values, this->Settings.AbsorptionTF);
+    this->Modified();
+  }
+}
+
+void vtkLightDiffusion::SetAbsorptionValue(int index, double value)
+{
+  std::vector<double>& values = this->Internal->AbsorptionValues;
+  if (index < 0)
+  {
+    return;
+  }
+  if (static_cast<std::size_t>(index) >= values.size())
+  {
+    values.resize(static_cast<std::size_t>(index) + 1, 0.0);
+  }
+  else if (values[index] == value || (std::isnan(values[index]) && std::isnan(value)))
+  {
+    return;
+  }
+  values[index] = value;
+  this->Settings.AbsorptionTFOddValues = FromValues(values, this->Settings.AbsorptionTF);
+  this->Modified();
 }
 
 int vtkLightDiffusion::GetNumberOfDiffusionPoints() const
@@ -193,15 +281,25 @@ int vtkLightDiffusion::GetNumberOfDiffusionPoints() const
 
 void vtkLightDiffusion::AddAbsorptionPoint(double scalar, double ka)
 {
-  this->Settings.AbsorptionTF.AddPoint(scalar, ka);
+  std::vector<double>& values = this->Internal->AbsorptionValues;
+  if (values.size() % 2)
+  {
+    values.pop_back();
+  }
+  values.push_back(scalar);
+  values.push_back(ka);
+  this->Settings.AbsorptionTFOddValues = FromValues(values, this->Settings.AbsorptionTF);
   this->Modified();
 }
 
 void vtkLightDiffusion::RemoveAllAbsorptionPoints()
 {
-  if (this->Settings.AbsorptionTF.GetNumberOfPoints() > 0)
+  if (!this->Internal->AbsorptionValues.empty() ||
+    this->Settings.AbsorptionTF.GetNumberOfPoints())
   {
+    this->Internal->AbsorptionValues.clear();
     this->Settings.AbsorptionTF.Clear();
+    this->Settings.AbsorptionTFOddValues = 0;
     this->Modified();
   }
 }
@@ -214,6 +312,17 @@ int vtkLightDiffusion::GetNumberOfAbsorptionPoints() const
 void vtkLightDiffusion::SetSettings(const ld::Settings& settings)
 {
   this->Settings = settings;
+  // The flat lists follow the maps (with no dangling value: the settings hold complete pairs).
+  auto flat = [](const ld::TransferFunction& tf, std::vector<double>& values) {
+    values.clear();
+    for (const auto& point : tf.GetPoints())
+    {
+      values.push_back(point.first);
+      values.push_back(point.second);
+    }
+  };
+  flat(settings.DiffusionTF, this->Internal->DiffusionValues);
+  flat(settings.AbsorptionTF, this->Internal->AbsorptionValues);
   this->Modified();
 }
 

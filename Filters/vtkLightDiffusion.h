@@ -179,6 +179,11 @@ public:
   void AddDiffusionPoint(double scalar, double d);
   void RemoveAllDiffusionPoints();
   int GetNumberOfDiffusionPoints() const;
+  /// The same map as a flat list s0, D0, s1, D1, ... (ParaView's DiffusionTransferFunction
+  /// property: it sets the count, then each value). An odd count is refused when the map is
+  /// used, rather than its last value dropped.
+  virtual void SetNumberOfDiffusionValues(int n);
+  virtual void SetDiffusionValue(int index, double value);
   ///@}
 
   ///@{
@@ -210,6 +215,9 @@ public:
   void AddAbsorptionPoint(double scalar, double ka);
   void RemoveAllAbsorptionPoints();
   int GetNumberOfAbsorptionPoints() const;
+  /// The same map as a flat list s0, Ka0, s1, Ka1, ... (see SetNumberOfDiffusionValues).
+  virtual void SetNumberOfAbsorptionValues(int n);
+  virtual void SetAbsorptionValue(int index, double value);
   ///@}
 
   ///@{

@@ -77,13 +77,14 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="1"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="DiffusionTransferFunction" command="AddDiffusionPoint" clean_command="RemoveAllDiffusionPoints"
-                            repeat_command="1" number_of_elements_per_command="2" number_of_elements="4"
+      <DoubleVectorProperty name="DiffusionTransferFunction" command="SetDiffusionValue" set_number_command="SetNumberOfDiffusionValues"
+                            use_index="1" repeat_command="1" number_of_elements_per_command="1" number_of_elements="4"
                             default_values="0 1 1 1">
         <Documentation>
           Pairs (scalar, D) of the piecewise-linear map used in Transfer Function mode, e.g.
           [-1000, 1, -500, 0.01]. Values outside the points are clamped; D must be >= 0 and each
-          scalar may appear once.
+          scalar may appear once. An odd number of values (a scalar without its D) is refused
+          with an error, not truncated.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="2"/>
@@ -134,12 +135,13 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="1"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="AbsorptionTransferFunction" command="AddAbsorptionPoint" clean_command="RemoveAllAbsorptionPoints"
-                            repeat_command="1" number_of_elements_per_command="2" number_of_elements="4"
+      <DoubleVectorProperty name="AbsorptionTransferFunction" command="SetAbsorptionValue" set_number_command="SetNumberOfAbsorptionValues"
+                            use_index="1" repeat_command="1" number_of_elements_per_command="1" number_of_elements="4"
                             default_values="0 0 1 0">
         <Documentation>
           Pairs (scalar, Ka) of the piecewise-linear map used in Transfer Function mode; clamped
-          outside the points; Ka must be >= 0 and each scalar may appear once.
+          outside the points; Ka must be >= 0 and each scalar may appear once. An odd number of
+          values is refused with an error, not truncated.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="2"/>

@@ -335,6 +335,38 @@ int TestLightDiffusionBadInput(int, char*[])
     filter->AddDiffusionPoint(0.0, 1.0);
     filter->AddDiffusionPoint(5.0, -1.0);
   });
+  // The flat list ParaView sets (count, then each value): an odd count is refused, not cut.
+  expectError("transfer function with an odd number of values",
+    "DiffusionTransferFunction has 3 values; it takes (scalar, D) pairs", [&]() {
+      filter->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_TRANSFER_FUNCTION);
+      filter->SetNumberOfDiffusionValues(3);
+      filter->SetDiffusionValue(0, 0.0);
+      filter->SetDiffusionValue(1, 1.0);
+      filter->SetDiffusionValue(2, 6.0);
+    });
+  filter->SetNumberOfDiffusionValues(4);
+  filter->SetDiffusionValue(3, 0.2);
+  expectSuccess("the same list completed to two pairs runs");
+  expectError("absorption transfer function with an odd number of values",
+    "AbsorptionTransferFunction has 1 values; it takes (scalar, Ka) pairs", [&]() {
+      filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_TRANSFER_FUNCTION);
+      filter->SetNumberOfAbsorptionValues(1);
+      filter->SetAbsorptionValue(0, 0.0);
+    });
+  filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_CONSTANT);
+  filter->SetNumberOfAbsorptionValues(0);
+  {
+    // The flat list and AddDiffusionPoint build the same map.
+    vtkNew<vtkLightDiffusion> byPoints;
+    byPoints->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_TRANSFER_FUNCTION);
+    byPoints->AddDiffusionPoint(0.0, 1.0);
+    byPoints->AddDiffusionPoint(6.0, 0.2);
+    ldtest::Check(byPoints->GetNumberOfDiffusionPoints() == 2 &&
+        filter->GetNumberOfDiffusionPoints() == 2,
+      "the flat list and AddDiffusionPoint give two points", failures);
+  }
+  filter->RemoveAllDiffusionPoints();
+  filter->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_GRADIENT);
   {
     // Unsorted points are sorted (documented), not refused: the map is the same.
     filter->RemoveAllDiffusionPoints();

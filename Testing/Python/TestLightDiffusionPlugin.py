@@ -100,6 +100,21 @@ def main(plugin):
     check(bad.GetPointData().GetArray("Fluence") is None,
           "a seed outside the image yields no Fluence (the request failed)")
 
+    # The transfer function reaches the filter whole: an odd count is refused, not truncated
+    # (number_of_elements_per_command="2" used to drop the last value without a word).
+    light.SeedType.Center = [2.0, -3.0, 1.0]
+    light.DiffusionMode = 2
+    light.DiffusionTransferFunction = [40.0, 1.0, 300.0, 0.5]
+    light.UpdatePipeline()
+    paired = servermanager.Fetch(light)
+    check(paired.GetPointData().GetArray("Fluence") is not None,
+          "a transfer function of two pairs runs")
+    light.DiffusionTransferFunction = [40.0, 1.0, 300.0]
+    light.UpdatePipeline()
+    odd = servermanager.Fetch(light)
+    check(odd.GetPointData().GetArray("Fluence") is None and odd.GetNumberOfPoints() == 0,
+          "a transfer function with an odd number of values is refused (empty output)")
+
 
 if __name__ == "__main__":
     main(sys.argv[1])
