@@ -18,6 +18,90 @@ int AutomaticIterations(const int dims[3])
 }
 }
 
+std::string Settings::Number(double v)
+{
+  std::ostringstream os;
+  for (int digits = 6; digits <= 17; ++digits)
+  {
+    os.str(std::string());
+    os << std::setprecision(digits) << v;
+    std::istringstream back(os.str());
+    double read = 0.0;
+    if (!std::isfinite(v) || ((back >> read) && read == v))
+    {
+      break;
+    }
+  }
+  return os.str();
+}
+
+namespace
+{
+// "Name is v; it must be one of ..." for an enumeration outside [0, count).
+bool Choice(std::ostringstream& os, const char* name, int value, int count, const char* values)
+{
+  if (value >= 0 && value < count)
+  {
+    return true;
+  }
+  os << name << " is " << value << "; it must be " << values << ".";
+  return false;
+}
+}
+
+std::string Settings::CheckChoices() const
+{
+  std::ostringstream os;
+  const bool chosen = Choice(os, "Backend", this->Backend, 2, "0 (OpenCL) or 1 (C++ reference)") &&
+    Choice(os, "Precision", this->Precision, 3, "0 (single), 1 (double) or 2 (half storage)") &&
+    Choice(os, "DiffusionMode", this->DiffusionMode, 4,
+      "0 (constant), 1 (gradient), 2 (transfer function) or 3 (array)") &&
+    Choice(os, "AbsorptionMode", this->AbsorptionMode, 4,
+      "0 (albedo), 1 (constant), 2 (transfer function) or 3 (array)") &&
+    Choice(os, "EmissionMode", this->EmissionMode, 2, "0 (continuous) or 1 (impulse)") &&
+    Choice(os, "TimeStepMode", this->TimeStepMode, 2, "0 (fraction of the limit) or 1 (explicit)") &&
+    Choice(os, "Solver", this->Solver, 2, "0 (time stepping) or 1 (steady state)") &&
+    Choice(os, "BoundaryCondition", this->BoundaryCondition, 2, "0 (vacuum) or 1 (reflective)");
+  if (!chosen)
+  {
+    return os.str();
+  }
+  if (std::isnan(this->DeviceMemoryLimit) || this->DeviceMemoryLimit < 0.0)
+  {
+    os << "DeviceMemoryLimit is " << Number(this->DeviceMemoryLimit)
+       << "; it must be >= 0 MiB (0 or inf: the device's own limits).";
+  }
+  else if (this->DiffusionMode == DiffusionTransferFunction && this->DiffusionTFOddValues)
+  {
+    os << "DiffusionTransferFunction has " << this->DiffusionTFOddValues
+       << " values; it takes (scalar, D) pairs, so the count must be even: give the D of the "
+          "last scalar, or remove that scalar.";
+  }
+  else if (this->AbsorptionMode == AbsorptionTransferFunction && !this->AutomaticAbsorption &&
+    this->AbsorptionTFOddValues)
+  {
+    os << "AbsorptionTransferFunction has " << this->AbsorptionTFOddValues
+       << " values; it takes (scalar, Ka) pairs, so the count must be even: give the Ka of the "
+          "last scalar, or remove that scalar.";
+  }
+  else if (this->AbsorptionMode == AbsorptionAlbedo && !this->AutomaticAbsorption &&
+    !(this->Albedo >= 0.0 && this->Albedo <= 1.0))
+  {
+    os << "Albedo is " << Number(this->Albedo) << "; it must lie in [0, 1].";
+  }
+  return os.str();
+}
+
+unsigned long long Settings::DeviceMemoryBytes() const
+{
+  const double bytes = this->DeviceMemoryLimit * 1024.0 * 1024.0;
+  if (!(bytes > 0.0) || !(bytes < 18446744073709551615.0))
+  {
+    return 0; // 0, inf, beyond 64 bits (NaN and negative are refused by CheckChoices)
+  }
+  return static_cast<unsigned long long>(std::max(1.0, bytes));
+}
+
 bool Settings::UsesInputArray(int index) const
 {
   switch (index)
@@ -54,7 +138,7 @@ std::string Settings::CheckRegion() const
   if (!(std::isfinite(this->RegionThreshold) && this->RegionThreshold >= 0.0 &&
         this->RegionThreshold <= 1.0))
   {
-    os << "RegionThreshold is " << this->RegionThreshold
+    os << "RegionThreshold is " << Number(this->RegionThreshold)
        << "; it must lie in (0, 1] (or be 0: no region).";
   }
   else if (this->RegionScale != 0 && this->RegionScale != 1)
@@ -63,11 +147,11 @@ std::string Settings::CheckRegion() const
   }
   else if (!(std::isfinite(this->RegionDecades) && this->RegionDecades > 0.0))
   {
-    os << "RegionDecades is " << this->RegionDecades << "; it must be finite and > 0.";
+    os << "RegionDecades is " << Number(this->RegionDecades) << "; it must be finite and > 0.";
   }
   else if (!(std::isfinite(this->AutomaticRadius) && this->AutomaticRadius >= 0.0))
   {
-    os << "AutomaticRadius is " << this->AutomaticRadius
+    os << "AutomaticRadius is " << Number(this->AutomaticRadius)
        << "; it must be finite and >= 0 (0: 12 voxels).";
   }
   return os.str();
@@ -84,7 +168,10 @@ std::string Settings::CheckIterations() const
   else if (!(std::isfinite(this->ConvergenceTolerance) && this->ConvergenceTolerance >= 0.0) ||
     this->ConvergenceCheckInterval < 1 || this->IterationsPerTimeStep < 0)
   {
-    os << "ConvergenceTolerance must be finite and >= 0, ConvergenceCheckInterval >= 1 "
+    os << "ConvergenceTolerance is " << Number(this->ConvergenceTolerance)
+       << ", ConvergenceCheckInterval " << this->ConvergenceCheckInterval
+       << " and IterationsPerTimeStep " << this->IterationsPerTimeStep
+       << "; ConvergenceTolerance must be finite and >= 0, ConvergenceCheckInterval >= 1 "
           "and IterationsPerTimeStep >= 0.";
   }
   return os.str();
@@ -122,10 +209,40 @@ double Settings::SteadyTolerance() const
   return this->ConvergenceTolerance > 0.0 ? this->ConvergenceTolerance : 1e-6;
 }
 
+long long Settings::NumberOfTimeSteps(const int dims[3]) const
+{
+  if (!this->IsTimed())
+  {
+    return 0;
+  }
+  // 0, n, 2n, ... below the last iteration, and the last one.
+  const long long last = this->Iterations(dims);
+  const long long n = this->IterationsPerTimeStep;
+  return (last + n - 1) / n + 1;
+}
+
+std::string Settings::CheckTimeSteps(const int dims[3]) const
+{
+  const long long count = this->NumberOfTimeSteps(dims);
+  if (count <= MaximumTimeSteps)
+  {
+    return std::string();
+  }
+  const long long last = this->Iterations(dims);
+  const long long least = (last + MaximumTimeSteps - 2) / (MaximumTimeSteps - 1);
+  std::ostringstream os;
+  os << "IterationsPerTimeStep = " << this->IterationsPerTimeStep << " with " << last
+     << " iterations would advertise " << count << " time steps; at most " << MaximumTimeSteps
+     << " are allowed (every pipeline update copies the list): raise IterationsPerTimeStep to at "
+        "least "
+     << least << ", lower NumberOfIterations, or set IterationsPerTimeStep to 0 (no time steps).";
+  return os.str();
+}
+
 std::vector<double> Settings::TimeSteps(const int dims[3]) const
 {
   std::vector<double> steps;
-  if (!this->IsTimed())
+  if (!this->IsTimed() || !this->CheckTimeSteps(dims).empty())
   {
     return steps;
   }
@@ -145,7 +262,7 @@ std::string Settings::ChooseTimeStep(double limit, double& dt) const
   {
     if (!(std::isfinite(this->TimeStep) && this->TimeStep > 0.0))
     {
-      os << "TimeStep is " << this->TimeStep << "; it must be finite and > 0.";
+      os << "TimeStep is " << Number(this->TimeStep) << "; it must be finite and > 0.";
     }
     else if (this->TimeStep > limit)
     {
@@ -163,7 +280,7 @@ std::string Settings::ChooseTimeStep(double limit, double& dt) const
   }
   if (!(this->TimeStepFraction > 0.0 && this->TimeStepFraction <= 1.0))
   {
-    os << "TimeStepFraction is " << this->TimeStepFraction << "; it must lie in (0, 1].";
+    os << "TimeStepFraction is " << Number(this->TimeStepFraction) << "; it must lie in (0, 1].";
   }
   else if (!std::isfinite(limit))
   {

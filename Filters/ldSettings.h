@@ -90,6 +90,10 @@ public:
   double DiffusionCoefficient = 1.0;
   double GradientContrast = 25.0;
   TransferFunction DiffusionTF;
+  // The values given as a flat list (scalar, value, ...) when their count is odd, else 0: the
+  // maps then hold the complete pairs, and CheckChoices refuses a used map with a dangling value.
+  int DiffusionTFOddValues = 0;
+  int AbsorptionTFOddValues = 0;
   int AbsorptionMode = AbsorptionConstant;
   double Albedo = 0.995;
   double AbsorptionCoefficient = 3e-4;
@@ -127,6 +131,21 @@ public:
   /// The filter advertises time steps (IterationsPerTimeStep with time stepping).
   bool IsTimed() const;
 
+  /// `v` with as many digits as it takes to read back the same double (17 at most), so that a
+  /// message about 1.0000001 does not say 1: for the values that range messages print.
+  static std::string Number(double v);
+
+  /**
+   * The first refused choice (an enumeration outside its values: Backend, Precision,
+   * DiffusionMode, AbsorptionMode, EmissionMode, TimeStepMode, Solver, BoundaryCondition) or
+   * value (DeviceMemoryLimit NaN or negative, on every backend; Albedo outside [0, 1] where it
+   * is used), as a message for the user; empty when all are valid.
+   */
+  std::string CheckChoices() const;
+  /// DeviceMemoryLimit (MiB) in bytes for the OpenCL backend: 0 (the device's own limits) for
+  /// 0, +inf or more than 2^64 bytes; at least 1 byte for any other positive value.
+  unsigned long long DeviceMemoryBytes() const;
+
   /// The first refused region or automatic-medium setting, as a message for the user; empty
   /// when all are valid. Checked before the per-label runs, which share them.
   std::string CheckRegion() const;
@@ -146,7 +165,15 @@ public:
   /// max(200, 20 x the largest dimension)) and the relative residual a steady solve stops at.
   int SteadyIterations(const int dims[3]) const;
   double SteadyTolerance() const;
-  /// The times the filter advertises: 0, n, 2n, ... and the last iteration (empty if untimed).
+  /// The most time steps the filter advertises: every pipeline information pass copies the
+  /// list (2e7 steps took a minute and 3 GB per pass; 2^31 exhausted memory).
+  static constexpr long long MaximumTimeSteps = 100000;
+  /// The number of time steps a run on `dims` advertises (0 if untimed), in 64 bits.
+  long long NumberOfTimeSteps(const int dims[3]) const;
+  /// Refuses more than MaximumTimeSteps time steps, saying what to change; empty when valid.
+  std::string CheckTimeSteps(const int dims[3]) const;
+  /// The times the filter advertises: 0, n, 2n, ... and the last iteration (empty if untimed,
+  /// or if CheckTimeSteps refuses them).
   std::vector<double> TimeSteps(const int dims[3]) const;
 
   /**

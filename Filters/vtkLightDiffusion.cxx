@@ -25,6 +25,7 @@
 #include "vtkImageData.h"
 #include "vtkInformation.h"
 #include "vtkInformationVector.h"
+#include "vtkMatrix3x3.h"
 #include "vtkMultiProcessController.h"
 #include "vtkObjectFactory.h"
 #include "vtkPointData.h"
@@ -78,6 +79,9 @@ struct vtkLightDiffusion::Internals
   // compiled kernels are reused.
   vtkLightDiffusionLabels Labels;
   vtkSmartPointer<vtkLightDiffusion> LabelRunner;
+  // The transfer functions as flat lists (scalar, value, ...), as ParaView sets them.
+  std::vector<double> DiffusionValues;
+  std::vector<double> AbsorptionValues;
   double BytesExchanged = 0.0;  // by all ranks in the last execution
   double ExchangeSeconds = 0.0; // the slowest rank's time in exchanges
 };
@@ -172,19 +176,104 @@ void vtkLightDiffusion::SetSourceData(vtkDataObject* seeds)
   this->SetInputData(1, seeds);
 }
 
+namespace
+{
+// Rebuilds a map from a flat list of (scalar, value) pairs; returns the count if it is odd.
+int FromValues(const std::vector<double>& values, ld::TransferFunction& tf)
+{
+  tf.Clear();
+  for (std::size_t i = 0; i + 1 < values.size(); i += 2)
+  {
+    tf.AddPoint(values[i], values[i + 1]);
+  }
+  return values.size() % 2 ? static_cast<int>(values.size()) : 0;
+}
+}
+
 void vtkLightDiffusion::AddDiffusionPoint(double scalar, double d)
 {
-  this->Settings.DiffusionTF.AddPoint(scalar, d);
+  std::vector<double>& values = this->Internal->DiffusionValues;
+  if (values.size() % 2)
+  {
+    values.pop_back(); // a dangling scalar from the flat list: a point replaces it
+  }
+  values.push_back(scalar);
+  values.push_back(d);
+  this->Settings.DiffusionTFOddValues = FromValues(values, this->Settings.DiffusionTF);
   this->Modified();
 }
 
 void vtkLightDiffusion::RemoveAllDiffusionPoints()
 {
-  if (this->Settings.DiffusionTF.GetNumberOfPoints() > 0)
+  if (!this->Internal->DiffusionValues.empty() || this->Settings.DiffusionTF.GetNumberOfPoints())
   {
+    this->Internal->DiffusionValues.clear();
     this->Settings.DiffusionTF.Clear();
+    this->Settings.DiffusionTFOddValues = 0;
     this->Modified();
   }
+}
+
+void vtkLightDiffusion::SetNumberOfDiffusionValues(int n)
+{
+  std::vector<double>& values = this->Internal->DiffusionValues;
+  if (n >= 0 && static_cast<std::size_t>(n) != values.size())
+  {
+    values.resize(static_cast<std::size_t>(n), 0.0);
+    this->Settings.DiffusionTFOddValues = FromValues(values, this->Settings.DiffusionTF);
+    this->Modified();
+  }
+}
+
+void vtkLightDiffusion::SetDiffusionValue(int index, double value)
+{
+  std::vector<double>& values = this->Internal->DiffusionValues;
+  if (index < 0)
+  {
+    return;
+  }
+  if (static_cast<std::size_t>(index) >= values.size())
+  {
+    values.resize(static_cast<std::size_t>(index) + 1, 0.0);
+  }
+  else if (values[index] == value || (std::isnan(values[index]) && std::isnan(value)))
+  {
+    return;
+  }
+  values[index] = value;
+  this->Settings.DiffusionTFOddValues = FromValues(values, this->Settings.DiffusionTF);
+  this->Modified();
+}
+
+void vtkLightDiffusion::SetNumberOfAbsorptionValues(int n)
+{
+  std::vector<double>& values = this->Internal->AbsorptionValues;
+  if (n >= 0 && static_cast<std::size_t>(n) != values.size())
+  {
+    values.resize(static_cast<std::size_t>(n), 0.0);
+    this->Settings.AbsorptionTFOddValues = FromValues(values, this->Settings.AbsorptionTF);
+    this->Modified();
+  }
+}
+
+void vtkLightDiffusion::SetAbsorptionValue(int index, double value)
+{
+  std::vector<double>& values = this->Internal->AbsorptionValues;
+  if (index < 0)
+  {
+    return;
+  }
+  if (static_cast<std::size_t>(index) >= values.size())
+  {
+    values.resize(static_cast<std::size_t>(index) + 1, 0.0);
+  }
+  else if (values[index] == value || (std::isnan(values[index]) && std::isnan(value)))
+  {
+    return;
+  }
+  values[index] = value;
+  this->Settings.AbsorptionTFOddValues = FromValues(values, this->Settings.AbsorptionTF);
+  this->Modified();
 }
 
 int vtkLightDiffusion::GetNumberOfDiffusionPoints() const
@@ -194,15 +283,25 @@ int vtkLightDiffusion::GetNumberOfDiffusionPoints() const
 
 void vtkLightDiffusion::AddAbsorptionPoint(double scalar, double ka)
 {
-  this->Settings.AbsorptionTF.AddPoint(scalar, ka);
+  std::vector<double>& values = this->Internal->AbsorptionValues;
+  if (values.size() % 2)
+  {
+    values.pop_back();
+  }
+  values.push_back(scalar);
+  values.push_back(ka);
+  this->Settings.AbsorptionTFOddValues = FromValues(values, this->Settings.AbsorptionTF);
   this->Modified();
 }
 
 void vtkLightDiffusion::RemoveAllAbsorptionPoints()
 {
-  if (this->Settings.AbsorptionTF.GetNumberOfPoints() > 0)
+  if (!this->Internal->AbsorptionValues.empty() ||
+    this->Settings.AbsorptionTF.GetNumberOfPoints())
   {
+    this->Internal->AbsorptionValues.clear();
     this->Settings.AbsorptionTF.Clear();
+    this->Settings.AbsorptionTFOddValues = 0;
     this->Modified();
   }
 }
@@ -215,18 +314,73 @@ int vtkLightDiffusion::GetNumberOfAbsorptionPoints() const
 void vtkLightDiffusion::SetSettings(const ld::Settings& settings)
 {
   this->Settings = settings;
+  // The flat lists follow the maps (with no dangling value: the settings hold complete pairs).
+  auto flat = [](const ld::TransferFunction& tf, std::vector<double>& values) {
+    values.clear();
+    for (const auto& point : tf.GetPoints())
+    {
+      values.push_back(point.first);
+      values.push_back(point.second);
+    }
+  };
+  flat(settings.DiffusionTF, this->Internal->DiffusionValues);
+  flat(settings.AbsorptionTF, this->Internal->AbsorptionValues);
   this->Modified();
 }
 
 int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
 {
-  info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), port == 0 ? "vtkImageData" : "vtkPointSet");
-  if (port == 1)
+  // The executive refuses an input of another type before the filter runs, and leaves the
+  // previous output in place. So the ports accept wider types and the filter refuses those it
+  // cannot use itself (CheckInputTypes), clearing its outputs. Port 0 still names vtkImageData
+  // first and no composite type, so that a composite pipeline iterates over image blocks.
+  if (port == 0)
   {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
+    info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataSet");
+  }
+  else
+  {
+    info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataObject");
     // Required unless an initial fluence is given; RequestData says which is missing.
     info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
   }
   return 1;
+}
+
+bool vtkLightDiffusion::CheckInputTypes(vtkInformationVector** inputVector)
+{
+  vtkDataObject* image = vtkDataObject::GetData(inputVector[0]);
+  if (!vtkImageData::SafeDownCast(image))
+  {
+    vtkErrorMacro("The input on port 0 is " << (image ? image->GetClassName() : "missing")
+                                            << "; it must be a vtkImageData (a uniform grid).");
+    return false;
+  }
+  vtkDataObject* seeds = vtkDataObject::GetData(inputVector[1]);
+  if (seeds && !vtkPointSet::SafeDownCast(seeds))
+  {
+    vtkErrorMacro("The seeds on port 1 are a "
+      << seeds->GetClassName()
+      << "; they must be a vtkPointSet (for example a Point Cloud, a vtkPolyData or a "
+         "vtkUnstructuredGrid).");
+    return false;
+  }
+  return true;
+}
+
+void vtkLightDiffusion::ClearOutputs(vtkInformationVector* outputVector)
+{
+  // Initialize, not PrepareForNewData: vtkImageData keeps its active scalars through the
+  // latter, which would leave the previous Fluence on a refused request.
+  if (vtkDataObject* image = vtkDataObject::GetData(outputVector, 0))
+  {
+    image->Initialize();
+  }
+  if (vtkDataObject* history = vtkDataObject::GetData(outputVector, 1))
+  {
+    history->Initialize();
+  }
 }
 
 int vtkLightDiffusion::FillOutputPortInformation(int port, vtkInformation* info)
@@ -238,8 +392,10 @@ int vtkLightDiffusion::FillOutputPortInformation(int port, vtkInformation* info)
 int vtkLightDiffusion::RequestInformation(
   vtkInformation* request, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  if (!this->Superclass::RequestInformation(request, inputVector, outputVector))
+  if (!this->CheckInputTypes(inputVector) ||
+    !this->Superclass::RequestInformation(request, inputVector, outputVector))
   {
+    this->ClearOutputs(outputVector);
     return 0;
   }
   // The history table is not an image: the executive copied the extent to it.
@@ -253,6 +409,13 @@ int vtkLightDiffusion::RequestInformation(
     inputVector[0]->GetInformationObject(0)->Get(
       vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
     ExtentDims(whole, dims);
+    const std::string refused = this->Settings.CheckTimeSteps(dims);
+    if (!refused.empty())
+    {
+      vtkErrorMacro(<< refused);
+      this->ClearOutputs(outputVector);
+      return 0;
+    }
     const std::vector<double> steps = this->Settings.TimeSteps(dims);
     outInfo->Set(
       vtkStreamingDemandDrivenPipeline::TIME_STEPS(), steps.data(), static_cast<int>(steps.size()));
@@ -270,6 +433,11 @@ int vtkLightDiffusion::RequestUpdateExtent(
   // All seeds are needed wherever they are.
   vtkInformation* imageInfo = inputVector[0]->GetInformationObject(0);
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
+  if (!imageInfo || !imageInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+  {
+    // Not an image (refused in RequestData): nothing to ask for.
+    return 1;
+  }
   int whole[6];
   imageInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
   if (IsDistributed(this->Controller, outInfo) &&
@@ -289,6 +457,17 @@ int vtkLightDiffusion::RequestUpdateExtent(
     seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_PIECE_NUMBER(), 0);
     seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_PIECES(), 1);
     seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_NUMBER_OF_GHOST_LEVELS(), 0);
+    // The executive copied the image's update extent here: seeds that honour extents (a
+    // vtkStructuredGrid) would be asked for a box outside their own. They are wanted whole.
+    if (seedInfo->Has(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()))
+    {
+      seedInfo->Set(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT(),
+        seedInfo->Get(vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT()), 6);
+    }
+    else
+    {
+      seedInfo->Remove(vtkStreamingDemandDrivenPipeline::UPDATE_EXTENT());
+    }
   }
   return 1;
 }
@@ -296,8 +475,29 @@ int vtkLightDiffusion::RequestUpdateExtent(
 int vtkLightDiffusion::RequestData(
   vtkInformation*, vtkInformationVector** inputVector, vtkInformationVector* outputVector)
 {
-  // The region settings come first: the per-label runs use them too.
-  const std::string invalid = this->Settings.CheckRegion();
+  // A refusal, on any path, leaves empty outputs rather than a previous result.
+  if (!this->Execute(inputVector, outputVector))
+  {
+    this->ClearOutputs(outputVector);
+    return 0;
+  }
+  return 1;
+}
+
+int vtkLightDiffusion::Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector)
+{
+  // The information pass checked the input types, but a later request can reach RequestData
+  // without it (the executive marks the information up to date even when it failed).
+  if (!this->CheckInputTypes(inputVector))
+  {
+    return 0;
+  }
+  // The choices and the region settings come first: the per-label runs use them too.
+  std::string invalid = this->Settings.CheckChoices();
+  if (invalid.empty())
+  {
+    invalid = this->Settings.CheckRegion();
+  }
   if (!invalid.empty())
   {
     vtkErrorMacro(<< invalid);
@@ -323,7 +523,6 @@ int vtkLightDiffusion::RequestData(
   }
   if (!this->WriteFields(run))
   {
-    run.Output->Initialize();
     return 0;
   }
   this->WriteRegion(run);
@@ -489,15 +688,41 @@ bool vtkLightDiffusion::CheckGrid(Execution& run)
   {
     if (!(std::isfinite(problem.Spacing[a]) && problem.Spacing[a] > 0.0))
     {
-      vtkErrorMacro("The input spacing along axis " << a << " is " << problem.Spacing[a]
-                                                    << "; it must be finite and positive.");
+      vtkErrorMacro("The input spacing along axis "
+        << a << " is " << ld::Settings::Number(problem.Spacing[a])
+        << "; it must be finite and positive.");
+      return false;
+    }
+  }
+  // Seeds are placed through the origin and the direction: a non-finite one would put every
+  // seed "outside the image", blaming the seeds for the image's geometry.
+  const double* origin = run.Input->GetOrigin();
+  const double* direction = run.Input->GetDirectionMatrix()->GetData();
+  for (int a = 0; a < 9; ++a)
+  {
+    if (a < 3 && !std::isfinite(origin[a]))
+    {
+      vtkErrorMacro("The input origin along axis "
+        << a << " is " << origin[a]
+        << "; it must be finite: fix the image's origin (for example with Change Information).");
+      return false;
+    }
+    if (!std::isfinite(direction[a]))
+    {
+      vtkErrorMacro("The input direction matrix holds " << direction[a]
+                                                        << "; all its entries must be finite.");
       return false;
     }
   }
   problem.BoundaryKind = this->Settings.BoundaryCondition == BOUNDARY_REFLECTIVE
     ? ld::Boundary::Reflective
     : ld::Boundary::Vacuum;
-  const std::string invalid = this->Settings.CheckIterations();
+  std::string invalid = this->Settings.CheckIterations();
+  if (invalid.empty())
+  {
+    // Also here: a request can reach RequestData after a refused information pass.
+    invalid = this->Settings.CheckTimeSteps(run.Dims);
+  }
   if (!invalid.empty())
   {
     vtkErrorMacro(<< invalid);

@@ -179,6 +179,11 @@ public:
   void AddDiffusionPoint(double scalar, double d);
   void RemoveAllDiffusionPoints();
   int GetNumberOfDiffusionPoints() const;
+  /// The same map as a flat list s0, D0, s1, D1, ... (ParaView's DiffusionTransferFunction
+  /// property: it sets the count, then each value). An odd count is refused when the map is
+  /// used, rather than its last value dropped.
+  virtual void SetNumberOfDiffusionValues(int n);
+  virtual void SetDiffusionValue(int index, double value);
   ///@}
 
   ///@{
@@ -210,6 +215,9 @@ public:
   void AddAbsorptionPoint(double scalar, double ka);
   void RemoveAllAbsorptionPoints();
   int GetNumberOfAbsorptionPoints() const;
+  /// The same map as a flat list s0, Ka0, s1, Ka1, ... (see SetNumberOfDiffusionValues).
+  virtual void SetNumberOfAbsorptionValues(int n);
+  virtual void SetAbsorptionValue(int index, double value);
   ///@}
 
   ///@{
@@ -402,7 +410,8 @@ public:
   vtkGetMacro(TotalIterationsRun, vtkIdType);
 
   ///@{
-  /// Compute the "Irradiance" array (on by default); off saves its memory and time.
+  /// Compute the "Irradiance" array (on by default; in world axes, through the image's
+  /// direction matrix); off saves its memory and time.
   virtual void SetComputeIrradiance(bool v) { this->Assign(this->Settings.ComputeIrradiance, v); }
   virtual bool GetComputeIrradiance() { return this->Settings.ComputeIrradiance; }
   virtual void ComputeIrradianceOn() { this->SetComputeIrradiance(true); }
@@ -504,6 +513,9 @@ protected:
 private:
   // The stages of RequestData, in their order, on what one execution works on.
   struct Execution;
+  int Execute(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
+  bool CheckInputTypes(vtkInformationVector** inputVector);
+  void ClearOutputs(vtkInformationVector* outputVector);
   int RunPerLabel(vtkInformationVector** inputVector, vtkInformationVector* outputVector);
   bool FindInputs(Execution& run);
   bool GatherPieces(Execution& run);

@@ -10,6 +10,7 @@
 #include "vtkAlgorithm.h"
 #include "vtkDataArray.h"
 #include "vtkImageData.h"
+#include "vtkMatrix3x3.h"
 #include "vtkObject.h"
 #include "vtkPointData.h"
 
@@ -61,6 +62,15 @@ std::vector<vtkMTimeType> vtkLightDiffusionSolvers::KeyOf(vtkMTimeType filter, v
     key.push_back(bits[0]);
     key.push_back(bits[1]);
   }
+  // And of the direction matrix: a rotated image places its seeds elsewhere.
+  const double* direction = input->GetDirectionMatrix()->GetData();
+  for (int e = 0; e < 9; ++e)
+  {
+    vtkMTimeType bits;
+    static_assert(sizeof bits == sizeof(double), "the key holds a double's bits");
+    std::memcpy(&bits, direction + e, sizeof bits);
+    key.push_back(bits);
+  }
   return key;
 }
 
@@ -98,14 +108,8 @@ bool vtkLightDiffusionSolvers::Choose(
       {
         return false;
       }
-      if (!(std::isfinite(s.DeviceMemoryLimit) && s.DeviceMemoryLimit >= 0.0))
-      {
-        vtkErrorWithObjectMacro(
-          filter, "DeviceMemoryLimit is " << s.DeviceMemoryLimit << "; it must be >= 0 (MiB).");
-        return false;
-      }
-      this->OpenCL->SetMemoryLimit(
-        static_cast<std::uint64_t>(s.DeviceMemoryLimit * 1024.0 * 1024.0));
+      // Refused when NaN or negative on every backend (ld::Settings::CheckChoices).
+      this->OpenCL->SetMemoryLimit(static_cast<std::uint64_t>(s.DeviceMemoryBytes()));
       this->Current = this->OpenCL.get();
     }
   }

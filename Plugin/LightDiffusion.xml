@@ -77,13 +77,14 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="1"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="DiffusionTransferFunction" command="AddDiffusionPoint" clean_command="RemoveAllDiffusionPoints"
-                            repeat_command="1" number_of_elements_per_command="2" number_of_elements="4"
+      <DoubleVectorProperty name="DiffusionTransferFunction" command="SetDiffusionValue" set_number_command="SetNumberOfDiffusionValues"
+                            use_index="1" repeat_command="1" number_of_elements_per_command="1" number_of_elements="4"
                             default_values="0 1 1 1">
         <Documentation>
           Pairs (scalar, D) of the piecewise-linear map used in Transfer Function mode, e.g.
           [-1000, 1, -500, 0.01]. Values outside the points are clamped; D must be >= 0 and each
-          scalar may appear once.
+          scalar may appear once. An odd number of values (a scalar without its D) is refused
+          with an error, not truncated.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="2"/>
@@ -134,12 +135,13 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="1"/>
         </Hints>
       </DoubleVectorProperty>
-      <DoubleVectorProperty name="AbsorptionTransferFunction" command="AddAbsorptionPoint" clean_command="RemoveAllAbsorptionPoints"
-                            repeat_command="1" number_of_elements_per_command="2" number_of_elements="4"
+      <DoubleVectorProperty name="AbsorptionTransferFunction" command="SetAbsorptionValue" set_number_command="SetNumberOfAbsorptionValues"
+                            use_index="1" repeat_command="1" number_of_elements_per_command="1" number_of_elements="4"
                             default_values="0 0 1 0">
         <Documentation>
           Pairs (scalar, Ka) of the piecewise-linear map used in Transfer Function mode; clamped
-          outside the points; Ka must be >= 0 and each scalar may appear once.
+          outside the points; Ka must be >= 0 and each scalar may appear once. An odd number of
+          values is refused with an error, not truncated.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="AbsorptionMode" value="2"/>
@@ -293,6 +295,8 @@
           spreading frame by frame. The time value is the iteration count (tau = time x the
           time step recorded in the field data). A later frame continues from the previous one;
           an earlier frame is recomputed from 0. 0 (default): one result, no time steps.
+          At most 100000 time steps are offered (every pipeline update copies the list): a
+          smaller n is refused with the least n that the iteration count allows.
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="TimestepValues" information_only="1" repeatable="1">
@@ -331,7 +335,8 @@
         <BooleanDomain name="bool"/>
         <Documentation>
           Also output the Irradiance vector E = -D grad(phi) (3 floats per point; for glyphs and
-          stream lines). Off saves its memory and time.
+          stream lines), in world axes: an image with a direction matrix R gets R times the
+          gradient along its index axes. Off saves its memory and time.
         </Documentation>
       </IntVectorProperty>
       <!-- automatic medium -->

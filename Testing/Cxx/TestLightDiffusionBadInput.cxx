@@ -13,7 +13,11 @@
 #include "vtkPointData.h"
 #include "vtkPoints.h"
 #include "vtkPolyData.h"
+#include "vtkStructuredGrid.h"
+#include "vtkTable.h"
+#include "vtkTrivialProducer.h"
 
+#include <chrono>
 #include <cmath>
 #include <iomanip>
 #include <sstream>
@@ -74,6 +78,18 @@ int TestLightDiffusionBadInput(int, char*[])
     ldtest::Check(pass, std::string(what) + " -> \"" +
         (observer->Errors.empty() ? std::string("no error") : observer->Errors.front()) + "\"",
       failures);
+    // A refusal leaves empty outputs, never the previous result (vtkImageData keeps its active
+    // scalars through the executive's PrepareForNewData).
+    vtkImageData* out = filter->GetOutput();
+    vtkTable* history = vtkTable::SafeDownCast(filter->GetOutputDataObject(1));
+    ldtest::Check(out->GetNumberOfPoints() == 0 && !out->GetPointData()->GetArray("Fluence") &&
+        !out->GetPointData()->GetArray("Irradiance") && out->GetPointData()->GetNumberOfArrays() == 0 &&
+        (!history || history->GetNumberOfColumns() == 0),
+      std::string(what) + ": the output is empty (" + std::to_string(out->GetNumberOfPoints()) +
+        " points, " + std::to_string(out->GetPointData()->GetNumberOfArrays()) + " point arrays, " +
+        std::to_string(history ? history->GetNumberOfColumns() : 0) + " history columns)",
+      failures);
+    filter->SetComputeHistory(false);
   };
   auto expectSuccess = [&](const char* what) {
     filter->SetInputData(good);
@@ -94,6 +110,131 @@ int TestLightDiffusionBadInput(int, char*[])
   };
 
   expectSuccess("a valid request runs");
+  // The executive used to refuse these itself, before the filter ran, and left the old output.
+  filter->SetComputeHistory(true);
+  expectSuccess("a valid request with a history table");
+  expectError("seeds given as an image", "seeds on port 1 are a vtkImageData", [&]() {
+    filter->SetComputeHistory(true);
+    filter->SetSourceData(MakeImage(1));
+  });
+  expectSuccess("a valid request after the image seeds");
+  expectError("a table as seeds", "seeds on port 1 are a vtkTable", [&]() {
+    filter->SetSourceData(vtkSmartPointer<vtkTable>::New());
+  });
+  expectSuccess("a valid request after the table seeds");
+  expectError("a poly data as the image", "input on port 0 is vtkPolyData", [&]() {
+    filter->SetInputData(MakeSeeds(1, 1, 1));
+  });
+  expectSuccess("a valid request after the poly data image");
+  // Each message names the real cause, with the value as given.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  expectError("NaN origin (blamed on the seeds before)", "input origin along axis 1 is nan", [&]() {
+    auto image = MakeImage(1);
+    image->SetOrigin(0.0, nan, 0.0);
+    filter->SetInputData(image);
+  });
+  expectError("infinite origin", "input origin along axis 2 is inf", [&]() {
+    auto image = MakeImage(1);
+    image->SetOrigin(0.0, 0.0, inf);
+    filter->SetInputData(image);
+  });
+  expectError("Albedo a hair above 1 (printed as 1 before)", "Albedo is 1.0000001; it must lie in [0, 1]",
+    [&]() {
+      filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_ALBEDO);
+      filter->SetAlbedo(1.0000001);
+    });
+  filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_CONSTANT);
+  filter->SetAlbedo(0.99);
+  expectError("TimeStepFraction a hair above 1", "TimeStepFraction is 1.0000000000000002;",
+    [&]() { filter->SetTimeStepFraction(1.0000000000000002); });
+  filter->SetTimeStepFraction(0.9);
+  // Out-of-range enumerations ran silently as a default.
+  expectError("Precision 3", "Precision is 3; it must be 0 (single), 1 (double) or 2 (half storage)",
+    [&]() { filter->SetPrecision(3); });
+  filter->SetPrecision(vtkLightDiffusion::PRECISION_SINGLE);
+  expectError("EmissionMode 2", "EmissionMode is 2; it must be 0 (continuous) or 1 (impulse)",
+    [&]() { filter->SetEmissionMode(2); });
+  filter->SetEmissionMode(0);
+  expectError("BoundaryCondition -1", "BoundaryCondition is -1; it must be 0 (vacuum)",
+    [&]() { filter->SetBoundaryCondition(-1); });
+  filter->SetBoundaryCondition(0);
+  expectError("TimeStepMode 7", "TimeStepMode is 7;", [&]() { filter->SetTimeStepMode(7); });
+  expectError("Backend 9", "Backend is 9; it must be 0 (OpenCL) or 1 (C++ reference)",
+    [&]() { filter->SetBackend(9); });
+  filter->SetBackend(vtkLightDiffusion::BACKEND_OPENCL);
+  expectError("Solver 2", "Solver is 2; it must be 0 (time stepping)", [&]() { filter->SetSolver(2); });
+  filter->SetSolver(vtkLightDiffusion::SOLVER_TIME_STEPPING);
+  expectError("RegionScale 2", "RegionScale is 2", [&]() { filter->SetRegionScale(2); });
+  filter->SetRegionScale(1);
+  // DeviceMemoryLimit: refused when NaN or negative on every backend, inf means no limit.
+  expectError("negative DeviceMemoryLimit on the reference backend", "DeviceMemoryLimit is -1; it must be >= 0 MiB",
+    [&]() {
+      filter->SetBackend(vtkLightDiffusion::BACKEND_REFERENCE);
+      filter->SetDeviceMemoryLimit(-1.0);
+    });
+  expectError("NaN DeviceMemoryLimit", "DeviceMemoryLimit is nan", [&]() {
+    filter->SetDeviceMemoryLimit(nan);
+  });
+  filter->SetBackend(vtkLightDiffusion::BACKEND_OPENCL);
+  filter->SetDeviceMemoryLimit(inf);
+  expectSuccess("DeviceMemoryLimit = inf: the device's own limits");
+  filter->SetDeviceMemoryLimit(1e300);
+  expectSuccess("DeviceMemoryLimit = 1e300 MiB: the device's own limits");
+  filter->SetDeviceMemoryLimit(0.0);
+  // Any finite positive kappa works: 1e-200 was refused as a non-finite D ((g/kappa)^2 as
+  // g^2 x (1 / kappa^2), which overflows).
+  expectError("GradientContrast = 1e-200 where the scalars vary everywhere", "D is zero everywhere",
+    [&]() { filter->SetGradientContrast(1e-200); });
+  {
+    // On a step image D is D0 on both flat sides and 0 at the step: a finite field.
+    auto step = MakeImage(1);
+    vtkDataArray* sc = step->GetPointData()->GetScalars();
+    for (vtkIdType p = 0; p < step->GetNumberOfPoints(); ++p)
+    {
+      sc->SetTuple1(p, p % 12 >= 9 ? 100.0 : 0.0);
+    }
+    for (double kappa : { 1e-200, 1e200 })
+    {
+      vtkNew<vtkLightDiffusion> f;
+      f->SetNumberOfIterations(30);
+      f->SetGradientContrast(kappa);
+      f->SetInputData(step);
+      f->SetSourceData(inside);
+      vtkNew<ldtest::MessageObserver> messages;
+      f->AddObserver(vtkCommand::ErrorEvent, messages);
+      const int okKappa = f->GetExecutive()->Update();
+      vtkDataArray* phi = f->GetOutput()->GetPointData()->GetArray("Fluence");
+      std::ostringstream what;
+      what << "GradientContrast = " << kappa << " runs on a step image ("
+           << (messages->Errors.empty() ? std::string("no error") : messages->Errors.front()) << ")";
+      ldtest::Check(okKappa == 1 && phi && phi->GetRange()[1] > 0 && std::isfinite(phi->GetRange()[1]),
+        what.str(), failures);
+    }
+  }
+  {
+    // Time steps are bounded: 2^31 - 1 iterations at one per time step exhausted memory in
+    // RequestInformation (std::bad_alloc); now a refusal that says what to change, at once.
+    const auto t0 = std::chrono::steady_clock::now();
+    expectError("2147483647 iterations, one per time step",
+      "would advertise 2147483648 time steps; at most 100000 are allowed (every pipeline "
+      "update copies the list): raise IterationsPerTimeStep to at least 21476,",
+      [&]() {
+        filter->SetNumberOfIterations(2147483647);
+        filter->SetIterationsPerTimeStep(1);
+      });
+    const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ldtest::Check(seconds < 5.0, "the refusal is immediate (" + std::to_string(seconds) + " s)",
+      failures);
+    filter->SetIterationsPerTimeStep(1);
+    filter->SetNumberOfIterations(99999); // 100000 time steps: the most allowed
+    observer->Clear();
+    ldtest::Check(filter->GetExecutive()->UpdateInformation() == 1 && observer->Errors.empty(),
+      "100000 time steps are advertised", failures);
+    filter->SetIterationsPerTimeStep(0);
+    filter->SetNumberOfIterations(50);
+  }
   expectError("all seeds outside the image", "None of the 2 seed points lies inside", [&]() {
     auto seeds = MakeSeeds(100, 100, 100);
     seeds->GetPoints()->InsertNextPoint(-50, 0, 0);
@@ -194,6 +335,38 @@ int TestLightDiffusionBadInput(int, char*[])
     filter->AddDiffusionPoint(0.0, 1.0);
     filter->AddDiffusionPoint(5.0, -1.0);
   });
+  // The flat list ParaView sets (count, then each value): an odd count is refused, not cut.
+  expectError("transfer function with an odd number of values",
+    "DiffusionTransferFunction has 3 values; it takes (scalar, D) pairs", [&]() {
+      filter->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_TRANSFER_FUNCTION);
+      filter->SetNumberOfDiffusionValues(3);
+      filter->SetDiffusionValue(0, 0.0);
+      filter->SetDiffusionValue(1, 1.0);
+      filter->SetDiffusionValue(2, 6.0);
+    });
+  filter->SetNumberOfDiffusionValues(4);
+  filter->SetDiffusionValue(3, 0.2);
+  expectSuccess("the same list completed to two pairs runs");
+  expectError("absorption transfer function with an odd number of values",
+    "AbsorptionTransferFunction has 1 values; it takes (scalar, Ka) pairs", [&]() {
+      filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_TRANSFER_FUNCTION);
+      filter->SetNumberOfAbsorptionValues(1);
+      filter->SetAbsorptionValue(0, 0.0);
+    });
+  filter->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_CONSTANT);
+  filter->SetNumberOfAbsorptionValues(0);
+  {
+    // The flat list and AddDiffusionPoint build the same map.
+    vtkNew<vtkLightDiffusion> byPoints;
+    byPoints->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_TRANSFER_FUNCTION);
+    byPoints->AddDiffusionPoint(0.0, 1.0);
+    byPoints->AddDiffusionPoint(6.0, 0.2);
+    ldtest::Check(byPoints->GetNumberOfDiffusionPoints() == 2 &&
+        filter->GetNumberOfDiffusionPoints() == 2,
+      "the flat list and AddDiffusionPoint give two points", failures);
+  }
+  filter->RemoveAllDiffusionPoints();
+  filter->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_GRADIENT);
   {
     // Unsorted points are sorted (documented), not refused: the map is the same.
     filter->RemoveAllDiffusionPoints();
@@ -302,6 +475,61 @@ int TestLightDiffusionBadInput(int, char*[])
     fresh->Update();
     ldtest::Check(!first.empty() && first == again && second == fluence(fresh) && first != second,
       "one filter on two inputs in turn equals fresh filters on each", failures);
+  }
+  {
+    // Radii beyond 2^31 voxels covered nothing (a wrapped double -> int conversion): they must
+    // act like one that covers the grid, for the source ball and the automatic neighbourhood.
+    auto run = [&](double sourceRadius, double automaticRadius) {
+      vtkNew<vtkLightDiffusion> f;
+      f->SetBackend(vtkLightDiffusion::BACKEND_REFERENCE);
+      f->SetNumberOfIterations(20);
+      f->SetSourceRadius(sourceRadius);
+      f->SetAutomaticContrast(automaticRadius > 0.0);
+      f->SetAutomaticRadius(automaticRadius);
+      f->SetInputData(good);
+      f->SetSourceData(inside);
+      f->Update();
+      std::vector<float> v;
+      if (vtkFloatArray* phi =
+            vtkFloatArray::SafeDownCast(f->GetOutput()->GetPointData()->GetArray("Fluence")))
+      {
+        v.assign(phi->GetPointer(0), phi->GetPointer(0) + phi->GetNumberOfValues());
+      }
+      return v;
+    };
+    const std::vector<float> covering = run(1000.0, 0.0);
+    ldtest::Check(!covering.empty() && run(3e9, 0.0) == covering && run(1e300, 0.0) == covering,
+      "SourceRadius 3e9 and 1e300 act like a radius that covers the grid", failures);
+    const std::vector<float> wide = run(0.0, 1000.0);
+    ldtest::Check(!wide.empty() && run(0.0, 3e9) == wide && run(0.0, 1e300) == wide,
+      "AutomaticRadius 3e9 and 1e300 act like a radius that covers the grid", failures);
+  }
+  {
+    // Seeds that honour extents (a structured grid of 2 x 1 x 1 points) are asked for their
+    // whole extent, not for the image's update extent that the executive copies to every
+    // input: their producer must not report "update extent ... outside the whole extent".
+    vtkNew<vtkStructuredGrid> grid;
+    grid->SetDimensions(2, 1, 1);
+    vtkNew<vtkPoints> p;
+    p->InsertNextPoint(5, 5, 4);
+    p->InsertNextPoint(6, 5, 4);
+    grid->SetPoints(p);
+    vtkNew<vtkTrivialProducer> producer;
+    producer->SetOutput(grid);
+    vtkNew<ldtest::MessageObserver> upstream;
+    producer->GetExecutive()->AddObserver(vtkCommand::ErrorEvent, upstream);
+    producer->AddObserver(vtkCommand::ErrorEvent, upstream);
+    vtkNew<vtkLightDiffusion> f;
+    f->SetNumberOfIterations(20);
+    f->SetInputData(good);
+    f->SetSourceConnection(producer->GetOutputPort());
+    f->UpdateInformation();
+    const int okGrid = f->UpdateExtent(good->GetExtent());
+    vtkDataArray* phi = f->GetOutput()->GetPointData()->GetArray("Fluence");
+    ldtest::Check(okGrid == 1 && phi && upstream->Errors.empty(),
+      "structured-grid seeds run without an extent error upstream (" +
+        (upstream->Errors.empty() ? std::string("none") : upstream->Errors.front()) + ")",
+      failures);
   }
   return failures == 0 ? 0 : 1;
 }
