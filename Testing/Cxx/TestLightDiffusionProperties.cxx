@@ -609,8 +609,9 @@ vtkSmartPointer<vtkDataObject> MakeInput(const Settings& s)
   {
     return image;
   }
-  image->SetExtent(s.Start[0], s.Start[0] + s.Dims[0] - 1, s.Start[1], s.Start[1] + s.Dims[1] - 1,
-    s.Start[2], s.Start[2] + s.Dims[2] - 1);
+  // Start + (Dims - 1): the extent may end at INT_MAX, and Start + Dims would overflow first.
+  image->SetExtent(s.Start[0], s.Start[0] + (s.Dims[0] - 1), s.Start[1],
+    s.Start[1] + (s.Dims[1] - 1), s.Start[2], s.Start[2] + (s.Dims[2] - 1));
   image->SetSpacing(s.Spacing[0], s.Spacing[1], s.Spacing[2]);
   image->SetOrigin(s.Origin[0], s.Origin[1], s.Origin[2]);
   image->SetDirectionMatrix(s.Direction);
