@@ -48,7 +48,9 @@ def light_diffusion(volume, seed, kappa=25.0, ka_air=1e-4, ka_tissue=0.3):
     light.AbsorptionMode = "Transfer Function"
     light.AbsorptionTransferFunction = [-1100, ka_air, -600, ka_air, -300, ka_tissue, 3000, ka_tissue]
     light.Solver = "Steady State"
-    light.ConvergenceTolerance = 1e-6
+    # fp32's rounding floor of the true residual on this CT is about 6e-5 (a tighter tolerance
+    # ends at the floor with a warning that suggests double precision).
+    light.ConvergenceTolerance = 1e-4
     return light
 
 
