@@ -50,6 +50,7 @@ vtk_module_add_module(LightDiffusion::Filters
     ldSolution
     ldSolver
     ldSources
+    ldStepTuning
     ldTransferFunction
     vtkLightDiffusionHalo
     vtkLightDiffusionInputs

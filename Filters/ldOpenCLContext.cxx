@@ -115,6 +115,7 @@ bool OpenCLContext::ListDevices(std::vector<OpenCLDeviceInfo>& devices, std::str
       info.Device = d;
       info.PlatformName = PlatformString(p, CL_PLATFORM_NAME);
       info.DeviceName = DeviceString(d, CL_DEVICE_NAME);
+      info.DriverVersion = DeviceString(d, CL_DRIVER_VERSION);
       cl_device_type type = 0;
       clGetDeviceInfo(d, CL_DEVICE_TYPE, sizeof(type), &type, nullptr);
       info.IsGPU = (type & CL_DEVICE_TYPE_GPU) != 0;
@@ -128,6 +129,9 @@ bool OpenCLContext::ListDevices(std::vector<OpenCLDeviceInfo>& devices, std::str
       info.MaxAllocation = mem;
       clGetDeviceInfo(d, CL_DEVICE_LOCAL_MEM_SIZE, sizeof(mem), &mem, nullptr);
       info.LocalMemory = mem;
+      mem = 0;
+      clGetDeviceInfo(d, CL_DEVICE_GLOBAL_MEM_CACHE_SIZE, sizeof(mem), &mem, nullptr);
+      info.CacheBytes = mem;
       cl_uint units = 1;
       clGetDeviceInfo(d, CL_DEVICE_MAX_COMPUTE_UNITS, sizeof(units), &units, nullptr);
       info.ComputeUnits = units > 0 ? units : 1;

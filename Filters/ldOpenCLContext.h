@@ -32,6 +32,8 @@ struct OpenCLDeviceInfo
   cl_device_id Device = nullptr;
   std::string PlatformName;
   std::string DeviceName;
+  /// CL_DRIVER_VERSION (with the device name, the key of the cached step-kernel choice).
+  std::string DriverVersion;
   bool IsGPU = false;
   bool HasDouble = false;
   std::uint64_t GlobalMemory = 0;
@@ -39,6 +41,8 @@ struct OpenCLDeviceInfo
   /// Local memory per work-group, and compute units (PoCL: threads).
   std::uint64_t LocalMemory = 0;
   unsigned int ComputeUnits = 1;
+  /// The global memory cache (0 when the device reports none).
+  std::uint64_t CacheBytes = 0;
   /// "Platform / Device (GPU|CPU|...)"
   std::string Describe() const;
 };

@@ -202,6 +202,14 @@ public:
 
   /// Reports a failed call (false) in the error string, with the device and the error's name.
   bool Check(int err, const char* what);
+  /// Sets the error to message and returns false.
+  bool Fail(const std::string& message)
+  {
+    this->Error = message;
+    return false;
+  }
+  /// The build options of the program the kernels come from.
+  const std::string& GetOptions() const { return this->Options; }
   bool Finish();
 
 private:

@@ -135,6 +135,35 @@ const char* OpenCLSolver::GetStepKernelName() const
   return this->Stepper->GetKernelName();
 }
 
+std::string OpenCLSolver::GetStepKernelChoice() const
+{
+  // The tile actually run (the rule's rows where the choice left them to it).
+  const std::string name = this->Stepper->GetKernelName();
+  return name == "fused" ? name + ":" + std::to_string(this->Stepper->GetFusedSteps()) + ":" +
+      std::to_string(this->Stepper->GetFusedRows())
+                         : name;
+}
+
+std::string OpenCLSolver::GetStepKernelOrigin() const
+{
+  return this->Stepper->GetChoiceOrigin();
+}
+
+std::string OpenCLSolver::GetStepKernelKey() const
+{
+  return this->Stepper->GetTuningKey();
+}
+
+std::vector<std::pair<std::string, double>> OpenCLSolver::GetStepKernelMeasurements() const
+{
+  return this->Stepper->GetMeasurements();
+}
+
+double OpenCLSolver::GetStepKernelMeasurementMs() const
+{
+  return this->Stepper->GetMeasurementMs();
+}
+
 std::uint64_t OpenCLSolver::RequiredBytes(const Problem& p) const
 {
   const std::uint64_t n = static_cast<std::uint64_t>(p.NumberOfPoints());

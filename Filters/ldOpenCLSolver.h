@@ -24,6 +24,8 @@
 #include "ldSolver.h"
 
 #include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace ld
@@ -95,6 +97,18 @@ public:
 
   /// The kernel the last SetProblem chose ("points", "split", "vector" or "fused").
   const char* GetStepKernelName() const;
+  /// The same with the fused kernel's steps per pass and rows ("fused:3:32"; the form that
+  /// LD_STEP_KERNEL takes), and how it was chosen: "requested" (SetKernelShape),
+  /// "environment" (LD_STEP_KERNEL), "cache" or "measured" (see ldStepTuning.h).
+  std::string GetStepKernelChoice() const;
+  std::string GetStepKernelOrigin() const;
+  /// The key of the choice in the cache (device, driver, threads, program, problem class).
+  std::string GetStepKernelKey() const;
+  /// The candidates that the last measurement timed, with their ms per step (empty when the
+  /// choice was not measured).
+  std::vector<std::pair<std::string, double>> GetStepKernelMeasurements() const;
+  /// Wall-clock ms of that measurement (0 when none ran).
+  double GetStepKernelMeasurementMs() const;
 
 protected:
   bool Initialize() override;

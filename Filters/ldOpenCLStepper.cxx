@@ -2,6 +2,9 @@
 #include "ldOpenCLStepper.h"
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
 
 namespace ld
 {
@@ -31,6 +34,13 @@ void SplitRange(const int box[3], std::size_t global[3], std::size_t local[3])
   }
 }
 
+// The bytes per point of the fields a step reads and writes: both fluence buffers, D and Ka
+// where they are fields.
+std::uint64_t StepBytes(const Problem& p, std::size_t store)
+{
+  return store * (2 + (p.HasDField() ? 1 : 0) + (p.AbsorptionKind == Absorption::Field ? 1 : 0));
+}
+
 // ld_step_fused takes the step kernels' leading arguments, so that one loop sets them for all.
 constexpr bool SameArgs(unsigned int fused, unsigned int step)
 {
@@ -52,82 +62,260 @@ const char* OpenCLStepper::GetKernelName() const
 
 bool OpenCLStepper::Prepare(const Problem& p, double timeStep)
 {
-  this->ChooseShape(p);
-  this->ChooseFusedTile(p);
-  return this->UploadPlaneStarts(p) && this->SetCommonArgs(p, timeStep);
+  this->Measured.clear();
+  this->MeasurementMs = 0.0;
+  this->TuningKey = this->MakeTuningKey(p);
+  if (this->Requested.Shape == KernelShape::Automatic)
+  {
+    if (!this->ChooseAutomatic(p, timeStep))
+    {
+      return false;
+    }
+  }
+  else
+  {
+    this->Chosen.Shape = static_cast<int>(this->Requested.Shape);
+    this->Chosen.Steps = this->Requested.FusedSteps;
+    this->Chosen.Rows = this->Requested.FusedRows;
+    this->ChoiceOrigin = "requested";
+  }
+  this->Apply(this->Chosen, p, p.Dims);
+  return this->UploadPlaneStarts(p) && this->SetCommonArgs(p, timeStep, p.Dims);
 }
 
-void OpenCLStepper::ChooseShape(const Problem& p)
+std::string OpenCLStepper::MakeTuningKey(const Problem& p) const
 {
-  // Measured on PoCL: fused (vector steps, several per pass)
-  // is the fastest in single and double precision on CPUs, so it is their default; split is
-  // the GPUs'; points stays selectable for benchmarks. Half storage runs vector and
-  // fused too (ld_vload_half: one conversion per chunk), but points for split: PoCL
-  // does not vectorise the interior kernel's 16-wide vload_half work-groups (5.5x slower than
-  // points at 128^3).
-  // Split also needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit the
-  // 2 MiB L2 of the machine measured: at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows
-  // each, were 1.7x slower than points, and in 64 x 4 work-groups still 6 % slower.
-  const bool planesFit =
-    6.0 * p.Dims[0] * p.Dims[1] * static_cast<double>(this->Res.StoreSize()) <= 2.0 * 1024 * 1024;
-  // Vector (and fused, built on it: the default on CPUs) keeps only a few planes in use at a
-  // time, so it needs no such condition. GPUs get split: one float16 and a z-march per
-  // work-item is a CPU layout.
-  const KernelShape shape = this->Requested.Shape;
-  this->UseVector = (shape == KernelShape::Vector || shape == KernelShape::Fused ||
-    (shape == KernelShape::Automatic && !this->Res.GetDevice().IsGPU));
-  this->UseSplit = !this->Res.IsHalf() && planesFit &&
-    (shape == KernelShape::Automatic || shape == KernelShape::Split || this->UseVector);
-}
-
-void OpenCLStepper::ChooseFusedTile(const Problem& p)
-{
-  const int* n = p.Dims;
+  // What changes the fastest kernel: the device and its driver, the threads PoCL runs
+  // (POCL_MAX_PTHREAD_COUNT changes the compute units), the program (precision, D field,
+  // absorption, boundary, vector width: the build options), the size of an x-y plane (which
+  // sets the tiles and which planes stay in cache; to the nearest power of two) and whether
+  // the fields fit in the device's cache.
   const OpenCLDeviceInfo& dev = this->Res.GetDevice();
-  this->UseFused = this->UseVector && n[0] >= this->VectorWidth() &&
-    (this->Requested.Shape == KernelShape::Fused ||
-      (this->Requested.Shape == KernelShape::Automatic && !dev.IsGPU));
+  const double plane = static_cast<double>(p.Dims[0]) * p.Dims[1];
+  const int log2Plane = static_cast<int>(std::lround(std::log2(std::max(plane, 1.0))));
+  const std::uint64_t fields =
+    static_cast<std::uint64_t>(p.NumberOfPoints()) * StepBytes(p, this->Res.StoreSize());
+  const bool fits = dev.CacheBytes > 0 && fields <= dev.CacheBytes;
+  std::ostringstream key;
+  key << dev.DeviceName << " | " << dev.DriverVersion << " | units " << dev.ComputeUnits << " | "
+      << this->Res.GetOptions() << " | plane 2^" << log2Plane << (fits ? " | cache" : " | memory");
+  return key.str();
+}
+
+bool OpenCLStepper::ChooseAutomatic(const Problem& p, double timeStep)
+{
+  std::string error;
+  if (StepTuning::FromEnvironment(this->Chosen, error))
+  {
+    this->ChoiceOrigin = "environment";
+    return true;
+  }
+  if (!error.empty())
+  {
+    return this->Res.Fail(error);
+  }
+  if (StepTuning::Lookup(this->TuningKey, this->Chosen))
+  {
+    this->ChoiceOrigin = "cache";
+    return true;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!this->Measure(p, timeStep, this->Chosen))
+  {
+    return false;
+  }
+  this->MeasurementMs =
+    std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  this->ChoiceOrigin = "measured";
+  // An unwritable cache only costs a measurement in the next process.
+  StepTuning::Store(this->TuningKey, this->Chosen, error);
+  return true;
+}
+
+bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
+{
+  // The candidates: on CPUs every layout and the fused kernel at 2 to 4 steps per pass, at
+  // the rule's tile and at half its rows; on GPUs the work-item-per-point kernels (one
+  // float16 and a z-march per work-item is a CPU layout).
+  std::vector<StepChoice> candidates;
+  const bool gpu = this->Res.GetDevice().IsGPU;
+  if (!gpu && p.Dims[0] >= this->VectorWidth())
+  {
+    for (int steps : { 3, 2, 4 })
+    {
+      candidates.push_back({ static_cast<int>(KernelShape::Fused), steps, 0 });
+      this->ChooseFusedTile(p.Dims, p.HasDField(), steps, 0);
+      if (this->UseFused && this->FusedRows >= 8)
+      {
+        candidates.push_back(
+          { static_cast<int>(KernelShape::Fused), steps, this->FusedRows / 2 });
+      }
+    }
+    candidates.push_back({ static_cast<int>(KernelShape::Vector), 0, 0 });
+  }
+  candidates.push_back({ static_cast<int>(KernelShape::Split), 0, 0 });
+  candidates.push_back({ static_cast<int>(KernelShape::Points), 0, 0 });
+  // A slab of the grid's first planes, with the grid's x-y plane: about 2^20 points where the
+  // fields fit in the device's cache, else enough planes to overflow it (so that the slab
+  // meets the memory system that the grid will), up to 2^21 points.
+  const std::uint64_t planePoints = static_cast<std::uint64_t>(p.Dims[0]) * p.Dims[1];
+  const std::uint64_t planeBytes = planePoints * StepBytes(p, this->Res.StoreSize());
+  const std::uint64_t cache = this->Res.GetDevice().CacheBytes;
+  const bool fits = cache > 0 && planeBytes * static_cast<std::uint64_t>(p.Dims[2]) <= cache;
+  std::uint64_t planes = ((1u << 20) + planePoints - 1) / planePoints;
+  if (!fits && cache > 0)
+  {
+    planes = std::max<std::uint64_t>(planes, (cache + cache / 8) / planeBytes + 1);
+  }
+  // At most 2^21 points, so that the measurement stays well under a second on a CPU.
+  planes = std::min<std::uint64_t>(planes, std::max<std::uint64_t>(4, (2u << 20) / planePoints));
+  const int slab[3] = { p.Dims[0], p.Dims[1],
+    static_cast<int>(std::min<std::uint64_t>(std::max<std::uint64_t>(planes, 4), p.Dims[2])) };
+  // No sources in the timing (the fused kernel's are added in its sweep; few points anyway).
+  this->Res.Release(BufferId::PlaneStart);
+  // Round robin: every candidate once (after a warm-up launch, and only a probe launch where
+  // that is over twice the best so far), then again those within 1.5x of the best, keeping
+  // each one's best round, so that a burst of other work on the machine falls on one round of
+  // one candidate rather than on all of one candidate's rounds.
+  std::vector<double> ms(candidates.size(), 0.0);
+  double bestMs = 0.0;
+  for (int pass = 0; pass < 2; ++pass)
+  {
+    for (std::size_t i = 0; i < candidates.size(); ++i)
+    {
+      const StepChoice& c = candidates[i];
+      if (pass > 0 && (ms[i] == 0.0 || ms[i] > 1.5 * bestMs))
+      {
+        continue;
+      }
+      this->Apply(c, p, slab);
+      if ((c.Shape == static_cast<int>(KernelShape::Fused) && !this->UseFused) ||
+        (c.Shape == static_cast<int>(KernelShape::Split) && !this->UseSplit))
+      {
+        continue; // it would run another candidate's kernel
+      }
+      double t = 0.0;
+      if (!this->SetCommonArgs(p, timeStep, slab) ||
+        (pass == 0 && (!this->TimeShape(slab, 1, t) || !this->TimeShape(slab, 1, t))))
+      {
+        return false;
+      }
+      if (!(pass == 0 && bestMs > 0.0 && t > 2.0 * bestMs) &&
+        !this->TimeShape(slab, this->UseFused ? 2 : 3, t))
+      {
+        return false;
+      }
+      ms[i] = ms[i] == 0.0 ? t : std::min(ms[i], t);
+      if (bestMs == 0.0 || ms[i] < bestMs)
+      {
+        bestMs = ms[i];
+        best = c;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < candidates.size(); ++i)
+  {
+    if (ms[i] > 0.0)
+    {
+      this->Measured.emplace_back(candidates[i].ToString(), ms[i]);
+    }
+  }
+  // The timing wrote only Previous, which starts at zero.
+  const std::size_t bytes =
+    static_cast<std::size_t>(p.NumberOfPoints()) * this->Res.StoreSize();
+  return this->Res.Zero(this->Res.Previous(), this->Res.StoreSize(), bytes) && this->Res.Finish();
+}
+
+bool OpenCLStepper::TimeShape(const int n[3], int launches, double& ms)
+{
+  // Reads the state and writes Previous (no swap: the state is kept).
+  const int lo[3] = { 0, 0, 0 };
+  cl_mem in = this->Res.State(), out = this->Res.Previous();
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int l = 0; l < launches; ++l)
+  {
+    if (!(this->UseFused ? this->LaunchFused(in, out, this->FusedSteps)
+                         : this->Step(n, lo, n, in, out)))
+    {
+      return false;
+    }
+  }
+  if (!this->Res.Finish())
+  {
+    return false;
+  }
+  ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+    (launches * (this->UseFused ? this->FusedSteps : 1));
+  return true;
+}
+
+void OpenCLStepper::Apply(const StepChoice& c, const Problem& p, const int n[3])
+{
+  // Split needs the six planes that a sweep reuses (phi and D at k-1, k, k+1) to fit in L2:
+  // at 512^3 (6 MiB) its 16 x 16 work-groups, 16 short rows each, were 1.7x slower than
+  // points on a 2 MiB L2. Half storage runs points for split: PoCL does not vectorise the
+  // interior kernel's 16-wide vload_half work-groups (5.5x slower than points at 128^3).
+  const bool planesFit =
+    6.0 * n[0] * n[1] * static_cast<double>(this->Res.StoreSize()) <= 2.0 * 1024 * 1024;
+  const KernelShape shape = static_cast<KernelShape>(c.Shape);
+  this->UseVector = shape == KernelShape::Vector || shape == KernelShape::Fused;
+  // The vector kernels run split on boxes narrower than a vector (the growing active box).
+  this->UseSplit = !this->Res.IsHalf() && planesFit &&
+    (shape == KernelShape::Split || this->UseVector);
+  this->UseFused = false;
+  if (shape == KernelShape::Fused)
+  {
+    this->ChooseFusedTile(n, p.HasDField(), c.Steps, c.Rows);
+    if (this->UseFused && this->Requested.Shape == KernelShape::Fused)
+    {
+      // An explicit tile's planes (tests and benchmarks).
+      const int planes = this->Requested.FusedPlanes;
+      if (planes > 0)
+      {
+        this->FusedPlanes = std::min(planes, n[2]);
+        this->FusedTiles = this->FusedYTiles * ((n[2] + this->FusedPlanes - 1) / this->FusedPlanes);
+      }
+    }
+  }
+}
+
+void OpenCLStepper::ChooseFusedTile(const int n[3], bool dfield, int steps, int rows)
+{
+  const OpenCLDeviceInfo& dev = this->Res.GetDevice();
+  this->UseFused = n[0] >= this->VectorWidth();
   if (!this->UseFused)
   {
     return;
   }
-  // Three steps per pass: measured 10-20 % faster than two at 64^3 and
-  // 256^3 with 32-row tiles, the same at 512^3; four were no better than three.
-  const int steps = this->Requested.FusedSteps >= 2 ? this->Requested.FusedSteps : 3;
+  // Three steps per pass by default (the measurement tries 2 to 4).
+  steps = steps >= 2 ? steps : 3;
   // Planes of (rows + 2 (steps - 1) + 1) x nx values in the ring (see ld_step_fused).
-  const std::size_t ringPlanes =
-    static_cast<std::size_t>(p.HasDField() ? 6 * steps - 2 : 3 * (steps - 1));
-  auto ringBytes = [&](int rows) {
-    return ringPlanes * static_cast<std::size_t>(rows + 2 * steps - 1) *
+  const std::size_t ringPlanes = static_cast<std::size_t>(dfield ? 6 * steps - 2 : 3 * (steps - 1));
+  auto ringBytes = [&](int r) {
+    return ringPlanes * static_cast<std::size_t>(r + 2 * steps - 1) *
       static_cast<std::size_t>(n[0]) * this->Res.RealSize();
   };
-  int rows = this->Requested.FusedRows;
   if (rows <= 0)
   {
     // Each step but the last also computes the rows and planes that its neighbour tiles
     // compute (the halo: 2 (K - s) of each on a side inside the grid), so tiles are as
-    // large as the cache allows: the ring and the planes of phi and D that the sweep reads
-    // share a 2 MiB L2, so up to 64 rows where the ring fits in 768 KiB (64 rows up to 128
-    // points wide with 3 steps, 32 up to 256, 16 at 512), else fewer.
+    // large as the cache allows: up to 64 rows where the ring fits in 768 KiB and in the
+    // device's local memory, else fewer (the measurement also tries half as many).
+    const std::size_t budget = std::min<std::uint64_t>(768 * 1024, dev.LocalMemory);
     rows = std::min(n[1], 64);
-    while (rows > 4 && ringBytes(rows) > 768 * 1024)
+    while (rows > 4 && ringBytes(rows) > budget)
     {
       rows /= 2;
     }
   }
   rows = std::max(1, std::min(rows, n[1]));
   const int ytiles = (n[1] + rows - 1) / rows;
-  int planes = this->Requested.FusedPlanes;
-  if (planes <= 0)
-  {
-    // One tile per compute unit at least, and no more z splits than that needs: more and
-    // smaller tiles balanced no better and paid more halo (measured: 64^3 in 64 x 32 tiles,
-    // 2 of them, 7-9 % faster than 4 or 8).
-    const int want = static_cast<int>(dev.ComputeUnits);
-    const int zsplit = std::max(1, (want + ytiles - 1) / ytiles);
-    planes = (n[2] + zsplit - 1) / zsplit;
-  }
-  planes = std::max(1, std::min(planes, n[2]));
+  // One tile per compute unit at least, and no more z splits than that needs: more and
+  // smaller tiles balanced no better and paid more halo (measured: 64^3 in 64 x 32 tiles,
+  // 2 of them, 7-9 % faster than 4 or 8).
+  const int want = static_cast<int>(dev.ComputeUnits);
+  const int zsplit = std::max(1, (want + ytiles - 1) / ytiles);
+  const int planes = std::max(1, std::min((n[2] + zsplit - 1) / zsplit, n[2]));
   const std::size_t bytes = ringBytes(rows);
   if (bytes > dev.LocalMemory)
   {
@@ -162,7 +350,7 @@ bool OpenCLStepper::UploadPlaneStarts(const Problem& p)
   return this->Res.Upload(BufferId::PlaneStart, start.data(), start.size() * sizeof(cl_int));
 }
 
-bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt)
+bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt, const int n[3])
 {
   // A constant Ka (given, or from the albedo with a constant D) is folded into kinv.
   const bool constantKa = p.HasAbsorption() &&
@@ -190,7 +378,7 @@ bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt)
     args.Mem(StepArgs::DField, this->Res.Mem(BufferId::DField))
       .Mem(StepArgs::KaField, this->Res.Mem(BufferId::KaField))
       .Reals(StepArgs::D0, scalars, 7)
-      .Int3(StepArgs::Nx, p.Dims);
+      .Int3(StepArgs::Nx, n);
     if (k == KernelId::StepVector)
     {
       args.Int(StepArgs::KSeg, VectorPlanes);

@@ -12,8 +12,12 @@
 #define ldOpenCLStepper_h
 
 #include "ldOpenCLResources.h"
+#include "ldStepTuning.h"
 
 #include <functional>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace ld
 {
@@ -45,7 +49,9 @@ public:
   /// Whether the program is built with the fused kernel's software prefetch (LD_CPU_PREFETCH).
   bool CPUPrefetch() const { return this->Requested.CPUPrefetch && !this->Res.GetDevice().IsGPU; }
 
-  /// Chooses the step kernel and the fused tile for p, uploads what the fused kernel needs for
+  /// Chooses the step kernel and the fused tile for p (Automatic: LD_STEP_KERNEL, else the
+  /// cached choice for this device and problem class, else the fastest candidate measured on
+  /// a slab of the grid; see ldStepTuning.h), uploads what the fused kernel needs for
   /// its sources and sets the arguments that stay the same for every step. After the fields and
   /// the sources are on the device.
   bool Prepare(const Problem& p, double timeStep);
@@ -62,6 +68,18 @@ public:
   void VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const;
   /// "points", "split", "vector" or "fused".
   const char* GetKernelName() const;
+  /// The choice in StepChoice's text form ("fused:3:32", "vector", ...), how it was made
+  /// ("requested", "environment", "cache" or "measured"), and the cache key of the problem.
+  std::string GetChoice() const { return this->Chosen.ToString(); }
+  const std::string& GetChoiceOrigin() const { return this->ChoiceOrigin; }
+  const std::string& GetTuningKey() const { return this->TuningKey; }
+  /// Each candidate of the last measurement and its time per step in ms (empty when none ran).
+  const std::vector<std::pair<std::string, double>>& GetMeasurements() const
+  {
+    return this->Measured;
+  }
+  /// Wall-clock ms that the last measurement took (0 when none ran).
+  double GetMeasurementMs() const { return this->MeasurementMs; }
   /// The fused kernel's tile (0 when it does not run).
   int GetFusedRows() const { return this->UseFused ? this->FusedRows : 0; }
   int GetFusedPlanes() const { return this->UseFused ? this->FusedPlanes : 0; }
@@ -71,13 +89,23 @@ public:
   static constexpr int VectorPlanes = 4;
 
 private:
-  void ChooseShape(const Problem& p);
+  /// The choice for an Automatic request (environment, cache, measurement).
+  bool ChooseAutomatic(const Problem& p, double timeStep);
+  /// The cache key: device, driver, threads, program options, plane size and memory class.
+  std::string MakeTuningKey(const Problem& p) const;
+  /// Times the candidates on the first planes of the grid (from the state, into Previous)
+  /// and returns the fastest.
+  bool Measure(const Problem& p, double timeStep, StepChoice& best);
+  /// The time per step (ms) of `launches` launches of the current shape on an n grid.
+  bool TimeShape(const int n[3], int launches, double& ms);
+  /// Sets the flags and the fused tile for choice c on an n grid.
+  void Apply(const StepChoice& c, const Problem& p, const int n[3]);
   /// Chooses the tile and sets UseFused (false where the kernel cannot run).
-  void ChooseFusedTile(const Problem& p);
+  void ChooseFusedTile(const int n[3], bool dfield, int steps, int rows);
   /// The index of the first continuous source in each z-plane (nz + 1 entries; the sources
   /// are uploaded sorted by index), for the sources the fused kernel adds between its steps.
   bool UploadPlaneStarts(const Problem& p);
-  bool SetCommonArgs(const Problem& p, double timeStep);
+  bool SetCommonArgs(const Problem& p, double timeStep, const int n[3]);
   /// Steps of the next pass that the fused kernel takes on the box [lo, hi) of an n grid, with
   /// `fusible` steps left that may fuse (less than 2: none).
   int FusedStepsFor(const int n[3], const int lo[3], const int hi[3], int fusible) const;
@@ -89,6 +117,10 @@ private:
   bool LaunchSplit(KernelId k, const int o[3], const int b[3]);
 
   OpenCLResources& Res;
+  StepChoice Chosen;
+  std::string ChoiceOrigin, TuningKey;
+  std::vector<std::pair<std::string, double>> Measured;
+  double MeasurementMs = 0.0;
   bool UseSplit = false;
   bool UseVector = false;
   /// ld_step_fused: up to FusedSteps steps over the whole grid per launch, in tiles of FusedRows

@@ -16,6 +16,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionResume.cxx
   TestLightDiffusionScales.cxx
   TestLightDiffusionTime.cxx
+  TestLightDiffusionTuning.cxx
   TestLightDiffusionWriteRead.cxx)
 create_test_sourcelist(lightdiffusion_test_sources LightDiffusionCxxTests.cxx
   ${lightdiffusion_cxx_tests})
@@ -36,6 +37,7 @@ foreach (test_file IN LISTS lightdiffusion_cxx_tests)
 endforeach ()
 set_property(TEST Cxx.TestLightDiffusionRegions APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionBackends APPEND PROPERTY LABELS opencl)
+set_property(TEST Cxx.TestLightDiffusionTuning APPEND PROPERTY LABELS opencl)
 
 # The plugin in pvpython, through paraview.simple.
 if (LIGHTDIFFUSION_BUILD_PLUGIN)
@@ -255,3 +257,9 @@ if (LIGHTDIFFUSION_VALGRIND)
   set_tests_properties(Memory.Valgrind PROPERTIES LABELS "memory" TIMEOUT 1800
     ENVIRONMENT "LIGHTDIFFUSION_BUILD_DIR=${PROJECT_BINARY_DIR}")
 endif ()
+
+# The step kernel chosen by measurement is cached per device (ldStepTuning.h): the tests keep
+# their cache in the build tree instead of the user's ~/.cache.
+get_property(lightdiffusion_all_tests DIRECTORY PROPERTY TESTS)
+set_property(TEST ${lightdiffusion_all_tests} APPEND PROPERTY
+  ENVIRONMENT "LD_STEP_KERNEL_CACHE=${CMAKE_CURRENT_BINARY_DIR}/step-kernels.txt")

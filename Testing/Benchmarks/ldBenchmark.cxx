@@ -9,6 +9,11 @@
 //               [--kernels fused,vector,split,points|all] [--fused-tile ROWS,PLANES[,STEPS]]
 //               [--no-reference] [--cpu-time]
 //               [--dump-fluence FILE [--dump-iterations K]]
+//   ldBenchmark --autotune [--sizes ...] [--repeats R] [--precision P] [--constant-d] [--csv FILE]
+//
+// --kernels also takes "automatic": the kernel chosen by measurement (ldStepTuning.h), labelled
+// with its choice. --autotune compares that choice with every candidate it measured, each
+// timed on the whole grid in the same process (ldBenchmarkAutotune.h).
 //
 // The state starts at 0 (the default: the lit region grows from the source, and the warm-up of
 // n/2 + 2 iterations makes the whole grid active) or at 1 everywhere (uniform: the whole grid
@@ -29,8 +34,9 @@
 // --dump-fluence writes the single-precision fluence of the first size after K iterations
 // from tau = 0 (raw float32, x fastest), so that peers.py --check-fluence can compare its numpy
 // FTCS of the same discretisation with it.
-#include "ldBenchmarkCommon.h"
+#include "ldBenchmarkAutotune.h"
 #include "ldBenchmarkBandwidth.h"
+#include "ldBenchmarkCommon.h"
 #include "ldOpenCLContext.h"
 #include "ldOpenCLSolver.h"
 #include "ldReferenceSolver.h"
@@ -99,7 +105,7 @@ int main(int argc, char* argv[])
   std::vector<int> sizes = { 64, 128, 256 };
   int iterations = 50, repeats = 7, dumpIterations = 100;
   std::string csv, bandwidthCsv, device, dump;
-  bool field = true, uniformStart = false, reference = true;
+  bool field = true, uniformStart = false, reference = true, autotune = false;
   int fusedRows = 0, fusedPlanes = 0, fusedSteps = 0;
   std::vector<ld::OpenCLSolver::Precision> precisions = { ld::OpenCLSolver::Precision::Single };
   std::vector<ld::OpenCLSolver::KernelShape> shapes = { ld::OpenCLSolver::KernelShape::Fused,
@@ -133,6 +139,10 @@ int main(int argc, char* argv[])
     {
       bandwidthCsv = next;
       ++a;
+    }
+    else if (arg == "--autotune")
+    {
+      autotune = true;
     }
     else if (arg == "--no-reference")
     {
@@ -221,7 +231,9 @@ int main(int argc, char* argv[])
       std::string item;
       while (std::getline(list, item, ','))
       {
-        if (item == "points")
+        if (item == "automatic")
+          shapes.push_back(ld::OpenCLSolver::KernelShape::Automatic);
+        else if (item == "points")
           shapes.push_back(ld::OpenCLSolver::KernelShape::Points);
         else if (item == "split")
           shapes.push_back(ld::OpenCLSolver::KernelShape::Split);
@@ -236,7 +248,8 @@ int main(int argc, char* argv[])
       }
       if (shapes.empty())
       {
-        std::fprintf(stderr, "--kernels takes a list of fused, vector, split, points, or all\n");
+        std::fprintf(
+          stderr, "--kernels takes a list of automatic, fused, vector, split, points, or all\n");
         return 2;
       }
       ++a;
@@ -267,6 +280,11 @@ int main(int argc, char* argv[])
   {
     std::fprintf(stderr, "need sizes >= 2, --iterations >= 1 and --repeats >= 1\n");
     return 2;
+  }
+
+  if (autotune)
+  {
+    return ldbench::RunAutotune(sizes, device, precisions.front(), field, repeats, csv);
   }
 
   DeviceBandwidth bandwidth;
@@ -438,7 +456,8 @@ int main(int argc, char* argv[])
           std::printf("OpenCL (%s) unavailable: %s\n", precisionName, cl.GetError().c_str());
           break;
         }
-        const char* kname = kernel == ld::OpenCLSolver::KernelShape::Split ? "split"
+        const char* kname = kernel == ld::OpenCLSolver::KernelShape::Automatic ? "automatic"
+          : kernel == ld::OpenCLSolver::KernelShape::Split                  ? "split"
           : kernel == ld::OpenCLSolver::KernelShape::Vector                 ? "vector"
           : kernel == ld::OpenCLSolver::KernelShape::Fused                  ? "fused"
                                                                             : "points";
