@@ -84,6 +84,8 @@ public:
 
   int Backend = BackendOpenCL;
   std::string Device;
+  /// The OpenCL step kernel (ld::StepChoice's text form); empty: chosen by measurement.
+  std::string StepKernel;
   double DeviceMemoryLimit = 0.0;
   int Precision = PrecisionSingle;
   int DiffusionMode = DiffusionGradient;

@@ -573,6 +573,7 @@ int vtkLightDiffusion::RunPerLabel(
   this->LastPointUpdates = inner->GetLastPointUpdates();
   this->LastBackend = inner->GetLastBackend();
   this->LastDevice = inner->GetLastDevice();
+  this->LastStepKernel = inner->GetLastStepKernel();
   this->LastGradientContrast = inner->GetLastGradientContrast();
   this->LastWallTime = labels.GetWallTime();
   return 1;
@@ -808,6 +809,7 @@ bool vtkLightDiffusion::StartSolver(Execution& run)
   run.Solver = solvers.GetSolver();
   this->LastBackend = run.Solver->GetBackendName();
   this->LastDevice = run.Solver->GetDeviceName();
+  this->LastStepKernel = solvers.DescribeStepKernel();
   if (!ready)
   {
     return false;
@@ -1080,6 +1082,10 @@ void vtkLightDiffusion::WriteFieldData(Execution& run)
   value("LightDiffusionWallTime", this->LastWallTime);
   text("LightDiffusionBackend", this->LastBackend);
   text("LightDiffusionDevice", this->LastDevice);
+  if (!this->LastStepKernel.empty())
+  {
+    text("LightDiffusionStepKernel", this->LastStepKernel);
+  }
   text(
     "LightDiffusionSolver", steady ? "steady state (conjugate gradients)" : "time stepping (FTCS)");
 }
@@ -1089,6 +1095,7 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   this->Superclass::PrintSelf(os, indent);
   os << indent << "Backend: " << this->Settings.Backend << "\n";
   os << indent << "Device: \"" << this->Settings.Device << "\"\n";
+  os << indent << "StepKernel: \"" << this->Settings.StepKernel << "\"\n";
   os << indent << "Precision: " << this->Settings.Precision
      << (this->Settings.Precision == PRECISION_SINGLE      ? " (single)"
             : this->Settings.Precision == PRECISION_DOUBLE ? " (double)"
@@ -1133,4 +1140,5 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "LastStabilityLimit: " << this->LastStabilityLimit << "\n";
   os << indent << "LastBackend: " << this->LastBackend << "\n";
   os << indent << "LastDevice: " << this->LastDevice << "\n";
+  os << indent << "LastStepKernel: " << this->LastStepKernel << "\n";
 }

@@ -135,6 +135,18 @@ public:
   ///@}
 
   ///@{
+  /// OpenCL step kernel: empty (default) chooses by measurement at the first use of a device
+  /// and problem class, and caches the choice (see ldStepTuning.h); otherwise "points",
+  /// "split", "vector", "fused", "fused:STEPS" or "fused:STEPS:ROWS". All give the same bits.
+  /// Wins over the environment variable LD_STEP_KERNEL.
+  virtual void SetStepKernel(const char* v)
+  {
+    this->Assign(this->Settings.StepKernel, std::string(v ? v : ""));
+  }
+  virtual const char* GetStepKernel() { return this->Settings.StepKernel.c_str(); }
+  ///@}
+
+  ///@{
   /// Device memory the OpenCL backend may use, in MiB (0, default: the device's own limits).
   /// A problem that does not fit falls back to the C++ reference backend, with a warning.
   virtual void SetDeviceMemoryLimit(double v) { this->Assign(this->Settings.DeviceMemoryLimit, v); }
@@ -429,6 +441,9 @@ public:
   vtkGetMacro(LastPointUpdates, vtkIdType);
   const char* GetLastBackend() const { return this->LastBackend.c_str(); }
   const char* GetLastDevice() const { return this->LastDevice.c_str(); }
+  /// The OpenCL step kernel of the last run and how it was chosen, e.g. "fused:3:32
+  /// (measured)"; empty on the reference backend.
+  const char* GetLastStepKernel() const { return this->LastStepKernel.c_str(); }
   ///@}
 
   ///@{
@@ -503,6 +518,7 @@ protected:
   vtkIdType LastPointUpdates = 0;
   std::string LastBackend;
   std::string LastDevice;
+  std::string LastStepKernel;
   // What the automatic choice of the medium found (ld::AutoContrast).
   double LastGradientContrast = 0.0;
   double LastSeedValue = 0.0;

@@ -5,6 +5,7 @@
 #include "ldProblem.h"
 #include "ldReferenceSolver.h"
 #include "ldSettings.h"
+#include "ldStepTuning.h"
 #include "vtkLightDiffusionHalo.h"
 
 #include "vtkAlgorithm.h"
@@ -76,6 +77,15 @@ std::vector<vtkMTimeType> vtkLightDiffusionSolvers::KeyOf(vtkMTimeType filter, v
 
 vtkLightDiffusionSolvers::~vtkLightDiffusionSolvers() = default;
 
+std::string vtkLightDiffusionSolvers::DescribeStepKernel() const
+{
+  if (!this->OpenCL || this->Current != this->OpenCL.get())
+  {
+    return std::string();
+  }
+  return this->OpenCL->GetStepKernelChoice() + " (" + this->OpenCL->GetStepKernelOrigin() + ")";
+}
+
 bool vtkLightDiffusionSolvers::Choose(
   vtkObject* filter, const ld::Settings& s, vtkLightDiffusionHalo* halo)
 {
@@ -110,6 +120,17 @@ bool vtkLightDiffusionSolvers::Choose(
       }
       // Refused when NaN or negative on every backend (ld::Settings::CheckChoices).
       this->OpenCL->SetMemoryLimit(static_cast<std::uint64_t>(s.DeviceMemoryBytes()));
+      ld::StepChoice kernel;
+      if (!s.StepKernel.empty() && !ld::StepChoice::Parse(s.StepKernel, kernel))
+      {
+        vtkErrorWithObjectMacro(filter, "StepKernel \"" << s.StepKernel
+                                  << "\" is not a step kernel: leave it empty (chosen by "
+                                     "measurement) or give points, split, vector, fused, "
+                                     "fused:STEPS or fused:STEPS:ROWS.");
+        return false;
+      }
+      this->OpenCL->SetKernelShape(static_cast<ld::OpenCLSolver::KernelShape>(kernel.Shape));
+      this->OpenCL->SetFusedTile(kernel.Rows, 0, kernel.Steps);
       this->Current = this->OpenCL.get();
     }
   }

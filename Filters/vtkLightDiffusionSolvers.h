@@ -67,6 +67,9 @@ public:
 
   /// The solver Choose and SetUp picked.
   ld::Solver* GetSolver() const { return this->Current; }
+  /// The OpenCL solver's step kernel and how it was chosen ("fused:3:32 (measured)"); empty
+  /// when the solver is not the OpenCL one.
+  std::string DescribeStepKernel() const;
 
   /**
    * Solves `solver`'s problem for the steady state, within the settings' bound on the

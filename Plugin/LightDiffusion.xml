@@ -437,6 +437,23 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Backend" value="0"/>
         </Hints>
       </StringVectorProperty>
+      <StringVectorProperty name="StepKernel" command="SetStepKernel" number_of_elements="1" default_values="" panel_visibility="advanced">
+        <Documentation>
+          OpenCL time-step kernel. Empty (the default): chosen by measurement the first time a
+          device meets a problem class (precision, D field, absorption, boundary, plane size),
+          timing the candidates on a slab of the grid in well under a second, and cached per
+          device in $XDG_CACHE_HOME/LightDiffusion/step-kernels.txt (or the file named by the
+          environment variable LD_STEP_KERNEL_CACHE; "off": no file). Otherwise one of points,
+          split, vector, fused, fused:STEPS (steps per pass through the cache) or
+          fused:STEPS:ROWS (and rows per tile). All kernels give the same bits; this property
+          wins over the environment variable LD_STEP_KERNEL, which wins over the cache. The
+          output's field data LightDiffusionStepKernel says which kernel ran and how it was
+          chosen.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="Backend" value="0"/>
+        </Hints>
+      </StringVectorProperty>
       <DoubleVectorProperty name="DeviceMemoryLimit" command="SetDeviceMemoryLimit" number_of_elements="1"
                             default_values="0" panel_visibility="advanced">
         <DoubleRangeDomain name="range" min="0"/>
@@ -517,6 +534,7 @@
       <PropertyGroup label="Device">
         <Property name="Backend"/>
         <Property name="Device"/>
+        <Property name="StepKernel"/>
         <Property name="DeviceMemoryLimit"/>
         <Property name="Precision"/>
       </PropertyGroup>

@@ -7,6 +7,12 @@
 #include "ldOpenCLSolver.h"
 #include "ldStepTuning.h"
 #include "ldTestUtilities.h"
+#include "vtkFieldData.h"
+#include "vtkImageData.h"
+#include "vtkLightDiffusion.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkStringArray.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -196,6 +202,55 @@ void TestPrecedenceAndBits(const ld::Problem& p, const std::string& path)
     "a bad LD_STEP_KERNEL fails with its name: " + bad.GetError());
   unsetenv(ld::StepTuning::OverrideVariable);
 }
+
+// The filter: StepKernel reaches the solver, the field data names the kernel that ran and how
+// it was chosen, and a bad value is an error.
+void TestFilter()
+{
+  vtkSmartPointer<vtkImageData> image = ldtest::TubeVolume();
+  vtkNew<vtkPolyData> seeds;
+  vtkNew<vtkPoints> points;
+  points->InsertNextPoint(12.0, 11.0, 14.0);
+  seeds->SetPoints(points);
+  vtkNew<vtkLightDiffusion> filter;
+  vtkNew<ldtest::MessageObserver> observer;
+  filter->AddObserver(vtkCommand::ErrorEvent, observer);
+  filter->SetInputData(image);
+  filter->SetSourceData(seeds);
+  filter->SetNumberOfIterations(20);
+  auto kernelOf = [&]() -> std::string {
+    vtkImageData* out = filter->GetOutput();
+    auto* a = vtkStringArray::SafeDownCast(
+      out->GetFieldData()->GetAbstractArray("LightDiffusionStepKernel"));
+    return a && a->GetNumberOfValues() == 1 ? a->GetValue(0) : std::string("(none)");
+  };
+  std::vector<std::vector<float>> results;
+  for (const char* kernel : { "", "vector", "fused:2:8", "points" })
+  {
+    filter->SetStepKernel(kernel);
+    filter->Update();
+    const std::string ran = kernelOf();
+    const std::string want = kernel[0] ? std::string(kernel) : std::string();
+    Expect(kernel[0] ? ran.compare(0, want.size() + 12, want + " (requested)") == 0 &&
+          ran.size() == want.size() + 12
+                     : ran.find(" (measured)") != std::string::npos ||
+          ran.find(" (cache)") != std::string::npos,
+      std::string("StepKernel \"") + kernel + "\": field data says " + ran);
+    vtkDataArray* phi = filter->GetOutput()->GetPointData()->GetArray("Fluence");
+    std::vector<float> v(phi ? static_cast<std::size_t>(phi->GetNumberOfTuples()) : 0);
+    for (std::size_t i = 0; i < v.size(); ++i)
+    {
+      v[i] = static_cast<float>(phi->GetTuple1(static_cast<vtkIdType>(i)));
+    }
+    results.push_back(v);
+    Expect(!v.empty() && v == results.front(),
+      std::string("StepKernel \"") + kernel + "\" gives the automatic choice's bits");
+  }
+  observer->Clear();
+  filter->SetStepKernel("fastest");
+  filter->Update();
+  Expect(observer->ErrorContains("StepKernel \"fastest\""), "a bad StepKernel is an error");
+}
 }
 
 int TestLightDiffusionTuning(int, char*[])
@@ -219,6 +274,9 @@ int TestLightDiffusionTuning(int, char*[])
   const ld::Problem p = SmallProblem();
   TestUnwritable(p, path);
   TestPrecedenceAndBits(p, path);
+  std::remove(path.c_str());
+  ld::StepTuning::ClearMemory();
+  TestFilter();
   std::remove(path.c_str());
   return Failures == 0 ? 0 : 1;
 }
