@@ -145,6 +145,19 @@ target_include_directories(ldBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(ldBenchmark PRIVATE LightDiffusion::Filters OpenCL::OpenCL)
 target_compile_definitions(ldBenchmark PRIVATE LD_BENCHMARK_LINK_OPENCL)
 
+# The standalone check of a device (scripts/gpu-check.sh): linked only with the VTK-free core,
+# libOpenCL and (statically) the C++ runtime, so that it runs where nothing is installed.
+# Run here on PoCL, every kernel, so that it cannot rot.
+add_executable(ldGpuCheck Verification/ldGpuCheck.cxx)
+target_include_directories(ldGpuCheck PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks")
+target_link_libraries(ldGpuCheck PRIVATE LightDiffusionCore -static-libstdc++ -static-libgcc)
+target_compile_definitions(ldGpuCheck PRIVATE LD_BENCHMARK_LINK_OPENCL)
+add_test(NAME GpuCheck.PoCL
+  COMMAND ldGpuCheck --device pthread --kernels all --iterations 120 --sizes 32
+          --out "${CMAKE_CURRENT_BINARY_DIR}")
+set_tests_properties(GpuCheck.PoCL PROPERTIES LABELS "opencl;verification" TIMEOUT 600
+  SKIP_REGULAR_EXPRESSION "no OpenCL device")
+
 # Numerical verification: one ctest per case; the same program writes Testing/VERIFICATION.md.
 add_executable(ldVerify Verification/ldVerify.cxx)
 target_include_directories(ldVerify PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
