@@ -32,6 +32,7 @@ vtk_module_find_package(PRIVATE PACKAGE OpenCL)
 vtk_module_add_module(LightDiffusion::Filters
   CLASSES
     vtkLightDiffusion
+    vtkLightDiffusionSeedSource
   NOWRAP_CLASSES
     ldAutoContrast
     ldCoarsening

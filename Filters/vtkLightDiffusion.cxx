@@ -104,6 +104,7 @@ struct vtkLightDiffusion::Execution
   // The seeds: those of port 1, or every rank's when distributed; their MTime is taken before.
   vtkPointSet* Seeds = nullptr;
   vtkMTimeType SeedsTime = 0;
+  vtkSmartPointer<vtkPointSet> CentredSeeds; // seeds moved to the data's centre, if asked for
 
   // The whole grid, which iteration counts refer to, and the grid this rank solves on: the
   // input's, or distributed its local box (its owned points and the ghost layers around them).
@@ -600,6 +601,14 @@ bool vtkLightDiffusion::FindInputs(Execution& run)
   this->LastBytesSentPerIteration = 0.0;
   // Before the seeds may be replaced by their gathered copy.
   run.SeedsTime = run.Seeds ? run.Seeds->GetMTime() : 0;
+  int whole[6];
+  run.InputVector[0]->GetInformationObject(0)->Get(
+    vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+  run.CentredSeeds = vtkLightDiffusionInputs::AtDataCentre(run.Input, whole, run.Seeds);
+  if (run.CentredSeeds)
+  {
+    run.Seeds = run.CentredSeeds;
+  }
   return true;
 }
 

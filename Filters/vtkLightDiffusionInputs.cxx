@@ -6,10 +6,14 @@
 #include "ldSettings.h"
 
 #include "vtkDataArray.h"
+#include "vtkFieldData.h"
+#include "vtkLightDiffusionSeedSource.h"
 #include "vtkImageData.h"
+#include "vtkNew.h"
 #include "vtkObject.h"
 #include "vtkPointData.h"
 #include "vtkPointSet.h"
+#include "vtkPoints.h"
 
 #include <algorithm>
 #include <cmath>
@@ -266,4 +270,35 @@ ld::SeedIndices vtkLightDiffusionInputs::ContinuousIndices(
     }
   }
   return indices;
+}
+
+vtkSmartPointer<vtkPointSet> vtkLightDiffusionInputs::AtDataCentre(
+  vtkImageData* image, const int whole[6], vtkPointSet* seeds)
+{
+  if (!seeds || !seeds->GetFieldData()->GetAbstractArray(
+                  vtkLightDiffusionSeedSource::AtDataCentreName()))
+  {
+    return nullptr;
+  }
+  // The whole extent's centre, not this piece's: every rank places the same seeds.
+  const double middle[3] = { 0.5 * (whole[0] + whole[1]), 0.5 * (whole[2] + whole[3]),
+    0.5 * (whole[4] + whole[5]) };
+  double centre[3];
+  image->TransformContinuousIndexToPhysicalPoint(middle, centre);
+  vtkSmartPointer<vtkPointSet> moved;
+  moved.TakeReference(seeds->NewInstance());
+  moved->ShallowCopy(seeds);
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  const vtkIdType count = seeds->GetNumberOfPoints();
+  points->SetNumberOfPoints(count);
+  for (vtkIdType s = 0; s < count; ++s)
+  {
+    double x[3];
+    seeds->GetPoint(s, x);
+    points->SetPoint(s, x[0] + centre[0], x[1] + centre[1], x[2] + centre[2]);
+  }
+  moved->SetPoints(points);
+  moved->GetFieldData()->RemoveArray(vtkLightDiffusionSeedSource::AtDataCentreName());
+  return moved;
 }

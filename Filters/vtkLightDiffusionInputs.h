@@ -16,6 +16,7 @@
 #include "ldMediumBuilder.h"
 #include "ldSources.h"
 
+#include "vtkSmartPointer.h"
 #include "vtkType.h"
 
 #include <vector>
@@ -64,6 +65,14 @@ public:
    * `corner` (in index units); NaN for a seed with a non-finite coordinate, which the core
    * counts as invalid. No seeds (null) give none.
    */
+  /**
+   * Seeds given relative to the centre of the data (vtkLightDiffusionSeedSource, whose field
+   * data then holds its AtDataCentreName() array), moved by the world position of the centre
+   * of `whole` on `image`'s origin, spacing and direction; null for any other seeds, which are
+   * used as they are.
+   */
+  static vtkSmartPointer<vtkPointSet> AtDataCentre(
+    vtkImageData* image, const int whole[6], vtkPointSet* seeds);
   static ld::SeedIndices ContinuousIndices(
     vtkImageData* image, vtkPointSet* seeds, const int corner[3]);
 
