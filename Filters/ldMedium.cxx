@@ -3,7 +3,9 @@
 
 #include "ldTransferFunction.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace ld
@@ -33,6 +35,34 @@ void Medium::EdgeStopping(const double* s, const int dims[3], const double spaci
       }
     }
   }
+}
+
+double Medium::TypicalGradient(const double* s, const int dims[3], const double spacing[3])
+{
+  std::vector<double> g2;
+  g2.reserve(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
+  for (int k = 0; k < dims[2]; ++k)
+  {
+    for (int j = 0; j < dims[1]; ++j)
+    {
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        const double v = GradientSquared(s, dims, spacing, i, j, k);
+        if (v > 0.0)
+        {
+          g2.push_back(v);
+        }
+      }
+    }
+  }
+  if (g2.empty())
+  {
+    return 0.0;
+  }
+  // The upper median of the squares: a monotone map, so its root is the median gradient.
+  const auto middle = g2.begin() + static_cast<std::ptrdiff_t>(g2.size() / 2);
+  std::nth_element(g2.begin(), middle, g2.end());
+  return std::sqrt(*middle);
 }
 
 double Medium::GradientSquared(

@@ -32,6 +32,16 @@ public:
   static double GradientSquared(
     const double* s, const int dims[3], const double spacing[3], int i, int j, int k);
 
+  /**
+   * The image's typical gradient: the median of |grad s| over the points where it is not 0
+   * (0 when there are none, a constant image). GradientContrast = 0 takes it as kappa, so that
+   * D halves at the median gradient and the image's stronger edges hold the light back. It is
+   * in the scalars' units per length: scaling the scalars by c scales it by c and leaves D, and
+   * so the fluence, as it was. Zero gradients are left out, so a constant background (the air
+   * around a head) does not make it 0.
+   */
+  static double TypicalGradient(const double* scalars, const int dims[3], const double spacing[3]);
+
   /// out[i] = tf(scalars[i]).
   static void Map(
     const double* scalars, std::int64_t n, const TransferFunction& tf, std::vector<float>& out);

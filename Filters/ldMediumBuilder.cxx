@@ -41,6 +41,13 @@ std::string MediumBuilder::Build(const Settings& settings, const double* scalars
     return os.str();
   }
   choice.GradientContrast = settings.GradientContrast;
+  if (settings.DiffusionMode == Settings::DiffusionGradient && settings.GradientContrast == 0.0)
+  {
+    // In the scalars' own units, whatever they are (HU, 0-255, 0-1); a constant image has no
+    // gradient, and any kappa then gives D = D0.
+    const double typical = Medium::TypicalGradient(scalars, problem.Dims, problem.Spacing);
+    choice.GradientContrast = typical > 0.0 ? typical : 1.0;
+  }
   if (settings.UsesAutomaticMedium())
   {
     const std::string error = ChooseAutomatically(settings, scalars, seeds, problem, choice);
@@ -90,9 +97,10 @@ std::string MediumBuilder::BuildDiffusion(const Settings& settings, const double
       problem.DConstant = settings.DiffusionCoefficient;
       break;
     case Settings::DiffusionGradient:
-      if (!(std::isfinite(settings.GradientContrast) && settings.GradientContrast > 0.0))
+      if (!(std::isfinite(settings.GradientContrast) && settings.GradientContrast >= 0.0))
       {
-        os << "GradientContrast is " << settings.GradientContrast << "; it must be finite and > 0.";
+        os << "GradientContrast is " << settings.GradientContrast
+           << "; it must be finite and > 0, or 0 to take the image's median gradient.";
         break;
       }
       // D0 / (1 + ...) as float values times the double DFieldScale: D0 beyond float's range

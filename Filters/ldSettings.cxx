@@ -186,6 +186,11 @@ std::string Settings::CheckDistributed() const
            "and AutomaticAbsorption off (coarse grids, regions and the automatic medium are "
            "computed on one process): change them, or run serially.";
   }
+  if (this->DiffusionMode == DiffusionGradient && this->GradientContrast == 0.0)
+  {
+    return "On several ranks, set GradientContrast (> 0): its automatic value (0), the image's "
+           "median gradient, is computed on one process.";
+  }
   if (this->Precision == PrecisionHalf && this->Backend == BackendOpenCL)
   {
     return "Precision = Half is not supported on several ranks yet: use Single.";
