@@ -84,6 +84,12 @@ std::string Settings::CheckChoices() const
        << " values; it takes (scalar, Ka) pairs, so the count must be even: give the Ka of the "
           "last scalar, or remove that scalar.";
   }
+  else if (this->ComputeBrightness &&
+    !(std::isfinite(this->BrightnessDecades) && this->BrightnessDecades > 0.0))
+  {
+    os << "BrightnessDecades is " << Number(this->BrightnessDecades)
+       << "; it must be finite and > 0.";
+  }
   else if (this->AbsorptionMode == AbsorptionAlbedo && !this->AutomaticAbsorption &&
     !(this->Albedo >= 0.0 && this->Albedo <= 1.0))
   {

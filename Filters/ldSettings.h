@@ -122,6 +122,9 @@ public:
   double AutomaticRadius = 0.0;
   std::string SeedLabelArray;
   int GhostLayers = 1;
+  // The "Brightness" display array, over this many decades below the peak.
+  bool ComputeBrightness = false;
+  double BrightnessDecades = 4.0;
 
   /// Whether a run reads input array `index` (an InputArray): a distributed run exchanges
   /// exactly these, and the solver cache is keyed on them.

@@ -6,6 +6,7 @@
 #include "ldSolver.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -60,6 +61,16 @@ bool Solution::Read(Solver& solver, int components, const Layout& layout, float*
   }
   Coarsening::Interpolate(coarse.data(), solved, factor, components, layout.Dims, out);
   return true;
+}
+
+void Solution::LogNormalise(
+  const float* phi, std::int64_t n, double peak, double decades, float* out)
+{
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    const double v = phi[i] > 0.0f && peak > 0.0 ? 1.0 + std::log10(phi[i] / peak) / decades : 0.0;
+    out[i] = static_cast<float>(std::min(1.0, std::max(0.0, v)));
+  }
 }
 
 } // namespace ld

@@ -13,6 +13,8 @@
 
 #include "LightDiffusionFiltersModule.h"
 
+#include <cstdint>
+
 namespace ld
 {
 
@@ -37,6 +39,15 @@ public:
   /// Writes the fluence (components 1) or the irradiance (3) into `out`, x fastest. False when
   /// the solver fails.
   static bool Read(Solver& solver, int components, const Layout& layout, float* out);
+
+  /**
+   * The fluence on a log scale for display: out = 1 + log10(phi / peak) / decades, clamped to
+   * [0, 1] (0 where phi = 0, or everywhere when peak <= 0). ParaView's default linear transfer
+   * function then shows `decades` decades of light instead of only its hottest voxels; the
+   * result does not change when the sources are scaled.
+   */
+  static void LogNormalise(
+    const float* phi, std::int64_t n, double peak, double decades, float* out);
 
 private:
   static bool ReadAll(Solver& solver, int components, float* out);

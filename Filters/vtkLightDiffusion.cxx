@@ -19,6 +19,7 @@
 #include "vtkLightDiffusionPieces.h"
 #include "vtkLightDiffusionSolvers.h"
 
+#include "vtkCommunicator.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -551,6 +552,7 @@ int vtkLightDiffusion::RunPerLabel(
   ld::Settings settings = this->GetSettings();
   settings.ComputeHistory = false;
   settings.RegionThreshold = 0.0;
+  settings.ComputeBrightness = false; // of the sum, by the outer run
   settings.SeedLabelArray.clear();
   inner->SetSettings(settings);
   for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
@@ -994,8 +996,30 @@ bool vtkLightDiffusion::WriteFields(Execution& run)
   layout.Factor = solvers.Factor;
   std::copy(solvers.SolvedDims, solvers.SolvedDims + 3, layout.Solved);
   std::copy(run.Dims, run.Dims + 3, layout.Dims);
-  return vtkLightDiffusionOutput::WriteSolution(
+  const bool written = vtkLightDiffusionOutput::WriteSolution(
     this, *run.Solver, layout, this->Settings.ComputeIrradiance, run.Input, run.Output);
+  if (!this->Settings.ComputeBrightness)
+  {
+    return written;
+  }
+  vtkFloatArray* fluence = written
+    ? vtkFloatArray::SafeDownCast(run.Output->GetPointData()->GetArray("Fluence"))
+    : nullptr;
+  double peak = fluence && fluence->GetNumberOfTuples() ? fluence->GetRange(0)[1] : 0.0;
+  if (run.Halo)
+  {
+    // Every rank scales by the global peak, as a serial run would; a rank whose output failed
+    // still takes part, so that none waits for it.
+    double global = peak;
+    this->Controller->AllReduce(&peak, &global, 1, vtkCommunicator::MAX_OP);
+    peak = global;
+  }
+  if (fluence)
+  {
+    vtkLightDiffusionOutput::WriteBrightness(
+      fluence, peak, this->Settings.BrightnessDecades, run.Output);
+  }
+  return written;
 }
 
 void vtkLightDiffusion::WriteRegion(Execution& run)
@@ -1125,6 +1149,8 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ConvergenceTolerance: " << this->Settings.ConvergenceTolerance << "\n";
   os << indent << "ConvergenceCheckInterval: " << this->Settings.ConvergenceCheckInterval << "\n";
   os << indent << "ComputeIrradiance: " << this->Settings.ComputeIrradiance << "\n";
+  os << indent << "ComputeBrightness: " << this->Settings.ComputeBrightness << "\n";
+  os << indent << "BrightnessDecades: " << this->Settings.BrightnessDecades << "\n";
   os << indent << "UseInitialFluence: " << this->Settings.UseInitialFluence << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
   os << indent << "GhostLayers: " << this->Settings.GhostLayers << "\n";

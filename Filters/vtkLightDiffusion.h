@@ -419,6 +419,19 @@ public:
   ///@}
 
   ///@{
+  /// Also output "Brightness" = 1 + log10(phi / max phi) / BrightnessDecades, clamped to [0, 1],
+  /// as the active scalars (off by default here; on in ParaView's panel), so that a volume
+  /// rendering with a linear transfer function shows that many decades of light. Fluence keeps
+  /// its values. BrightnessDecades (default 4) must be finite and > 0.
+  virtual void SetComputeBrightness(bool v) { this->Assign(this->Settings.ComputeBrightness, v); }
+  virtual bool GetComputeBrightness() { return this->Settings.ComputeBrightness; }
+  virtual void ComputeBrightnessOn() { this->SetComputeBrightness(true); }
+  virtual void ComputeBrightnessOff() { this->SetComputeBrightness(false); }
+  virtual void SetBrightnessDecades(double v) { this->Assign(this->Settings.BrightnessDecades, v); }
+  virtual double GetBrightnessDecades() { return this->Settings.BrightnessDecades; }
+  ///@}
+
+  ///@{
   /// What the last execution did (also in the output's field data).
   vtkGetMacro(LastIterations, int);
   vtkGetMacro(LastTimeStep, double);

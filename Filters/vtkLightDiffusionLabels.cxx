@@ -2,6 +2,7 @@
 #include "vtkLightDiffusionLabels.h"
 
 #include "ldSettings.h"
+#include "vtkLightDiffusionOutput.h"
 
 #include "vtkAlgorithm.h"
 #include "vtkCellData.h"
@@ -262,6 +263,11 @@ void vtkLightDiffusionLabels::WriteOutput(vtkImageData* input, vtkImageData* out
   runs.Assembly.GetFluence(total->GetPointer(0));
   pd->AddArray(total);
   pd->SetActiveScalars("Fluence");
+  if (settings.ComputeBrightness)
+  {
+    vtkLightDiffusionOutput::WriteBrightness(
+      total, n ? total->GetRange(0)[1] : 0.0, settings.BrightnessDecades, output);
+  }
   if (settings.ComputeIrradiance)
   {
     vtkNew<vtkFloatArray> e;

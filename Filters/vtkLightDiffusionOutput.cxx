@@ -127,6 +127,18 @@ bool vtkLightDiffusionOutput::WriteSolution(vtkObject* filter, ld::Solver& solve
   return true;
 }
 
+void vtkLightDiffusionOutput::WriteBrightness(
+  vtkFloatArray* fluence, double peak, double decades, vtkImageData* output)
+{
+  vtkNew<vtkFloatArray> log;
+  log->SetName("Brightness");
+  log->SetNumberOfTuples(fluence->GetNumberOfTuples());
+  ld::Solution::LogNormalise(
+    fluence->GetPointer(0), fluence->GetNumberOfTuples(), peak, decades, log->GetPointer(0));
+  output->GetPointData()->AddArray(log);
+  output->GetPointData()->SetActiveScalars("Brightness");
+}
+
 void vtkLightDiffusionOutput::WriteRegion(
   const ld::Region::Analysis& analysis, vtkImageData* output)
 {

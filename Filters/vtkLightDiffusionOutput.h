@@ -52,6 +52,10 @@ public:
   static bool WriteSolution(vtkObject* filter, ld::Solver& solver,
     const ld::Solution::Layout& layout, bool irradiance, vtkImageData* input, vtkImageData* output);
 
+  /// The "Brightness" point array (see ld::Solution::LogNormalise), made the active scalars.
+  static void WriteBrightness(
+    vtkFloatArray* fluence, double peak, double decades, vtkImageData* output);
+
   /// The "Region" point array (unsigned char 0/1) and the region's field data.
   static void WriteRegion(const ld::Region::Analysis& analysis, vtkImageData* output);
 

@@ -10,6 +10,7 @@
 #include "ldProblem.h"
 #include "ldRegion.h"
 #include "ldSettings.h"
+#include "ldSolution.h"
 #include "ldSources.h"
 #include "ldTestUtilities.h"
 
@@ -459,6 +460,96 @@ void TestRegion(int& failures)
     "region: logarithmic scale; no diagnostics for a transfer-function D", failures);
 }
 
+void TestImageContrast(int& failures)
+{
+  // GradientContrast = 0: kappa is the median |grad s| over the points where it is not 0. On
+  // the 3 x 2 grid of TestEdgeStopping |grad s|^2 = gx^2 + 20^2 with gx = 5, 7.5, 10 in each
+  // row: six values, whose upper median is sqrt(7.5^2 + 20^2).
+  ld::Settings s;
+  s.DiffusionMode = ld::Settings::DiffusionGradient;
+  s.DiffusionCoefficient = 2.0;
+  s.GradientContrast = 0.0;
+  const std::vector<double> scalars = { 0, 10, 30, 40, 50, 70 };
+  const double k2 = 7.5 * 7.5 + 20.0 * 20.0;
+  ld::Problem p = Grid(3, 2, 1, 2.0);
+  ld::MediumBuilder::Choice choice;
+  const std::string error = Build(s, scalars, p, choice);
+  Check(error.empty() && Near(choice.GradientContrast, std::sqrt(k2), 1e-15),
+    "GradientContrast 0: kappa is the median gradient magnitude", failures);
+  const double gx[3] = { 5.0, 7.5, 10.0 };
+  bool ok = error.empty() && p.DField.size() == 6;
+  for (int i = 0; ok && i < 6; ++i)
+  {
+    ok = Near(p.D(i), 2.0 / (1.0 + (gx[i % 3] * gx[i % 3] + 400.0) / k2), 1e-6);
+  }
+  Check(ok, "GradientContrast 0: D from the hand-computed gradients and that kappa", failures);
+
+  // Other units, the same medium: s x 1000 and s / 255 give the same D (to float rounding).
+  for (double factor : { 1000.0, 1.0 / 255.0 })
+  {
+    std::vector<double> scaled(scalars);
+    for (double& v : scaled)
+    {
+      v *= factor;
+    }
+    ld::Problem q = Grid(3, 2, 1, 2.0);
+    ld::MediumBuilder::Choice c;
+    bool same = Build(s, scaled, q, c).empty() && q.DField.size() == 6 &&
+      Near(c.GradientContrast, factor * std::sqrt(k2), 1e-14);
+    for (int i = 0; same && i < 6; ++i)
+    {
+      same = Near(q.D(i), p.D(i), 1e-7);
+    }
+    Check(same, "GradientContrast 0: the scalars times " + std::to_string(factor) +
+        " give the same D, and kappa times that factor", failures);
+  }
+
+  // A constant image has no gradient: D = D0 everywhere, with a kappa that is still valid.
+  ld::Problem flat = Grid(3, 2, 1, 2.0);
+  ld::MediumBuilder::Choice c;
+  const std::vector<double> constant(6, 7.0);
+  ok = Build(s, constant, flat, c).empty() && c.GradientContrast > 0.0;
+  for (int i = 0; ok && i < 6; ++i)
+  {
+    ok = flat.D(i) == 2.0;
+  }
+  Check(ok, "GradientContrast 0 on a constant image: D = D0", failures);
+
+  // Still refused: negative and non-finite; and on several ranks (one process's median).
+  s.GradientContrast = -1.0;
+  ld::Problem bad = Grid(3, 2, 1, 2.0);
+  Check(Build(s, scalars, bad, c).find("GradientContrast is -1") != std::string::npos,
+    "a negative GradientContrast is refused", failures);
+  s.GradientContrast = 0.0;
+  Check(s.CheckDistributed().find("GradientContrast") != std::string::npos,
+    "GradientContrast 0 is refused on several ranks", failures);
+  s.GradientContrast = 25.0;
+  Check(s.CheckDistributed().empty(), "an explicit GradientContrast runs on several ranks", failures);
+}
+
+void TestBrightness(int& failures)
+{
+  // 1 + log10(phi / peak) / 4, clamped to [0, 1]: 1e-5 is 5 decades down (0), 1e-2 is 2 (0.5).
+  const float phi[5] = { 0.0f, 1e-5f, 1e-2f, 1.0f, 2.0f };
+  float out[5];
+  ld::Solution::LogNormalise(phi, 5, 2.0, 4.0, out);
+  const double expected[5] = { 0.0, 0.0, 1.0 + std::log10(0.005) / 4.0, 1.0 + std::log10(0.5) / 4.0,
+    1.0 };
+  bool ok = true;
+  for (int i = 0; i < 5; ++i)
+  {
+    ok = ok && std::abs(out[i] - expected[i]) <= 1e-7;
+  }
+  Check(ok, "Brightness: 1 + log10(phi / peak) / decades, clamped to [0, 1]", failures);
+  ld::Solution::LogNormalise(phi, 5, 0.0, 4.0, out);
+  Check(out[3] == 0.0f && out[4] == 0.0f, "Brightness with no light: 0 everywhere", failures);
+  ld::Settings s;
+  s.ComputeBrightness = true;
+  s.BrightnessDecades = 0.0;
+  Check(s.CheckChoices().find("BrightnessDecades") != std::string::npos,
+    "BrightnessDecades 0 is refused", failures);
+}
+
 int TestLightDiffusionCore(int, char*[])
 {
   int failures = 0;
@@ -472,6 +563,8 @@ int TestLightDiffusionCore(int, char*[])
   TestSettings(failures);
   TestLabels(failures);
   TestRegion(failures);
+  TestImageContrast(failures);
+  TestBrightness(failures);
   std::printf("%d failure(s)\n", failures);
   return failures == 0 ? 0 : 1;
 }
