@@ -66,12 +66,15 @@
         </Hints>
       </DoubleVectorProperty>
       <DoubleVectorProperty name="GradientContrast" command="SetGradientContrast"
-                            number_of_elements="1" default_values="25.0">
+                            number_of_elements="1" default_values="0">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
           kappa, in scalar units per spacing unit: the gradient magnitude at which D falls to
           half of D0. Lower it to confine the light more strongly (too low and it stops short);
-          raise it to let light cross weaker edges (too high and it overflows).
+          raise it to let light cross weaker edges (too high and it overflows). 0 (the default)
+          takes the image's median gradient magnitude (over the points where it is not 0), so
+          that the same data in other units (HU, 0-255, 0-1) gives the same light; the value
+          used is in the field data (LightDiffusionGradientContrast). The CT recipe uses 25 HU/mm.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="DiffusionMode" value="1"/>
@@ -186,7 +189,7 @@
         </Documentation>
       </DoubleVectorProperty>
       <!-- solver -->
-      <IntVectorProperty name="Solver" command="SetSolver" number_of_elements="1" default_values="0">
+      <IntVectorProperty name="Solver" command="SetSolver" number_of_elements="1" default_values="1">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Time Stepping"/>
           <Entry value="1" text="Steady State"/>
@@ -199,7 +202,9 @@
           convergence. There, Number Of Iterations bounds the CG iterations (0: automatic) and
           Convergence Tolerance is the true relative residual ||q - A phi|| / ||q|| of the
           output fluence, which the field data reports as LightDiffusionRelativeChange; single
-          precision reaches about 1e-6 (below that it warns: use Double or a looser tolerance).
+          precision reaches 1e-7 to 1e-4 by the medium's contrast (below that it warns: use
+          Double or a looser tolerance). Steady State is the default: a converged picture on the
+          first Apply; choose Time Stepping to watch the light move.
         </Documentation>
       </IntVectorProperty>
       <IntVectorProperty name="GhostLayers" command="SetGhostLayers" number_of_elements="1"
@@ -236,13 +241,14 @@
           per iteration.
         </Documentation>
       </IntVectorProperty>
-      <DoubleVectorProperty name="ConvergenceTolerance" command="SetConvergenceTolerance" number_of_elements="1" default_values="1e-5">
+      <DoubleVectorProperty name="ConvergenceTolerance" command="SetConvergenceTolerance" number_of_elements="1" default_values="1e-4">
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
           Stop early when the relative change of one iteration, ||phi' - phi|| / ||phi'||, falls
           below this (0 disables the test and runs all iterations). With the Steady State solver:
-          the true relative residual ||q - A phi|| / ||q|| to reach (0: 1e-6); single precision
-          reaches about 1e-6, below that the solve ends not converged with a warning.
+          the true relative residual ||q - A phi|| / ||q|| to reach (0: 1e-6). The default 1e-4
+          is above single precision's rounding floor (1e-7 to 1e-4 by the medium's contrast);
+          below the floor the solve ends not converged with a warning.
         </Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="BoundaryCondition" command="SetBoundaryCondition" number_of_elements="1" default_values="0">
@@ -339,6 +345,28 @@
           gradient along its index axes. Off saves its memory and time.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="ComputeBrightness" command="SetComputeBrightness" number_of_elements="1" default_values="1">
+        <BooleanDomain name="bool"/>
+        <Documentation>
+          Also output Brightness = 1 + log10(Fluence / max Fluence) / Brightness Decades,
+          clamped to [0, 1], as the active scalars: the volume rendering that Apply shows, with
+          ParaView's default linear transfer function, then shows that many decades of light
+          rather than only the hottest voxels. A volume representation takes the first point
+          array by name, which is why it is called Brightness: it comes before the usual input
+          names (CT, ImageFile, MetaImage, RTData, scalars). Fluence and Irradiance keep their
+          values. Off saves one float per point.
+        </Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="BrightnessDecades" command="SetBrightnessDecades" number_of_elements="1" default_values="4">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          The decades below the peak fluence that Brightness spans (Brightness 0 at max/10^d and
+          below, 1 at the peak); finite and > 0.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="ComputeBrightness" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
       <!-- automatic medium -->
       <IntVectorProperty name="AutomaticContrast" command="SetAutomaticContrast" number_of_elements="1" default_values="0">
         <BooleanDomain name="bool"/>
@@ -513,6 +541,8 @@
         <Property name="SelectInitialFluenceArray"/>
         <Property name="ComputeIrradiance"/>
         <Property name="GhostLayers"/>
+        <Property name="ComputeBrightness"/>
+        <Property name="BrightnessDecades"/>
       </PropertyGroup>
       <PropertyGroup label="Device">
         <Property name="Backend"/>
@@ -520,6 +550,49 @@
         <Property name="DeviceMemoryLimit"/>
         <Property name="Precision"/>
       </PropertyGroup>
+    </SourceProxy>
+  </ProxyGroup>
+  <!-- The Point Cloud of the seed widget: one seed at the centre of the data by default. -->
+  <ProxyGroup name="light_diffusion_seeds">
+    <SourceProxy name="PointSource" class="vtkLightDiffusionSeedSource" label="Point Cloud">
+      <Documentation short_help="Seed points in a ball around a centre.">
+        NumberOfPoints random points within Radius of Center (a vtkPointSource). Until Center is
+        moved from (0, 0, 0), the points are placed around the centre of Light Diffusion's input
+        image instead, so that the first Apply, or a script that creates the filter before its
+        reader has run, seeds the data's centre.
+      </Documentation>
+      <DoubleVectorProperty name="Center" command="SetCenter" number_of_elements="3" default_values="0 0 0" animateable="1">
+        <BoundsDomain name="range" mode="normal" default_mode="mid">
+          <RequiredProperties>
+            <Property name="DummyInput" function="Input"/>
+          </RequiredProperties>
+        </BoundsDomain>
+        <Documentation>
+          The centre of the ball of seeds (world coordinates); (0, 0, 0), before it is moved,
+          stands for the centre of the input image.
+        </Documentation>
+      </DoubleVectorProperty>
+      <IntVectorProperty name="NumberOfPoints" command="SetNumberOfPoints" number_of_elements="1" default_values="1" animateable="1">
+        <IntRangeDomain name="range" min="1"/>
+        <Documentation>The number of seed points (1: a single seed at Center).</Documentation>
+      </IntVectorProperty>
+      <DoubleVectorProperty name="Radius" command="SetRadius" number_of_elements="1" default_values="0" animateable="1">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>The radius of the ball the points are drawn in (0: all at Center).</Documentation>
+      </DoubleVectorProperty>
+      <InputProperty name="DummyInput" is_internal="1">
+        <Documentation>The filter's input, linked here for the bounds of the Center widget.</Documentation>
+      </InputProperty>
+      <PropertyGroup label="Point Cloud Parameters" panel_widget="InteractiveSphere">
+        <Property function="Center" name="Center"/>
+        <Property function="Radius" name="Radius"/>
+        <Property function="Input" name="DummyInput"/>
+      </PropertyGroup>
+      <Hints>
+        <ProxyList>
+          <Link name="DummyInput" with_property="Input"/>
+        </ProxyList>
+      </Hints>
     </SourceProxy>
   </ProxyGroup>
   <ProxyGroup name="filters">
@@ -540,20 +613,26 @@
         </ProxyGroupDomain>
         <!-- Listed explicitly so that the Point Cloud comes first and is the default. -->
         <ProxyListDomain name="proxy_list">
-          <Proxy group="extended_sources" name="PointSource"/>
+          <Proxy group="light_diffusion_seeds" name="PointSource"/>
           <Proxy group="extended_sources" name="HighResLineSource"/>
         </ProxyListDomain>
         <Documentation>
-          The seed points where light is injected: a Point Cloud (set its number of points to 1
-          and radius to 0 for a single seed) or points along a Line. Seeds outside the image are
-          reported and ignored. To use any other dataset's points as seeds, use "Light Diffusion
-          With Custom Source".
+          The seed points where light is injected: a Point Cloud (by default one point, radius
+          0, at the centre of the data: until its Center is moved from (0, 0, 0) the seeds
+          follow the centre of the input image, also in a script that creates the filter before
+          its reader has run) or points along a Line. Seeds outside the image are reported and
+          ignored. To use any other dataset's points as seeds, use "Light Diffusion With Custom
+          Source".
         </Documentation>
       </InputProperty>
       <OutputPort name="Output" index="0"/>
       <OutputPort name="History" index="1"/>
       <Hints>
         <ShowInMenu category="Light Diffusion"/>
+        <!-- Apply shows the light as a volume (coloured by Brightness, the first point array by name) and opens no
+             view for the History table; the user can still show it in a spreadsheet. -->
+        <RepresentationType view="RenderView" type="Volume" port="0"/>
+        <View type="None" port="1"/>
       </Hints>
     </SourceProxy>
     <!-- Seeds from any dataset's points, like "Stream Tracer With Custom Source". -->
@@ -581,6 +660,10 @@
       <OutputPort name="History" index="1"/>
       <Hints>
         <ShowInMenu category="Light Diffusion"/>
+        <!-- Apply shows the light as a volume (coloured by Brightness, the first point array by name) and opens no
+             view for the History table; the user can still show it in a spreadsheet. -->
+        <RepresentationType view="RenderView" type="Volume" port="0"/>
+        <View type="None" port="1"/>
       </Hints>
     </SourceProxy>
   </ProxyGroup>

@@ -44,6 +44,7 @@ def main():
     light = LightDiffusion(Input=volume)
     light.Scalars = ["POINTS", "RTData"]
     light.DiffusionMode = "Constant"
+    light.Solver = "Time Stepping"  # the active box is a time-stepping measure
     light.NumberOfIterations = its
     light.ConvergenceTolerance = 0.0
     light.ComputeIrradiance = 0

@@ -34,6 +34,7 @@ def main(plugin, size, ghosts, repeats):
     light = LightDiffusionWithCustomSource(Input=wavelet, SeedSource=seeds)
     light.Scalars = ["POINTS", "RTData"]
     light.GradientContrast = 8.0
+    light.Solver = "Time Stepping"  # iterations of FTCS per rank
     light.ConvergenceTolerance = 0.0
     light.ComputeIrradiance = 0
     for g in ghosts:

@@ -105,6 +105,7 @@ def run(wavelet, seeds, settings):
     light = LightDiffusionWithCustomSource(Input=wavelet, SeedSource=seeds)
     light.Scalars = ["POINTS", "RTData"]
     light.GradientContrast = 8.0
+    light.Solver = "Time Stepping"  # the panel's default is the steady state; cases may ask for it
     light.ConvergenceTolerance = 0.0
     frames = settings.get("frames")
     for name, value in settings.items():

@@ -94,6 +94,9 @@ def volume_slice_glyph(out_dir, baseline_dir):
     light.SeedType.Center = [-9.9, -174.9, -65.0]
     light.Solver = "Steady State"
     light.ConvergenceTolerance = 1e-6
+    # The baseline was made when the output had no Brightness array: its first Volume was then
+    # coloured by CT, which rescales the CT colour map (the slice's) to the CT's data range.
+    light.ComputeBrightness = 0
     v = view([300, 300])
 
     back = Slice(Input=volume)
@@ -148,6 +151,7 @@ def propagation(out_dir, baseline_dir):
     volume = XMLImageDataReader(FileName=[os.path.join(ROOT, "Data", "airway-phantom.vti")])
     light = ct_light(volume)
     light.SeedType.Center = [25.2, 25.2, 90.0]
+    light.Solver = "Time Stepping"  # frames of FTCS (the panel's default is the steady state)
     light.ConvergenceTolerance = 0.0
     light.ComputeIrradiance = 0
     decades = Calculator(Input=light, ResultArrayName="Log10Fluence", Function="log10(Fluence + 1e-30)")

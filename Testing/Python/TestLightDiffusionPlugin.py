@@ -37,6 +37,7 @@ def main(plugin):
     light.SeedType.NumberOfPoints = 1
     light.SeedType.Radius = 0.0
     light.GradientContrast = 5.0
+    light.Solver = "Time Stepping"  # 150 FTCS steps (the panel's default is the steady state)
     light.NumberOfIterations = 150
     light.UpdatePipeline()
     data = servermanager.Fetch(light)
@@ -86,6 +87,7 @@ def main(plugin):
     custom = LightDiffusionWithCustomSource(Input=wavelet, SeedSource=seed)
     custom.Scalars = ["POINTS", "RTData"]
     custom.DiffusionMode = "Constant"
+    custom.Solver = "Time Stepping"
     custom.NumberOfIterations = 100
     custom.UpdatePipeline()
     cdata = servermanager.Fetch(custom)
