@@ -44,6 +44,21 @@ if (LIGHTDIFFUSION_BUILD_PLUGIN)
     COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionPlugin.py"
             "$<TARGET_FILE:LightDiffusion>")
   set_tests_properties(Python.TestLightDiffusionPlugin PROPERTIES LABELS "python;plugin")
+  # The first Apply with every property left alone (seed, solver, contrast, what Apply shows).
+  add_test(NAME Python.TestLightDiffusionDefaults
+    COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionDefaults.py"
+            "$<TARGET_FILE:LightDiffusion>")
+  set_tests_properties(Python.TestLightDiffusionDefaults PROPERTIES LABELS "python;plugin")
+  # The same first Apply in the ParaView GUI itself (its Apply behaviour, not an emulation):
+  # a recorded event playback, then a check from the GUI's Python shell that ends the GUI.
+  find_program(LIGHTDIFFUSION_PARAVIEW paraview HINTS "${ParaView_PREFIX_PATH}/bin")
+  if (LIGHTDIFFUSION_PARAVIEW)
+    add_test(NAME GUI.FirstApply
+      COMMAND "${CMAKE_COMMAND}" -E env "PV_PLUGIN_PATH=$<TARGET_FILE_DIR:LightDiffusion>"
+              "${LIGHTDIFFUSION_PARAVIEW}" --dr "--data-directory=${PROJECT_SOURCE_DIR}"
+              "--test-script=${CMAKE_CURRENT_SOURCE_DIR}/GUI/TestLightDiffusionFirstApply.xml")
+    set_tests_properties(GUI.FirstApply PROPERTIES LABELS "gui;plugin" TIMEOUT 180)
+  endif ()
   # Regions on phantoms with ground truth (Testing/Regions), DominantSeed, automatic contrast.
   add_test(NAME Python.TestLightDiffusionRegions
     COMMAND "${LIGHTDIFFUSION_PVPYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/Python/TestLightDiffusionRegions.py"
