@@ -11,9 +11,12 @@
         Diffusion", j.FIG 2018). The scalars are mapped to the diffusion coefficient D and the
         absorption Ka, so that light stays inside the structure it was injected into, like a
         contrast agent under fluoroscopy. The output adds the point arrays Fluence (phi) and
-        Irradiance (E = -D grad phi) to the input image; its field data records the iterations,
-        time step, stability limit, backend, device and wall time. Lengths are in the units of
-        the image spacing.
+        Irradiance (E = -D grad phi) to the input image, and Brightness (the fluence on a log
+        scale in [0, 1], for display); its field data records the iterations, time step,
+        stability limit, backend, device and wall time. Lengths are in the units of the image
+        spacing. With every property left alone, Apply solves the steady state of one seed at
+        the centre of the data, with the contrast taken from the image's median gradient, and
+        shows it as a Volume coloured by Brightness.
       </Documentation>
       <InputProperty name="Input" command="SetInputConnection" port_index="0">
         <ProxyGroupDomain name="groups">

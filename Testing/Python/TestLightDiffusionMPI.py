@@ -13,11 +13,11 @@ that stops on a convergence tolerance; the C++ backend; time steps (frames 30, 6
 one rank); a 3 x 2 image, where ranks beyond
 the third get an empty piece.
 
-Expected: Fluence and Irradiance bit-identical to the serial run (every point is updated by
-the same arithmetic in the same order), except for the fp32 steady state: conjugate gradients
+Expected: Fluence, Irradiance and Brightness (scaled by the global peak) bit-identical to the
+serial run (every point is updated by the same arithmetic in the same order), except for the fp32 steady state: conjugate gradients
 add their dot products over ranks in another order, so the iterates differ by float rounding;
-the README's bound, per rank's piece, is relative L2 < 2e-6 for Fluence and < 5e-5 for
-Irradiance (a gradient, which amplifies the rounding differences). Observed here: 1.1e-7 and
+the README's bound, per rank's piece, is relative L2 < 2e-6 for Fluence (and Brightness)
+and < 5e-5 for Irradiance (a gradient, which amplifies the rounding differences). Observed here: 1.1e-7 and
 1.3e-7 at most (2-4 ranks); on other volumes up to 9e-7 and 2.5e-5. fp64 and the C++ backend,
 rounded to the float output, are bit-identical. Only the global sums of the history and of the
 convergence test are added in another order: they must agree to 1e-6 relative with OpenCL
@@ -34,7 +34,9 @@ from vtkmodules.vtkCommonDataModel import vtkPolyData
 
 # The fp32 steady state's promised distance from serial, relative L2 per rank's piece
 # (README.md, Guarantees; Documentation/TESTING.md).
-STEADY_FP32_BOUND = {"Fluence": 2e-6, "Irradiance": 5e-5}
+STEADY_FP32_BOUND = {"Fluence": 2e-6, "Irradiance": 5e-5, "Brightness": 2e-6}
+# Brightness (log of Fluence over its global peak, which the ranks agree on) follows Fluence.
+ARRAYS = ("Fluence", "Irradiance", "Brightness")
 from vtkmodules.vtkIOXML import vtkXMLImageDataReader, vtkXMLImageDataWriter
 from vtkmodules.vtkParallelCore import vtkCommunicator, vtkMultiProcessController
 
@@ -122,7 +124,7 @@ def run(wavelet, seeds, settings):
 
 def arrays(image):
     pd = image.GetPointData()
-    return {name: vtk_to_numpy(pd.GetArray(name)).copy() for name in ("Fluence", "Irradiance")}
+    return {name: vtk_to_numpy(pd.GetArray(name)).copy() for name in ARRAYS}
 
 
 def history_table(table):
@@ -154,7 +156,7 @@ def compare(name, settings, wavelet, seeds, refdir, write):
     nx, ny, nz = whole.GetDimensions()
     ext = image.GetExtent()
     mine = arrays(image) if image.GetNumberOfPoints() else \
-        {"Fluence": np.zeros(0), "Irradiance": np.zeros(0)}
+        {name: np.zeros(0) for name in ARRAYS}
     ref = arrays(whole)
     reported = image.GetFieldData().GetArray("LightDiffusionRanks")
     reported = int(reported.GetValue(0)) if reported else 1
@@ -162,8 +164,8 @@ def compare(name, settings, wavelet, seeds, refdir, write):
     expected_iterations = int(np.load(os.path.join(refdir, name + "-iterations.npy"))[0])
     check(iterations == expected_iterations, "%s: %d iterations (serial %d)"
           % (name, iterations, expected_iterations))
-    for array in ("Fluence", "Irradiance"):
-        comps = 1 if array == "Fluence" else 3
+    for array in ARRAYS:
+        comps = 3 if array == "Irradiance" else 1
         full = ref[array].reshape(nz, ny, nx, comps)
         piece = full[ext[4]:ext[5] + 1, ext[2]:ext[3] + 1, ext[0]:ext[1] + 1].reshape(-1)
         local = mine[array].reshape(-1).astype(piece.dtype)
