@@ -16,7 +16,8 @@ source has updated (as a script does):
     Brightness; simple.Show does the same;
   - unit invariance: the same image with its scalars times 1000, and divided by 255, gives
     the same Fluence (relative L2 <= 1e-5) with the defaults, while an explicit
-    GradientContrast = 25 (the old default) does not (>= 1e-2): the test can tell.
+    GradientContrast = 25 (the old default) does not (>= 1e-2): the test can tell;
+  - with seed labels, Brightness is that of the summed Fluence, and the active scalars.
 """
 import math
 import sys
@@ -167,6 +168,39 @@ def fluence_of(values, dims, spacing, origin, **settings):
     return phi, kappa
 
 
+def labelled_brightness(values, dims, spacing, origin):
+    # Seed labels: Brightness is that of the summed Fluence, as the active scalars.
+    from vtkmodules.vtkCommonCore import vtkIntArray, vtkPoints
+    from vtkmodules.vtkCommonDataModel import vtkPolyData
+    points = vtkPoints()
+    labels = vtkIntArray()
+    labels.SetName("SeedLabel")
+    for label, z in ((1, 15.0), (2, 40.0)):
+        points.InsertNextPoint(origin[0] + 0.8 * dims[0] / 2, origin[1] + 0.8 * dims[1] / 2, z)
+        labels.InsertNextValue(label)
+    poly = vtkPolyData()
+    poly.SetPoints(points)
+    poly.GetPointData().AddArray(labels)
+    seeds = TrivialProducer()
+    seeds.GetClientSideObject().SetOutput(poly)
+    source = producer(values, dims, spacing, origin)
+    light = LightDiffusionWithCustomSource(Input=source, SeedSource=seeds)
+    light.SeedLabelArray = "SeedLabel"
+    light.UpdatePipeline()
+    data = servermanager.Fetch(light)
+    phi, b = point_array(data, "Fluence"), point_array(data, "Brightness")
+    ok = phi is not None and b is not None and data.GetPointData().GetScalars().GetName() == "Brightness"
+    if ok:
+        with np.errstate(divide="ignore"):
+            expected = np.clip(1.0 + np.log10(phi / phi.max()) / 4.0, 0.0, 1.0)
+        expected[phi <= 0.0] = 0.0
+        ok = float(np.max(np.abs(b - expected))) <= 1e-6
+    check(ok, "seed labels: Brightness of the summed Fluence, the active scalars")
+    Delete(light)
+    Delete(source)
+    Delete(seeds)
+
+
 def unit_invariance():
     # A bright tube in a darker, noisy medium (CT-like numbers), seeded at the centre (in it).
     dims = (40, 36, 30)
@@ -185,6 +219,7 @@ def unit_invariance():
         err = rel_l2(phi, base) if phi is not None else float("nan")
         check(err <= 1e-5, "scalars %s: the same Fluence with the defaults (%.2g relative L2; "
               "kappa %g -> %g)" % (label, err, kappa, k))
+    labelled_brightness(s, dims, spacing, origin)
     fixed, _ = fluence_of(s, dims, spacing, origin, GradientContrast=25.0)
     scaled, _ = fluence_of(s * 1000.0, dims, spacing, origin, GradientContrast=25.0)
     err = rel_l2(scaled, fixed)
