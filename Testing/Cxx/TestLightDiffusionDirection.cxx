@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Images with a direction matrix (VTK 9.2): seeds are placed through it, Irradiance comes out
 // in world axes (E_world = R E_index, also in the per-label runs), and the time-step cache
-// restarts when only the direction changes.
+// restarts when only the direction changes; the panel's seed source (vtkLightDiffusionSeedSource)
+// seeds the world centre of the whole extent until its Center is set.
 #include "vtkLightDiffusion.h"
+#include "vtkLightDiffusionSeedSource.h"
 
 #include "ldTestUtilities.h"
 
@@ -167,6 +169,34 @@ int TestLightDiffusionDirection(int, char*[])
     ldtest::Check(!phi.empty() && phi == Values(timed, "Fluence"),
       "a change of direction restarts the time series (no frame continues the unrotated state)",
       failures);
+  }
+  {
+    // The panel's seed source, Center untouched: one seed at the centre of the whole extent, in
+    // world coordinates through the origin and the direction; once Center is set, exactly there.
+    auto image = MakeImage(true);
+    image->SetOrigin(5.0, -3.0, 2.0);
+    const std::vector<double> r = Rotate({ 4.0, 4.0, 4.0 });
+    const std::vector<double> centre = { 5.0 + r[0], -3.0 + r[1], 2.0 + r[2] };
+    vtkNew<vtkLightDiffusionSeedSource> source;
+    vtkSmartPointer<vtkLightDiffusion> followed = MakeFilter(), given = MakeFilter();
+    followed->SetInputData(image);
+    followed->SetSourceConnection(source->GetOutputPort());
+    given->SetInputData(image);
+    given->SetSourceData(MakeSeeds({ centre }));
+    followed->Update();
+    given->Update();
+    const std::vector<float> phi = Values(followed, "Fluence");
+    ldtest::Check(source->GetAtDataCentre() && !phi.empty() && phi == Values(given, "Fluence"),
+      "the seed source's default seed is at the centre of a rotated, shifted image", failures);
+    const std::vector<double> elsewhere = { centre[0] + 1.0, centre[1] - 2.0, centre[2] };
+    source->SetCenter(elsewhere.data());
+    followed->Update();
+    given->SetSourceData(MakeSeeds({ elsewhere }));
+    given->Update();
+    const std::vector<float> moved = Values(followed, "Fluence");
+    ldtest::Check(!source->GetAtDataCentre() && !moved.empty() && moved != phi &&
+        moved == Values(given, "Fluence"),
+      "once its Center is set, the seed is there", failures);
   }
   return failures == 0 ? 0 : 1;
 }
