@@ -102,6 +102,7 @@ endforeach ()
 vtk_module_add_module(LightDiffusion::Filters
   CLASSES
     vtkLightDiffusion
+    vtkLightDiffusionSeedSource
   NOWRAP_CLASSES
     vtkLightDiffusionHalo
     vtkLightDiffusionInputs

@@ -84,6 +84,12 @@ std::string Settings::CheckChoices() const
        << " values; it takes (scalar, Ka) pairs, so the count must be even: give the Ka of the "
           "last scalar, or remove that scalar.";
   }
+  else if (this->ComputeBrightness &&
+    !(std::isfinite(this->BrightnessDecades) && this->BrightnessDecades > 0.0))
+  {
+    os << "BrightnessDecades is " << Number(this->BrightnessDecades)
+       << "; it must be finite and > 0.";
+  }
   else if (this->AbsorptionMode == AbsorptionAlbedo && !this->AutomaticAbsorption &&
     !(this->Albedo >= 0.0 && this->Albedo <= 1.0))
   {
@@ -185,6 +191,11 @@ std::string Settings::CheckDistributed() const
     return "On several ranks, ResolutionFactor must be 1 and RegionThreshold, AutomaticContrast "
            "and AutomaticAbsorption off (coarse grids, regions and the automatic medium are "
            "computed on one process): change them, or run serially.";
+  }
+  if (this->DiffusionMode == DiffusionGradient && this->GradientContrast == 0.0)
+  {
+    return "On several ranks, set GradientContrast (> 0): its automatic value (0), the image's "
+           "median gradient, is computed on one process.";
   }
   if (this->Precision == PrecisionHalf && this->Backend == BackendOpenCL)
   {

@@ -19,6 +19,7 @@
 #include "vtkLightDiffusionPieces.h"
 #include "vtkLightDiffusionSolvers.h"
 
+#include "vtkCommunicator.h"
 #include "vtkDataArray.h"
 #include "vtkFieldData.h"
 #include "vtkFloatArray.h"
@@ -104,6 +105,7 @@ struct vtkLightDiffusion::Execution
   // The seeds: those of port 1, or every rank's when distributed; their MTime is taken before.
   vtkPointSet* Seeds = nullptr;
   vtkMTimeType SeedsTime = 0;
+  vtkSmartPointer<vtkPointSet> CentredSeeds; // seeds moved to the data's centre, if asked for
 
   // The whole grid, which iteration counts refer to, and the grid this rank solves on: the
   // input's, or distributed its local box (its owned points and the ghost layers around them).
@@ -550,6 +552,7 @@ int vtkLightDiffusion::RunPerLabel(
   ld::Settings settings = this->GetSettings();
   settings.ComputeHistory = false;
   settings.RegionThreshold = 0.0;
+  settings.ComputeBrightness = false; // of the sum, by the outer run
   settings.SeedLabelArray.clear();
   inner->SetSettings(settings);
   for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
@@ -601,6 +604,14 @@ bool vtkLightDiffusion::FindInputs(Execution& run)
   this->LastBytesSentPerIteration = 0.0;
   // Before the seeds may be replaced by their gathered copy.
   run.SeedsTime = run.Seeds ? run.Seeds->GetMTime() : 0;
+  int whole[6];
+  run.InputVector[0]->GetInformationObject(0)->Get(
+    vtkStreamingDemandDrivenPipeline::WHOLE_EXTENT(), whole);
+  run.CentredSeeds = vtkLightDiffusionInputs::AtDataCentre(run.Input, whole, run.Seeds);
+  if (run.CentredSeeds)
+  {
+    run.Seeds = run.CentredSeeds;
+  }
   return true;
 }
 
@@ -987,8 +998,30 @@ bool vtkLightDiffusion::WriteFields(Execution& run)
   layout.Factor = solvers.Factor;
   std::copy(solvers.SolvedDims, solvers.SolvedDims + 3, layout.Solved);
   std::copy(run.Dims, run.Dims + 3, layout.Dims);
-  return vtkLightDiffusionOutput::WriteSolution(
+  const bool written = vtkLightDiffusionOutput::WriteSolution(
     this, *run.Solver, layout, this->Settings.ComputeIrradiance, run.Input, run.Output);
+  if (!this->Settings.ComputeBrightness)
+  {
+    return written;
+  }
+  vtkFloatArray* fluence = written
+    ? vtkFloatArray::SafeDownCast(run.Output->GetPointData()->GetArray("Fluence"))
+    : nullptr;
+  double peak = fluence && fluence->GetNumberOfTuples() ? fluence->GetRange(0)[1] : 0.0;
+  if (run.Halo)
+  {
+    // Every rank scales by the global peak, as a serial run would; a rank whose output failed
+    // still takes part, so that none waits for it.
+    double global = peak;
+    this->Controller->AllReduce(&peak, &global, 1, vtkCommunicator::MAX_OP);
+    peak = global;
+  }
+  if (fluence)
+  {
+    vtkLightDiffusionOutput::WriteBrightness(
+      fluence, peak, this->Settings.BrightnessDecades, run.Output);
+  }
+  return written;
 }
 
 void vtkLightDiffusion::WriteRegion(Execution& run)
@@ -1123,6 +1156,8 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "ConvergenceTolerance: " << this->Settings.ConvergenceTolerance << "\n";
   os << indent << "ConvergenceCheckInterval: " << this->Settings.ConvergenceCheckInterval << "\n";
   os << indent << "ComputeIrradiance: " << this->Settings.ComputeIrradiance << "\n";
+  os << indent << "ComputeBrightness: " << this->Settings.ComputeBrightness << "\n";
+  os << indent << "BrightnessDecades: " << this->Settings.BrightnessDecades << "\n";
   os << indent << "UseInitialFluence: " << this->Settings.UseInitialFluence << "\n";
   os << indent << "Controller: " << this->Controller << "\n";
   os << indent << "GhostLayers: " << this->Settings.GhostLayers << "\n";
