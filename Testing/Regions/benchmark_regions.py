@@ -57,8 +57,9 @@ OURS = {"Solver": "Steady State", "AutomaticContrast": 1, "AutomaticAbsorption":
         "RegionThreshold": 0.2, "RegionScale": "Logarithmic", "RegionDecades": 4.0}
 
 
-def venv_python(build):
-    venv = os.path.join(build, "roi-venv")
+def venv_python(build, name="roi-venv"):
+    """BUILD/NAME/bin/python, with scikit-image and SimpleITK (pip from PyPI the first time)."""
+    venv = os.path.join(build, name)
     py = os.path.join(venv, "bin", "python")
     if not os.path.exists(py):
         subprocess.run(["/usr/bin/python3", "-m", "venv", venv], check=True)
@@ -84,7 +85,11 @@ def run_peers(jobs_path, results_path):
         ct = np.load(job["ct"]).astype(np.float32)  # (z, y, x)
         spacing = job["spacing"]
         seeds = [tuple(int(round(v)) for v in s) for s in job["seed_voxels"]]  # (x, y, z)
-        m, w = job["seed_value"], job["window"]
+        # ConnectedThreshold's interval and random_walker's unmarked band: the job's own, or
+        # from our automatic estimate (seed value m, wall contrast w).
+        m, w = job.get("seed_value", 0.0), job.get("window", 0.0)
+        lower, upper = job.get("interval", [m - w, m + w])
+        band = job.get("walker_band", [m - 1.5 * w, m + 1.5 * w])
         image = sitk.GetImageFromArray(ct)
         image.SetSpacing(spacing)
         out = {}
@@ -99,8 +104,8 @@ def run_peers(jobs_path, results_path):
 
         def connected():
             f = sitk.ConnectedThresholdImageFilter()
-            f.SetLower(float(m - w))
-            f.SetUpper(float(m + w))
+            f.SetLower(float(lower))
+            f.SetUpper(float(upper))
             f.SetSeedList(seeds)
             f.SetReplaceValue(1)
             return sitk.GetArrayFromImage(f.Execute(image)) > 0
@@ -118,7 +123,7 @@ def run_peers(jobs_path, results_path):
 
         def walker():
             markers = np.zeros(ct.shape, np.int32)
-            markers[np.abs(ct - m) > 1.5 * w] = 2
+            markers[(ct < band[0]) | (ct > band[1])] = 2
             for x, y, z in job["seed_voxels"]:
                 ball = ((xx - x) * spacing[0]) ** 2 + ((yy - y) * spacing[1]) ** 2 + ((zz - z) * spacing[2]) ** 2 \
                     <= (2.0 * min(spacing)) ** 2

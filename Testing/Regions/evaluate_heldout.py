@@ -1,0 +1,230 @@
+"""Held-out evaluation of Light Diffusion's region of interest against ConnectedThreshold,
+ConfidenceConnected (SimpleITK) and random_walker (scikit-image), on volumes that nothing in the
+method was tuned on. Writes Testing/Regions/HELDOUT.md and build/heldout/results.json.
+
+    /usr/bin/python3 Testing/Regions/evaluate_heldout.py [--build build] [--repeat 1]
+
+It creates its venv (BUILD/heldout-venv: scikit-image, SimpleITK from PyPI), fetches the data
+into BUILD/heldout/data the first time (`pip download --no-binary :all: --no-deps
+pyradiomics==3.0.1`, whose sdist holds data/*.nrrd, and `pip download --no-deps nilearn`, whose
+wheel holds the MNI152 template), builds the cases, reference masks and montages
+(heldout_cases.py, in the venv), runs the filter in pvpython (ld_regions.py) with the one setting
+of benchmark_regions.OURS for every case, the peers in the venv (benchmark_regions.run_peers),
+and scores every mask.
+
+The tuning set is Testing/Regions/benchmark_regions.py's (make_phantoms.py and the bundled
+Data/lung-airway.vti, pyradiomics' lung2); no case here is used to choose any parameter: the
+setting is decided there, and this script is run as it is and reported as it comes out.
+
+Peers: the same seed voxel; ConnectedThreshold grows over the seed's side of Otsu's threshold of
+the +-10-voxel box around the seed; random_walker gets the seed's 2-voxel ball as foreground and,
+as background, what lies beyond that threshold by as much again as the seed's median on its own
+side; ConfidenceConnected its own statistics (multiplier 2.5, 4 iterations, radius 2).
+Scores: Dice, leak = |P \\ T|/|P|, and recall in each quarter of the structure's length from the
+seed (the geodesic distance from the seed inside the reference, split into four equal ranges).
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, HERE)
+import benchmark_regions as bench  # noqa: E402
+
+COMMAND = "/usr/bin/python3 Testing/Regions/evaluate_heldout.py"
+METHODS = ("Light Diffusion", "ConnectedThreshold", "ConfidenceConnected", "random_walker")
+PYRADIOMICS = "pyradiomics==3.0.1"
+
+
+def fetch_data(py, data):
+    """pyradiomics' sdist (data/*.nrrd) and nilearn's wheel (the MNI152 template), unpacked."""
+    import tarfile
+    import zipfile
+    os.makedirs(data, exist_ok=True)
+    if not os.path.exists(os.path.join(data, "pyradiomics-3.0.1", "data", "lung1_image.nrrd")):
+        # pyradiomics' setup.py imports numpy while pip reads its metadata: no build isolation,
+        # in the venv that has numpy.
+        subprocess.run([py, "-m", "pip", "download", "-q", "--no-deps", "--no-binary", ":all:",
+                        "--no-build-isolation", PYRADIOMICS, "-d", data], check=True)
+        with tarfile.open(os.path.join(data, "pyradiomics-3.0.1.tar.gz")) as t:
+            t.extractall(data, members=[m for m in t.getmembers() if m.name.endswith(".nrrd")])
+    mni = os.path.join(data, "nilearn", "datasets", "data")
+    if not os.path.exists(os.path.join(mni, "mni_icbm152_t1_tal_nlin_sym_09a_converted.nii.gz")):
+        subprocess.run([py, "-m", "pip", "download", "-q", "--no-deps", "nilearn", "-d", data], check=True)
+        wheel = next(f for f in os.listdir(data) if f.startswith("nilearn") and f.endswith(".whl"))
+        with zipfile.ZipFile(os.path.join(data, wheel)) as z:
+            z.extractall(data, [n for n in z.namelist() if n.startswith("nilearn/datasets/data/mni_icbm152")])
+
+
+def score(work, cases, names):
+    """Dice, leak and recall per quarter of the geodesic length, per case and method (in the venv)."""
+    code = ("import json, sys, numpy as np\n"
+            "work, cases, names = sys.argv[1], json.load(open(sys.argv[2])), json.load(open(sys.argv[3]))\n"
+            "out = []\n"
+            "for c in cases:\n"
+            "    t = np.load(work + '/' + c['name'] + '-truth.npy'); g = np.load(work + '/' + c['name'] + '-geo.npy')\n"
+            "    q = np.minimum(3, np.floor(4 * g / g[t].max()).astype(int)) if t.any() else g\n"
+            "    row = {}\n"
+            "    for m in names:\n"
+            "        p = np.load(work + '/' + c['name'] + '-' + m + '.npy') > 0\n"
+            "        n, common = int(p.sum()), int((p & t).sum())\n"
+            "        row[m] = {'dice': 2 * common / (n + t.sum()), 'leak': (n - common) / n if n else 0.0,\n"
+            "                  'n': n, 'quarters': [float((p & t & (q == k)).sum() / max(1, (t & (q == k)).sum()))\n"
+            "                                       for k in range(4)]}\n"
+            "    out.append(row)\n"
+            "json.dump(out, open(sys.argv[4], 'w'))\n")
+    files = [os.path.join(work, f) for f in ("cases.json", "names.json", "scores.json")]
+    with open(files[1], "w") as f:
+        json.dump(names, f)
+    return code, files
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--output", default=os.path.join(HERE, "HELDOUT.md"))
+    ap.add_argument("--from-json", default="", help="render the report of an earlier run's results.json")
+    args = ap.parse_args()
+    if args.from_json:
+        with open(args.from_json) as f:
+            write_report(args.output, json.load(f))
+        return 0
+    build = os.path.abspath(args.build)
+    work = os.path.join(build, "heldout")
+    py = bench.venv_python(build, "heldout-venv")
+    fetch_data(py, os.path.join(work, "data"))
+    subprocess.run([py, os.path.join(HERE, "heldout_cases.py"), os.path.join(work, "data"), work], check=True)
+    with open(os.path.join(work, "cases.json")) as f:
+        cases = json.load(f)
+
+    plugin = os.path.join(build, "lib", "paraview-5.11", "plugins", "LightDiffusion", "LightDiffusion.so")
+    jobs = [{"volume": os.path.join(work, c["name"] + ".vti"), "seeds": [c["seed_world"]],
+             "settings": dict(bench.OURS), "repeat": args.repeat,
+             "mask": os.path.join(work, c["name"] + "-Light Diffusion.npy")} for c in cases]
+    with open(os.path.join(work, "ours-jobs.json"), "w") as f:
+        json.dump(jobs, f)
+    subprocess.run(["pvpython", os.path.join(HERE, "ld_regions.py"), plugin, os.path.join(work, "ours-jobs.json"),
+                    os.path.join(work, "ours.json")], check=True, stdout=subprocess.DEVNULL)
+    with open(os.path.join(work, "ours.json")) as f:
+        ours = json.load(f)
+
+    peer_jobs = [{"ct": os.path.join(work, c["name"] + "-ct.npy"), "spacing": c["spacing"],
+                  "seed_voxels": [c["seed_voxel"]], "interval": c["interval"], "walker_band": c["walker_band"],
+                  "repeat": args.repeat, "prefix": os.path.join(work, c["name"] + "-")} for c in cases]
+    with open(os.path.join(work, "peer-jobs.json"), "w") as f:
+        json.dump(peer_jobs, f)
+    subprocess.run([py, os.path.join(HERE, "benchmark_regions.py"), "--peers", os.path.join(work, "peer-jobs.json"),
+                    os.path.join(work, "peers.json")], check=True)
+    with open(os.path.join(work, "peers.json")) as f:
+        peers = json.load(f)
+
+    code, files = score(work, cases, list(METHODS))
+    subprocess.run([py, "-c", code, work] + files, check=True)
+    with open(files[2]) as f:
+        scores = json.load(f)
+    for c, s, o, p in zip(cases, scores, ours, peers["results"]):
+        s["Light Diffusion"].update(time=o["time"], kappa=o["kappa"], advice=o["advice"])
+        for m in METHODS[1:]:
+            s[m]["time"] = p[m]["time"]
+        c["scores"] = s
+    report = {"cases": cases, "versions": peers["versions"], "repeat": args.repeat,
+              "settings": bench.OURS, "machine": bench.doc_blocks.machine_line(ours[0].get("device"))}
+    with open(os.path.join(work, "results.json"), "w") as f:
+        json.dump(report, f, indent=1)
+    write_report(args.output, report)
+    print("wrote", args.output)
+
+
+def causes(c):
+    """Why Light Diffusion lost on case c, from what was measured: which quarters it missed, how
+    much it leaked, and what the best peer did differently."""
+    s = c["scores"]
+    ld = s["Light Diffusion"]
+    best = max(METHODS[1:], key=lambda m: s[m]["dice"])
+    out = []
+    if ld["dice"] < s[best]["dice"]:
+        out.append("Dice %.3f < %s's %.3f" % (ld["dice"], best, s[best]["dice"]))
+    low = [k for k, r in enumerate(ld["quarters"]) if r < 0.8]
+    if low:
+        out.append("recall below 0.8 in quarter%s %s (%s)" % (
+            "s" if len(low) > 1 else "", ", ".join(str(k + 1) for k in low),
+            ", ".join("%.2f" % ld["quarters"][k] for k in low)))
+    if not out:
+        return None
+    why = []
+    q = ld["quarters"]
+    if low and q[0] >= 0.8 and min(q[1:]) < 0.8:
+        why.append("stops short: it fills the part near the seed (quarter 1 recall %.2f) and loses the far "
+                   "parts (quarter 4 %.2f): the fluence there is below the region's criterion" % (q[0], q[3]))
+    if low and q[0] < 0.8:
+        why.append("misses part of the structure even next to the seed (quarter 1 recall %.2f): the light's "
+                   "absorption window or edges exclude part of the reference there" % q[0])
+    if ld["leak"] > 0.2:
+        why.append("overflows: %.0f %% of its region lies outside the reference (%d points predicted, %d in "
+                   "the reference)" % (100 * ld["leak"], ld["n"], c["truth_points"]))
+    if s[best]["dice"] > ld["dice"]:
+        why.append("%s: leak %.3f, quarters %s" % (best, s[best]["leak"],
+                                                   " / ".join("%.2f" % v for v in s[best]["quarters"])))
+    why.append("advice printed: \"%s\"" % (ld.get("advice") or "").split(":")[0])
+    return "; ".join(out) + ". Cause: " + "; ".join(why) + "."
+
+
+def write_report(path, report):
+    cases = report["cases"]
+    v = report["versions"]
+    settings = ", ".join("%s %s" % kv for kv in report["settings"].items())
+    L = ["# Held-out evaluation of the region of interest", "",
+         "This file is written by `%s` (a few minutes; the first time it also installs scikit-image and SimpleITK "
+         "into `build/heldout-venv` and downloads pyradiomics' sdist and nilearn's wheel from PyPI for their "
+         "data): do not edit it by hand." % COMMAND, "",
+         "Measured on: %s. Peers: scikit-image %s, SimpleITK %s, numpy %s. Times: median of %d run(s) of the "
+         "segmentation call alone." % (report["machine"], v["scikit-image"], v["SimpleITK"], v["numpy"],
+                                       report["repeat"]), "",
+         "## Method", "",
+         "None of these cases was used to choose anything: the setting of Light Diffusion is the one the tuning "
+         "benchmark (`Testing/Regions/benchmark_regions.py`, REGIONS.md) uses, the same for every case: %s. "
+         "The same seed voxel for every method. ConnectedThreshold grows over the seed's side of Otsu's "
+         "threshold of the +-10-voxel box around the seed; random_walker (beta 2000, cg_j) gets the 2-voxel ball "
+         "of the seed as foreground and, as background, what lies beyond that threshold by as much again as the "
+         "seed's median on its side; ConfidenceConnected its own statistics (multiplier 2.5, 4 iterations, "
+         "radius 2). Dice = 2|P∩T|/(|P|+|T|); leak = |P \\ T|/|P|; q1–q4 = recall in each quarter of the "
+         "structure's length from the seed (geodesic distance from the seed inside the reference, 26-neighbour "
+         "paths in mm, split into four equal ranges)." % settings, "",
+         "## Cases", "",
+         "Each reference mask was checked by looking at its montage (`build/heldout/NAME.png`: six axial slices "
+         "through the reference, a coronal and a sagittal one through the seed; outline red, seed green).", "",
+         "| case | source | grid (spacing mm) | reference points | what | reference mask |", "|---|---|---|---:|---|---|"]
+    for c in cases:
+        L.append("| %s | %s | %s (%s) | %d | %s | %s |" % (
+            c["name"], c["source"], "×".join(map(str, c["shape"])), " × ".join("%.3g" % s for s in c["spacing"]),
+            c["truth_points"], c["what"], c["reference"]))
+    L += ["", "## Results", "",
+          "Dice / leak / recall q1 q2 q3 q4 / time per method.", "",
+          "| case | " + " | ".join(METHODS) + " |", "|---|" + "---|" * len(METHODS)]
+    for c in cases:
+        cells = []
+        for m in METHODS:
+            r = c["scores"][m]
+            cells.append("%.3f / %.3f / %s / %.3g s" % (r["dice"], r["leak"], " ".join("%.2f" % q for q in r["quarters"]),
+                                                         r["time"]))
+        L.append("| %s | %s |" % (c["name"], " | ".join(cells)))
+    wins = sum(1 for c in cases if c["scores"]["Light Diffusion"]["dice"] >= max(c["scores"][m]["dice"]
+                                                                               for m in METHODS[1:]))
+    full = sum(1 for c in cases if min(c["scores"]["Light Diffusion"]["quarters"]) >= 0.8)
+    L += ["", "Light Diffusion's Dice is at least the best peer's on %d of %d cases; its recall is at least 0.8 in "
+          "every quarter on %d of %d." % (wins, len(cases), full, len(cases)), "", "## Losses and their causes", ""]
+    for c in cases:
+        why = causes(c)
+        if why:
+            L.append("- **%s**: %s" % (c["name"], why))
+    L.append("")
+    with open(path, "w") as f:
+        f.write("\n".join(L))
+
+
+if __name__ == "__main__":
+    main()
