@@ -29,6 +29,30 @@ double GradientMagnitude(
   return std::sqrt(Medium::GradientSquared(s, dims, spacing, i, j, k));
 }
 
+// The median of the 3x3x3 block around (i, j, k), clamped at the faces: the value the
+// absorption reads, so that noise does not punch absorbing holes into a structure.
+double Median27(const double* s, const int dims[3], int i, int j, int k)
+{
+  double window[27];
+  int m = 0;
+  for (int dk = -1; dk <= 1; ++dk)
+  {
+    const int kk = std::min(dims[2] - 1, std::max(0, k + dk));
+    for (int dj = -1; dj <= 1; ++dj)
+    {
+      const int jj = std::min(dims[1] - 1, std::max(0, j + dj));
+      for (int di = -1; di <= 1; ++di)
+      {
+        const int ii = std::min(dims[0] - 1, std::max(0, i + di));
+        window[m++] = s[ii + jj * static_cast<std::int64_t>(dims[0]) +
+          kk * static_cast<std::int64_t>(dims[0]) * dims[1]];
+      }
+    }
+  }
+  std::nth_element(window, window + 13, window + 27);
+  return window[13];
+}
+
 // Every voxel within `radius` of any seed inside the grid (ball), and within `seedRadius`
 // (core), each once and in index order.
 void Neighbourhood(const int dims[3], const double spacing[3],
@@ -140,6 +164,20 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
     }
   }
   const double edgeValue = values.empty() ? seedValue : Median(values);
+  // The structure's own spread: the robust deviation (1.4826 MAD) of the values the absorption
+  // reads (3x3x3 medians) over the seed's core.
+  values.clear();
+  for (std::int64_t p : core)
+  {
+    values.push_back(Median27(s, dims, static_cast<int>(p % sy),
+      static_cast<int>((p / sy) % dims[1]), static_cast<int>(p / sz)));
+  }
+  const double centre = Median(values);
+  for (double& v : values)
+  {
+    v = std::abs(v - centre);
+  }
+  const double spread = 1.4826 * Median(values);
 
   est.Kappa = kappa;
   est.NoiseGradient = gNoise;
@@ -147,49 +185,42 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
   est.WallGradient = wall;
   est.SeedValue = seedValue;
   est.EdgeValue = edgeValue;
+  est.SeedSpread = spread;
+  est.Window = Window(seedValue, edgeValue, spread);
   est.Samples = static_cast<std::int64_t>(ball.size());
   return true;
+}
+
+double AutoContrast::Window(double seedValue, double edgeValue, double spread)
+{
+  // At most 20 spreads of the structure's own values: wide enough for the partial-volume
+  // values of its walls on the phantoms of Testing/Regions, narrow enough that a third class of
+  // values near the structure's (the lungs at -850 HU beside airways at -1000) absorbs, which
+  // the walls' midpoint alone cannot see when no wall lies between them (chosen on the tuning
+  // set of Testing/Regions among 5, 10, 20, 30 and 40 spreads). With no spread (a constant
+  // core), the walls' value alone.
+  const double wall = std::abs(edgeValue - seedValue);
+  return spread > 0.0 ? std::min(wall, 20.0 * spread) : wall;
 }
 
 void AutoContrast::Absorption(const double* s, const int dims[3], const Estimate& est,
   double kaInside, double kaOutside, std::vector<float>& ka)
 {
   const std::int64_t n = static_cast<std::int64_t>(dims[0]) * dims[1] * dims[2];
-  // The value is read through a 3x3x3 median (clamped at the faces): noise would otherwise
-  // put absorbing holes inside a structure of low contrast, and a median keeps thin gaps.
   std::vector<double> a(static_cast<std::size_t>(n));
+  for (int k = 0; k < dims[2]; ++k)
   {
-    double window[27];
-    for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
     {
-      for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
       {
-        for (int i = 0; i < dims[0]; ++i)
-        {
-          int m = 0;
-          for (int dk = -1; dk <= 1; ++dk)
-          {
-            const int kk = std::min(dims[2] - 1, std::max(0, k + dk));
-            for (int dj = -1; dj <= 1; ++dj)
-            {
-              const int jj = std::min(dims[1] - 1, std::max(0, j + dj));
-              for (int di = -1; di <= 1; ++di)
-              {
-                const int ii = std::min(dims[0] - 1, std::max(0, i + di));
-                window[m++] = s[ii + jj * static_cast<std::int64_t>(dims[0]) +
-                  kk * static_cast<std::int64_t>(dims[0]) * dims[1]];
-              }
-            }
-          }
-          std::nth_element(window, window + 13, window + 27);
-          a[i + j * static_cast<std::int64_t>(dims[0]) +
-            k * static_cast<std::int64_t>(dims[0]) * dims[1]] = window[13];
-        }
+        a[i + j * static_cast<std::int64_t>(dims[0]) +
+          k * static_cast<std::int64_t>(dims[0]) * dims[1]] = Median27(s, dims, i, j, k);
       }
     }
   }
   ka.resize(static_cast<std::size_t>(n));
-  const double w = std::abs(est.EdgeValue - est.SeedValue);
+  const double w = est.Window;
   for (std::int64_t i = 0; i < n; ++i)
   {
     const double d = std::abs(a[i] - est.SeedValue);

@@ -48,6 +48,8 @@ public:
     double WallGradient = 0.0;  ///< sqrt(NoiseGradient EdgeGradient): voxels above are walls
     double SeedValue = 0.0;     ///< median s within SeedRadius of the seeds
     double EdgeValue = 0.0;     ///< median s over the wall voxels (|grad s| >= WallGradient)
+    double SeedSpread = 0.0;    ///< robust spread of the 3x3x3 medians within SeedRadius
+    double Window = 0.0;        ///< the absorption window's half-width (see Window())
     std::int64_t Samples = 0;   ///< voxels read
   };
 
@@ -61,9 +63,13 @@ public:
     const std::vector<std::array<double, 3>>& seeds, double radius, double seedRadius,
     Estimate& est);
 
+  /// The absorption window's half-width: min(|edgeValue - seedValue|, 20 spread), the walls'
+  /// partial-volume value unless the structure's own values are much tighter than that.
+  static double Window(double seedValue, double edgeValue, double spread);
+
   /**
    * Ka per point: kaInside where |s - SeedValue| <= w, kaOutside where |s - SeedValue| >= 1.5 w
-   * (w = |EdgeValue - SeedValue|, the distance to the walls' partial-volume value), linear in
+   * (w = Window, at most the distance to the walls' partial-volume value), linear in
    * between: the structure up to the middle of its walls keeps its light. The value is read
    * through a 3x3x3 median, so that noise does not punch absorbing holes into it.
    */

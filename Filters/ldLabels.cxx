@@ -43,7 +43,8 @@ Labels::Labels(std::int64_t points, bool irradiance, const Settings& s)
   }
 }
 
-void Labels::Add(long long label, const float* phi, const float* irradiance)
+void Labels::Add(
+  long long label, const float* phi, const float* irradiance, const unsigned char* region)
 {
   const std::int64_t n = this->Points;
   for (std::int64_t i = 0; i < n; ++i)
@@ -54,13 +55,17 @@ void Labels::Add(long long label, const float* phi, const float* irradiance)
   {
     this->IrradianceSum[i] += irradiance[i];
   }
+  // With a local region, phi / max(phi) orders the labels: the same order as the logarithmic
+  // scale, without its clamp at RegionDecades, which the region may reach beyond.
   std::vector<float> normalized;
-  Region::Normalize(phi, n, this->Linear ? Region::Scale::Linear : Region::Scale::Logarithmic,
-    this->Decades, normalized);
+  Region::Normalize(phi, n,
+    this->Linear || region ? Region::Scale::Linear : Region::Scale::Logarithmic, this->Decades,
+    normalized);
   for (std::int64_t i = 0; i < n; ++i)
   {
     const float v = normalized[i];
-    if (v > 0.0f && v >= this->Threshold && v > this->Best[i])
+    const bool candidate = region ? region[i] != 0 : v >= this->Threshold;
+    if (v > 0.0f && candidate && v > this->Best[i])
     {
       this->Best[i] = v;
       this->Dominant[i] = static_cast<int>(label);

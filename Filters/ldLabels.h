@@ -43,8 +43,11 @@ public:
   /// region threshold, scale and decades come from `settings`.
   Labels(std::int64_t points, bool irradiance, const Settings& settings);
 
-  /// Adds the run of `label`: its fluence and (null when not computed) irradiance.
-  void Add(long long label, const float* phi, const float* irradiance);
+  /// Adds the run of `label`: its fluence and (null when not computed) irradiance. region: the
+  /// label's own local region (RegionScale Local), or null; where given, a label may own a point
+  /// only inside it, in place of the threshold.
+  void Add(long long label, const float* phi, const float* irradiance,
+    const unsigned char* region = nullptr);
 
   /// The summed fluence and irradiance (3 components), rounded to float once at the end.
   void GetFluence(float* out) const;

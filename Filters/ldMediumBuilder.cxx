@@ -75,6 +75,7 @@ std::string MediumBuilder::ChooseAutomatically(const Settings& settings, const d
   // Only the estimates the filter reports: the others keep the caller's values.
   choice.Estimate.SeedValue = est.SeedValue;
   choice.Estimate.EdgeValue = est.EdgeValue;
+  choice.Estimate.Window = est.Window;
   choice.Estimate.NoiseGradient = est.NoiseGradient;
   choice.Estimate.EdgeGradient = est.EdgeGradient;
   return std::string();

@@ -47,6 +47,59 @@ void Region::Threshold(
   }
 }
 
+void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
+  const SeedIndices& seeds, double decay, std::vector<unsigned char>& region)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  region.assign(static_cast<std::size_t>(stride[2] * dims[2]), 0);
+  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
+  // phi_q >= phi_p * exp(-decay h_a / hmin): a ratio per axis, no logarithm per face.
+  double floor[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    floor[a] = std::exp(-decay * spacing[a] / hmin);
+  }
+  std::vector<std::int64_t> queue;
+  for (const auto& c : seeds)
+  {
+    std::int64_t p = 0;
+    bool inside = true;
+    for (int a = 0; a < 3; ++a)
+    {
+      const long long i = std::llround(c[a]);
+      inside = inside && i >= 0 && i < dims[a];
+      p += inside ? i * stride[a] : 0;
+    }
+    if (inside && phi[p] > 0.0f && !region[p])
+    {
+      region[p] = 1;
+      queue.push_back(p);
+    }
+  }
+  for (std::size_t next = 0; next < queue.size(); ++next)
+  {
+    const std::int64_t p = queue[next];
+    const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int step = -1; step <= 1; step += 2)
+      {
+        const std::int64_t j = idx[a] + step;
+        if (j < 0 || j >= dims[a])
+        {
+          continue;
+        }
+        const std::int64_t q = p + step * stride[a];
+        if (!region[q] && phi[q] > 0.0f && phi[q] >= phi[p] * floor[a])
+        {
+          region[q] = 1;
+          queue.push_back(q);
+        }
+      }
+    }
+  }
+}
+
 Region::Overlap Region::Compare(const unsigned char* p, const unsigned char* t, std::int64_t n)
 {
   Overlap o;
@@ -139,15 +192,57 @@ Region::Diagnostics Region::Diagnose(const float* phi, const std::vector<float>&
   return out;
 }
 
+void Region::AddRim(const double* scalars, const int dims[3], double seedValue, double wall,
+  std::vector<unsigned char>& region)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  std::vector<std::int64_t> rim;
+  for (std::int64_t p = 0; p < static_cast<std::int64_t>(region.size()); ++p)
+  {
+    if (region[p] || !(std::abs(scalars[p] - seedValue) <= wall))
+    {
+      continue;
+    }
+    const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+    bool touches = false;
+    for (int a = 0; a < 3 && !touches; ++a)
+    {
+      touches = (idx[a] > 0 && region[p - stride[a]]) || (idx[a] + 1 < dims[a] && region[p + stride[a]]);
+    }
+    if (touches)
+    {
+      rim.push_back(p);
+    }
+  }
+  for (std::int64_t p : rim)
+  {
+    region[p] = 1;
+  }
+}
+
 Region::Analysis Region::Analyze(const float* phi, const int dims[3], const double spacing[3],
   const double* scalars, const SeedIndices& seeds, const Settings& s, double kappa)
 {
   Analysis out;
   const std::int64_t n = static_cast<std::int64_t>(dims[0]) * dims[1] * dims[2];
-  std::vector<float> normalized;
-  Normalize(
-    phi, n, s.RegionScale == 0 ? Scale::Linear : Scale::Logarithmic, s.RegionDecades, normalized);
-  Threshold(normalized, s.RegionThreshold, out.Mask);
+  AutoContrast::Estimate est;
+  const bool estimated = scalars &&
+    AutoContrast::Choose(scalars, dims, spacing, seeds, s.AutomaticRadius, s.SourceRadius, est);
+  if (s.RegionScale == static_cast<int>(Scale::Local))
+  {
+    Grow(phi, dims, spacing, seeds, s.RegionDecay, out.Mask);
+    if (estimated)
+    {
+      AddRim(scalars, dims, est.SeedValue, std::abs(est.EdgeValue - est.SeedValue), out.Mask);
+    }
+  }
+  else
+  {
+    std::vector<float> normalized;
+    Normalize(phi, n, s.RegionScale == 0 ? Scale::Linear : Scale::Logarithmic, s.RegionDecades,
+      normalized);
+    Threshold(normalized, s.RegionThreshold, out.Mask);
+  }
   for (unsigned char m : out.Mask)
   {
     out.Inside += m;
@@ -159,32 +254,27 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
   }
   std::vector<float> d;
   std::vector<unsigned char> edges, like;
-  if (scalars)
+  if (scalars && gradient)
   {
-    if (gradient)
+    Medium::EdgeStopping(scalars, dims, spacing, s.DiffusionCoefficient, kappa, d);
+  }
+  if (estimated)
+  {
+    // D = 1/(1 + (g/wall)^2) <= 1/2 exactly where g >= wall.
+    std::vector<float> unit;
+    Medium::EdgeStopping(scalars, dims, spacing, 1.0, est.WallGradient, unit);
+    edges.resize(unit.size());
+    for (std::size_t i = 0; i < unit.size(); ++i)
     {
-      Medium::EdgeStopping(scalars, dims, spacing, s.DiffusionCoefficient, kappa, d);
+      edges[i] = unit[i] <= 0.5f ? 1 : 0;
     }
-    AutoContrast::Estimate est;
-    if (AutoContrast::Choose(scalars, dims, spacing, seeds, s.AutomaticRadius, s.SourceRadius, est))
+    out.HasWallGradient = true;
+    out.WallGradient = est.WallGradient;
+    // Like the structure: within the inner window of the automatic absorption.
+    like.resize(static_cast<std::size_t>(n));
+    for (std::int64_t i = 0; i < n; ++i)
     {
-      // D = 1/(1 + (g/wall)^2) <= 1/2 exactly where g >= wall.
-      std::vector<float> unit;
-      Medium::EdgeStopping(scalars, dims, spacing, 1.0, est.WallGradient, unit);
-      edges.resize(unit.size());
-      for (std::size_t i = 0; i < unit.size(); ++i)
-      {
-        edges[i] = unit[i] <= 0.5f ? 1 : 0;
-      }
-      out.HasWallGradient = true;
-      out.WallGradient = est.WallGradient;
-      // Like the structure: within the inner window of the automatic absorption.
-      const double w = std::abs(est.EdgeValue - est.SeedValue);
-      like.resize(static_cast<std::size_t>(n));
-      for (std::int64_t i = 0; i < n; ++i)
-      {
-        like[i] = std::abs(scalars[i] - est.SeedValue) <= w ? 1 : 0;
-      }
+      like[i] = std::abs(scalars[i] - est.SeedValue) <= est.Window ? 1 : 0;
     }
   }
   out.HasDiagnostics = true;

@@ -3,9 +3,11 @@
  * @class   ld::Region
  * @brief   A region of interest from the fluence: normalise, threshold, compare, diagnose.
  *
- * The region is the set of points whose normalised fluence reaches a threshold t in (0, 1]:
- * linear, phi / max(phi); logarithmic, 1 + log10(phi / max(phi)) / decades, clamped to
- * [0, 1] (t = 0.5 with 4 decades keeps points within 2 decades of the maximum).
+ * The region is either grown from the seeds across faces where ln phi falls by at most
+ * RegionDecay per voxel (Local, see Grow), or the set of points whose normalised fluence
+ * reaches a threshold t in (0, 1]: linear, phi / max(phi); logarithmic,
+ * 1 + log10(phi / max(phi)) / decades, clamped to [0, 1] (t = 0.5 with 4 decades keeps points
+ * within 2 decades of the maximum).
  *
  * Diagnose() tells which way to turn the contrast: with the D field of the solve it measures
  * the light that crosses "edge" faces (faces with an edge point at either end: a point whose
@@ -43,7 +45,8 @@ public:
   enum class Scale : int
   {
     Linear = 0,
-    Logarithmic = 1
+    Logarithmic = 1,
+    Local = 2
   };
 
   /// out[i] = normalised phi[i] in [0, 1] (all 0 when max(phi) <= 0).
@@ -53,6 +56,29 @@ public:
   /// region[i] = normalized[i] >= threshold (and > 0).
   static void Threshold(
     const std::vector<float>& normalized, double threshold, std::vector<unsigned char>& region);
+
+  /**
+   * The local criterion: the points reached from the seeds' nearest grid points by steps to a
+   * face neighbour across which ln phi falls by at most `decay` per voxel, a voxel being the
+   * smallest spacing (a step of h along an axis may fall by decay h / hmin); phi must be > 0
+   * at both ends. Inside a structure where light diffuses freely ln phi falls slowly (by the
+   * reciprocal of the diffusion length sqrt(D/Ka) per unit length and by the spreading of the
+   * source near it), through an edge-stopping wall or into absorbing surroundings it falls
+   * steeply; the test is scale-free (phi's magnitude never enters), so the region can follow a
+   * structure along which the fluence falls by many decades. Seeds outside the grid are
+   * skipped.
+   */
+  static void Grow(const float* phi, const int dims[3], const double spacing[3],
+    const SeedIndices& seeds, double decay, std::vector<unsigned char>& region);
+
+  /**
+   * Adds to region the face neighbours of its points whose scalar lies within `wall` of
+   * `seedValue`: the voxels on the structure's side of its walls' partial-volume value (the
+   * convention that a voxel at least half inside belongs to the structure), which the
+   * absorption window, drawn tighter around the structure's own values, may leave dark.
+   */
+  static void AddRim(const double* scalars, const int dims[3], double seedValue, double wall,
+    std::vector<unsigned char>& region);
 
   struct Overlap
   {

@@ -141,9 +141,14 @@ std::string Settings::CheckRegion() const
     os << "RegionThreshold is " << Number(this->RegionThreshold)
        << "; it must lie in (0, 1] (or be 0: no region).";
   }
-  else if (this->RegionScale != 0 && this->RegionScale != 1)
+  else if (this->RegionScale < 0 || this->RegionScale > 2)
   {
-    os << "RegionScale is " << this->RegionScale << "; it must be 0 (linear) or 1 (logarithmic).";
+    os << "RegionScale is " << this->RegionScale
+       << "; it must be 0 (linear), 1 (logarithmic) or 2 (local).";
+  }
+  else if (!(std::isfinite(this->RegionDecay) && this->RegionDecay > 0.0))
+  {
+    os << "RegionDecay is " << Number(this->RegionDecay) << "; it must be finite and > 0.";
   }
   else if (!(std::isfinite(this->RegionDecades) && this->RegionDecades > 0.0))
   {

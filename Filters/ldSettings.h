@@ -115,8 +115,9 @@ public:
   int IterationsPerTimeStep = 0;
   bool ComputeHistory = false;
   double RegionThreshold = 0.0;
-  int RegionScale = 1;
+  int RegionScale = 2;
   double RegionDecades = 4.0;
+  double RegionDecay = 0.5;
   bool AutomaticContrast = false;
   bool AutomaticAbsorption = false;
   double AutomaticRadius = 0.0;

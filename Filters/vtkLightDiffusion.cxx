@@ -9,6 +9,7 @@
 
 #include "ldMediumBuilder.h"
 #include "ldProblem.h"
+#include "ldRegion.h"
 #include "ldSolution.h"
 #include "ldSolver.h"
 #include "ldSources.h"
@@ -546,10 +547,14 @@ int vtkLightDiffusion::RunPerLabel(
   }
   vtkLightDiffusion* inner = this->Internal->LabelRunner;
   // The inner runs solve one label each: no history, no seed labels, and the region of all the
-  // labels is assembled by the outer run.
+  // labels is assembled by the outer run; a local region is grown from each label's own seeds,
+  // so that one the inner run draws.
   ld::Settings settings = this->GetSettings();
   settings.ComputeHistory = false;
-  settings.RegionThreshold = 0.0;
+  if (settings.RegionScale != static_cast<int>(ld::Region::Scale::Local))
+  {
+    settings.RegionThreshold = 0.0;
+  }
   settings.SeedLabelArray.clear();
   inner->SetSettings(settings);
   for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
@@ -836,12 +841,14 @@ bool vtkLightDiffusion::BuildProblem(Execution& run)
   choice.GradientContrast = this->LastGradientContrast;
   choice.Estimate.SeedValue = this->LastSeedValue;
   choice.Estimate.EdgeValue = this->LastEdgeValue;
+  choice.Estimate.Window = this->LastWindow;
   choice.Estimate.NoiseGradient = this->LastNoiseGradient;
   choice.Estimate.EdgeGradient = this->LastEdgeGradient;
   const bool built = inputs.BuildProblem(run.Problem, choice);
   this->LastGradientContrast = choice.GradientContrast;
   this->LastSeedValue = choice.Estimate.SeedValue;
   this->LastEdgeValue = choice.Estimate.EdgeValue;
+  this->LastWindow = choice.Estimate.Window;
   this->LastNoiseGradient = choice.Estimate.NoiseGradient;
   this->LastEdgeGradient = choice.Estimate.EdgeGradient;
   run.SeedsUsed = inputs.GetSeedsUsed();
@@ -1123,6 +1130,7 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "RegionThreshold: " << this->Settings.RegionThreshold << "\n";
   os << indent << "RegionScale: " << this->Settings.RegionScale << "\n";
   os << indent << "RegionDecades: " << this->Settings.RegionDecades << "\n";
+  os << indent << "RegionDecay: " << this->Settings.RegionDecay << "\n";
   os << indent << "AutomaticContrast: " << this->Settings.AutomaticContrast << "\n";
   os << indent << "AutomaticAbsorption: " << this->Settings.AutomaticAbsorption << "\n";
   os << indent << "AutomaticRadius: " << this->Settings.AutomaticRadius << "\n";

@@ -351,12 +351,23 @@ public:
   ///@}
 
   ///@{
-  /// How the fluence is normalised for the region: 0 linear (phi / max phi), 1 logarithmic
-  /// (default: 1 + log10(phi / max phi) / RegionDecades, clamped to [0, 1]).
+  /// How the region is drawn from the fluence: 0 linear (phi / max phi >= RegionThreshold),
+  /// 1 logarithmic (1 + log10(phi / max phi) / RegionDecades >= RegionThreshold, clamped to
+  /// [0, 1]), 2 local (default: grown from the seeds while ln phi falls by at most
+  /// RegionDecay per voxel; RegionThreshold > 0 only turns the region on; the per-label runs of
+  /// SeedLabelArray then use the logarithmic scale for DominantSeed).
   virtual void SetRegionScale(int v) { this->Assign(this->Settings.RegionScale, v); }
   virtual int GetRegionScale() { return this->Settings.RegionScale; }
   virtual void SetRegionDecades(double v) { this->Assign(this->Settings.RegionDecades, v); }
   virtual double GetRegionDecades() { return this->Settings.RegionDecades; }
+  ///@}
+
+  ///@{
+  /// With RegionScale 2 (local): the most ln phi may fall per voxel (the smallest spacing)
+  /// along a path from the seeds for the path to stay in the region (default 0.5; see
+  /// ld::Region::Grow). Values that are not finite and > 0 are refused.
+  virtual void SetRegionDecay(double v) { this->Assign(this->Settings.RegionDecay, v); }
+  virtual double GetRegionDecay() { return this->Settings.RegionDecay; }
   ///@}
 
   ///@{
@@ -507,6 +518,7 @@ protected:
   double LastGradientContrast = 0.0;
   double LastSeedValue = 0.0;
   double LastEdgeValue = 0.0;
+  double LastWindow = 0.0;
   double LastNoiseGradient = 0.0;
   double LastEdgeGradient = 0.0;
 

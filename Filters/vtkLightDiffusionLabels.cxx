@@ -230,7 +230,10 @@ bool vtkLightDiffusionLabels::RunLabel(vtkAlgorithm* outer, long long label,
   vtkFloatArray* irradiance = runs.Settings.ComputeIrradiance
     ? vtkFloatArray::SafeDownCast(result->GetPointData()->GetArray("Irradiance"))
     : nullptr;
-  runs.Assembly.Add(label, copy->GetPointer(0), irradiance ? irradiance->GetPointer(0) : nullptr);
+  vtkUnsignedCharArray* region =
+    vtkUnsignedCharArray::SafeDownCast(result->GetPointData()->GetArray("Region"));
+  runs.Assembly.Add(label, copy->GetPointer(0), irradiance ? irradiance->GetPointer(0) : nullptr,
+    region && region->GetNumberOfTuples() == runs.Points ? region->GetPointer(0) : nullptr);
   runs.LabelList->InsertNextValue(static_cast<int>(label));
   vtkDataArray* wall = result->GetFieldData()->GetArray("LightDiffusionWallTime");
   runs.LabelTimes->InsertNextValue(wall ? wall->GetComponent(0, 0) : 0.0);

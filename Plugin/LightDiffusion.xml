@@ -358,9 +358,13 @@
         <Documentation>
           Replace the Absorption Mode with a field chosen from the data around the seeds: Ka is
           the Absorption Coefficient for values like the seeded structure (the median within
-          Source Radius of the seeds) and 10 D0/h^2 (light absorbed within a fraction of a voxel) past the
-          value of its walls (the median value of the high-gradient voxels near the seeds),
-          linear in between. Light that leaks through a wall then goes no further.
+          Source Radius of the seeds, read through 3x3x3 medians) within a window w of that value,
+          and 10 D0/h^2 (light absorbed within a fraction of a voxel) beyond 1.5 w, linear in
+          between. w is the distance to the value of its walls (the median value of the
+          high-gradient voxels near the seeds), or 20 times the spread of the structure's own
+          values (1.4826 times their median absolute deviation) when that is smaller: then a
+          neighbouring class of values close to the structure's, with no wall between (lungs
+          beside airways), absorbs too. Light that leaks through a wall then goes no further.
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="AutomaticRadius" command="SetAutomaticRadius" number_of_elements="1"
@@ -384,14 +388,21 @@
           turn Gradient Contrast).
         </Documentation>
       </DoubleVectorProperty>
-      <IntVectorProperty name="RegionScale" command="SetRegionScale" number_of_elements="1" default_values="1">
+      <IntVectorProperty name="RegionScale" command="SetRegionScale" number_of_elements="1" default_values="2">
         <EnumerationDomain name="enum">
           <Entry value="0" text="Linear"/>
           <Entry value="1" text="Logarithmic"/>
+          <Entry value="2" text="Local"/>
         </EnumerationDomain>
         <Documentation>
-          How the fluence is normalised before the threshold: Linear, phi / max(phi);
-          Logarithmic, 1 + log10(phi / max(phi)) / Region Decades, clamped to [0, 1].
+          How the region is drawn from the fluence (default: Local). Linear: phi / max(phi) reaches Region
+          Threshold. Logarithmic: 1 + log10(phi / max(phi)) / Region Decades (clamped to
+          [0, 1]) reaches it. Local: the points reached from the seeds by steps between
+          neighbours across which ln(phi) falls by at most Region Decay per voxel: light falls
+          slowly inside a structure it diffuses through and steeply across its walls and in the
+          absorbing surroundings, whatever the fluence's level, so the region can follow a
+          structure along which the fluence falls by many decades (Region Threshold then only
+          turns the region on; with Seed Label Array, DominantSeed uses the logarithmic scale).
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RegionThreshold" value="0" inverse="1"/>
@@ -403,6 +414,19 @@
         <Documentation>Decades of fluence below the maximum that the logarithmic scale maps to [0, 1] (> 0).</Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RegionScale" value="1"/>
+        </Hints>
+      </DoubleVectorProperty>
+      <DoubleVectorProperty name="RegionDecay" command="SetRegionDecay" number_of_elements="1"
+                            default_values="0.5" panel_visibility="advanced">
+        <DoubleRangeDomain name="range" min="0"/>
+        <Documentation>
+          Local scale: the most ln(phi) may fall per voxel (the smallest spacing; a step of h
+          along an axis may fall by Region Decay h / hmin) along a path from the seeds for the
+          path to stay in the region (> 0; default 0.5, chosen on the tuning phantoms and CT of
+          Testing/Regions).
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RegionScale" value="2"/>
         </Hints>
       </DoubleVectorProperty>
       <StringVectorProperty name="SeedLabelArray" command="SetSeedLabelArray" number_of_elements="1"
@@ -495,6 +519,7 @@
         <Property name="RegionThreshold"/>
         <Property name="RegionScale"/>
         <Property name="RegionDecades"/>
+        <Property name="RegionDecay"/>
         <Property name="SeedLabelArray"/>
       </PropertyGroup>
       <PropertyGroup label="Solver">

@@ -11,6 +11,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionPartition.cxx
   TestLightDiffusionProperties.cxx
   TestLightDiffusionRandomized.cxx
+  TestLightDiffusionRegionGrowth.cxx
   TestLightDiffusionRegions.cxx
   TestLightDiffusionResolution.cxx
   TestLightDiffusionResume.cxx
@@ -35,6 +36,7 @@ foreach (test_file IN LISTS lightdiffusion_cxx_tests)
   set_tests_properties("Cxx.${test_name}" PROPERTIES SKIP_RETURN_CODE 125 LABELS "cxx")
 endforeach ()
 set_property(TEST Cxx.TestLightDiffusionRegions APPEND PROPERTY LABELS regions)
+set_property(TEST Cxx.TestLightDiffusionRegionGrowth APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionBackends APPEND PROPERTY LABELS opencl)
 
 # The plugin in pvpython, through paraview.simple.

@@ -165,8 +165,10 @@ int TestLightDiffusionBadInput(int, char*[])
   filter->SetBackend(vtkLightDiffusion::BACKEND_OPENCL);
   expectError("Solver 2", "Solver is 2; it must be 0 (time stepping)", [&]() { filter->SetSolver(2); });
   filter->SetSolver(vtkLightDiffusion::SOLVER_TIME_STEPPING);
-  expectError("RegionScale 2", "RegionScale is 2", [&]() { filter->SetRegionScale(2); });
+  expectError("RegionScale 3", "RegionScale is 3", [&]() { filter->SetRegionScale(3); });
   filter->SetRegionScale(1);
+  expectError("RegionDecay 0", "RegionDecay is 0", [&]() { filter->SetRegionDecay(0.0); });
+  filter->SetRegionDecay(0.5);
   // DeviceMemoryLimit: refused when NaN or negative on every backend, inf means no limit.
   expectError("negative DeviceMemoryLimit on the reference backend", "DeviceMemoryLimit is -1; it must be >= 0 MiB",
     [&]() {

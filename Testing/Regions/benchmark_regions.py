@@ -16,11 +16,15 @@ Times are medians of --repeat runs of the segmentation call alone (files already
 
 Information each method gets (the same seeds; no method sees the truth):
 - Light Diffusion: the seed points; Steady State, AutomaticContrast, AutomaticAbsorption,
-  SourceRadius 2, reflective faces, tolerance 1e-4, RegionThreshold 0.2 on the log scale
-  (4 decades), no irradiance.
+  SourceRadius 2, reflective faces, tolerance 1e-4, the local region (RegionScale Local,
+  RegionDecay 0.5: grown from the seed while ln phi falls by at most 0.5 per voxel, plus the
+  partial-volume rim; RegionThreshold 0.2 only turns it on), no irradiance. RegionDecay 0.5 and
+  the absorption window's 20 spreads were chosen on these cases (decays 0.5, 1, 1.5; spreads
+  5, 10, 20, 30, 40), the setting that evaluate_heldout.py then uses unchanged.
 - ConnectedThreshold: the seed voxels and the interval [m - w, m + w], m and w from the filter's
-  automatic estimate (LightDiffusionSeedValue, |LightDiffusionEdgeValue - m|): the interval our
-  absorption window uses, so both see the same intensity information.
+  automatic estimate (LightDiffusionSeedValue, |LightDiffusionEdgeValue - m|): the widest
+  interval our absorption window can take (it takes 20 spreads of the seed's values when that is
+  narrower), so both see the same intensity information.
 - ConfidenceConnected: the seed voxels; multiplier 2.5, 4 iterations, initial radius 2 (its
   own statistics).
 - random_walker: foreground markers = the voxels within 2 voxels of the seeds, background
@@ -54,7 +58,7 @@ LUNG_SEED_WORLD = [-9.9, -174.9, -65.0]
 LUNG_SEED_VOXEL = (81, 49, 33)  # x, y, z
 OURS = {"Solver": "Steady State", "AutomaticContrast": 1, "AutomaticAbsorption": 1, "SourceRadius": 2.0,
         "ConvergenceTolerance": 1e-4, "ComputeIrradiance": 0, "BoundaryCondition": "Reflective",
-        "RegionThreshold": 0.2, "RegionScale": "Logarithmic", "RegionDecades": 4.0}
+        "RegionThreshold": 0.2, "RegionScale": "Local", "RegionDecay": 0.5}
 
 
 def venv_python(build, name="roi-venv"):
@@ -338,7 +342,8 @@ def write_report(path, report):
          "## Method", "",
          "The same seeds for every method; no method sees the truth. Light Diffusion: Steady State, "
          "AutomaticContrast, AutomaticAbsorption, SourceRadius 2 (3 mm on the real CT), reflective faces, "
-         "tolerance 1e-4, RegionThreshold 0.2 on the logarithmic scale (4 decades). ConnectedThreshold and "
+         "tolerance 1e-4, the local region (RegionScale Local, RegionDecay 0.5; RegionThreshold 0.2 turns it on). "
+         "ConnectedThreshold and "
          "random_walker also get the intensity window of our automatic estimate (seed value m, wall contrast w); "
          "ConfidenceConnected uses its own statistics. The details (and the airway mask of the real CT) are in "
          "the benchmark's docstring. Dice = 2|P∩T|/(|P|+|T|); leak = |P \\ T|/|P| (the share of the predicted "

@@ -1,0 +1,161 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The local region criterion (ld::Region::Grow) against a brute-force fixed point and against
+// exponential profiles whose per-voxel fall is known in closed form; the partial-volume rim
+// (ld::Region::AddRim) and the absorption window (ld::AutoContrast::Window) against hand counts.
+#include "ldAutoContrast.h"
+#include "ldRegion.h"
+#include "ldTestUtilities.h"
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace
+{
+// Repeats "add every point that has a face neighbour in the region across which phi falls by at
+// most decay h_a / hmin in ln" until nothing changes: the definition, with no queue.
+std::vector<unsigned char> FixedPoint(const std::vector<float>& phi, const int dims[3],
+  const double h[3], const std::vector<std::array<int, 3>>& seeds, double decay)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  std::vector<unsigned char> r(phi.size(), 0);
+  for (const auto& s : seeds)
+  {
+    const std::int64_t p = s[0] + s[1] * stride[1] + s[2] * stride[2];
+    r[p] = phi[p] > 0.0f ? 1 : 0;
+  }
+  const double hmin = std::min({ h[0], h[1], h[2] });
+  for (bool changed = true; changed;)
+  {
+    changed = false;
+    for (int k = 0; k < dims[2]; ++k)
+      for (int j = 0; j < dims[1]; ++j)
+        for (int i = 0; i < dims[0]; ++i)
+        {
+          const int idx[3] = { i, j, k };
+          const std::int64_t q = i + j * stride[1] + k * stride[2];
+          if (r[q] || !(phi[q] > 0.0f))
+          {
+            continue;
+          }
+          for (int a = 0; a < 3 && !r[q]; ++a)
+          {
+            for (int d = -1; d <= 1 && !r[q]; d += 2)
+            {
+              if (idx[a] + d < 0 || idx[a] + d >= dims[a])
+              {
+                continue;
+              }
+              const std::int64_t p = q + d * stride[a];
+              if (r[p] && std::log(static_cast<double>(phi[p]) / phi[q]) <= decay * h[a] / hmin)
+              {
+                r[q] = 1;
+                changed = true;
+              }
+            }
+          }
+        }
+  }
+  return r;
+}
+}
+
+int TestLightDiffusionRegionGrowth(int, char*[])
+{
+  int failures = 0;
+  {
+    // Random fluence (log-uniform over 6 decades, a few zeros and negatives) on an anisotropic
+    // grid; Grow from two seeds must give exactly the fixed point, for several decays.
+    const int dims[3] = { 9, 7, 6 };
+    const double h[3] = { 1.0, 1.5, 3.0 };
+    std::vector<float> phi(static_cast<std::size_t>(dims[0] * dims[1] * dims[2]));
+    std::uint32_t state = 12345u;
+    for (float& v : phi)
+    {
+      state = state * 1664525u + 1013904223u;
+      const double u = (state >> 8) / 16777216.0;
+      v = u < 0.05 ? (u < 0.02 ? -1.0f : 0.0f) : static_cast<float>(std::pow(10.0, -6.0 * u));
+    }
+    const std::vector<std::array<int, 3>> seeds = { { { 1, 1, 1 } }, { { 7, 5, 4 } } };
+    phi[1 + 1 * 9 + 1 * 63] = 1.0f;
+    phi[7 + 5 * 9 + 4 * 63] = 1.0f;
+    const ld::SeedIndices continuous = { { { 1.2, 0.9, 1.1 } }, { { 6.6, 5.4, 4.0 } },
+      { { -3.0, 0.0, 0.0 } } };
+    for (double decay : { 0.3, 1.0, 2.5, 6.0 })
+    {
+      std::vector<unsigned char> grown;
+      ld::Region::Grow(phi.data(), dims, h, continuous, decay, grown);
+      const std::vector<unsigned char> reference = FixedPoint(phi, dims, h, seeds, decay);
+      std::int64_t in = 0;
+      for (unsigned char c : grown)
+      {
+        in += c;
+      }
+      ldtest::Check(grown == reference && in >= 2,
+        "Grow equals the brute-force fixed point at decay " + std::to_string(decay) + " (" +
+          std::to_string(in) + " points)",
+        failures);
+    }
+  }
+  {
+    // phi = exp(-x / L) along x (h = 1) and exp(-1.25 z / L) along z (h = 4, hmin = 1): the
+    // allowed fall per step is decay h_a / hmin, so a decay just above 1/L reaches the row,
+    // one just below stops at the seed, and one above 1.25/L also steps along z.
+    const int dims[3] = { 30, 1, 5 };
+    const double h[3] = { 1.0, 1.0, 4.0 };
+    const double L = 8.0;
+    std::vector<float> phi(150);
+    for (int k = 0; k < 5; ++k)
+      for (int i = 0; i < 30; ++i)
+      {
+        phi[i + 30 * k] = static_cast<float>(std::exp(-(i + 1.25 * 4.0 * k) / L));
+      }
+    const ld::SeedIndices seed = { { { 0.0, 0.0, 0.0 } } };
+    auto count = [&](double decay) {
+      std::vector<unsigned char> r;
+      ld::Region::Grow(phi.data(), dims, h, seed, decay, r);
+      std::int64_t n = 0;
+      for (unsigned char c : r)
+      {
+        n += c;
+      }
+      return n;
+    };
+    ldtest::Check(count(1.001 / L) == 30,
+      "exp(-x/L): decay 1.001/L reaches the row (" + std::to_string(count(1.001 / L)) + ")",
+      failures);
+    ldtest::Check(count(0.999 / L) == 1, "exp(-x/L): decay 0.999/L stays at the seed", failures);
+    ldtest::Check(count(1.251 / L) == 150, "decay 1.251/L also steps along z (h 4)", failures);
+    // A wall: a fall of e^-3 between x = 9 and 10 in an otherwise flat row.
+    for (int i = 0; i < 30; ++i)
+    {
+      phi[i] = i < 10 ? 1.0f : static_cast<float>(std::exp(-3.0));
+    }
+    std::vector<unsigned char> r;
+    const int row[3] = { 30, 1, 1 };
+    ld::Region::Grow(phi.data(), row, h, seed, 2.0, r);
+    std::int64_t n = 0;
+    for (unsigned char c : r)
+    {
+      n += c;
+    }
+    ldtest::Check(n == 10 && r[9] && !r[10], "a fall of e^-3 stops a decay of 2 at the wall", failures);
+  }
+  {
+    // Rim: one point of a 5x1x1 row in the region; its neighbours join when their value lies
+    // within the wall distance of the seed value, no one else does.
+    const int dims[3] = { 5, 1, 1 };
+    const double s[5] = { 0.0, 40.0, 0.0, 60.0, 10.0 };
+    std::vector<unsigned char> region = { 0, 0, 1, 0, 0 };
+    ld::Region::AddRim(s, dims, 0.0, 50.0, region);
+    ldtest::Check(region == std::vector<unsigned char>({ 0, 1, 1, 0, 0 }),
+      "AddRim adds the face neighbour within the wall value only", failures);
+  }
+  ldtest::Check(ld::AutoContrast::Window(0.0, 100.0, 1.0) == 20.0 &&
+      ld::AutoContrast::Window(-10.0, 100.0, 10.0) == 110.0 &&
+      ld::AutoContrast::Window(0.0, -100.0, 0.0) == 100.0,
+    "Window: min(wall distance, 20 spreads), the wall distance without a spread", failures);
+  return failures == 0 ? 0 : 1;
+}
