@@ -74,6 +74,12 @@ def score(work, cases, names):
             "        row[m] = {'dice': 2 * common / (n + t.sum()), 'leak': (n - common) / n if n else 0.0,\n"
             "                  'n': n, 'quarters': [float((p & t & (q == k)).sum() / max(1, (t & (q == k)).sum()))\n"
             "                                       for k in range(4)]}\n"
+            # Of the reference points Light Diffusion missed, the share where the fluence is below
+            # 1e-7 of its peak (fp32's resolution: the solve's values there are rounding, or 0).
+            "    phi = np.load(work + '/' + c['name'] + '-fluence.npy').astype(float)\n"
+            "    missed = t & ~(np.load(work + '/' + c['name'] + '-Light Diffusion.npy') > 0)\n"
+            "    row['Light Diffusion']['dark'] = float((phi[missed] <= 1e-7 * phi.max()).mean()) if missed.any() else 0.0\n"
+            "    row['Light Diffusion']['missed'] = int(missed.sum())\n"
             "    out.append(row)\n"
             "json.dump(out, open(sys.argv[4], 'w'))\n")
     files = [os.path.join(work, f) for f in ("cases.json", "names.json", "scores.json")]
@@ -104,7 +110,8 @@ def main():
     plugin = os.path.join(build, "lib", "paraview-5.11", "plugins", "LightDiffusion", "LightDiffusion.so")
     jobs = [{"volume": os.path.join(work, c["name"] + ".vti"), "seeds": [c["seed_world"]],
              "settings": dict(bench.OURS), "repeat": args.repeat,
-             "mask": os.path.join(work, c["name"] + "-Light Diffusion.npy")} for c in cases]
+             "mask": os.path.join(work, c["name"] + "-Light Diffusion.npy"),
+             "fluence": os.path.join(work, c["name"] + "-fluence.npy")} for c in cases]
     with open(os.path.join(work, "ours-jobs.json"), "w") as f:
         json.dump(jobs, f)
     subprocess.run(["pvpython", os.path.join(HERE, "ld_regions.py"), plugin, os.path.join(work, "ours-jobs.json"),
@@ -159,10 +166,15 @@ def causes(c):
     q = ld["quarters"]
     if low and q[0] >= 0.8 and min(q[1:]) < 0.8:
         why.append("stops short: it fills the part near the seed (quarter 1 recall %.2f) and loses the far "
-                   "parts (quarter 4 %.2f): the fluence there is below the region's criterion" % (q[0], q[3]))
+                   "parts (quarter 4 %.2f)" % (q[0], q[3]))
     if low and q[0] < 0.8:
         why.append("misses part of the structure even next to the seed (quarter 1 recall %.2f): the light's "
                    "absorption window or edges exclude part of the reference there" % q[0])
+    if low and ld.get("missed"):
+        why.append("of the %d reference points it missed, %.0f %% have a fluence below 1e-7 of the peak, "
+                   "fp32's resolution, where the solve's values are rounding or 0 (the light has decayed "
+                   "beyond what single precision resolves; the rest are excluded by the criterion or the "
+                   "absorption window)" % (ld["missed"], 100 * ld["dark"]))
     if ld["leak"] > 0.2:
         why.append("overflows: %.0f %% of its region lies outside the reference (%d points predicted, %d in "
                    "the reference)" % (100 * ld["leak"], ld["n"], c["truth_points"]))

@@ -4,7 +4,7 @@ the benchmark; paraview.simple, the same proxies a ParaView user has).
     pvpython Testing/Regions/ld_regions.py PLUGIN JOBS.json RESULTS.json
 
 JOBS.json: a list of {"volume": path, "seeds": [[x,y,z],...], "labels": [..] or null,
-"settings": {property: value}, "mask": path.npy or null, "repeat": n}, or {"export": path.vti, "npy": path.npy} jobs only
+"settings": {property: value}, "mask": path.npy or null, "fluence": path.npy (optional), "repeat": n}, or {"export": path.vti, "npy": path.npy} jobs only
 (then it writes each file's CT array and RESULTS.json holds the grids). For each job it runs the
 filter `repeat` times (after one warm-up run per process, which builds the OpenCL kernels),
 records the median time of the filter's Update() (forced to re-execute; the reader is
@@ -85,10 +85,11 @@ def run_job(job, readers):
            "iterations": field(data, "LightDiffusionIterations"),
            "device": field(data, "LightDiffusionDevice")}
     name = "DominantSeed" if job.get("labels") is not None else "Region"
-    arr = data.GetPointData().GetArray(name)
-    if job.get("mask") and arr is not None:
-        dims = data.GetDimensions()
-        np.save(job["mask"], numpy_support.vtk_to_numpy(arr).reshape(dims[2], dims[1], dims[0]))
+    dims = data.GetDimensions()
+    for key, array in (("mask", name), ("fluence", "Fluence")):
+        arr = data.GetPointData().GetArray(array)
+        if job.get(key) and arr is not None:
+            np.save(job[key], numpy_support.vtk_to_numpy(arr).reshape(dims[2], dims[1], dims[0]))
     Delete(light)
     Delete(seeds)
     return out
