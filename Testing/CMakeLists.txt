@@ -11,6 +11,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionPartition.cxx
   TestLightDiffusionProperties.cxx
   TestLightDiffusionRandomized.cxx
+  TestLightDiffusionRegionGrowth.cxx
   TestLightDiffusionRegions.cxx
   TestLightDiffusionResolution.cxx
   TestLightDiffusionResume.cxx
@@ -36,6 +37,7 @@ foreach (test_file IN LISTS lightdiffusion_cxx_tests)
   set_tests_properties("Cxx.${test_name}" PROPERTIES SKIP_RETURN_CODE 125 LABELS "cxx")
 endforeach ()
 set_property(TEST Cxx.TestLightDiffusionRegions APPEND PROPERTY LABELS regions)
+set_property(TEST Cxx.TestLightDiffusionRegionGrowth APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionBackends APPEND PROPERTY LABELS opencl)
 set_property(TEST Cxx.TestLightDiffusionTuning APPEND PROPERTY LABELS opencl)
 
