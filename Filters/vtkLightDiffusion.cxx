@@ -75,10 +75,9 @@ struct vtkLightDiffusion::Internals
   vtkLightDiffusionSolvers Solvers;
   // Distributed runs: the partition and the exchange, rebuilt when the pieces change.
   std::unique_ptr<vtkLightDiffusionHalo> Halo;
-  // The runs per seed label, and their inner filter, kept so that its OpenCL context and
-  // compiled kernels are reused.
+  // The runs per seed label, with an inner filter (and so a solver state) per label, kept so
+  // that frames continue and OpenCL contexts and compiled kernels are reused.
   vtkLightDiffusionLabels Labels;
-  vtkSmartPointer<vtkLightDiffusion> LabelRunner;
   // The transfer functions as flat lists (scalar, value, ...), as ParaView sets them.
   std::vector<double> DiffusionValues;
   std::vector<double> AbsorptionValues;
@@ -540,29 +539,37 @@ int vtkLightDiffusion::RunPerLabel(
                   "run would see only this rank's piece): run serially.");
     return 0;
   }
-  if (!this->Internal->LabelRunner)
-  {
-    this->Internal->LabelRunner = vtkSmartPointer<vtkLightDiffusion>::New();
-  }
-  vtkLightDiffusion* inner = this->Internal->LabelRunner;
   // The inner runs solve one label each: no history, no seed labels, and the region of all the
   // labels is assembled by the outer run.
   ld::Settings settings = this->GetSettings();
   settings.ComputeHistory = false;
   settings.RegionThreshold = 0.0;
   settings.SeedLabelArray.clear();
-  inner->SetSettings(settings);
-  for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
-  {
-    if (vtkInformation* info = this->GetInputArrayInformation(index))
+  auto configure = [this, &settings](vtkSmartPointer<vtkAlgorithm>& algorithm) {
+    vtkLightDiffusion* inner = vtkLightDiffusion::SafeDownCast(algorithm);
+    if (!inner)
     {
-      inner->SetInputArrayToProcess(index, info);
+      algorithm = vtkSmartPointer<vtkLightDiffusion>::New();
+      inner = vtkLightDiffusion::SafeDownCast(algorithm);
     }
-  }
+    inner->SetSettings(settings);
+    for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
+    {
+      if (vtkInformation* info = this->GetInputArrayInformation(index))
+      {
+        inner->SetInputArrayToProcess(index, info);
+      }
+    }
+  };
   vtkLightDiffusionLabels& labels = this->Internal->Labels;
-  if (!labels.Execute(this, inner, this->GetSettings(), inputVector, outputVector))
+  if (!labels.Execute(this, configure, this->GetSettings(), inputVector, outputVector))
   {
     return 0;
+  }
+  vtkLightDiffusion* inner = vtkLightDiffusion::SafeDownCast(labels.GetLastRun());
+  if (!inner)
+  {
+    return 1; // cannot happen: a run has at least one label
   }
   // What the runs did is what the last one did, and the time all of them took.
   this->LastIterations = inner->GetLastIterations();
@@ -1065,6 +1072,8 @@ void vtkLightDiffusion::WriteFieldData(Execution& run)
   }
   const bool steady = this->Settings.Solver == SOLVER_STEADY_STATE;
   value("LightDiffusionIterations", result.Iterations);
+  // What this execution ran: less than the above where it continued a cached state.
+  value("LightDiffusionIterationsRun", steady ? result.Iterations : run.IterationsThisCall);
   value("LightDiffusionTimeStep", run.Dt);
   value("LightDiffusionTau",
     this->Settings.Solver == SOLVER_TIME_STEPPING ? result.Iterations * run.Dt

@@ -24,6 +24,8 @@
 #include "vtkUnsignedCharArray.h"
 
 #include <chrono>
+#include <iterator>
+#include <utility>
 #include <sstream>
 #include <string>
 
@@ -60,33 +62,29 @@ void SetFieldValue(vtkFieldData* fd, const char* name, double value)
   fd->AddArray(a);
 }
 
-// Drops the inner filter's references to a request's data on every return.
+// Drops the image's references to a request's arrays on every return (the inner filters stay
+// connected to the image object: a new one would count as a change and restart them).
 struct ReleaseInputs
 {
-  vtkAlgorithm* Inner;
-  ~ReleaseInputs()
-  {
-    this->Inner->SetInputDataObject(0, nullptr);
-    this->Inner->SetInputDataObject(1, nullptr);
-  }
+  vtkImageData* Image;
+  ~ReleaseInputs() { this->Image->Initialize(); }
 };
 }
 
 // What the runs of one execution gather for the output.
 struct vtkLightDiffusionLabels::Runs
 {
-  Runs(vtkAlgorithm* inner, vtkIdType points, const ld::Settings& settings)
-    : Inner(inner)
-    , Settings(settings)
+  Runs(vtkIdType points, const ld::Settings& settings)
+    : Settings(settings)
     , Points(points)
     , Assembly(points, settings.ComputeIrradiance, settings)
   {
     this->LabelList->SetName("LightDiffusionLabels");
     this->LabelTimes->SetName("LightDiffusionLabelWallTimes");
     this->LabelKappas->SetName("LightDiffusionLabelGradientContrasts");
+    this->LabelIterations->SetName("LightDiffusionLabelIterationsRun");
   }
 
-  vtkAlgorithm* Inner;
   const ld::Settings& Settings;
   vtkIdType Points;
   ld::Labels Assembly;
@@ -96,11 +94,13 @@ struct vtkLightDiffusionLabels::Runs
   vtkNew<vtkIntArray> LabelList;
   vtkNew<vtkDoubleArray> LabelTimes;
   vtkNew<vtkDoubleArray> LabelKappas;
+  vtkNew<vtkDoubleArray> LabelIterations; // this execution's, per label (0: unchanged)
+  double IterationsRun = 0.0;
   // The field data of the last inner run, copied to the output under names not yet there.
   vtkSmartPointer<vtkFieldData> InnerFields;
 };
 
-bool vtkLightDiffusionLabels::Execute(vtkAlgorithm* outer, vtkAlgorithm* inner,
+bool vtkLightDiffusionLabels::Execute(vtkAlgorithm* outer, const Configure& configure,
   const ld::Settings& settings, vtkInformationVector** inputVector,
   vtkInformationVector* outputVector)
 {
@@ -131,11 +131,10 @@ bool vtkLightDiffusionLabels::Execute(vtkAlgorithm* outer, vtkAlgorithm* inner,
     return false;
   }
 
-  vtkNew<vtkImageData> image;
-  image->ShallowCopy(input);
-  inner->SetInputDataObject(0, image);
-  ReleaseInputs release{ inner };
-  Runs runs(inner, input->GetNumberOfPoints(), settings);
+  this->Prepare(groups, outer, configure);
+  this->Image->ShallowCopy(input);
+  ReleaseInputs release{ this->Image };
+  Runs runs(input->GetNumberOfPoints(), settings);
   vtkInformation* outInfo = outputVector->GetInformationObject(0);
   runs.Timed = settings.IsTimed() &&
     outInfo->Has(vtkStreamingDemandDrivenPipeline::UPDATE_TIME_STEP());
@@ -149,6 +148,7 @@ bool vtkLightDiffusionLabels::Execute(vtkAlgorithm* outer, vtkAlgorithm* inner,
     }
     outer->UpdateProgress(static_cast<double>(++done) / groups.size());
   }
+  this->ConfiguredAt = outer->GetMTime();
   this->WriteOutput(input, output, runs);
   this->WallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   SetFieldValue(output->GetFieldData(), "LightDiffusionWallTime", this->WallTime);
@@ -161,6 +161,33 @@ bool vtkLightDiffusionLabels::Execute(vtkAlgorithm* outer, vtkAlgorithm* inner,
     history->Initialize();
   }
   return true;
+}
+
+void vtkLightDiffusionLabels::Prepare(
+  const ld::Labels::Groups& groups, vtkAlgorithm* outer, const Configure& configure)
+{
+  if (!this->Image)
+  {
+    this->Image = vtkSmartPointer<vtkImageData>::New();
+  }
+  // A failed execution may leave some inner filters configured and others not: configure all
+  // at the next one.
+  const bool changed = outer->GetMTime() != this->ConfiguredAt;
+  this->ConfiguredAt = 0;
+  this->LastRun = nullptr;
+  for (auto e = this->Entries.begin(); e != this->Entries.end();)
+  {
+    e = groups.count(e->first) ? std::next(e) : this->Entries.erase(e);
+  }
+  for (const auto& group : groups)
+  {
+    Entry& entry = this->Entries[group.first];
+    if (!entry.Inner || changed)
+    {
+      configure(entry.Inner);
+    }
+    entry.Inner->SetInputDataObject(0, this->Image);
+  }
 }
 
 vtkDataArray* vtkLightDiffusionLabels::FindLabels(
@@ -201,16 +228,29 @@ vtkDataArray* vtkLightDiffusionLabels::FindLabels(
 bool vtkLightDiffusionLabels::RunLabel(vtkAlgorithm* outer, long long label,
   const std::vector<std::int64_t>& ids, vtkPointSet* seeds, Runs& runs)
 {
-  vtkAlgorithm* inner = runs.Inner;
-  vtkNew<vtkPolyData> subset;
-  vtkNew<vtkPoints> points;
-  points->SetDataTypeToDouble();
+  Entry& entry = this->Entries[label];
+  vtkAlgorithm* inner = entry.Inner;
+  std::vector<double> coordinates;
   for (std::int64_t s : ids)
   {
-    points->InsertNextPoint(seeds->GetPoint(s));
+    const double* x = seeds->GetPoint(s);
+    coordinates.insert(coordinates.end(), x, x + 3);
   }
-  subset->SetPoints(points);
-  inner->SetInputDataObject(1, subset);
+  // The same seeds keep the same object, so that the inner run's cache may continue.
+  if (!entry.Seeds || coordinates != entry.Points)
+  {
+    vtkNew<vtkPoints> points;
+    points->SetDataTypeToDouble();
+    for (std::size_t s = 0; s < coordinates.size(); s += 3)
+    {
+      points->InsertNextPoint(&coordinates[s]);
+    }
+    entry.Seeds = vtkSmartPointer<vtkPolyData>::New();
+    entry.Seeds->SetPoints(points);
+    entry.Points = std::move(coordinates);
+  }
+  inner->SetInputDataObject(1, entry.Seeds);
+  this->LastRun = inner;
   const int ok = runs.Timed ? inner->UpdateTimeStep(runs.Time) : inner->GetExecutive()->Update();
   vtkImageData* result = vtkImageData::SafeDownCast(inner->GetOutputDataObject(0));
   vtkFloatArray* fluence =
@@ -239,6 +279,9 @@ bool vtkLightDiffusionLabels::RunLabel(vtkAlgorithm* outer, long long label,
   vtkDataArray* kappa = result->GetFieldData()->GetArray("LightDiffusionGradientContrast");
   runs.LabelKappas->InsertNextValue(
     kappa ? kappa->GetComponent(0, 0) : runs.Settings.GradientContrast);
+  vtkDataArray* ran = result->GetFieldData()->GetArray("LightDiffusionIterationsRun");
+  runs.LabelIterations->InsertNextValue(ran ? ran->GetComponent(0, 0) : 0.0);
+  runs.IterationsRun += ran ? ran->GetComponent(0, 0) : 0.0;
   runs.InnerFields = result->GetFieldData();
   return true;
 }
@@ -288,6 +331,7 @@ void vtkLightDiffusionLabels::WriteOutput(vtkImageData* input, vtkImageData* out
     pd->AddArray(region);
     SetFieldValue(fd, "LightDiffusionRegionPoints", static_cast<double>(inside));
   }
+  SetFieldValue(fd, "LightDiffusionIterationsRun", runs.IterationsRun); // all labels'
   vtkFieldData* inner = runs.InnerFields;
   for (int a = 0; inner && a < inner->GetNumberOfArrays(); ++a)
   {
@@ -303,4 +347,5 @@ void vtkLightDiffusionLabels::WriteOutput(vtkImageData* input, vtkImageData* out
   fd->AddArray(runs.LabelList);
   fd->AddArray(runs.LabelTimes);
   fd->AddArray(runs.LabelKappas);
+  fd->AddArray(runs.LabelIterations);
 }

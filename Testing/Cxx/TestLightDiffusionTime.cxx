@@ -1,13 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Watching the propagation: advertised time steps, incremental continuation, the history
-// table's energy balance, and abort then re-run.
+// Watching the propagation: advertised time steps, incremental continuation (single runs and
+// per-label runs), the history table's energy balance, and abort then re-run.
 #include "vtkLightDiffusion.h"
 
 #include "ldTestUtilities.h"
 
 #include "vtkCommand.h"
 #include "vtkFloatArray.h"
+#include "vtkFieldData.h"
 #include "vtkImageData.h"
+#include "vtkIntArray.h"
 #include "vtkInformation.h"
 #include "vtkNew.h"
 #include "vtkPointData.h"
@@ -58,6 +60,90 @@ public:
   }
   bool Armed = false;
 };
+
+// Per-label runs (SeedLabelArray) stepped through frames 20, 40, ..., 100 continue each label
+// frame to frame: every frame equals the same frame run from tau = 0 on a fresh filter, and
+// the frames cost 100 iterations per label in all instead of 300. Moving one label's seed
+// restarts that label only.
+template <typename Make>
+int LabelFrames(const std::string& name, const Make& make)
+{
+  int failures = 0;
+  vtkNew<vtkPoints> points;
+  points->InsertNextPoint(8, 12, 9);
+  points->InsertNextPoint(20, 6, 12);
+  points->InsertNextPoint(22, 16, 6);
+  vtkNew<vtkIntArray> label;
+  label->SetName("label");
+  for (int v : { 1, 2, 2 })
+  {
+    label->InsertNextValue(v);
+  }
+  vtkNew<vtkPolyData> seeds;
+  seeds->SetPoints(points);
+  seeds->GetPointData()->AddArray(label);
+  auto labelled = [&](vtkPolyData* s) {
+    auto f = make(100, 20);
+    f->SetSourceData(s);
+    f->SetSeedLabelArray("label");
+    f->SetComputeIrradiance(true);
+    return f;
+  };
+  auto arrays = [](vtkLightDiffusion* f) {
+    std::vector<float> all;
+    for (const char* a : { "Fluence_1", "Fluence_2", "Fluence", "Irradiance" })
+    {
+      vtkFloatArray* v = vtkFloatArray::SafeDownCast(f->GetOutput()->GetPointData()->GetArray(a));
+      if (v)
+      {
+        all.insert(all.end(), v->GetPointer(0), v->GetPointer(0) + v->GetNumberOfValues());
+      }
+    }
+    return all;
+  };
+  auto ran = [](vtkLightDiffusion* f, int index) {
+    vtkDataArray* a = f->GetOutput()->GetFieldData()->GetArray("LightDiffusionLabelIterationsRun");
+    return a && index < a->GetNumberOfTuples() ? a->GetComponent(index, 0) : -1.0;
+  };
+  // The C++ reference repeats the same operations in the same order: bit for bit. OpenCL may
+  // group the steps of a frame into other launches: within fp32 rounding of <= 100 steps.
+  const double tolerance = name == "OpenCL" ? 1e-6 : 0.0;
+  auto stepped = labelled(seeds);
+  double iterations = 0.0, worst = 0.0;
+  bool same = true;
+  for (int t = 20; t <= 100; t += 20)
+  {
+    stepped->UpdateTimeStep(t);
+    auto scratch = labelled(seeds);
+    scratch->UpdateTimeStep(t);
+    const std::vector<float> a = arrays(stepped), b = arrays(scratch);
+    const double e = a.size() == b.size() && !a.empty() ? ldtest::RelativeL2(a, b) : 1.0;
+    worst = std::max(worst, e);
+    same = same && a.size() == 6 * static_cast<std::size_t>(scratch->GetOutput()->GetNumberOfPoints()) && e <= tolerance;
+    iterations += ran(stepped, 0) + ran(stepped, 1);
+  }
+  std::ostringstream m;
+  m << name << ": labelled frames 20..100 equal each frame from scratch (worst rel. L2 " << worst
+    << ", allowed " << tolerance << ") and ran " << iterations << " iterations (2 labels x 100)";
+  ldtest::Check(same && iterations == 200.0, m.str(), failures);
+
+  // Label 2's second seed moves: label 2 starts again at the same frame, label 1 runs nothing.
+  points->SetPoint(2, 21, 17, 6);
+  points->Modified();
+  stepped->UpdateTimeStep(100);
+  auto scratch = labelled(seeds);
+  scratch->UpdateTimeStep(100);
+  const double e = ldtest::RelativeL2(arrays(stepped), arrays(scratch));
+  std::ostringstream moved;
+  moved << name << ": a moved seed of label 2 restarts label 2 only (iterations run " << ran(stepped, 0)
+        << " and " << ran(stepped, 1) << "; rel. L2 " << e << ")";
+  ldtest::Check(ran(stepped, 0) == 0.0 && ran(stepped, 1) == 100.0 && e <= tolerance, moved.str(), failures);
+  // Going back restarts every label.
+  stepped->UpdateTimeStep(40);
+  ldtest::Check(ran(stepped, 0) == 40.0 && ran(stepped, 1) == 40.0,
+    name + ": an earlier labelled frame restarts every label", failures);
+  return failures;
+}
 }
 
 int TestLightDiffusionTime(int, char*[])
@@ -156,6 +242,8 @@ int TestLightDiffusionTime(int, char*[])
         << worst << " < " << balanceBound << " of the injected energy";
       ldtest::Check(rows == 150 && worst < balanceBound, m.str(), failures);
     }
+
+    failures += LabelFrames(name, make);
 
     // Abort part-way, then request again: the result equals an uninterrupted run.
     auto a = make(300, 0);
