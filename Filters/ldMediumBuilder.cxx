@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace ld
@@ -23,7 +24,7 @@ bool IsFiniteNonNegative(double v)
 std::string AbsorptionCoefficientMessage(double ka)
 {
   std::ostringstream os;
-  os << "AbsorptionCoefficient is " << ka << "; it must be finite and >= 0.";
+  os << "AbsorptionCoefficient is " << Settings::Number(ka) << "; it must be finite and >= 0.";
   return os.str();
 }
 }
@@ -36,7 +37,7 @@ std::string MediumBuilder::Build(const Settings& settings, const double* scalars
     !IsFiniteNonNegative(settings.DiffusionCoefficient))
   {
     std::ostringstream os;
-    os << "DiffusionCoefficient is " << settings.DiffusionCoefficient
+    os << "DiffusionCoefficient is " << Settings::Number(settings.DiffusionCoefficient)
        << "; it must be finite and >= 0.";
     return os.str();
   }
@@ -92,7 +93,8 @@ std::string MediumBuilder::BuildDiffusion(const Settings& settings, const double
     case Settings::DiffusionGradient:
       if (!(std::isfinite(settings.GradientContrast) && settings.GradientContrast > 0.0))
       {
-        os << "GradientContrast is " << settings.GradientContrast << "; it must be finite and > 0.";
+        os << "GradientContrast is " << Settings::Number(settings.GradientContrast)
+           << "; it must be finite and > 0.";
         break;
       }
       // D0 / (1 + ...) as float values times the double DFieldScale: D0 beyond float's range
@@ -115,7 +117,8 @@ std::string MediumBuilder::BuildDiffusion(const Settings& settings, const double
       break;
     }
     case Settings::DiffusionArray:
-      return TakeField(d, Settings::InputDiffusion, "diffusion coefficient", problem.DField);
+      return TakeField(
+        d, Settings::InputDiffusion, "diffusion coefficient", problem.DField, &problem.DFieldScale);
     default:
       os << "Unknown DiffusionMode " << settings.DiffusionMode << ".";
   }
@@ -149,7 +152,7 @@ std::string MediumBuilder::BuildAbsorption(const Settings& settings, const doubl
     case Settings::AbsorptionAlbedo:
       if (!(settings.Albedo >= 0.0 && settings.Albedo <= 1.0))
       {
-        os << "Albedo is " << settings.Albedo << "; it must lie in [0, 1].";
+        os << "Albedo is " << Settings::Number(settings.Albedo) << "; it must lie in [0, 1].";
         break;
       }
       problem.AbsorptionKind = Absorption::FromAlbedo;
@@ -178,7 +181,8 @@ std::string MediumBuilder::BuildAbsorption(const Settings& settings, const doubl
     }
     case Settings::AbsorptionArray:
       problem.AbsorptionKind = Absorption::Field;
-      return TakeField(ka, Settings::InputAbsorption, "absorption coefficient", problem.KaField);
+      return TakeField(ka, Settings::InputAbsorption, "absorption coefficient", problem.KaField,
+        &problem.KaFieldScale);
     default:
       os << "Unknown AbsorptionMode " << settings.AbsorptionMode << ".";
   }
@@ -186,7 +190,7 @@ std::string MediumBuilder::BuildAbsorption(const Settings& settings, const doubl
 }
 
 std::string MediumBuilder::TakeField(
-  PointField& field, int index, const char* what, std::vector<float>& out)
+  PointField& field, int index, const char* what, std::vector<float>& out, double* scale)
 {
   std::ostringstream os;
   if (!field.Selected)
@@ -203,9 +207,29 @@ std::string MediumBuilder::TakeField(
     os << "The " << what << " array \"" << field.Name << "\" has " << field.Invalid
        << " negative or non-finite values.";
   }
+  else if (field.Lost > 0)
+  {
+    // Flushing them would change the medium (D = 1e-23 next to Ka = 1e18 still matters).
+    os << "The " << what << " array \"" << field.Name << "\" spans " << Settings::Number(field.Smallest)
+       << " to " << Settings::Number(field.Largest) << ": " << field.Lost
+       << " values lie more than float's range (1e38) below the largest, and the medium is held "
+          "in float; clip the smallest to 0 or the largest down, if that is what you mean.";
+  }
+  else if (!scale && field.Largest > std::numeric_limits<float>::max())
+  {
+    // Held without a scale (the initial fluence): the values must fit float as they are.
+    os << "The " << what << " array \"" << field.Name << "\" holds values up to "
+       << Settings::Number(field.Largest)
+       << ", beyond float's range (3.4e38); the problem is linear in them: divide them by a "
+          "constant and multiply the result by it.";
+  }
   else
   {
     out = std::move(field.Values);
+    if (scale)
+    {
+      *scale = field.Scale;
+    }
   }
   return os.str();
 }

@@ -42,8 +42,17 @@ struct PointField
   bool Usable = false;
   /// Its name ("(unnamed)" when it has none), for messages.
   std::string Name;
-  /// The values, when usable.
+  /// The values, when usable, as float values times Scale (a power of two near the largest,
+  /// chosen in double, so that double arrays beyond float's range keep their values; 1 when
+  /// the largest lies well inside float's range, so that ordinary values keep their bits).
   std::vector<float> Values;
+  double Scale = 1.0;
+  /// The largest finite value (for messages).
+  double Largest = 0.0;
+  /// Values that float holds as normal numbers on their own but not divided by Scale (the
+  /// field spans more than float's range), and the smallest of them.
+  std::int64_t Lost = 0;
+  double Smallest = 0.0;
   /// Negative or non-finite values among them.
   std::int64_t Invalid = 0;
 };
@@ -72,11 +81,12 @@ public:
     const SeedIndices& seeds, PointField& d, PointField& ka, Problem& problem, Choice& choice);
 
   /**
-   * Moves a usable field into `out`; otherwise returns the message naming input array `index`
-   * and `what` it is for ("initial fluence", ...).
+   * Moves a usable field into `out` and its scale into `scale`; otherwise returns the message
+   * naming input array `index` and `what` it is for ("initial fluence", ...). Without `scale`
+   * (a field held as float values alone) values beyond float's range are refused.
    */
-  static std::string TakeField(
-    PointField& field, int index, const char* what, std::vector<float>& out);
+  static std::string TakeField(PointField& field, int index, const char* what,
+    std::vector<float>& out, double* scale = nullptr);
 
 private:
   static std::string ChooseAutomatically(const Settings& settings, const double* scalars,

@@ -89,6 +89,11 @@ std::string Settings::CheckChoices() const
   {
     os << "Albedo is " << Number(this->Albedo) << "; it must lie in [0, 1].";
   }
+  else if (this->ResolutionFactor < 1 || this->ResolutionFactor > 8)
+  {
+    os << "ResolutionFactor is " << this->ResolutionFactor
+       << "; it must lie in [1, 8] (1: the input grid, 2: a grid coarser by 2 per axis, ...).";
+  }
   return os.str();
 }
 

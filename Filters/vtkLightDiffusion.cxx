@@ -337,6 +337,9 @@ int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
   {
     info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
     info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataSet");
+    // Likewise a missing image: the executive would refuse it and keep the old output, so
+    // the filter refuses it (CheckInputTypes) and clears its outputs.
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
   }
   else
   {
@@ -352,8 +355,9 @@ bool vtkLightDiffusion::CheckInputTypes(vtkInformationVector** inputVector)
   vtkDataObject* image = vtkDataObject::GetData(inputVector[0]);
   if (!vtkImageData::SafeDownCast(image))
   {
-    vtkErrorMacro("The input on port 0 is " << (image ? image->GetClassName() : "missing")
-                                            << "; it must be a vtkImageData (a uniform grid).");
+    vtkErrorMacro("The input on port 0 is "
+      << (image ? image->GetClassName() : "missing (nothing is connected)")
+      << "; it must be a vtkImageData (a uniform grid).");
     return false;
   }
   vtkDataObject* seeds = vtkDataObject::GetData(inputVector[1]);

@@ -266,11 +266,9 @@ public:
   /// 4: 8 or 64 times fewer points, and a time step 4 or 16 times longer), then interpolate
   /// Fluence and Irradiance back to the input grid trilinearly. Coarse D is the harmonic mean
   /// of each block (walls stay closed), Ka the mean. Trades accuracy for speed and memory.
-  /// Iterations count coarse steps.
-  virtual void SetResolutionFactor(int v)
-  {
-    this->Assign(this->Settings.ResolutionFactor, v < 1 ? 1 : (v > 8 ? 8 : v));
-  }
+  /// Iterations count coarse steps. A value outside [1, 8] is kept and refused by the next
+  /// execution with the reason (a silent clamp would solve another problem than asked).
+  virtual void SetResolutionFactor(int v) { this->Assign(this->Settings.ResolutionFactor, v); }
   virtual int GetResolutionFactorMinValue() { return 1; }
   virtual int GetResolutionFactorMaxValue() { return 8; }
   virtual int GetResolutionFactor() { return this->Settings.ResolutionFactor; }

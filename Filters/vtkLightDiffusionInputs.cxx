@@ -144,7 +144,7 @@ bool vtkLightDiffusionInputs::BuildMedium(ld::Problem& problem, std::vector<doub
   if (s.UseInitialFluence)
   {
     ld::PointField initial =
-      ReadPointField(this->Arrays[ld::Settings::InputInitialFluence], numPoints);
+      ReadPointField(this->Arrays[ld::Settings::InputInitialFluence], numPoints, false);
     const std::string bad = ld::MediumBuilder::TakeField(
       initial, ld::Settings::InputInitialFluence, "initial fluence", problem.InitialFluence);
     if (!bad.empty())
@@ -221,7 +221,8 @@ bool vtkLightDiffusionInputs::ReadOptionalScalars(
   return true;
 }
 
-ld::PointField vtkLightDiffusionInputs::ReadPointField(vtkDataArray* array, vtkIdType numPoints)
+ld::PointField vtkLightDiffusionInputs::ReadPointField(
+  vtkDataArray* array, vtkIdType numPoints, bool scaled)
 {
   ld::PointField field;
   field.Selected = array != nullptr;
@@ -235,12 +236,31 @@ ld::PointField vtkLightDiffusionInputs::ReadPointField(vtkDataArray* array, vtkI
   {
     return field;
   }
-  field.Values.resize(static_cast<std::size_t>(numPoints));
-  for (vtkIdType i = 0; i < numPoints; ++i)
+  std::vector<double> values;
+  CopyToDouble(array, values);
+  for (double v : values)
   {
-    const double v = array->GetComponent(i, 0);
-    field.Invalid += std::isfinite(v) && v >= 0.0 ? 0 : 1;
+    const bool valid = std::isfinite(v) && v >= 0.0;
+    field.Invalid += valid ? 0 : 1;
+    field.Largest = valid ? std::max(field.Largest, v) : field.Largest;
+  }
+  // A double array may hold values beyond float's range (D = 1e300, Ka = 1e-300): they are
+  // divided by a power of two near the largest in double, before the float conversion.
+  const bool inside = !scaled || field.Largest == 0.0 ||
+    (field.Largest >= std::ldexp(1.0, -60) && field.Largest <= std::ldexp(1.0, 60));
+  field.Scale = inside ? 1.0 : ld::Problem::PowerOfTwo(field.Largest);
+  field.Values.resize(values.size());
+  const double normal = std::numeric_limits<float>::min();
+  for (std::size_t i = 0; i < values.size(); ++i)
+  {
+    const double v = values[i] / field.Scale;
     field.Values[i] = static_cast<float>(v);
+    // A value float holds on its own but not next to the largest (a span beyond float's).
+    if (values[i] >= normal && v < normal)
+    {
+      ++field.Lost;
+      field.Smallest = field.Lost == 1 ? values[i] : std::min(field.Smallest, values[i]);
+    }
   }
   return field;
 }

@@ -53,8 +53,10 @@ public:
   /// The seeds inside the grid, after BuildProblem.
   vtkIdType GetSeedsUsed() const { return this->SeedsUsed; }
 
-  /// A D, Ka or initial-fluence array (null: none selected) with `numPoints` expected values.
-  static ld::PointField ReadPointField(vtkDataArray* array, vtkIdType numPoints);
+  /// A D, Ka or initial-fluence array (null: none selected) with `numPoints` expected values;
+  /// `scaled`: as float values times a power of two (see ld::PointField), else as they are.
+  static ld::PointField ReadPointField(
+    vtkDataArray* array, vtkIdType numPoints, bool scaled = true);
   /// The selected scalars, or else the active ones, as doubles when they are a
   /// single-component point array of `image`; false otherwise (nothing reported).
   static bool ReadOptionalScalars(

@@ -6,6 +6,7 @@
 #include "ldOpenCLContext.h"
 #include "ldTestUtilities.h"
 
+#include "vtkDoubleArray.h"
 #include "vtkExecutive.h"
 #include "vtkFloatArray.h"
 #include "vtkImageData.h"
@@ -126,6 +127,55 @@ int TestLightDiffusionBadInput(int, char*[])
     filter->SetInputData(MakeSeeds(1, 1, 1));
   });
   expectSuccess("a valid request after the poly data image");
+  expectError("nothing connected to port 0 (the executive kept the old output before)",
+    "input on port 0 is missing", [&]() { filter->SetInputConnection(0, nullptr); });
+  expectSuccess("a valid request after the missing image");
+  expectError("ResolutionFactor 9 (clamped to 8 silently before)",
+    "ResolutionFactor is 9; it must lie in [1, 8]", [&]() { filter->SetResolutionFactor(9); });
+  filter->SetResolutionFactor(1);
+  expectError("DiffusionCoefficient a hair below -1 (printed as -1 before)",
+    "DiffusionCoefficient is -1.0000001; it must be finite and >= 0", [&]() {
+      filter->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_CONSTANT);
+      filter->SetDiffusionCoefficient(-1.0000001);
+    });
+  filter->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_GRADIENT);
+  filter->SetDiffusionCoefficient(1.0);
+  {
+    // A double D array beyond float's range (1e300) is scaled in double, not converted to inf:
+    // D x 1e300 with SourceStrength x 1e300 is the same discrete problem (dt D and dt q are
+    // unchanged at the same fraction of the limit), so the Fluence must be the same.
+    auto fluenceWithD = [&](double d, double strength) {
+      auto image = MakeImage(1);
+      vtkNew<vtkDoubleArray> da;
+      da->SetName("D");
+      da->SetNumberOfTuples(image->GetNumberOfPoints());
+      da->Fill(d);
+      image->GetPointData()->AddArray(da);
+      vtkNew<vtkLightDiffusion> f;
+      f->SetBackend(vtkLightDiffusion::BACKEND_REFERENCE);
+      f->SetInputData(image);
+      f->SetSourceData(inside);
+      f->SetNumberOfIterations(50);
+      f->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_ARRAY);
+      f->SetInputArrayToProcess(1, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "D");
+      f->SetSourceStrength(strength);
+      // No absorption: the albedo's Ka follows D, which the equivalence would have to scale.
+      f->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_CONSTANT);
+      f->SetAbsorptionCoefficient(0.0);
+      f->SetComputeIrradiance(false);
+      std::vector<float> phi;
+      if (f->GetExecutive()->Update() == 1)
+      {
+        vtkFloatArray* a = vtkFloatArray::SafeDownCast(f->GetOutput()->GetPointData()->GetArray("Fluence"));
+        phi.assign(a->GetPointer(0), a->GetPointer(0) + a->GetNumberOfValues());
+      }
+      return phi;
+    };
+    const std::vector<float> unit = fluenceWithD(1.0, 1.0), huge = fluenceWithD(1e300, 1e300);
+    const double e = !unit.empty() && huge.size() == unit.size() ? ldtest::RelativeL2(huge, unit) : 1.0;
+    ldtest::Check(e < 1e-6, "a double D array of 1e300 with SourceStrength 1e300 gives the D = 1 "
+      "Fluence (rel. L2 " + std::to_string(e) + ")", failures);
+  }
   // Each message names the real cause, with the value as given.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();

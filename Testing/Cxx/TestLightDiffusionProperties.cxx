@@ -1369,8 +1369,7 @@ const std::vector<Mutation>& Mutations()
     [](Settings& s, Rng& r)
     {
       s.Resolution = r.Pick(std::vector<int>{ 0, -3, 8, 9, 1000 });
-      return "ResolutionFactor = " + std::to_string(s.Resolution) +
-        " (the setter clamps to [1, 8])";
+      return "ResolutionFactor = " + std::to_string(s.Resolution) + " (refused outside [1, 8])";
     },
     [](Settings& s, Rng& r)
     {
@@ -2493,8 +2492,7 @@ int TestLightDiffusionProperties(int, char*[])
           "BoundaryCondition outside {0, 1} accepted (runs as vacuum)" },
         { s.TimeStepMode < 0 || s.TimeStepMode > 1,
           "TimeStepMode outside {0, 1} accepted (runs as fraction)" },
-        { s.Resolution < 1 || s.Resolution > 8,
-          "ResolutionFactor outside [1, 8] clamped silently" },
+        { s.Resolution < 1 || s.Resolution > 8, "ResolutionFactor outside [1, 8] accepted" },
       };
       for (const auto& o : seen)
       {
