@@ -131,10 +131,14 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
   // noise and wall gradients. Every wall voxel lies between the structure and what surrounds
   // it, so the median of their values is the partial-volume value of the nearest walls.
   const double wall = std::sqrt(std::max(gNoise, 1e-12 * gEdge) * gEdge);
+  // Where the gradients are all equal (a uniform ramp), the mean equals them and rounding
+  // alone would decide, differently at another scale of the same problem: gradients within
+  // 1e-9 of the mean (far above rounding, far below any real contrast) count as walls.
+  const double atLeast = wall * (1.0 - 1e-9);
   values.clear();
   for (std::size_t n = 0; n < ball.size(); ++n)
   {
-    if (g[n] >= wall)
+    if (g[n] >= atLeast)
     {
       values.push_back(s[ball[n]]);
     }

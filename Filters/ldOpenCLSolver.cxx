@@ -31,6 +31,32 @@ double FieldScale(const std::vector<float>& v)
   return m > 0.0 ? m : 1.0;
 }
 
+// Single and double: the power of two nearest the largest value, unless that would push the
+// smallest positive one below 2^-120 (the kernels flush denormals, and a D of 1e-11 next to
+// 1e37 still carries light): then the smallest is kept at 2^-120, as long as the largest stays
+// below 2^120 (the faces, lo (hi / (a + b)), never exceed the larger value). Ordinary fields
+// (a span below 2^120) keep the first choice, and so their bits.
+double SpanDivisor(const std::vector<float>& v)
+{
+  const double largest = FieldScale(v);
+  double smallest = largest;
+  for (float x : v)
+  {
+    if (x > 0.0f && std::isfinite(x))
+    {
+      smallest = std::min(smallest, static_cast<double>(x));
+    }
+  }
+  const double divisor = Problem::PowerOfTwo(largest);
+  const double keep = std::ldexp(1.0, -120);
+  if (smallest / divisor >= keep)
+  {
+    return divisor;
+  }
+  const double lower = Problem::PowerOfTwo(smallest / keep);
+  return largest / lower <= std::ldexp(1.0, 120) ? lower : divisor;
+}
+
 // LD_KA_MODE of the kernels (see Kernels/ldKernels.cl): 0 none, 1 constant, 2 from the albedo
 // with a D field, 3 a Ka field.
 int KaMode(const Problem& p)
@@ -210,7 +236,7 @@ bool OpenCLSolver::UploadFields(const Problem& p)
   const bool kaField = KaMode(p) == 3;
   const bool half = this->Res->IsHalf();
   auto divisor = [half](const std::vector<float>& v) {
-    return half ? FieldScale(v) : Problem::PowerOfTwo(FieldScale(v));
+    return half ? FieldScale(v) : SpanDivisor(v);
   };
   const double dDivisor = p.HasDField() ? divisor(p.DField) : 1.0;
   const double kaDivisor = kaField ? divisor(p.KaField) : 1.0;
@@ -611,6 +637,11 @@ bool OpenCLSolver::ReadFluence(double* out, double scale)
   return this->ReadState(out, scale);
 }
 
+bool OpenCLSolver::FlushesSmallValues() const
+{
+  return this->Res && this->Res->IsHalf();
+}
+
 bool OpenCLSolver::ReadIrradiance(float* out, double scale)
 {
   const Problem& p = this->GetProblem();
@@ -635,10 +666,16 @@ bool OpenCLSolver::ReadIrradiance(float* out, double scale)
   }
   const double unit = Problem::PowerOfTwo(largest);
   scale *= unit;
+  // The kernel writes float. In double precision its factors are double: the scale's power of
+  // two goes into them, so that the kernel forms the result at its own magnitude in double and
+  // rounds once (a state far below float's range would otherwise be written as a subnormal
+  // float and scaled up, keeping a few bits).
+  const double folded = this->Res->IsDouble() ? Problem::PowerOfTwo(scale) : 1.0;
+  scale /= folded;
   for (int a = 0; a < 3; ++a)
   {
-    args.Real(
-      IrradianceArgs::Ihx + a, p.Dims[a] > 1 ? this->Res->DScale / p.Spacing[a] / unit : 0.0);
+    args.Real(IrradianceArgs::Ihx + a,
+      p.Dims[a] > 1 ? this->Res->DScale / p.Spacing[a] / unit * folded : 0.0);
   }
   args.Int3(IrradianceArgs::Nx, p.Dims);
   std::size_t local[3], global[3];

@@ -105,6 +105,7 @@ protected:
   bool ReadFluence(float* out, double scale) override;
   bool ReadFluence(double* out, double scale) override;
   bool ReadIrradiance(float* out, double scale) override;
+  bool FlushesSmallValues() const override;
 
 private:
   bool CheckMemory(const Problem& p);

@@ -67,6 +67,7 @@ bool Solver::SetProblem(Problem problem, double timeStep)
 {
   this->Error.clear();
   this->IterationsDone = 0;
+  this->Lit = false;
   this->Scaled = std::move(problem);
   this->TimeStep = timeStep;
   // Backends may rely on the sources being in index order (the fused OpenCL kernel finds each
@@ -100,6 +101,21 @@ bool Solver::SetProblem(Problem problem, double timeStep)
   if (this->Scaled.EmissionKind == Emission::Continuous && this->Scaled.InitialFluence.empty())
   {
     this->Scale *= this->TimeUnit;
+    // A stiff absorber at the sources (dt Ka >> 1) keeps a step's increment at about
+    // dt q / (dt Ka): the unit follows the largest increment, or float would flush the whole
+    // state to zero at Ka dt ~ 1e45 while the answer fits. A power of two, 1 where dt Ka < 0.4
+    // at the brightest source; serial only (all ranks must share the unit, and Ka is local).
+    double increment = 0.0;
+    for (const SourceVoxel& s : this->Scaled.Sources)
+    {
+      const double ka = this->Scaled.Ka(s.Index);
+      increment = std::isinf(ka) ? increment
+                                 : std::max(increment, s.Rate / maxValue / (1.0 + timeStep * ka));
+    }
+    if (!this->Dist && increment > 0.0)
+    {
+      this->Scale *= Problem::PowerOfTwo(increment);
+    }
   }
   for (SourceVoxel& s : this->Scaled.Sources)
   {
@@ -134,14 +150,22 @@ bool Solver::SetProblem(Problem problem, double timeStep)
       std::isinf(ka) ? 0.0 : timeStep * s.Rate / (1.0 + timeStep * ka));
   }
   const std::int64_t count = static_cast<std::int64_t>(this->Scaled.InitialFluence.size());
+  bool initial = false;
   for (std::int64_t i = 0; i < count; ++i)
   {
     if (this->Scaled.InitialFluence[i] != 0.0f)
     {
       include(i);
+      initial = true;
     }
   }
   this->HasSources = this->SourceBox[1] >= 0;
+  this->CanLight = initial ||
+    std::any_of(this->SourceIncrements.begin(), this->SourceIncrements.end(),
+      [](double v) { return v > 0.0; });
+  // An impulse or an initial fluence is light from tau = 0 on; continuous sources after a step.
+  this->Lit = this->CanLight &&
+    (initial || this->Scaled.EmissionKind == Emission::Impulse);
   if (this->Dist)
   {
     // Light from another rank's sources arrives here too: the active box is global, in this
@@ -253,6 +277,7 @@ bool Solver::Advance(const RunOptions& options, RunResult& result)
     }
     done += chunk;
     result.Iterations = done;
+    this->Lit = this->CanLight;
     if (measure)
     {
       double sums[2] = { 0.0, 0.0 };
@@ -347,6 +372,7 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
     return false;
   }
   this->IterationsDone = 0;
+  this->Lit = this->CanLight;
   return true;
 }
 
@@ -416,14 +442,30 @@ bool Solver::GetFluence(float* out)
       return false;
     }
     const double largest = *std::max_element(exact.begin(), exact.end());
+    std::ostringstream os;
     if (largest > 0.0)
     {
-      std::ostringstream os;
       os << "the fluence would lie below float's smallest normal ("
          << std::numeric_limits<float>::min() << "; largest value " << largest
          << "); raise SourceStrength (the result is linear in it)";
-      this->Error = os.str();
     }
+    else if (this->Lit && !this->Dist && this->FlushesSmallValues())
+    {
+      os << "the whole fluence lies below half storage's resolution (values under 6e-8 of the "
+            "brightest source flush to 0), so the result would be all zeros; use Precision = "
+            "Single";
+    }
+    else if (this->Lit && !this->Dist)
+    {
+      // Light was injected where it can stay (a source with finite Ka, an impulse, an initial
+      // fluence), so the exact field is positive somewhere: all of it underflowed the state's
+      // precision. Distributed, a rank the light has not reached is rightly all zero.
+      os << "the fluence would lie below float's smallest normal ("
+         << std::numeric_limits<float>::min()
+         << ") everywhere: it underflowed the backend's precision; raise SourceStrength (the "
+            "result is linear in it)";
+    }
+    this->Error = os.str();
   }
   return this->Error.empty();
 }

@@ -209,6 +209,10 @@ protected:
   virtual bool ReadFluence(double* out, double scale) = 0;
   /// Writes scale * E at every point (3 components).
   virtual bool ReadIrradiance(float* out, double scale) = 0;
+  /// Whether the state flushes values far below its largest to zero by design (half storage,
+  /// documented): an all-zero field is then refused as below its resolution, not as an
+  /// underflow of float's range.
+  virtual bool FlushesSmallValues() const { return false; }
 
   /// Box [lo, hi) of points that may be non-zero after step number `step` (1-based).
   void ActiveBox(int step, int lo[3], int hi[3]) const;
@@ -233,7 +237,9 @@ public:
   /// the steady operator, so that its coefficients dt D / h^2 and dt Ka are O(1).
   double GetTimeUnit() const { return this->TimeUnit; }
   /// The backend's state times this is the fluence: the largest source rate (or initial
-  /// fluence), times the time unit for continuous sources without an initial fluence.
+  /// fluence), times, for continuous sources without an initial fluence, the time unit and
+  /// the power of two nearest the largest increment dt q / (1 + dt Ka) relative to dt q_max
+  /// (serial runs).
   double GetStateScale() const { return this->Scale; }
 
 protected:
@@ -253,6 +259,11 @@ private:
   Box GlobalSources;
   double GlobalMaximum = 0.0;
   bool HasSources = false;
+  /// Some source can inject light (finite Ka there) or an initial fluence is given; and light
+  /// has been injected (an impulse or initial fluence from the start, continuous sources after
+  /// a step or a steady solve): the exact fluence is then positive somewhere.
+  bool CanLight = false;
+  bool Lit = false;
   double TimeStep = 0.0;
   double TimeUnit = 1.0;
   double Scale = 1.0;

@@ -814,8 +814,14 @@ bool vtkLightDiffusion::StartSolver(Execution& run)
   this->LastDevice = solvers.GetSolver()->GetDeviceName();
   const ld::SourceSummary sources = this->MeasureSources(run);
   const ld::Emission emission = run.Problem.EmissionKind;
+  // The step sets the unit the backends hold the state and the operator in (ld::Solver). The
+  // steady state does not depend on a time step, so neither may its scaling: it takes the
+  // stability limit's, which makes the operator's coefficients O(1) (an explicit TimeStep of
+  // 1e-300 would flush them to zero in float).
+  const bool steady = this->Settings.Solver == SOLVER_STEADY_STATE;
+  const double unitStep = steady && std::isfinite(run.Limit) ? run.Limit : run.Dt;
   const bool ready =
-    solvers.SetUp(this, run.Problem, run.Dt, run.Halo, sources.Bounds(), sources.Maximum);
+    solvers.SetUp(this, run.Problem, unitStep, run.Halo, sources.Bounds(), sources.Maximum);
   run.Solver = solvers.GetSolver();
   this->LastBackend = run.Solver->GetBackendName();
   this->LastDevice = run.Solver->GetDeviceName();

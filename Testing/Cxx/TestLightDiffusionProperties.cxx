@@ -70,10 +70,16 @@
 // run differs after other runs on the same filter, or a time request that continues an earlier
 // one differs from the same request on a fresh filter), error without message, error without
 // failure (an error event, or an error from another object of the pipeline, during a run that
-// succeeded), inconsistent refusal (between backends / between equivalent problems; the one
-// documented exception: half storage has no steady-state solver on OpenCL), malformed output,
+// succeeded), inconsistent refusal (between backends / between equivalent problems; the
+// documented exceptions: half storage on OpenCL has no steady-state solver, and refuses a field
+// that flushed to zero entirely, below its resolution), malformed output,
 // exception; a crash or a hang (a case over LD_PROPERTY_CASE_TIMEOUT seconds) stops the run
 // after printing the case and a backtrace.
+//
+// Runs: CI runs the default 200 cases (20-35 s on a 2-core machine). The long run, LD_PROPERTY_SEED=20
+// LD_PROPERTY_CASES=3000 LightDiffusionCxxTests TestLightDiffusionProperties, ran once:
+// 0 of 3000 failed (1233 ran on both backends, 1686 refused by both, 81 refused by half storage
+// alone, its documented exceptions). Documentation/TESTING.md states the same.
 //
 // Environment:
 //   LD_PROPERTY_CASES    number of cases (default 200)
@@ -1826,14 +1832,16 @@ double CompareVectors(const std::vector<float>& a, const std::vector<float>& b, 
 
 /// Bounds on |Irradiance| along each index axis: E_a = -D dphi/dx_a, |dphi/dx_a| <= 2 max(phi)
 /// / h_a, and the stability limit is 1 / max sum_faces D / h^2, so D / h_a <= h_a / limit
-/// (times f^2 on a grid coarser by f).
-Vec3 IrradianceScale(const Outcome& o, const Settings& s)
+/// (times f^2 on a grid coarser by f). `extra` is added to max(phi): an absolute error per
+/// point of the fluence (half storage's flush) bounds the irradiance's the same way.
+Vec3 IrradianceScale(const Outcome& o, const Settings& s, double extra = 0.0)
 {
   double phi = 0.0;
   for (float v : o.Phi)
   {
     phi = std::max(phi, static_cast<double>(v));
   }
+  phi += extra;
   const double f = std::min(8, std::max(1, s.Resolution));
   Vec3 scale = { 0.0, 0.0, 0.0 };
   if (!(o.Limit > 0.0) || !std::isfinite(o.Limit))
@@ -2259,12 +2267,14 @@ int TestLightDiffusionProperties(int, char*[])
       ++stats.OneRefused;
     }
 
-    // One backend refuses, the other runs: a failure, except the documented case (half
-    // storage has no steady-state solver on OpenCL; the reference computes it in double).
+    // One backend refuses, the other runs: a failure, except the documented cases of half
+    // storage on OpenCL, which the reference computes in double: it has no steady-state
+    // solver, and it refuses a field that flushed to zero entirely (below its resolution).
     if (a.Ran != b.Ran && !a.Threw && !b.Threw)
     {
-      const bool documented = !a.Ran && c.Trans.Precision == 2 && c.Trans.Solver == 1 &&
-        (a.FirstError().find("alf") != std::string::npos);
+      const bool documented = !a.Ran && c.Trans.Precision == 2 &&
+        ((c.Trans.Solver == 1 && a.FirstError().find("alf") != std::string::npos) ||
+          a.FirstError().find("below half storage's resolution") != std::string::npos);
       if (!documented)
       {
         failures.push_back(
@@ -2384,7 +2394,9 @@ int TestLightDiffusionProperties(int, char*[])
       if (d <= tol && a.HasIrradiance && b.HasIrradiance)
       {
         const double m[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
-        Vec3 absolute = WorldScale(IrradianceScale(b, c.Trans), c.Trans.Direction, 10 * tol, true);
+        // Half storage's flush (`half` per point of the fluence) allowed for as in the Fluence.
+        Vec3 absolute = WorldScale(
+          IrradianceScale(b, c.Trans, half / (10 * tol)), c.Trans.Direction, 10 * tol, true);
         const double dE = CompareVectors(a.E, b.E, 1.0, m, absolute);
         notes << ", Irradiance " << dE << " (tolerance " << 10 * tol << ")";
         if (!(dE <= 10 * tol))
