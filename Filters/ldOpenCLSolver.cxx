@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -440,6 +441,21 @@ ConjugateGradientBackend* OpenCLSolver::GetSteadyBackend()
   // coefficients, and (the state being in units of unit q_max) a right-hand side of at most 1.
   double scalars[6];
   this->OperatorScalars(scalars, this->GetTimeUnit());
+  double largest = 0.0;
+  for (double v : scalars)
+  {
+    largest = std::max(largest, std::fabs(v));
+  }
+  if (!this->Res->IsDouble() && !(largest <= std::numeric_limits<float>::max()))
+  {
+    // One unit cannot make both the diffusion and an absorption this much stronger O(1).
+    std::ostringstream os;
+    os << "the steady operator's coefficients in units of the stability limit (up to "
+       << largest << ", an absorption that strong against the diffusion) exceed float's range "
+       << "(3.4e38): choose Precision = Double, or time stepping (its absorption is implicit)";
+    this->Error = os.str();
+    return nullptr;
+  }
   int lo[3], hi[3];
   this->OwnedBox(lo, hi);
   this->Steady->Bind(

@@ -144,14 +144,19 @@ int TestLightDiffusionBadInput(int, char*[])
     // A double D array beyond float's range (1e300) is scaled in double, not converted to inf:
     // D x 1e300 with SourceStrength x 1e300 is the same discrete problem (dt D and dt q are
     // unchanged at the same fraction of the limit), so the Fluence must be the same.
-    auto fluenceWithD = [&](double d, double strength) {
+    auto fluenceWithD = [&](double d, double strength, double first = -1.0) {
       auto image = MakeImage(1);
       vtkNew<vtkDoubleArray> da;
       da->SetName("D");
       da->SetNumberOfTuples(image->GetNumberOfPoints());
       da->Fill(d);
+      if (first >= 0.0)
+      {
+        da->SetValue(0, first);
+      }
       image->GetPointData()->AddArray(da);
       vtkNew<vtkLightDiffusion> f;
+      f->AddObserver(vtkCommand::ErrorEvent, observer);
       f->SetBackend(vtkLightDiffusion::BACKEND_REFERENCE);
       f->SetInputData(image);
       f->SetSourceData(inside);
@@ -172,9 +177,45 @@ int TestLightDiffusionBadInput(int, char*[])
       return phi;
     };
     const std::vector<float> unit = fluenceWithD(1.0, 1.0), huge = fluenceWithD(1e300, 1e300);
+
     const double e = !unit.empty() && huge.size() == unit.size() ? ldtest::RelativeL2(huge, unit) : 1.0;
     ldtest::Check(e < 1e-6, "a double D array of 1e300 with SourceStrength 1e300 gives the D = 1 "
       "Fluence (rel. L2 " + std::to_string(e) + ")", failures);
+    // 1e300 next to 1e-23: no float scale holds both, and flushing the small ones would change
+    // the medium: refused, naming the span.
+    observer->Clear();
+    const bool refused = fluenceWithD(1e-23, 1.0, 1e300).empty();
+    ldtest::Check(refused && observer->ErrorContains("spans 1e-23 to 1e+300"),
+      "a D array spanning 1e-23 to 1e300 is refused, naming the span (" +
+        (observer->Errors.empty() ? std::string("no error") : observer->Errors.back()) + ")",
+      failures);
+  }
+  {
+    // The steady state does not use a time step, so an explicit TimeStep of 1e-300 (which set
+    // the state's unit and flushed the fp32 operator before) gives the same field.
+    auto steadyFluence = [&](int mode) {
+      vtkNew<vtkLightDiffusion> f;
+      f->SetInputData(good);
+      f->SetSourceData(inside);
+      f->SetGradientContrast(100.0);
+      f->SetSolver(vtkLightDiffusion::SOLVER_STEADY_STATE);
+      f->SetTimeStepMode(mode);
+      f->SetTimeStep(1e-300);
+      f->SetComputeIrradiance(false);
+      std::vector<float> phi;
+      if (f->GetExecutive()->Update() == 1)
+      {
+        vtkFloatArray* a = vtkFloatArray::SafeDownCast(f->GetOutput()->GetPointData()->GetArray("Fluence"));
+        phi.assign(a->GetPointer(0), a->GetPointer(0) + a->GetNumberOfValues());
+      }
+      return phi;
+    };
+    const std::vector<float> automatic = steadyFluence(vtkLightDiffusion::TIME_STEP_FRACTION),
+                             tiny = steadyFluence(vtkLightDiffusion::TIME_STEP_EXPLICIT);
+    const double e = !automatic.empty() && tiny.size() == automatic.size()
+      ? ldtest::RelativeL2(tiny, automatic) : 1.0;
+    ldtest::Check(e == 0.0, "steady state (OpenCL): an explicit TimeStep of 1e-300 changes nothing "
+      "(rel. L2 " + std::to_string(e) + ")", failures);
   }
   // Each message names the real cause, with the value as given.
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -531,6 +572,7 @@ int TestLightDiffusionBadInput(int, char*[])
     // act like one that covers the grid, for the source ball and the automatic neighbourhood.
     auto run = [&](double sourceRadius, double automaticRadius) {
       vtkNew<vtkLightDiffusion> f;
+      f->AddObserver(vtkCommand::ErrorEvent, observer);
       f->SetBackend(vtkLightDiffusion::BACKEND_REFERENCE);
       f->SetNumberOfIterations(20);
       f->SetSourceRadius(sourceRadius);

@@ -76,7 +76,7 @@
 // exception; a crash or a hang (a case over LD_PROPERTY_CASE_TIMEOUT seconds) stops the run
 // after printing the case and a backtrace.
 //
-// Runs: CI runs the default 200 cases (20-35 s on a 2-core machine). The long run, LD_PROPERTY_SEED=20
+// Runs: CI runs the default 200 cases (15-35 s on a 2-core machine). The long run, LD_PROPERTY_SEED=20
 // LD_PROPERTY_CASES=3000 LightDiffusionCxxTests TestLightDiffusionProperties, ran once:
 // 0 of 3000 failed (1233 ran on both backends, 1686 refused by both, 81 refused by half storage
 // alone, its documented exceptions). Documentation/TESTING.md states the same.

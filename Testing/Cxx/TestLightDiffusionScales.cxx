@@ -112,6 +112,56 @@ bool Run(ld::Solver& solver, const ld::Problem& p, double dt, bool steady, std::
   }
   return solver.GetFluence(phi.data()) && solver.GetIrradiance(e.data());
 }
+
+// Absorption that only lets a step's increment dt q / (1 + dt Ka) ~ q / Ka through, with q
+// chosen so that the answer (~1e-4) fits float while q / Ka per unit of dt q_max (1e-44) does
+// not: the state's unit must follow the increment. With q 1e-60 times smaller the answer
+// (~1e-64) is below float on every backend: refused with the reason, never a field of zeros.
+int StiffSources(ld::Solver& solver, int backend, bool dfield, bool steady)
+{
+  int failures = 0;
+  static std::vector<float> expected;
+  for (double k : { 1e40, 1e-20 })
+  {
+    double dt = 0.0;
+    ld::Problem p = Canonical(1.0, 1.0, k, dfield, dt);
+    p.KaConstant = 1e44;
+    std::vector<float> phi, e;
+    const bool ran = Run(solver, p, dt, steady, phi, e);
+    std::ostringstream what;
+    what << Name(backend) << (dfield ? ", D field" : ", D constant")
+         << (steady ? ", steady" : ", 60 steps") << ", Ka 1e44, q x " << k;
+    if (k > 1.0)
+    {
+      if (backend == 0 && !steady)
+      {
+        expected = phi; // the reference, in double
+      }
+      double largest = 0.0;
+      for (float v : phi)
+      {
+        largest = std::max(largest, static_cast<double>(v));
+      }
+      const double err = ran && !steady && !expected.empty() ? RelativeL2(phi, expected, 1.0) : 0.0;
+      std::ostringstream os;
+      os << what.str() << ": ran (" << solver.GetError() << "), largest " << largest
+         << ", rel. L2 from the reference " << err;
+      // fp32's steady operator cannot hold Ka x the stability limit (~2e43): refused, naming
+      // double precision, never a field of zeros.
+      const bool fp32Steady = steady && backend == 1;
+      const bool refused = !ran && solver.GetError().find("Precision = Double") != std::string::npos;
+      ldtest::Check(fp32Steady ? refused : ran && largest > 1e-6 && err < (backend == 3 ? 2e-2 : 1e-5),
+        os.str(), failures);
+      continue;
+    }
+    const std::string error = solver.GetError();
+    const bool reason = error.find("float's smallest normal") != std::string::npos ||
+      (backend == 3 && error.find("half storage's resolution") != std::string::npos) ||
+      (steady && backend == 1 && error.find("Precision = Double") != std::string::npos);
+    ldtest::Check(!ran && reason, what.str() + ": refused with the reason (" + error + ")", failures);
+  }
+  return failures;
+}
 }
 
 int TestLightDiffusionScales(int, char*[])
@@ -186,6 +236,7 @@ int TestLightDiffusionScales(int, char*[])
              << ": refused with the reason (" << error << ")";
           ldtest::Check(!ran && reason, os.str(), failures);
         }
+        failures += StiffSources(*solver, backend, dfield, steady);
       }
     }
   }
