@@ -158,7 +158,10 @@ public:
 
   /**
    * Takes a validated problem and a time step, and resets the state to tau = 0.
-   * Returns false (see GetError()) when the backend cannot hold or compile it.
+   * Returns false (see GetError()) when the backend cannot hold or compile it. The step also
+   * sets the unit of the state and of the steady operator (GetTimeUnit): for SolveSteady pass
+   * the stability limit (vtkLightDiffusion does), so that the steady state does not depend on
+   * a time step it never takes.
    */
   bool SetProblem(Problem problem, double timeStep);
 
