@@ -77,10 +77,9 @@ struct vtkLightDiffusion::Internals
   vtkLightDiffusionSolvers Solvers;
   // Distributed runs: the partition and the exchange, rebuilt when the pieces change.
   std::unique_ptr<vtkLightDiffusionHalo> Halo;
-  // The runs per seed label, and their inner filter, kept so that its OpenCL context and
-  // compiled kernels are reused.
+  // The runs per seed label, with an inner filter (and so a solver state) per label, kept so
+  // that frames continue and OpenCL contexts and compiled kernels are reused.
   vtkLightDiffusionLabels Labels;
-  vtkSmartPointer<vtkLightDiffusion> LabelRunner;
   // The transfer functions as flat lists (scalar, value, ...), as ParaView sets them.
   std::vector<double> DiffusionValues;
   std::vector<double> AbsorptionValues;
@@ -341,6 +340,9 @@ int vtkLightDiffusion::FillInputPortInformation(int port, vtkInformation* info)
   {
     info->Set(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkImageData");
     info->Append(vtkAlgorithm::INPUT_REQUIRED_DATA_TYPE(), "vtkDataSet");
+    // Likewise a missing image: the executive would refuse it and keep the old output, so
+    // the filter refuses it (CheckInputTypes) and clears its outputs.
+    info->Set(vtkAlgorithm::INPUT_IS_OPTIONAL(), 1);
   }
   else
   {
@@ -356,8 +358,9 @@ bool vtkLightDiffusion::CheckInputTypes(vtkInformationVector** inputVector)
   vtkDataObject* image = vtkDataObject::GetData(inputVector[0]);
   if (!vtkImageData::SafeDownCast(image))
   {
-    vtkErrorMacro("The input on port 0 is " << (image ? image->GetClassName() : "missing")
-                                            << "; it must be a vtkImageData (a uniform grid).");
+    vtkErrorMacro("The input on port 0 is "
+      << (image ? image->GetClassName() : "missing (nothing is connected)")
+      << "; it must be a vtkImageData (a uniform grid).");
     return false;
   }
   vtkDataObject* seeds = vtkDataObject::GetData(inputVector[1]);
@@ -543,11 +546,6 @@ int vtkLightDiffusion::RunPerLabel(
                   "run would see only this rank's piece): run serially.");
     return 0;
   }
-  if (!this->Internal->LabelRunner)
-  {
-    this->Internal->LabelRunner = vtkSmartPointer<vtkLightDiffusion>::New();
-  }
-  vtkLightDiffusion* inner = this->Internal->LabelRunner;
   // The inner runs solve one label each: no history, no seed labels, and the region of all the
   // labels is assembled by the outer run; a local region is grown from each label's own seeds,
   // so that one the inner run draws.
@@ -559,18 +557,31 @@ int vtkLightDiffusion::RunPerLabel(
   }
   settings.ComputeBrightness = false; // of the sum, by the outer run
   settings.SeedLabelArray.clear();
-  inner->SetSettings(settings);
-  for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
-  {
-    if (vtkInformation* info = this->GetInputArrayInformation(index))
+  auto configure = [this, &settings](vtkSmartPointer<vtkAlgorithm>& algorithm) {
+    vtkLightDiffusion* inner = vtkLightDiffusion::SafeDownCast(algorithm);
+    if (!inner)
     {
-      inner->SetInputArrayToProcess(index, info);
+      algorithm = vtkSmartPointer<vtkLightDiffusion>::New();
+      inner = vtkLightDiffusion::SafeDownCast(algorithm);
     }
-  }
+    inner->SetSettings(settings);
+    for (int index = 0; index < ld::Settings::NumberOfInputArrays; ++index)
+    {
+      if (vtkInformation* info = this->GetInputArrayInformation(index))
+      {
+        inner->SetInputArrayToProcess(index, info);
+      }
+    }
+  };
   vtkLightDiffusionLabels& labels = this->Internal->Labels;
-  if (!labels.Execute(this, inner, this->GetSettings(), inputVector, outputVector))
+  if (!labels.Execute(this, configure, this->GetSettings(), inputVector, outputVector))
   {
     return 0;
+  }
+  vtkLightDiffusion* inner = vtkLightDiffusion::SafeDownCast(labels.GetLastRun());
+  if (!inner)
+  {
+    return 1; // cannot happen: a run has at least one label
   }
   // What the runs did is what the last one did, and the time all of them took.
   this->LastIterations = inner->GetLastIterations();
@@ -820,8 +831,14 @@ bool vtkLightDiffusion::StartSolver(Execution& run)
   this->LastDevice = solvers.GetSolver()->GetDeviceName();
   const ld::SourceSummary sources = this->MeasureSources(run);
   const ld::Emission emission = run.Problem.EmissionKind;
+  // The step sets the unit the backends hold the state and the operator in (ld::Solver). The
+  // steady state does not depend on a time step, so neither may its scaling: it takes the
+  // stability limit's, which makes the operator's coefficients O(1) (an explicit TimeStep of
+  // 1e-300 would flush them to zero in float).
+  const bool steady = this->Settings.Solver == SOLVER_STEADY_STATE;
+  const double unitStep = steady && std::isfinite(run.Limit) ? run.Limit : run.Dt;
   const bool ready =
-    solvers.SetUp(this, run.Problem, run.Dt, run.Halo, sources.Bounds(), sources.Maximum);
+    solvers.SetUp(this, run.Problem, unitStep, run.Halo, sources.Bounds(), sources.Maximum);
   run.Solver = solvers.GetSolver();
   this->LastBackend = run.Solver->GetBackendName();
   this->LastDevice = run.Solver->GetDeviceName();
@@ -1107,6 +1124,8 @@ void vtkLightDiffusion::WriteFieldData(Execution& run)
   }
   const bool steady = this->Settings.Solver == SOLVER_STEADY_STATE;
   value("LightDiffusionIterations", result.Iterations);
+  // What this execution ran: less than the above where it continued a cached state.
+  value("LightDiffusionIterationsRun", steady ? result.Iterations : run.IterationsThisCall);
   value("LightDiffusionTimeStep", run.Dt);
   value("LightDiffusionTau",
     this->Settings.Solver == SOLVER_TIME_STEPPING ? result.Iterations * run.Dt
