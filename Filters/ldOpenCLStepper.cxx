@@ -174,17 +174,18 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   // No sources in the timing (the fused kernel's are added in its sweep; few points anyway).
   this->Res.Release(BufferId::PlaneStart);
   // Round robin: every candidate once (after a warm-up launch, and only a probe launch where
-  // that is over twice the best so far), then again those within 1.5x of the best, keeping
-  // each one's best round, so that a burst of other work on the machine falls on one round of
-  // one candidate rather than on all of one candidate's rounds.
+  // that is over twice the best so far), then twice more those within 1.3x of the best,
+  // keeping each one's best round, so that a burst of other work on the machine falls on one
+  // round of one candidate rather than on all of one candidate's rounds. A round lasts about
+  // 4 ms (at least 2 launches), well above the timer and the launch overhead.
   std::vector<double> ms(candidates.size(), 0.0);
   double bestMs = 0.0;
-  for (int pass = 0; pass < 2; ++pass)
+  for (int pass = 0; pass < 3; ++pass)
   {
     for (std::size_t i = 0; i < candidates.size(); ++i)
     {
       const StepChoice& c = candidates[i];
-      if (pass > 0 && (ms[i] == 0.0 || ms[i] > 1.5 * bestMs))
+      if (pass > 0 && (ms[i] == 0.0 || ms[i] > 1.3 * bestMs))
       {
         continue;
       }
@@ -194,14 +195,16 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
       {
         continue; // it would run another candidate's kernel
       }
-      double t = 0.0;
+      double t = pass == 0 ? 0.0 : ms[i];
       if (!this->SetCommonArgs(p, timeStep, slab) ||
         (pass == 0 && (!this->TimeShape(slab, 1, t) || !this->TimeShape(slab, 1, t))))
       {
         return false;
       }
+      const int perLaunch = this->UseFused ? this->FusedSteps : 1;
+      const int launches = std::max(2, std::min(32, static_cast<int>(4.0 / (t * perLaunch)) + 1));
       if (!(pass == 0 && bestMs > 0.0 && t > 2.0 * bestMs) &&
-        !this->TimeShape(slab, this->UseFused ? 2 : 3, t))
+        !this->TimeShape(slab, launches, t))
       {
         return false;
       }

@@ -3,12 +3,15 @@
 // within 10 % of the best candidate, each timed here on the whole grid in the same process.
 //
 // Per size: a solver with the automatic choice measures its candidates (the cache is off, so
-// every size measures afresh), then every candidate it timed, and the chosen solver itself,
-// run `iterations` whole-grid iterations `repeats` times (median). The table gives the
-// choice, its time, the best candidate and its time, their ratio and the measurement's cost.
+// every size measures afresh); then each candidate it timed runs `iterations` whole-grid
+// iterations `repeats` times, alternating with the chosen solver. The table gives the choice,
+// the candidate with the largest ratio (choice's median / candidate's median, both from that
+// pair's alternating repeats), both times, that ratio (at most 1 when the choice is the best),
+// and the measurement's cost.
 #ifndef ldBenchmarkAutotune_h
 #define ldBenchmarkAutotune_h
 
+#include "ldBenchmarkBandwidth.h"
 #include "ldBenchmarkCommon.h"
 #include "ldOpenCLSolver.h"
 #include "ldStepTuning.h"
@@ -24,24 +27,16 @@
 namespace ldbench
 {
 
-inline double MedianMsPerIteration(ld::Solver& solver, int iterations, int repeats)
+inline double MsPerIteration(ld::Solver& solver, int iterations)
 {
   ld::RunOptions options;
   options.Iterations = iterations;
   options.CheckInterval = iterations;
   ld::RunResult result;
-  solver.Advance(options, result); // warm-up
-  std::vector<double> ms;
-  for (int r = 0; r < repeats; ++r)
-  {
-    const auto t0 = std::chrono::steady_clock::now();
-    solver.Advance(options, result);
-    ms.push_back(
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
-      iterations);
-  }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  const auto t0 = std::chrono::steady_clock::now();
+  solver.Advance(options, result);
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() /
+    iterations;
 }
 
 /// Configures cl for the candidate in StepChoice's text form.
@@ -84,9 +79,11 @@ inline int RunAutotune(const std::vector<int>& sizes, const std::string& device,
       return 1;
     }
     const std::string choice = chosen.GetStepKernelChoice();
-    const double choiceMs = MedianMsPerIteration(chosen, iterations, repeats);
+    MsPerIteration(chosen, 3); // warm-up
+    // Each candidate is timed in turn with the choice, repeat by repeat (the pair shares
+    // whatever else the machine does meanwhile); the ratio is of the two medians.
     std::string best = choice, list;
-    double bestMs = choiceMs;
+    double bestMs = 0.0, choiceMs = 0.0, ratio = 0.0;
     for (const auto& m : chosen.GetStepKernelMeasurements())
     {
       ld::OpenCLSolver cl;
@@ -96,18 +93,26 @@ inline int RunAutotune(const std::vector<int>& sizes, const std::string& device,
         std::printf("%6d  %s failed: %s\n", n, m.first.c_str(), cl.GetError().c_str());
         return 1;
       }
-      const double ms = MedianMsPerIteration(cl, iterations, repeats);
+      MsPerIteration(cl, 3);
+      std::vector<double> mine, theirs;
+      for (int r = 0; r < repeats; ++r)
+      {
+        theirs.push_back(MsPerIteration(cl, iterations));
+        mine.push_back(MsPerIteration(chosen, iterations));
+      }
+      const double ms = Median(theirs), own = Median(mine);
       char item[96];
       std::snprintf(item, sizeof(item), "%s%s=%.3f (slab %.3f)", list.empty() ? "" : "; ",
         cl.GetStepKernelChoice().c_str(), ms, m.second);
       list += item;
-      if (ms < bestMs)
+      if (own / ms > ratio)
       {
+        ratio = own / ms;
         bestMs = ms;
+        choiceMs = own;
         best = cl.GetStepKernelChoice();
       }
     }
-    const double ratio = choiceMs / bestMs;
     worse += ratio > 1.10 ? 1 : 0;
     const unsigned int units = chosen.GetContext().GetDevice().ComputeUnits;
     std::printf("%6d %7u  %-14s %9.3f  %-14s %9.3f %6.3f %9.1f\n", n, units, choice.c_str(),

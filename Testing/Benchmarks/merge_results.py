@@ -8,8 +8,8 @@
       --meta FILE --primary LABEL --markdown OUT.md [--update-docs ROOT]
 
 Every --ld file is one ldBenchmark run (LABEL describes its medium and start, e.g.
-"D field, phi0 = 1"); --primary names the run whose "OpenCL fused, single" rows (the default
-kernel on CPUs) are "our OpenCL time" in the ratios. --meta holds key<TAB>value lines (CPU,
+"D field, phi0 = 1"); --primary names the run whose "OpenCL automatic, single" rows (the kernel
+chosen by measurement; "fused" where no automatic row exists) are "our OpenCL time" in the ratios. --meta holds key<TAB>value lines (CPU,
 OpenCL device, software, command) that head the tables: the facts needed to read the timings,
 and nothing about when or under what load they were taken. The second form re-renders the
 tables from the merged CSVs a run wrote, without measuring anything.
@@ -129,7 +129,8 @@ def read_merged(path, bw_path):
 
 
 def our_kernel(rows):
-    return next((k for k in ("fused", "vector", "split") if any(r["variant"] == k for r in rows)),
+    return next((k for k in ("automatic", "fused", "vector", "split")
+                 if any(r["variant"] == k for r in rows)),
                 "points")
 
 

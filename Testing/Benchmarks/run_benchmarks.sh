@@ -53,10 +53,12 @@ fi
 python="$(command -v python3 || echo "$pvpython")"
 out="$build/benchmarks"
 mkdir -p "$out"
-rm -f "$out"/ld-*.csv "$out"/bw-*.csv "$out"/peers.csv "$out"/peers.log "$out"/meta.txt \
+rm -f "$out"/ld-*.csv "$out"/bw-*.csv "$out"/autotune-*.csv "$out"/step-kernels.txt "$out"/peers.csv "$out"/peers.log "$out"/meta.txt \
   "$out"/.times "$out"/results.csv "$out"/bandwidth.csv "$out"/results.md "$out"/dump.log \
   "$out"/fluence-64-100.raw
 
+# The automatic kernel's choices go to a cache of this run's own, not the user's.
+export LD_STEP_KERNEL_CACHE="$out/step-kernels.txt"
 devargs=()
 if [ -n "$device" ]; then
   devargs=(--device "$device")
@@ -118,7 +120,7 @@ run_ld() { # label tag extra-args...
     fi
     echo "== ldBenchmark $n^3, $label" >&2
     "$bench" --sizes "$n" --iterations "$(iterations_for "$n")" --repeats "$repeats" \
-      --kernels fused,vector,split,points "${devargs[@]}" --csv "$out/ld-$tag-$n.csv" \
+      --kernels automatic,fused,vector,split,points "${devargs[@]}" --csv "$out/ld-$tag-$n.csv" \
       --bandwidth-csv "$out/bw-$tag-$n.csv" "$@" >&2
   done
   # One CSV per run: the first header, then every size's rows (none: no file, no merge input).
@@ -146,6 +148,18 @@ run_ld "$primary" field-uniform --initial-fluence uniform --precision single,hal
 run_ld "constant D, phi0 = 1" const-uniform --initial-fluence uniform --constant-d
 run_ld "D field, phi0 = 0" field-zero
 
+# The step kernel chosen by measurement against each of its candidates, at 1 and 2 PoCL threads
+# (ldBenchmark --autotune; the cache is off there, so each size measures afresh).
+stage_begin
+autotune_csvs=()
+for threads in 1 2; do
+  echo "== ldBenchmark --autotune, POCL_MAX_PTHREAD_COUNT=$threads, $sizes" >&2
+  POCL_MAX_PTHREAD_COUNT=$threads "$bench" --autotune --sizes "$sizes" --repeats 3 \
+    "${devargs[@]}" --csv "$out/autotune-$threads.csv" >&2
+  autotune_csvs+=("$out/autotune-$threads.csv")
+done
+stage_end autotune
+
 echo "== numpy vs OpenCL fluence check, 64^3 x 100 iterations" >&2
 "$bench" --sizes 64 --iterations 1 --repeats 1 "${devargs[@]}" \
   --dump-fluence "$out/fluence-64-100.raw" --dump-iterations 100 > "$out/dump.log"
@@ -171,7 +185,9 @@ fi
   --peers "$out/peers.csv" --meta "$out/meta.txt" --primary "$primary" \
   --csv "$out/results.csv" --bandwidth-csv "$out/bandwidth.csv" --markdown "$out/results.md" \
   "${docargs[@]}"
-echo "wrote $out/results.csv, $out/bandwidth.csv and $out/results.md" >&2
+"$python" "$here/autotune_table.py" "${autotune_csvs[@]}" "${docargs[@]}" > "$out/autotune.md"
+cat "$out/autotune.md"
+echo "wrote $out/results.csv, $out/bandwidth.csv, $out/results.md and $out/autotune.md" >&2
 if [ "$check" != ok ]; then
   echo "WARNING: peers.py failed or the numpy check did not match; see $out/peers.log" >&2
   exit 1
