@@ -155,9 +155,9 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   }
   candidates.push_back({ static_cast<int>(KernelShape::Split), 0, 0 });
   candidates.push_back({ static_cast<int>(KernelShape::Points), 0, 0 });
-  // A slab of the grid's first planes, with the grid's x-y plane: about 2^20 points where the
-  // fields fit in the device's cache, else enough planes to overflow it (so that the slab
-  // meets the memory system that the grid will), up to 2^21 points.
+  // A slab of the grid's first planes, with the grid's x-y plane: about 2^20 points (on a
+  // device with a small cache, enough planes to overflow it, so that the slab meets the memory
+  // system that the grid will, up to that size).
   const std::uint64_t planePoints = static_cast<std::uint64_t>(p.Dims[0]) * p.Dims[1];
   const std::uint64_t planeBytes = planePoints * StepBytes(p, this->Res.StoreSize());
   const std::uint64_t cache = this->Res.GetDevice().CacheBytes;
@@ -167,8 +167,9 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   {
     planes = std::max<std::uint64_t>(planes, (cache + cache / 8) / planeBytes + 1);
   }
-  // At most 2^21 points, so that the measurement stays well under a second on a CPU.
-  planes = std::min<std::uint64_t>(planes, std::max<std::uint64_t>(4, (2u << 20) / planePoints));
+  // At most 2^20 points (and 4 planes), so that the measurement stays under a second on a
+  // 2-core CPU at 512^3.
+  planes = std::min<std::uint64_t>(planes, std::max<std::uint64_t>(4, (1u << 20) / planePoints));
   const int slab[3] = { p.Dims[0], p.Dims[1],
     static_cast<int>(std::min<std::uint64_t>(std::max<std::uint64_t>(planes, 4), p.Dims[2])) };
   // No sources in the timing (the fused kernel's are added in its sweep; few points anyway).
