@@ -155,9 +155,9 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   }
   candidates.push_back({ static_cast<int>(KernelShape::Split), 0, 0 });
   candidates.push_back({ static_cast<int>(KernelShape::Points), 0, 0 });
-  // A slab of the grid's first planes, with the grid's x-y plane: about 2^20 points where the
-  // fields fit in the device's cache, else enough planes to overflow it (so that the slab
-  // meets the memory system that the grid will), up to 2^21 points.
+  // A slab of the grid's first planes, with the grid's x-y plane: about 2^20 points (on a
+  // device with a small cache, enough planes to overflow it, so that the slab meets the memory
+  // system that the grid will, up to that size).
   const std::uint64_t planePoints = static_cast<std::uint64_t>(p.Dims[0]) * p.Dims[1];
   const std::uint64_t planeBytes = planePoints * StepBytes(p, this->Res.StoreSize());
   const std::uint64_t cache = this->Res.GetDevice().CacheBytes;
@@ -167,24 +167,26 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   {
     planes = std::max<std::uint64_t>(planes, (cache + cache / 8) / planeBytes + 1);
   }
-  // At most 2^21 points, so that the measurement stays well under a second on a CPU.
-  planes = std::min<std::uint64_t>(planes, std::max<std::uint64_t>(4, (2u << 20) / planePoints));
+  // At most 2^20 points (and 4 planes), so that the measurement stays under a second on a
+  // 2-core CPU at 512^3.
+  planes = std::min<std::uint64_t>(planes, std::max<std::uint64_t>(4, (1u << 20) / planePoints));
   const int slab[3] = { p.Dims[0], p.Dims[1],
     static_cast<int>(std::min<std::uint64_t>(std::max<std::uint64_t>(planes, 4), p.Dims[2])) };
   // No sources in the timing (the fused kernel's are added in its sweep; few points anyway).
   this->Res.Release(BufferId::PlaneStart);
   // Round robin: every candidate once (after a warm-up launch, and only a probe launch where
-  // that is over twice the best so far), then again those within 1.5x of the best, keeping
-  // each one's best round, so that a burst of other work on the machine falls on one round of
-  // one candidate rather than on all of one candidate's rounds.
+  // that is over twice the best so far), then twice more those within 1.3x of the best,
+  // keeping each one's best round, so that a burst of other work on the machine falls on one
+  // round of one candidate rather than on all of one candidate's rounds. A round lasts about
+  // 4 ms (at least 2 launches), well above the timer and the launch overhead.
   std::vector<double> ms(candidates.size(), 0.0);
   double bestMs = 0.0;
-  for (int pass = 0; pass < 2; ++pass)
+  for (int pass = 0; pass < 3; ++pass)
   {
     for (std::size_t i = 0; i < candidates.size(); ++i)
     {
       const StepChoice& c = candidates[i];
-      if (pass > 0 && (ms[i] == 0.0 || ms[i] > 1.5 * bestMs))
+      if (pass > 0 && (ms[i] == 0.0 || ms[i] > 1.3 * bestMs))
       {
         continue;
       }
@@ -194,14 +196,16 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
       {
         continue; // it would run another candidate's kernel
       }
-      double t = 0.0;
+      double t = pass == 0 ? 0.0 : ms[i];
       if (!this->SetCommonArgs(p, timeStep, slab) ||
         (pass == 0 && (!this->TimeShape(slab, 1, t) || !this->TimeShape(slab, 1, t))))
       {
         return false;
       }
+      const int perLaunch = this->UseFused ? this->FusedSteps : 1;
+      const int launches = std::max(2, std::min(32, static_cast<int>(4.0 / (t * perLaunch)) + 1));
       if (!(pass == 0 && bestMs > 0.0 && t > 2.0 * bestMs) &&
-        !this->TimeShape(slab, this->UseFused ? 2 : 3, t))
+        !this->TimeShape(slab, launches, t))
       {
         return false;
       }
