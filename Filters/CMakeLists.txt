@@ -9,6 +9,7 @@ set(ld_kernel_sources
   ldStep.cl
   ldFused.cl
   ldSteady.cl
+  ldMultigrid.cl
   ldReduce.cl
   ldOutput.cl)
 list(TRANSFORM ld_kernel_sources PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/../Kernels/")
@@ -40,7 +41,9 @@ vtk_module_add_module(LightDiffusion::Filters
     ldLabels
     ldMedium
     ldMediumBuilder
+    ldMultigrid
     ldOpenCLContext
+    ldOpenCLMultigrid
     ldOpenCLSolver
     ldPartition
     ldProblem

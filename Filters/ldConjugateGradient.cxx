@@ -51,7 +51,7 @@ bool ConjugateGradient::Iterate(int k)
   const int rzNew = k % 2 ? Backend::RZOdd : Backend::RZEven;
   return (!this->Dist || this->RefreshDirection()) && this->B.Apply() &&
     this->Dot(Backend::Product::PQ, Backend::PQ, -1) && this->B.UpdateSolution(rzOld) &&
-    this->Dot(Backend::Product::Residual, rzNew, Backend::RR) &&
+    this->B.Precondition() && this->Dot(Backend::Product::Residual, rzNew, Backend::RR) &&
     this->B.UpdateDirection(rzOld, rzNew, false);
 }
 
@@ -60,7 +60,7 @@ bool ConjugateGradient::TrueResidual(int k, double bnorm, double& relative)
   const int rz = k % 2 ? Backend::RZOdd : Backend::RZEven;
   double rr = 0.0;
   if (!this->B.ClampSolution() || (this->Dist && !this->RefreshSolution()) ||
-    !this->B.Residual() || !this->Dot(Backend::Product::Residual, rz, Backend::RR) ||
+    !this->B.Residual() || !this->B.Precondition() || !this->Dot(Backend::Product::Residual, rz, Backend::RR) ||
     !this->B.ReadSlot(Backend::RR, rr))
   {
     return false;
@@ -73,7 +73,7 @@ bool ConjugateGradient::Run(const SteadyOptions& options, SteadyResult& result)
 {
   // The first direction p = z = M^-1 b; r.r is then b.b, the scale of the residual.
   double bb = 0.0;
-  if (!this->B.Prepare() || !this->Dot(Backend::Product::Residual, Backend::RZEven, Backend::RR) ||
+  if (!this->B.Prepare() || !this->B.Precondition() || !this->Dot(Backend::Product::Residual, Backend::RZEven, Backend::RR) ||
     !this->B.UpdateDirection(Backend::RZEven, Backend::RZEven, true) ||
     !this->B.ReadSlot(Backend::RR, bb))
   {

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   ld::ConjugateGradient
- * @brief   The steady-state solver of every backend: Jacobi-preconditioned conjugate gradients
+ * @brief   The steady-state solver of every backend: preconditioned conjugate gradients
  *          on A phi = q (see Solver::SolveSteady), over a backend's primitives.
  *
  * The algorithm, its stopping rules, progress and abort, and what distributed runs add (sums
@@ -23,9 +23,11 @@ namespace ld
 
 /**
  * The vectors and scalars of one backend's conjugate gradients: the solution x (the backend's
- * state), the residual r, the direction p, q = A p, the preconditioner M = diag(A) with
- * z = M^-1 r, and numbered scalar slots that dot products fill and the updates read (a device
- * backend keeps them on the device: no read-back per iteration).
+ * state), the residual r, the direction p, q = A p, the preconditioner M with z = M^-1 r
+ * (Jacobi: M = diag(A), fused into the products and the direction's update; multigrid: z is
+ * a vector of its own, formed by Precondition), and numbered scalar slots that dot products
+ * fill and the updates read (a device backend keeps them on the device: no read-back per
+ * iteration).
  */
 class LIGHTDIFFUSIONFILTERS_EXPORT ConjugateGradientBackend
 {
@@ -56,7 +58,11 @@ public:
   virtual ~ConjugateGradientBackend();
 
   virtual ResidualReads GetResidualReads() const = 0;
-  /// Allocates the vectors; x = 0, r = b (the source rates) and the preconditioner.
+  /// The preconditioner of the next Prepare; false with the solver's error set where the
+  /// backend has none of this kind.
+  virtual bool SetPreconditioner(Preconditioner kind) = 0;
+  /// Allocates the vectors; x = 0, r = b (the source rates) and the preconditioner (a multigrid
+  /// hierarchy is kept while the operator is unchanged).
   virtual bool Prepare() = 0;
   /// q = A p.
   virtual bool Apply() = 0;
@@ -66,6 +72,9 @@ public:
   /// The same sums over the points this rank owns (all when serial), returned instead of
   /// stored: distributed, the caller adds them over the ranks and stores them with WriteSlot.
   virtual bool DotOwned(Product what, double sums[2]) = 0;
+  /// z = M^-1 r where the preconditioner is not fused into Dot (Jacobi is: the default does
+  /// nothing). Called whenever r has changed, before its product.
+  virtual bool Precondition() { return true; }
   /// x += alpha p and r -= alpha q, with alpha = s[rz] / s[PQ] (0 unless s[PQ] > 0).
   virtual bool UpdateSolution(int rz) = 0;
   /// p = z + beta p, with beta = s[rzNew] / s[rzOld] (0 unless s[rzOld] > 0); first: p = z.

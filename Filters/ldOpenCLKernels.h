@@ -38,6 +38,11 @@ enum class KernelId : int
   DotBox,
   PackBox,
   CGResidual,
+  MGRelax,
+  MGResidual,
+  MGRestrict,
+  MGProlong,
+  MGCoarsest,
   Count
 };
 
@@ -274,6 +279,97 @@ struct CGResidualArgs
     R,
     Q,
     N,
+    Count
+  };
+};
+
+/// ld_mg_relax and ld_mg_residual (which has R after X and no Color).
+struct MGStencilArgs
+{
+  enum : unsigned int
+  {
+    W0,
+    W1,
+    W2,
+    Diag,
+    B,
+    X,
+    Nx,
+    Ny,
+    Nz,
+    Color,
+    Count
+  };
+};
+
+struct MGResidualArgs
+{
+  enum : unsigned int
+  {
+    W0,
+    W1,
+    W2,
+    Diag,
+    B,
+    X,
+    R,
+    Nx,
+    Ny,
+    Nz,
+    Count
+  };
+};
+
+/// ld_mg_restrict
+struct MGRestrictArgs
+{
+  enum : unsigned int
+  {
+    R,
+    BC,
+    Nx,
+    Ny,
+    Nz,
+    Rx,
+    Ry,
+    Rz,
+    Cx,
+    Cy,
+    Cz,
+    Count
+  };
+};
+
+/// ld_mg_prolong
+struct MGProlongArgs
+{
+  enum : unsigned int
+  {
+    Diag,
+    XC,
+    X,
+    Nx,
+    Ny,
+    Nz,
+    Rx,
+    Ry,
+    Rz,
+    Cx,
+    Cy,
+    Count
+  };
+};
+
+/// ld_mg_coarsest
+struct MGCoarsestArgs
+{
+  enum : unsigned int
+  {
+    Factor,
+    Diag,
+    B,
+    X,
+    M,
     Count
   };
 };

@@ -36,6 +36,11 @@ const KernelInfo KernelTable[] = {
   { "ld_dot_box", DotBoxArgs::Count },
   { "ld_pack_box", PackBoxArgs::Count },
   { "ld_cg_residual", CGResidualArgs::Count },
+  { "ld_mg_relax", MGStencilArgs::Count },
+  { "ld_mg_residual", MGResidualArgs::Count },
+  { "ld_mg_restrict", MGRestrictArgs::Count },
+  { "ld_mg_prolong", MGProlongArgs::Count },
+  { "ld_mg_coarsest", MGCoarsestArgs::Count },
 };
 static_assert(sizeof(KernelTable) / sizeof(KernelTable[0]) == static_cast<int>(KernelId::Count),
   "one entry per KernelId");
@@ -57,6 +62,7 @@ const OpenCLResources::Role BufferRoles[] = {
   OpenCLResources::Role::Steady, // CGScalars
   OpenCLResources::Role::Steady, // CGPartial
   OpenCLResources::Role::Steady, // SourceRate
+  OpenCLResources::Role::Steady, // CGZ
   OpenCLResources::Role::Staging, // Scratch
   OpenCLResources::Role::Staging, // Packed
 };

@@ -49,6 +49,7 @@ enum class BufferId : int
   CGScalars,
   CGPartial,
   SourceRate,
+  CGZ,         // the preconditioned residual z = M^-1 r (multigrid only)
   Scratch,     // the irradiance, for the time of one read
   Packed,      // a y-z face of ghost points, packed for one transfer
   Count

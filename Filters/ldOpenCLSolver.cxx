@@ -63,6 +63,8 @@ bool OpenCLSolver::Configure(const std::string& deviceRequest, Precision precisi
   {
     return false;
   }
+  // The multigrid hierarchy's buffers are of the old context, or of the old arithmetic type.
+  this->Steady->ReleaseMultigrid();
   if (cl.GetDevice().Device != before)
   {
     // Kernels and buffers belong to the old context.

@@ -55,7 +55,29 @@ bool OpenCLSteady::Prepare()
   {
     return false;
   }
-  return this->ApplyOperator(this->Res.State(), this->Res.Mem(BufferId::CGQ), true);
+  return this->ApplyOperator(this->Res.State(), this->Res.Mem(BufferId::CGQ), true) &&
+    (this->Kind != Preconditioner::Multigrid || this->PrepareMultigrid());
+}
+
+bool OpenCLSteady::PrepareMultigrid()
+{
+  // The device operator is the time unit times the host one: the same preconditioner.
+  const std::size_t n = static_cast<std::size_t>(this->P->NumberOfPoints());
+  const bool rebuilt = this->MG.Prepare(Multigrid::FineLevel(*this->P));
+  return this->DeviceMG.Upload(this->MG, rebuilt) &&
+    this->Res.UploadReals(BufferId::CGInvDiag, std::vector<double>(n, 1.0)) &&
+    this->Res.Ensure(BufferId::CGZ, n * this->Res.RealSize());
+}
+
+bool OpenCLSteady::Precondition()
+{
+  return this->Kind != Preconditioner::Multigrid ||
+    this->DeviceMG.Precondition(this->Res.Mem(BufferId::CGR), this->Res.Mem(BufferId::CGZ));
+}
+
+void OpenCLSteady::ReleaseMultigrid()
+{
+  this->DeviceMG.Release();
 }
 
 bool OpenCLSteady::RightHandSide()
@@ -153,9 +175,20 @@ void OpenCLSteady::Operands(Product what, cl_mem& a, cl_mem& b, int& weighted) c
 
 bool OpenCLSteady::Dot(Product what, int slot0, int slot1)
 {
+  if (this->Kind == Preconditioner::Multigrid && what == Product::Residual)
+  {
+    // r.z, then r.r as r.(1 r).
+    return this->DotInto(this->Res.Mem(BufferId::CGR), this->Res.Mem(BufferId::CGZ), 0, slot0) &&
+      this->DotInto(this->Res.Mem(BufferId::CGR), this->Res.Mem(BufferId::CGInvDiag), 1, slot1);
+  }
   cl_mem a, b;
   int weighted;
   this->Operands(what, a, b, weighted);
+  return this->DotInto(a, b, weighted, slot0, what == Product::PQ ? -1 : slot1);
+}
+
+bool OpenCLSteady::DotInto(cl_mem a, cl_mem b, int weighted, int slot0, int slot1)
+{
   const int rows = this->P->Dims[1] * this->P->Dims[2];
   const std::size_t rowGlobal = static_cast<std::size_t>(rows);
   cl_mem partial = this->Res.Mem(BufferId::CGPartial);
@@ -175,7 +208,7 @@ bool OpenCLSteady::Dot(Product what, int slot0, int slot1)
     .Int(ReducePairsArgs::Rows, rows)
     .Mem(ReducePairsArgs::S, this->Res.Mem(BufferId::CGScalars))
     .Int(ReducePairsArgs::Slot0, slot0)
-    .Int(ReducePairsArgs::Slot1, what == Product::PQ ? -1 : slot1)
+    .Int(ReducePairsArgs::Slot1, slot1)
     .Local(ReducePairsArgs::Scratch, 2 * ReduceGroup * this->Res.RealSize());
   return this->Res.Launch(KernelId::ReducePairs, reduce, 1, &ReduceGroup, &ReduceGroup);
 }
@@ -238,7 +271,7 @@ bool OpenCLSteady::UpdateDirection(int rzOld, int rzNew, bool first)
   const std::size_t global = RoundUp(n, UpdateGroup);
   KernelArgs args = this->Res.Args(KernelId::CGUpdateP);
   args.Mem(CGPArgs::P, this->Res.Mem(BufferId::CGP))
-    .Mem(CGPArgs::R, this->Res.Mem(BufferId::CGR))
+    .Mem(CGPArgs::R, this->Res.Mem(this->Kind == Preconditioner::Multigrid ? BufferId::CGZ : BufferId::CGR))
     .Mem(CGPArgs::InvDiag, this->Res.Mem(BufferId::CGInvDiag))
     .Mem(CGPArgs::S, this->Res.Mem(BufferId::CGScalars))
     .Int(CGPArgs::RZOld, rzOld)

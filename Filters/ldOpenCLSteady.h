@@ -9,11 +9,18 @@
  * iteration reads nothing back, and the residual is read only at the algorithm's checks.
  * Serial, dot products are summed per row and then in one work-group on the device;
  * distributed, the rows of the owned points are summed in double on the host.
+ *
+ * With the multigrid preconditioner, z = M^-1 r is one V-cycle on the device (ld::OpenCLMultigrid,
+ * its hierarchy built by ld::Multigrid on the host and kept while the operator is); CGInvDiag
+ * then holds ones, so that the Jacobi kernels form r.r and p = z + beta p from z unchanged, and
+ * the residual is read every iteration (the coarsest grid's solve waits for the device anyway).
  */
 #ifndef ldOpenCLSteady_h
 #define ldOpenCLSteady_h
 
 #include "ldConjugateGradient.h"
+#include "ldMultigrid.h"
+#include "ldOpenCLMultigrid.h"
 #include "ldOpenCLResources.h"
 
 #include <vector>
@@ -29,16 +36,29 @@ public:
   OpenCLSteady(OpenCLResources& resources, const OpenCLStepper& stepper)
     : Res(resources)
     , Stepper(stepper)
+    , DeviceMG(resources)
   {
   }
+  /// Drops the device hierarchy (the context is about to go).
+  void ReleaseMultigrid();
 
   /// The problem to solve next: its operator's scalars (d0, constant Ka, (1 - albedo)/3, 1/h^2
   /// per axis) and, distributed, the box [lo, hi) of the points this rank owns.
   void Bind(const Problem& p, const double scalars[6], double rhsScale, const int ownedLo[3],
     const int ownedHi[3], bool distributed);
 
-  ResidualReads GetResidualReads() const override { return ResidualReads::AtChecks; }
+  ResidualReads GetResidualReads() const override
+  {
+    return this->Kind == Preconditioner::Multigrid ? ResidualReads::EveryIteration
+                                                   : ResidualReads::AtChecks;
+  }
+  bool SetPreconditioner(Preconditioner kind) override
+  {
+    this->Kind = kind;
+    return true;
+  }
   bool Prepare() override;
+  bool Precondition() override;
   bool Apply() override;
   bool Dot(Product what, int slot0, int slot1) override;
   bool DotOwned(Product what, double sums[2]) override;
@@ -56,11 +76,19 @@ private:
   bool RightHandSide();
   /// out = A in; with `diagonal`, also 1/diag(A) into CGInvDiag (the point kernel only).
   bool ApplyOperator(cl_mem in, cl_mem out, bool diagonal);
+  /// Row sums of a.b (weighted: a.(b a) and a.a) into slot0 and slot1 (-1: none).
+  bool DotInto(cl_mem a, cl_mem b, int weighted, int slot0, int slot1 = -1);
   /// The vectors that a product multiplies, and whether it is the weighted one (r.(invdiag r)
   /// and r.r).
   void Operands(Product what, cl_mem& a, cl_mem& b, int& weighted) const;
 
+  /// Multigrid: CGInvDiag = 1 (see the class comment).
+  bool PrepareMultigrid();
+
   OpenCLResources& Res;
+  Preconditioner Kind = Preconditioner::Jacobi;
+  Multigrid MG;
+  OpenCLMultigrid DeviceMG;
   const OpenCLStepper& Stepper;
   const Problem* P = nullptr;
   double Scalars[6] = {};

@@ -2,6 +2,7 @@
 #include "ldReferenceSolver.h"
 
 #include "ldConjugateGradient.h"
+#include "ldMultigrid.h"
 
 #include <algorithm>
 #include <cmath>
@@ -212,8 +213,10 @@ void ReferenceSolver::Apply(
 
 /**
  * The reference's conjugate-gradient primitives: its arithmetic is the textbook one in double
- * precision, z = r / diag(A) stored and r.z summed as r z, point by point in index order; the
- * slots are host doubles, so the residual is read every iteration for nothing.
+ * precision, z = r / diag(A) (Jacobi) or z = one V-cycle of ld::Multigrid stored and r.z summed
+ * as r z, point by point in index order; the slots are host doubles, so the residual is read
+ * every iteration for nothing. The multigrid hierarchy outlives a solve: a re-solve with the
+ * same operator (only the seeds moved) keeps it.
  */
 class ReferenceSolver::Steady : public ConjugateGradientBackend
 {
@@ -223,7 +226,20 @@ public:
   {
   }
   ResidualReads GetResidualReads() const override { return ResidualReads::EveryIteration; }
+  bool SetPreconditioner(Preconditioner kind) override
+  {
+    this->Kind = kind;
+    return true;
+  }
   bool Prepare() override;
+  bool Precondition() override
+  {
+    if (this->Kind == Preconditioner::Multigrid)
+    {
+      this->MG.Precondition(this->R.data(), this->Z.data());
+    }
+    return true;
+  }
   bool Apply() override
   {
     this->S.Apply(this->P, this->Q, nullptr);
@@ -256,6 +272,8 @@ public:
 
 private:
   ReferenceSolver& S;
+  Preconditioner Kind = Preconditioner::Jacobi;
+  Multigrid MG;
   std::vector<double> Diag, R, Z, P, Q;
   /// 1 at the points this rank owns (every point when serial): what the sums add.
   std::vector<char> Mine;
@@ -277,6 +295,10 @@ bool ReferenceSolver::Steady::Prepare()
   this->Q.assign(n, 0.0);
   std::fill(this->S.Phi.begin(), this->S.Phi.end(), 0.0);
   this->S.Apply(this->S.Phi, this->Q, &this->Diag);
+  if (this->Kind == Preconditioner::Multigrid)
+  {
+    this->MG.Prepare(Multigrid::FineLevel(p));
+  }
   const bool distributed = this->S.GetDistribution() != nullptr;
   this->Mine.assign(n, distributed ? 0 : 1);
   if (distributed)
@@ -311,10 +333,14 @@ bool ReferenceSolver::Steady::DotOwned(Product what, double sums[2])
   }
   else
   {
+    const bool jacobi = this->Kind == Preconditioner::Jacobi;
     for (std::size_t i = 0; i < n; ++i)
     {
       const double r = this->R[i];
-      this->Z[i] = this->Diag[i] > 0.0 ? r / this->Diag[i] : 0.0;
+      if (jacobi)
+      {
+        this->Z[i] = this->Diag[i] > 0.0 ? r / this->Diag[i] : 0.0;
+      }
       s1 += mine[i] ? r * r : 0.0;
       s0 += mine[i] ? r * this->Z[i] : 0.0;
     }

@@ -61,6 +61,7 @@ std::string Settings::CheckChoices() const
     Choice(os, "EmissionMode", this->EmissionMode, 2, "0 (continuous) or 1 (impulse)") &&
     Choice(os, "TimeStepMode", this->TimeStepMode, 2, "0 (fraction of the limit) or 1 (explicit)") &&
     Choice(os, "Solver", this->Solver, 2, "0 (time stepping) or 1 (steady state)") &&
+    Choice(os, "Preconditioner", this->Preconditioner, 2, "0 (Jacobi) or 1 (multigrid)") &&
     Choice(os, "BoundaryCondition", this->BoundaryCondition, 2, "0 (vacuum) or 1 (reflective)");
   if (!chosen)
   {

@@ -67,6 +67,11 @@ public:
     SolverTimeStepping = 0,
     SolverSteadyState = 1
   };
+  enum PreconditionerKind
+  {
+    PreconditionerJacobi = 0,
+    PreconditionerMultigrid = 1
+  };
   enum BoundaryKind
   {
     BoundaryVacuum = 0,
@@ -106,6 +111,7 @@ public:
   double TimeStep = 0.0;
   int BoundaryCondition = BoundaryVacuum;
   int Solver = SolverTimeStepping;
+  int Preconditioner = PreconditionerMultigrid;
   int ResolutionFactor = 1;
   int NumberOfIterations = 0;
   double ConvergenceTolerance = 1e-5;

@@ -325,6 +325,13 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
                   "is no steady state";
     return false;
   }
+  if (this->Dist && options.Preconditioning == Preconditioner::Multigrid)
+  {
+    // Every rank decides alike (the options are the same on all), so none waits for another.
+    this->Error = "the multigrid preconditioner runs on one process only; use the Jacobi "
+                  "preconditioner for a distributed steady state";
+    return false;
+  }
   ConjugateGradientBackend* backend = this->GetSteadyBackend();
   // Distributed: the direction's ghost points are refreshed before each product (the other
   // vectors' ghost values are never read).
@@ -336,7 +343,7 @@ bool Solver::SolveSteady(const SteadyOptions& options, SteadyResult& result)
   };
   // ... and the solution's before the true residual b - A x is formed.
   auto refreshSolution = [this]() { return this->ExchangeGhosts(false, true); };
-  if (!backend ||
+  if (!backend || !backend->SetPreconditioner(options.Preconditioning) ||
     !ConjugateGradient(*backend, this->Dist, refresh, refreshSolution).Run(options, result))
   {
     return false;

@@ -54,8 +54,19 @@ struct RunOptions
   std::function<void(int, double, int)> Record;
 };
 
+/// What preconditions the steady state's conjugate gradients (see ld::ConjugateGradient).
+enum class Preconditioner : int
+{
+  /// z = r / diag(A): cheap per iteration, the iteration count grows with the grid's length.
+  Jacobi = 0,
+  /// z = one multigrid V-cycle (ld::Multigrid): the iteration count stays nearly flat with the
+  /// grid; serial only.
+  Multigrid = 1
+};
+
 struct SteadyOptions
 {
+  Preconditioner Preconditioning = Preconditioner::Multigrid;
   /// Conjugate-gradient iterations at most.
   int MaxIterations = 1000;
   /// Stop when the true relative residual ||q - A phi|| / ||q|| of the solution is below this
@@ -168,14 +179,18 @@ public:
   /**
    * Solves for the steady state of the same discrete equation, A phi = q with
    * (A phi)_i = sum_faces D_f (phi_i - phi_nb)/h^2 + Ka_i phi_i, by conjugate gradients with a
-   * Jacobi preconditioner (A is symmetric positive definite when light can leave through a
-   * vacuum face or be absorbed). Needs continuous sources; replaces the current state.
-   * Points that nothing reaches (D = 0 with no absorption, or infinite Ka) stay 0.
+   * Jacobi or a multigrid preconditioner (options.Preconditioning; A is symmetric positive
+   * definite when light can leave through a vacuum face or be absorbed). Needs continuous
+   * sources; replaces the current state. Points that nothing reaches (D = 0 with no absorption,
+   * or infinite Ka) stay 0. Multigrid is refused while distributed.
    */
   bool SolveSteady(const SteadyOptions& options, SteadyResult& result);
 
   /// Energy sums of the current state (see EnergySums).
   bool GetEnergy(EnergySums& sums);
+
+  /// Whether SetDistribution made this solver one rank's part of a distributed problem.
+  bool IsDistributed() const { return this->Dist != nullptr; }
 
   /// Iterations done since SetProblem.
   int GetIterationsDone() const { return this->IterationsDone; }

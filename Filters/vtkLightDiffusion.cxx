@@ -66,6 +66,7 @@ static_assert(Same(vtkLightDiffusion::BACKEND_REFERENCE, ld::Settings::BackendRe
     Same(vtkLightDiffusion::EMISSION_IMPULSE, ld::Settings::EmissionImpulse) &&
     Same(vtkLightDiffusion::TIME_STEP_EXPLICIT, ld::Settings::TimeStepModeExplicit) &&
     Same(vtkLightDiffusion::SOLVER_STEADY_STATE, ld::Settings::SolverSteadyState) &&
+    Same(vtkLightDiffusion::PRECONDITIONER_MULTIGRID, ld::Settings::PreconditionerMultigrid) &&
     Same(vtkLightDiffusion::BOUNDARY_REFLECTIVE, ld::Settings::BoundaryReflective),
   "vtkLightDiffusion's enumerations must match ld::Settings'");
 
@@ -1111,6 +1112,7 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "TimeStep: " << this->Settings.TimeStep << "\n";
   os << indent << "BoundaryCondition: " << this->Settings.BoundaryCondition << "\n";
   os << indent << "Solver: " << this->Settings.Solver << "\n";
+  os << indent << "Preconditioner: " << this->Settings.Preconditioner << "\n";
   os << indent << "ResolutionFactor: " << this->Settings.ResolutionFactor << "\n";
   os << indent << "NumberOfIterations: " << this->Settings.NumberOfIterations << "\n";
   os << indent << "ConvergenceTolerance: " << this->Settings.ConvergenceTolerance << "\n";

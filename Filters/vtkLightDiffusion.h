@@ -108,6 +108,11 @@ public:
     SOLVER_TIME_STEPPING = 0,
     SOLVER_STEADY_STATE = 1
   };
+  enum PreconditionerType
+  {
+    PRECONDITIONER_JACOBI = 0,
+    PRECONDITIONER_MULTIGRID = 1
+  };
   enum BoundaryType
   {
     BOUNDARY_VACUUM = 0,
@@ -251,7 +256,8 @@ public:
   ///@{
   /// Time stepping (FTCS, default: the fluence at tau = NumberOfIterations * dt, which one can
   /// watch grow) or the steady state of the same discrete equation, solved directly by
-  /// Jacobi-preconditioned conjugate gradients (much faster than stepping to convergence).
+  /// preconditioned conjugate gradients (see SetPreconditioner; much faster than stepping to
+  /// convergence).
   /// In steady-state mode NumberOfIterations bounds the CG iterations (0: max(200, 20 x the
   /// largest dimension)) and ConvergenceTolerance is the true relative residual
   /// ||q - A phi||/||q|| of the output fluence (not the CG recurrence's), which is also what
@@ -259,6 +265,15 @@ public:
   /// below what the precision can reach (about 1e-6 in fp32) ends not converged, with a warning.
   virtual void SetSolver(int v) { this->Assign(this->Settings.Solver, v); }
   virtual int GetSolver() { return this->Settings.Solver; }
+  ///@}
+
+  ///@{
+  /// The steady state's preconditioner: PRECONDITIONER_MULTIGRID (default: a V-cycle whose
+  /// iteration count stays nearly flat with the grid; the hierarchy is kept while only the
+  /// seeds move) or PRECONDITIONER_JACOBI (diag(A)). Distributed runs use Jacobi (multigrid is
+  /// serial), with a warning. No effect on time stepping.
+  virtual void SetPreconditioner(int v) { this->Assign(this->Settings.Preconditioner, v); }
+  virtual int GetPreconditioner() { return this->Settings.Preconditioner; }
   ///@}
 
   ///@{

@@ -217,6 +217,17 @@ bool vtkLightDiffusionSolvers::RunSteadyState(vtkAlgorithm* filter, ld::Solver* 
   options.Tolerance = s.SteadyTolerance();
   options.CheckInterval = s.ConvergenceCheckInterval;
   options.Progress = ProgressOf(filter, options.MaxIterations);
+  options.Preconditioning = s.Preconditioner == ld::Settings::PreconditionerJacobi
+    ? ld::Preconditioner::Jacobi
+    : ld::Preconditioner::Multigrid;
+  if (solver->IsDistributed() && options.Preconditioning == ld::Preconditioner::Multigrid)
+  {
+    // Multigrid is serial (ld::Solver refuses it distributed); every rank switches alike.
+    vtkWarningWithObjectMacro(filter,
+      "The multigrid preconditioner runs on one process only: this distributed steady state "
+      "uses the Jacobi preconditioner (set Preconditioner = Jacobi to silence this warning).");
+    options.Preconditioning = ld::Preconditioner::Jacobi;
+  }
   ld::SteadyResult steady;
   this->Active = nullptr; // a steady state is not continued in time
   if (!solver->SolveSteady(options, steady))

@@ -215,6 +215,23 @@
           layer per conjugate-gradient iteration.
         </Documentation>
       </IntVectorProperty>
+      <IntVectorProperty name="Preconditioner" command="SetPreconditioner" number_of_elements="1"
+                         default_values="1" panel_visibility="advanced">
+        <EnumerationDomain name="enum">
+          <Entry value="0" text="Jacobi"/>
+          <Entry value="1" text="Multigrid"/>
+        </EnumerationDomain>
+        <Documentation>
+          Steady State only: what preconditions the conjugate gradients. Multigrid (default):
+          one V-cycle per iteration over coarse grids built from the medium's face coefficients
+          (D jumps and D = 0 walls are respected, anisotropic voxels are coarsened along their
+          strongly coupled axes first); far fewer iterations than Jacobi, nearly independent of
+          the grid size, and the coarse grids are kept while only the seeds move. Jacobi:
+          diag(A), cheaper per iteration; the number of iterations grows with the grid. The
+          result is the same solution within Convergence Tolerance. Distributed (MPI) runs use
+          Jacobi: multigrid runs on one process only.
+        </Documentation>
+      </IntVectorProperty>
       <IntVectorProperty name="ResolutionFactor" command="SetResolutionFactor" number_of_elements="1" default_values="1">
         <EnumerationDomain name="enum">
           <Entry value="1" text="Full"/>
@@ -513,6 +530,7 @@
         <Property name="SelectInitialFluenceArray"/>
         <Property name="ComputeIrradiance"/>
         <Property name="GhostLayers"/>
+        <Property name="Preconditioner"/>
       </PropertyGroup>
       <PropertyGroup label="Device">
         <Property name="Backend"/>

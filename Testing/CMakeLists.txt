@@ -7,6 +7,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionDirection.cxx
   TestLightDiffusionFilter.cxx
   TestLightDiffusionHalf.cxx
+  TestLightDiffusionMultigrid.cxx
   TestLightDiffusionOpticalModel.cxx
   TestLightDiffusionPartition.cxx
   TestLightDiffusionProperties.cxx
@@ -36,6 +37,7 @@ foreach (test_file IN LISTS lightdiffusion_cxx_tests)
 endforeach ()
 set_property(TEST Cxx.TestLightDiffusionRegions APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionBackends APPEND PROPERTY LABELS opencl)
+set_property(TEST Cxx.TestLightDiffusionMultigrid APPEND PROPERTY LABELS opencl)
 
 # The plugin in pvpython, through paraview.simple.
 if (LIGHTDIFFUSION_BUILD_PLUGIN)
@@ -230,7 +232,8 @@ if (LIGHTDIFFUSION_BUILD_PLUGIN)
 endif ()
 add_executable(ldSteadyBenchmark Benchmarks/ldSteadyBenchmark.cxx)
 target_include_directories(ldSteadyBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
-target_link_libraries(ldSteadyBenchmark PRIVATE LightDiffusion::Filters)
+target_link_libraries(ldSteadyBenchmark PRIVATE LightDiffusion::Filters VTK::CommonDataModel
+  VTK::ImagingCore VTK::IOXML)
 add_executable(ldFusedTiles Benchmarks/ldFusedTiles.cxx)
 target_include_directories(ldFusedTiles PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(ldFusedTiles PRIVATE LightDiffusion::Filters)

@@ -1,17 +1,50 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Steady state fast: on a heterogeneous N^3 medium with a diffusion length of L voxels, the
-// wall time for plain FTCS (at 0.9 of the stability limit) and for the conjugate-gradient
-// steady-state solver to come within 1 % (relative L2) of the converged solution, on the same
+// Steady state fast, two studies.
+//
+// Default: on a heterogeneous N^3 medium with a diffusion length of L voxels, the wall time for
+// plain FTCS (at 0.9 of the stability limit) and for the steady-state solver (its default
+// preconditioner) to come within 1 % (relative L2) of the converged solution, on the same
 // OpenCL device. The converged reference is CG in double precision to a residual of 1e-10.
 //
 //   ldSteadyBenchmark [--size 128] [--length 24] [--target 0.01] [--csv FILE]
+//
+// --preconditioners: Jacobi against multigrid on the same matrices, per grid size, on a medium
+// with a slab 1e3 times less diffusive and a D = 0 wall with a window (diffusion length N/6, so
+// that every size is the same continuum problem). For each: the first solve (multigrid's
+// setup included), a re-solve with the seed moved (the hierarchy kept), their iterations, and
+// all times also in multiples of one FTCS step of the same grid and backend measured in the
+// same process.
+//
+//   ldSteadyBenchmark --preconditioners [--sizes 32,64,128] [--backend opencl|reference]
+//                     [--tolerance 1e-4] [--csv FILE]
+//
+// --ct FILE: the same comparison through the filter on a CT with the main job's recipe
+// (Examples/main_job.py: gradient D with kappa = 25, the absorption transfer function, a 3 mm
+// source ball at the top of the trachea, steady state to 1e-4), at the CT's resolution and
+// resampled by each of --scales (0.5,1,2: half and double resolution per axis). Times are the
+// filter's own (LightDiffusionWallTime: medium, solve, output); an FTCS step is the filter's
+// time-stepping cost per step on the same grid ((t(2n) - t(n)) / n).
+//
+//   ldSteadyBenchmark --ct Data/lung-airway.vti [--scales 0.5,1,2] [--backend opencl|reference]
+//                     [--only jacobi|multigrid]
 #include "ldOpenCLSolver.h"
+#include "ldReferenceSolver.h"
+#include "vtkLightDiffusion.h"
+
+#include "vtkImageData.h"
+#include "vtkImageResize.h"
+#include "vtkNew.h"
+#include "vtkPoints.h"
+#include "vtkPolyData.h"
+#include "vtkXMLImageDataReader.h"
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
+#include <algorithm>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -35,8 +68,22 @@ double RelL2(const std::vector<double>& a, const std::vector<double>& b)
 }
 }
 
+int Preconditioners(int argc, char* argv[]);
+int CT(int argc, char* argv[]);
+
 int main(int argc, char* argv[])
 {
+  for (int a = 1; a < argc; ++a)
+  {
+    if (!std::strcmp(argv[a], "--preconditioners"))
+    {
+      return Preconditioners(argc, argv);
+    }
+    if (!std::strcmp(argv[a], "--ct"))
+    {
+      return CT(argc, argv);
+    }
+  }
   int size = 128;
   double length = 24.0, target = 0.01;
   std::string csv;
@@ -166,6 +213,301 @@ int main(int argc, char* argv[])
         << size << "," << length << "," << target << "," << cgIterations << "," << cgTime << ","
         << cgError << "," << steps << "," << ftcsTime << "," << ftcsError << ","
         << ftcsTime / cgTime << "\n";
+  }
+  return 0;
+}
+
+namespace
+{
+// The medium of the preconditioner study (see the file's comment).
+ld::Problem HardMedium(int size)
+{
+  ld::Problem p;
+  p.Dims[0] = p.Dims[1] = p.Dims[2] = size;
+  const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
+  p.DField.resize(n);
+  double mean = 0.0;
+  for (int k = 0; k < size; ++k)
+    for (int j = 0; j < size; ++j)
+      for (int i = 0; i < size; ++i)
+      {
+        double d = 0.55 + 0.45 * std::sin(6.0 * i / size) * std::cos((4.0 * j + 3.0 * k) / size);
+        d *= (8 * i / size == 2) ? 1e-3 : 1.0; // a slab across x
+        const bool window = std::abs(2 * i - size) < size / 4 && std::abs(2 * j - size) < size / 4;
+        d = (4 * k / size == 3 && 4 * k % size < 4 && !window) ? 0.0 : d; // a wall across z
+        p.DField[i + size * (j + static_cast<std::size_t>(size) * k)] = static_cast<float>(d);
+        mean += d;
+      }
+  mean /= n;
+  const double length = size / 6.0;
+  p.KaConstant = mean / (length * length);
+  return p;
+}
+
+void Seed(ld::Problem& p, int size, double where)
+{
+  const std::int64_t c = size / 2, i = static_cast<std::int64_t>(where * size);
+  p.Sources.assign(1, { i + size * (c + static_cast<std::int64_t>(size) * c), 1.0 });
+}
+
+struct Timed
+{
+  double Seconds = 0.0;
+  int Iterations = 0;
+  double Residual = 0.0;
+};
+
+Timed SolveTimed(ld::Solver& s, const ld::Problem& p, ld::Preconditioner kind, double tolerance)
+{
+  ld::SteadyOptions o;
+  o.Preconditioning = kind;
+  o.Tolerance = tolerance;
+  o.MaxIterations = 100000;
+  ld::SteadyResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!s.SetProblem(p, 0.9 * p.StabilityLimit()) || !s.SolveSteady(o, r))
+  {
+    std::printf("solve failed: %s\n", s.GetError().c_str());
+    std::exit(1);
+  }
+  Timed t;
+  t.Seconds = Seconds(t0);
+  t.Iterations = r.Iterations;
+  t.Residual = r.RelativeResidual;
+  return t;
+}
+
+// Seconds per FTCS step of p on s: the median of 5 runs of `steps` steps.
+double StepSeconds(ld::Solver& s, const ld::Problem& p, int steps)
+{
+  std::vector<double> runs;
+  for (int rep = 0; rep < 5; ++rep)
+  {
+    ld::RunOptions o;
+    o.Iterations = steps;
+    o.CheckInterval = steps;
+    ld::RunResult r;
+    s.SetProblem(p, 0.9 * p.StabilityLimit());
+    // The active box must span the grid, as in the steady state's: the light is everywhere
+    // after `size` steps, so those are run first and not timed.
+    ld::RunOptions warm = o;
+    warm.Iterations = p.Dims[0];
+    s.Advance(warm, r);
+    const auto t0 = std::chrono::steady_clock::now();
+    s.Advance(o, r);
+    runs.push_back(Seconds(t0) / steps);
+  }
+  std::sort(runs.begin(), runs.end());
+  return runs[runs.size() / 2];
+}
+
+std::unique_ptr<ld::Solver> MakeSolver(const std::string& backend)
+{
+  if (backend == "reference")
+  {
+    return std::unique_ptr<ld::Solver>(new ld::ReferenceSolver);
+  }
+  auto* cl = new ld::OpenCLSolver;
+  std::unique_ptr<ld::Solver> owned(cl);
+  if (!cl->Configure("", ld::OpenCLSolver::Precision::Single))
+  {
+    std::printf("OpenCL unavailable: %s\n", cl->GetError().c_str());
+    std::exit(1);
+  }
+  return owned;
+}
+}
+
+int Preconditioners(int argc, char* argv[])
+{
+  std::vector<int> sizes = { 32, 64, 128 };
+  std::string backend = "opencl", csv;
+  double tolerance = 1e-4;
+  for (int a = 1; a + 1 < argc; ++a)
+  {
+    if (!std::strcmp(argv[a], "--sizes"))
+    {
+      sizes.clear();
+      for (const char* c = argv[a + 1]; *c; c += *c == ',' ? 1 : 0)
+        sizes.push_back(static_cast<int>(std::strtol(c, const_cast<char**>(&c), 10)));
+    }
+    else if (!std::strcmp(argv[a], "--backend"))
+      backend = argv[a + 1];
+    else if (!std::strcmp(argv[a], "--tolerance"))
+      tolerance = std::atof(argv[a + 1]);
+    else if (!std::strcmp(argv[a], "--csv"))
+      csv = argv[a + 1];
+  }
+  std::unique_ptr<ld::Solver> solver = MakeSolver(backend);
+  std::printf("backend %s, %s, tolerance %g; times in s and in FTCS steps of the same grid\n",
+    solver->GetBackendName(), solver->GetDeviceName().c_str(), tolerance);
+  std::printf("%6s %-10s %5s %9s %8s %5s %9s %8s %9s\n", "size", "precond", "iters", "first s",
+    "steps", "iters", "resolve s", "steps", "step ms");
+  std::ofstream out;
+  if (!csv.empty())
+  {
+    out.open(csv);
+    out << "backend,size,preconditioner,iterations,first_seconds,first_steps,resolve_iterations,"
+           "resolve_seconds,resolve_steps,step_seconds\n";
+  }
+  for (int size : sizes)
+  {
+    ld::Problem p = HardMedium(size);
+    Seed(p, size, 0.2);
+    const double step = StepSeconds(*solver, p, std::max(10, 2000000 / (size * size * size) * 10));
+    SolveTimed(*solver, p, ld::Preconditioner::Jacobi, 1e-2); // warm-up: kernels compiled
+    for (ld::Preconditioner kind : { ld::Preconditioner::Jacobi, ld::Preconditioner::Multigrid })
+    {
+      const char* name = kind == ld::Preconditioner::Jacobi ? "Jacobi" : "multigrid";
+      Seed(p, size, 0.2);
+      // A medium seen for the first time: multigrid builds its hierarchy.
+      ld::Problem other = p;
+      other.KaConstant *= 1.0000001;
+      SolveTimed(*solver, other, kind, 1e-1);
+      const Timed first = SolveTimed(*solver, p, kind, tolerance);
+      Seed(p, size, 0.6);
+      const Timed again = SolveTimed(*solver, p, kind, tolerance);
+      std::printf("%6d %-10s %5d %9.3f %8.0f %5d %9.3f %8.0f %9.3f\n", size, name,
+        first.Iterations, first.Seconds, first.Seconds / step, again.Iterations, again.Seconds,
+        again.Seconds / step, 1e3 * step);
+      std::fflush(stdout);
+      if (out)
+      {
+        out << backend << "," << size << "," << name << "," << first.Iterations << ","
+            << first.Seconds << "," << first.Seconds / step << "," << again.Iterations << ","
+            << again.Seconds << "," << again.Seconds / step << "," << step << "\n";
+      }
+    }
+  }
+  return 0;
+}
+
+namespace
+{
+std::vector<double> ParseList(const char* text)
+{
+  std::vector<double> out;
+  for (const char* c = text; *c; c += *c == ',' ? 1 : 0)
+  {
+    char* end = nullptr;
+    out.push_back(std::strtod(c, &end));
+    c = end;
+  }
+  return out;
+}
+
+// The main job's recipe (Examples/main_job.py) on `light`.
+void Recipe(vtkLightDiffusion* light, bool opencl)
+{
+  light->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "CT");
+  light->SetBackend(opencl ? vtkLightDiffusion::BACKEND_OPENCL : vtkLightDiffusion::BACKEND_REFERENCE);
+  light->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_GRADIENT);
+  light->SetGradientContrast(25.0);
+  light->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_TRANSFER_FUNCTION);
+  const double tf[8] = { -1100, 1e-4, -600, 1e-4, -300, 0.3, 3000, 0.3 };
+  light->SetNumberOfAbsorptionValues(8);
+  for (int i = 0; i < 8; ++i)
+  {
+    light->SetAbsorptionValue(i, tf[i]);
+  }
+  light->SetSourceRadius(3.0);
+  light->SetComputeIrradiance(false);
+}
+
+// Wall time of the filter's run (its own measure).
+double Run(vtkLightDiffusion* light)
+{
+  light->Modified();
+  light->Update();
+  return light->GetLastWallTime();
+}
+}
+
+int CT(int argc, char* argv[])
+{
+  std::string file, backend = "opencl", only;
+  std::vector<double> scales = { 0.5, 1.0, 2.0 };
+  for (int a = 1; a + 1 < argc; ++a)
+  {
+    if (!std::strcmp(argv[a], "--ct"))
+      file = argv[a + 1];
+    else if (!std::strcmp(argv[a], "--scales"))
+      scales = ParseList(argv[a + 1]);
+    else if (!std::strcmp(argv[a], "--backend"))
+      backend = argv[a + 1];
+    else if (!std::strcmp(argv[a], "--only"))
+      only = argv[a + 1];
+  }
+  vtkNew<vtkXMLImageDataReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  // The top of the trachea (main_job.py's seed), and a second seed 10 mm lower in it.
+  const double seeds[2][3] = { { -9.9, -174.9, -65.0 }, { -9.9, -174.9, -75.0 } };
+  std::printf("CT %s, main job's recipe, steady state to 1e-4, backend %s; times in s and in "
+              "FTCS steps of the same grid\n",
+    file.c_str(), backend.c_str());
+  std::printf("%-16s %-10s %5s %9s %8s %5s %9s %8s %9s\n", "grid", "precond", "iters", "first s",
+    "steps", "iters", "moved s", "steps", "step ms");
+  for (double scale : scales)
+  {
+    vtkNew<vtkImageResize> resize;
+    resize->SetInputConnection(reader->GetOutputPort());
+    resize->SetResizeMethodToMagnificationFactors();
+    resize->SetMagnificationFactors(scale, scale, scale);
+    resize->Update();
+    vtkImageData* image = resize->GetOutput();
+    int dims[3];
+    image->GetDimensions(dims);
+    vtkNew<vtkPolyData> seed;
+    vtkNew<vtkPoints> points;
+    points->InsertNextPoint(seeds[0]);
+    seed->SetPoints(points);
+    vtkNew<vtkLightDiffusion> light;
+    light->SetInputData(0, image);
+    light->SetInputData(1, seed);
+    Recipe(light, backend == "opencl");
+    // One FTCS step: the difference of two runs, so that the medium and output cancel.
+    light->SetSolver(vtkLightDiffusion::SOLVER_TIME_STEPPING);
+    light->SetConvergenceTolerance(0.0);
+    light->SetNumberOfIterations(200);
+    Run(light); // warm-up: kernels compiled
+    std::vector<double> steps;
+    for (int rep = 0; rep < 3; ++rep)
+    {
+      light->SetNumberOfIterations(200);
+      const double t1 = Run(light);
+      light->SetNumberOfIterations(600);
+      steps.push_back((Run(light) - t1) / 400.0);
+    }
+    std::sort(steps.begin(), steps.end());
+    const double step = steps[1];
+    light->SetSolver(vtkLightDiffusion::SOLVER_STEADY_STATE);
+    light->SetNumberOfIterations(0);
+    light->SetConvergenceTolerance(1e-4);
+    char grid[32];
+    std::snprintf(grid, sizeof grid, "%dx%dx%d", dims[0], dims[1], dims[2]);
+    for (int kind : { vtkLightDiffusion::PRECONDITIONER_JACOBI, vtkLightDiffusion::PRECONDITIONER_MULTIGRID })
+    {
+      const bool jacobi = kind == vtkLightDiffusion::PRECONDITIONER_JACOBI;
+      if (!only.empty() && only != (jacobi ? "jacobi" : "multigrid"))
+      {
+        continue;
+      }
+      light->SetPreconditioner(kind);
+      points->SetPoint(0, seeds[0]);
+      points->Modified();
+      // A fresh hierarchy: the filter's solver is new for each grid, and the first solve of a
+      // medium builds it.
+      const double first = Run(light);
+      const int firstIterations = light->GetLastIterations();
+      points->SetPoint(0, seeds[1]);
+      points->Modified();
+      const double moved = Run(light);
+      std::printf("%-16s %-10s %5d %9.3f %8.0f %5d %9.3f %8.0f %9.3f\n", grid,
+        kind == vtkLightDiffusion::PRECONDITIONER_JACOBI ? "Jacobi" : "multigrid", firstIterations,
+        first, first / step, light->GetLastIterations(), moved, moved / step, 1e3 * step);
+      std::fflush(stdout);
+    }
   }
   return 0;
 }

@@ -8,7 +8,8 @@ relative error against the analytic phi = S exp(-r sqrt(Ka/D)) / (4 pi D r) for 
 (b) the airway phantom and (c) the real CT with the CT recipe, error = relative L2 against the
 same case's converged fp64 steady state (CG to a residual of 1e-10) on the same grid.
 Knobs, one at a time from the Balanced preset (steady state, CG to 1e-4, fp32, full
-resolution): precision, solver (FTCS iterations; CG tolerance), FTCS time-step fraction, and
+resolution): precision, solver (FTCS iterations; CG tolerance; the preconditioner, multigrid
+by default, against Jacobi), FTCS time-step fraction, and
 resolution factor; plus the three presets. Time is the filter's own wall time (field data).
 Writes DIR/speed-accuracy.csv, DIR/machine.txt (the CPU and the OpenCL device),
 DIR/SPEED-ACCURACY.md (the whole document) and DIR/speed-accuracy.png (error against time,
@@ -100,6 +101,9 @@ def knobs(balanced):
     yield "precision", "fp64, CG 1e-4", dict(balanced, Precision="Double")
     for tol in (1e-3, 1e-5, 1e-6):
         yield "CG tolerance", "CG %g" % tol, dict(balanced, ConvergenceTolerance=tol)
+    for tol in (1e-2, 1e-4):
+        yield "preconditioner", "Jacobi, CG %g" % tol, dict(balanced, Preconditioner="Jacobi",
+                                                            ConvergenceTolerance=tol)
     for its in (500, 2000, 8000):
         yield "FTCS iterations", "FTCS %d its" % its, dict(Solver="Time Stepping", NumberOfIterations=its,
                                                            ConvergenceTolerance=0.0)
@@ -276,8 +280,9 @@ def document(rows, machine):
         "(`Data/airway-phantom.vti`) and the real CT (`Data/lung-airway.vti`) with the CT recipe of the README, "
         "error = relative L2 against the same case's converged fp64 steady state (CG to a residual of 1e-10) on "
         "the same grid (the solver's error only).",
-        "- **Knobs**, one at a time from the Balanced preset: precision, the CG tolerance, FTCS iterations, the "
-        "FTCS step fraction, `ResolutionFactor`; and the three presets.",
+        "- **Knobs**, one at a time from the Balanced preset: precision, the CG tolerance, the preconditioner "
+        "(`Preconditioner = Jacobi` against the default multigrid), FTCS iterations, the FTCS step fraction, "
+        "`ResolutionFactor`; and the three presets.",
         "- **Time**: the filter's own wall time (field data `LightDiffusionWallTime`: medium mapping, solve, "
         "output), after a warm-up run of each case that compiles the kernels.",
         "- **Pareto**: the settings of a case that no other setting of that case dominates (at least as fast "

@@ -1,0 +1,131 @@
+// SPDX-License-Identifier: BSD-3-Clause
+/**
+ * @class   ld::Multigrid
+ * @brief   A multigrid V-cycle for the steady operator A (see ld::Solver::SolveSteady): the
+ *          preconditioner z = M^-1 r that ld::ConjugateGradient uses in place of Jacobi's.
+ *
+ * The operator is a 7-point stencil on every level, (A x)_i = diag_i x_i - sum_faces W_f x_nb,
+ * so that D jumps and D = 0 walls reach the coarse grids through the face coefficients:
+ *
+ * - Coarsening merges 2 points along each coarsened axis into one (2x2x2 blocks, or 2x2x1,
+ *   ... under semicoarsening). The coarse face between two blocks carries the sum of the fine
+ *   faces between them: the Galerkin product P^T A P of piecewise-constant interpolation P,
+ *   exactly, for the absorption and the faces of uncoarsened axes; along a coarsened axis it is
+ *   halved, which is what rediscretising div(D grad) on the doubled spacing gives for a smooth
+ *   D (piecewise-constant interpolation alone makes the coarse operator twice too stiff there
+ *   and the V-cycle then corrects too little). A face across which no light passes (D = 0 on
+ *   either side) stays 0 on every level.
+ * - Semicoarsening: an axis is coarsened only while its coupling 1/h^2 is within a factor of 2
+ *   of the strongest axis's, so the CT's 0.63 x 0.63 x 5 mm voxels coarsen in x and y first
+ *   (point smoothing then smooths what the coarse grids cannot represent).
+ * - Smoothing is red-black Gauss-Seidel, red then black (twice) before the coarse correction
+ *   and black then red after it: the V-cycle is a symmetric positive definite operator, as CG
+ *   requires.
+ * - The coarsest grid (at most CoarsestPoints points) is solved exactly by dense Cholesky.
+ *
+ * Points that no source reaches (walls of D = 0, regions enclosed by them, infinite Ka) have
+ * diag = 0 on the finest level: the V-cycle gives them z = 0 and never interpolates into them,
+ * so the solution stays exactly 0 there, as it does with Jacobi.
+ *
+ * The hierarchy is kept while the finest operator is unchanged: moving a seed within the same
+ * reachable region re-solves without rebuilding it.
+ */
+#ifndef ldMultigrid_h
+#define ldMultigrid_h
+
+#include "LightDiffusionFiltersModule.h"
+#include "ldProblem.h"
+
+#include <cstdint>
+#include <vector>
+
+namespace ld
+{
+
+/// One grid of the hierarchy: a 7-point stencil and the work vectors of the V-cycle.
+struct LIGHTDIFFUSIONFILTERS_EXPORT MultigridLevel
+{
+  int Dims[3] = { 1, 1, 1 };
+  /// The spacing this level represents (the fine spacing times the coarsening so far).
+  double Spacing[3] = { 1.0, 1.0, 1.0 };
+  /// W[a][i]: the coefficient of the face between i and its +a neighbour (0 on the last plane).
+  std::vector<double> W[3];
+  /// The vacuum faces' terms of each point along each axis (kept only until coarsened).
+  std::vector<double> Open[3];
+  /// The absorption term of each point (kept only until coarsened).
+  std::vector<double> Ka;
+  /// diag(A); 0 where the point is held at 0.
+  std::vector<double> Diag;
+  /// Work vectors: right-hand side and correction (coarse levels), residual (all but the
+  /// coarsest).
+  std::vector<double> B, X, R;
+  /// The coarsening from this level to the next: 2 along a coarsened axis, else 1.
+  int Ratio[3] = { 1, 1, 1 };
+
+  std::int64_t Size() const
+  {
+    return static_cast<std::int64_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2];
+  }
+  /// diag = sum of the faces' coefficients + the vacuum terms + the absorption.
+  void FormDiagonal();
+  /// y = A x.
+  void Apply(const double* x, double* y) const;
+  /// r = b - A x.
+  void Residual(const double* b, const double* x, double* r) const;
+  /// One Gauss-Seidel half sweep over the points of one colour ((i + j + k) % 2 == color).
+  void Relax(const double* b, double* x, int color) const;
+};
+
+class LIGHTDIFFUSIONFILTERS_EXPORT Multigrid
+{
+public:
+  /// The largest grid solved directly (small: the device solves it in one work-item).
+  static constexpr std::int64_t CoarsestPoints = 64;
+
+  /**
+   * The steady operator of p on its own grid, in p's units (a backend whose operator is a
+   * multiple of it preconditions alike: CG does not depend on the preconditioner's scale), with
+   * every point that no source of p reaches held at 0. The same rules as the backends'
+   * operators: harmonic face D, D h^-2 for a vacuum face, rows with no coupling and no
+   * absorption, or infinite Ka, decoupled.
+   */
+  static MultigridLevel FineLevel(const Problem& p);
+
+  /// Takes the finest level; rebuilds the coarse levels unless `fine` equals the current finest
+  /// (then the hierarchy is kept). Returns whether it rebuilt.
+  bool Prepare(MultigridLevel fine);
+  /// z = one V-cycle applied to r, from z = 0 (vectors of the finest level's size).
+  void Precondition(const double* r, double* z);
+
+  int GetNumberOfLevels() const { return static_cast<int>(this->Levels.size()); }
+  const MultigridLevel& GetLevel(int l) const { return this->Levels[l]; }
+  /// Smoothing sweeps (red + black) before and after the coarse correction.
+  void SetSweeps(int s) { this->Sweeps = s < 1 ? 1 : s; }
+  int GetSweeps() const { return this->Sweeps; }
+  /// x = the coarsest level's exact solution for b (0 where it is held at 0).
+  void SolveCoarsest(const double* b, double* x) const;
+  /// The coarsest level's Cholesky factor (row-major, lower triangle; identity rows where the
+  /// point is held at 0).
+  const std::vector<double>& GetCoarsestFactor() const { return this->Factor; }
+
+private:
+  /// The next coarser level of `fine` (whose Ratio it sets).
+  static void Coarsen(MultigridLevel& fine, MultigridLevel& coarse);
+  /// A digest of the finest level's vacuum and absorption terms, which the coarse levels are
+  /// built from but which are not kept (W and diag, which are, define its operator).
+  static std::uint64_t Digest(const MultigridLevel& fine);
+  /// Factorises the coarsest level's matrix (dense Cholesky; identity rows where diag = 0).
+  void FactorCoarsest();
+  void Cycle(int l, const double* b, double* x);
+
+  std::vector<MultigridLevel> Levels;
+  /// The coarsest level's Cholesky factor, row-major lower triangle.
+  std::vector<double> Factor;
+  std::uint64_t FineDigest = 0;
+  /// Two sweeps each way: on the bundled CT 20 iterations instead of 34, for about the same time.
+  int Sweeps = 2;
+};
+
+} // namespace ld
+
+#endif

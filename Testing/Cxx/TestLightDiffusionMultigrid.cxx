@@ -1,0 +1,343 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The multigrid preconditioner of the steady state (ld::Multigrid) against independent
+// references, on hard media: a direct dense solve of the same operator written out here (small
+// grids), Jacobi-preconditioned CG in double to 1e-12 (larger ones), exact zeros where a D = 0
+// wall shuts light out, symmetry and positivity of the V-cycle (CG needs both), the hierarchy
+// kept when only a seed moves, fewer iterations than Jacobi, and the OpenCL backend's fp32
+// multigrid solve against the reference's.
+#include "ldMultigrid.h"
+#include "ldOpenCLSolver.h"
+#include "ldReferenceSolver.h"
+#include "ldTestUtilities.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <sstream>
+
+namespace
+{
+struct Medium
+{
+  const char* Name;
+  int N[3];
+  double H[3];
+  ld::Boundary Boundary;
+  double Contrast; // D of the slab relative to the rest
+  double Ka;       // constant absorption (0: none)
+  bool Wall;       // a D = 0 shell enclosing a box that no light reaches
+  bool Stiff;      // a region of very strong absorption
+};
+
+std::int64_t At(const int n[3], int i, int j, int k)
+{
+  return i + static_cast<std::int64_t>(n[0]) * (j + static_cast<std::int64_t>(n[1]) * k);
+}
+
+// Whether (i, j, k) is inside the walled box (the wall itself excluded) of a medium with a wall.
+bool Enclosed(const int n[3], int i, int j, int k)
+{
+  return i > n[0] / 2 + 1 && i < n[0] - 2 && j > 1 && j < n[1] / 2 && k > 1 && k < n[2] - 2;
+}
+
+bool WallAt(const int n[3], int i, int j, int k)
+{
+  const bool shell = i >= n[0] / 2 + 1 && i <= n[0] - 2 && j >= 1 && j <= n[1] / 2 && k >= 1 &&
+    k <= n[2] - 2;
+  return shell && !Enclosed(n, i, j, k);
+}
+
+ld::Problem MakeProblem(const Medium& m, int seedShift = 0)
+{
+  ld::Problem p;
+  std::copy(m.N, m.N + 3, p.Dims);
+  std::copy(m.H, m.H + 3, p.Spacing);
+  p.BoundaryKind = m.Boundary;
+  const int* n = p.Dims;
+  p.DField.resize(static_cast<std::size_t>(p.NumberOfPoints()));
+  p.AbsorptionKind = ld::Absorption::Field;
+  p.KaField.assign(p.DField.size(), static_cast<float>(m.Ka));
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i)
+      {
+        const std::int64_t q = At(n, i, j, k);
+        double d = 1.0 + 0.5 * std::sin(0.7 * i + 0.3 * j) * std::cos(0.4 * k);
+        d *= (i >= n[0] / 4 && i < n[0] / 4 + 3) ? m.Contrast : 1.0; // the slab across x
+        d = m.Wall && WallAt(n, i, j, k) ? 0.0 : d;
+        p.DField[q] = static_cast<float>(d);
+        if (m.Stiff && j >= n[1] - 3)
+        {
+          p.KaField[q] = 1e6f;
+        }
+      }
+  p.Sources.push_back({ At(n, n[0] / 5 + seedShift, n[1] / 2, n[2] / 2), 1.0 });
+  p.Sources.push_back({ At(n, n[0] - 3, n[1] - 5, n[2] / 3), 0.5 });
+  return p;
+}
+
+// The steady operator of p written out densely (harmonic face D, D/h^2 per vacuum face, rows
+// nothing reaches held at 0 via Ka = inf or no coupling), solved by Gaussian elimination with
+// partial pivoting: the independent reference on small grids. Rows with a zero diagonal are
+// the identity (their solution is 0).
+std::vector<double> DirectSolve(const ld::Problem& p)
+{
+  const int* n = p.Dims;
+  const std::int64_t m = p.NumberOfPoints();
+  const std::int64_t stride[3] = { 1, n[0], static_cast<std::int64_t>(n[0]) * n[1] };
+  std::vector<double> A(static_cast<std::size_t>(m * m), 0.0), b(static_cast<std::size_t>(m), 0.0);
+  for (const ld::SourceVoxel& s : p.Sources)
+    b[s.Index] += s.Rate;
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i)
+      {
+        const int idx[3] = { i, j, k };
+        const std::int64_t q = At(n, i, j, k);
+        double d = p.Ka(q);
+        for (int a = 0; a < 3; ++a)
+        {
+          const double c = 1.0 / (p.Spacing[a] * p.Spacing[a]);
+          for (int side = -1; side <= 1; side += 2)
+          {
+            const int to = idx[a] + side;
+            if (to < 0 || to >= n[a])
+            {
+              d += p.BoundaryKind == ld::Boundary::Vacuum ? c * p.D(q) : 0.0;
+              continue;
+            }
+            const double da = p.D(q), db = p.D(q + side * stride[a]);
+            const double f = da + db > 0.0 ? c * 2.0 * da * db / (da + db) : 0.0;
+            d += f;
+            A[q * m + q + side * stride[a]] = -f;
+          }
+        }
+        A[q * m + q] = d;
+      }
+  std::vector<double> x(b);
+  for (std::int64_t c = 0; c < m; ++c)
+  {
+    std::int64_t pivot = c;
+    for (std::int64_t r = c + 1; r < m; ++r)
+      pivot = std::fabs(A[r * m + c]) > std::fabs(A[pivot * m + c]) ? r : pivot;
+    if (A[pivot * m + c] == 0.0)
+    {
+      A[c * m + c] = 1.0; // a point that nothing couples to: x = b = 0 there
+      continue;
+    }
+    for (std::int64_t k = 0; k < m; ++k)
+      std::swap(A[c * m + k], A[pivot * m + k]);
+    std::swap(x[c], x[pivot]);
+    for (std::int64_t r = c + 1; r < m; ++r)
+    {
+      const double f = A[r * m + c] / A[c * m + c];
+      if (f == 0.0)
+        continue;
+      for (std::int64_t k = c; k < m; ++k)
+        A[r * m + k] -= f * A[c * m + k];
+      x[r] -= f * x[c];
+    }
+  }
+  for (std::int64_t r = m - 1; r >= 0; --r)
+  {
+    double s = x[r];
+    for (std::int64_t k = r + 1; k < m; ++k)
+      s -= A[r * m + k] * x[k];
+    x[r] = s / A[r * m + r];
+  }
+  return x;
+}
+
+bool Solve(ld::Solver& s, const ld::Problem& p, ld::Preconditioner kind, double tolerance,
+  std::vector<double>& phi, ld::SteadyResult& r)
+{
+  ld::SteadyOptions o;
+  o.Preconditioning = kind;
+  o.Tolerance = tolerance;
+  o.MaxIterations = 5000;
+  phi.assign(static_cast<std::size_t>(p.NumberOfPoints()), 0.0);
+  return s.SetProblem(p, 0.9 * p.StabilityLimit()) && s.SolveSteady(o, r) &&
+    s.GetFluence(phi.data());
+}
+
+std::size_t NonZeroEnclosed(const Medium& m, const std::vector<double>& phi)
+{
+  std::size_t count = 0;
+  if (!m.Wall)
+    return 0;
+  for (int k = 0; k < m.N[2]; ++k)
+    for (int j = 0; j < m.N[1]; ++j)
+      for (int i = 0; i < m.N[0]; ++i)
+        count += Enclosed(m.N, i, j, k) && phi[At(m.N, i, j, k)] != 0.0 ? 1 : 0;
+  return count;
+}
+
+// The error a residual of 1e-12 allows grows with the conditioning, which the contrast sets.
+double ErrorBound(const Medium& m)
+{
+  return m.Contrast > 1e6 || m.Contrast < 1e-6 ? 1e-5 : 1e-9;
+}
+
+// Converged, or (contrast 1e8) stopped at double's rounding floor of the residual, ~1e-7 there.
+bool Settled(const Medium& m, const ld::SteadyResult& r)
+{
+  return r.Converged || (ErrorBound(m) > 1e-9 && !r.Warning.empty() && r.RelativeResidual < 1e-6);
+}
+
+const Medium Media[] = {
+  { "slab 1e3 + D = 0 wall, vacuum", { 40, 36, 32 }, { 1, 1, 1 }, ld::Boundary::Vacuum, 1e3, 0.0,
+    true, false },
+  { "slab 1e-8, reflective, absorbing", { 36, 32, 30 }, { 1, 1, 1 }, ld::Boundary::Reflective,
+    1e-8, 1e-3, false, false },
+  { "CT voxels 0.63 x 0.63 x 5, wall, stiff absorber", { 48, 44, 12 }, { 0.63, 0.63, 5.0 },
+    ld::Boundary::Vacuum, 1e3, 1e-4, true, true },
+  { "slab 1e8, reflective, wall", { 33, 31, 29 }, { 1.0, 1.3, 0.8 }, ld::Boundary::Reflective,
+    1e8, 1e-2, true, false },
+};
+
+void CheckAgainstDirect(int& failures)
+{
+  // Small grids (two levels and more: CoarsestPoints is 600) against the dense solve.
+  for (const Medium& big : Media)
+  {
+    Medium m = big;
+    m.N[0] = 14;
+    m.N[1] = 12;
+    m.N[2] = std::min(big.N[2], 10);
+    const ld::Problem p = MakeProblem(m);
+    const std::vector<double> direct = DirectSolve(p);
+    ld::ReferenceSolver s;
+    std::vector<double> phi;
+    ld::SteadyResult r;
+    const bool ran = Solve(s, p, ld::Preconditioner::Multigrid, 1e-12, phi, r);
+    const double error = ldtest::RelativeL2(phi, direct);
+    std::ostringstream msg;
+    msg << m.Name << ", 14 x 12 x " << m.N[2] << ": multigrid-CG vs direct solve, error " << error
+        << " after " << r.Iterations << " iterations (residual " << r.RelativeResidual << ")";
+    ldtest::Check(ran && Settled(m, r) && error < ErrorBound(m), msg.str(), failures);
+    ldtest::Check(NonZeroEnclosed(m, phi) == 0, std::string(m.Name) + ": walled-off box exactly 0",
+      failures);
+  }
+}
+
+void CheckAgainstJacobi(int& failures)
+{
+  for (const Medium& m : Media)
+  {
+    const ld::Problem p = MakeProblem(m);
+    ld::ReferenceSolver s;
+    std::vector<double> jacobi, mg;
+    ld::SteadyResult rj, rm;
+    const bool ran = Solve(s, p, ld::Preconditioner::Jacobi, 1e-12, jacobi, rj) &&
+      Solve(s, p, ld::Preconditioner::Multigrid, 1e-12, mg, rm);
+    const double error = ldtest::RelativeL2(mg, jacobi);
+    std::ostringstream msg;
+    msg << m.Name << ": multigrid " << rm.Iterations << " vs Jacobi " << rj.Iterations
+        << " iterations to 1e-12, difference " << error << " (residuals " << rm.RelativeResidual
+        << ", " << rj.RelativeResidual << ")";
+    std::printf("%s\n", msg.str().c_str());
+    ldtest::Check(
+      ran && Settled(m, rm) && Settled(m, rj) && error < ErrorBound(m), msg.str(), failures);
+    ldtest::Check(rm.Iterations * 3 < rj.Iterations, msg.str() + ": multigrid needs 3x fewer",
+      failures);
+    ldtest::Check(NonZeroEnclosed(m, mg) == 0, std::string(m.Name) + ": walled-off box exactly 0",
+      failures);
+  }
+}
+
+void CheckSymmetry(int& failures)
+{
+  // <u, M v> = <v, M u> and <u, M u> > 0 for random u, v: CG's requirements of M.
+  for (const Medium& m : Media)
+  {
+    ld::Multigrid mg;
+    mg.Prepare(ld::Multigrid::FineLevel(MakeProblem(m)));
+    const std::size_t n = static_cast<std::size_t>(m.N[0]) * m.N[1] * m.N[2];
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u01(-1.0, 1.0);
+    std::vector<double> u(n), v(n), mu(n), mv(n);
+    const ld::MultigridLevel& fine = mg.GetLevel(0);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      // Only the points multigrid solves for: the rest are held at 0 (M is 0 there).
+      u[i] = fine.Diag[i] > 0.0 ? u01(rng) : 0.0;
+      v[i] = fine.Diag[i] > 0.0 ? u01(rng) : 0.0;
+    }
+    mg.Precondition(u.data(), mu.data());
+    mg.Precondition(v.data(), mv.data());
+    double umv = 0.0, vmu = 0.0, umu = 0.0, scale = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      umv += u[i] * mv[i];
+      vmu += v[i] * mu[i];
+      umu += u[i] * mu[i];
+      scale += std::fabs(u[i] * mv[i]);
+    }
+    std::ostringstream msg;
+    msg << m.Name << ": " << mg.GetNumberOfLevels() << " levels, <u,Mv> = " << umv
+        << ", <v,Mu> = " << vmu << ", <u,Mu> = " << umu;
+    ldtest::Check(mg.GetNumberOfLevels() >= 3, msg.str() + " (at least 3 levels)", failures);
+    ldtest::Check(std::fabs(umv - vmu) <= 1e-11 * scale && umu > 0.0, msg.str(), failures);
+  }
+}
+
+void CheckReuse(int& failures)
+{
+  const Medium& m = Media[0];
+  ld::Multigrid mg;
+  const bool built = mg.Prepare(ld::Multigrid::FineLevel(MakeProblem(m)));
+  const bool movedSeed = mg.Prepare(ld::Multigrid::FineLevel(MakeProblem(m, 3)));
+  ld::Problem changed = MakeProblem(m, 3);
+  changed.DField[At(m.N, 2, 2, 2)] *= 2.0f;
+  const bool changedMedium = mg.Prepare(ld::Multigrid::FineLevel(changed));
+  ldtest::Check(built && !movedSeed && changedMedium,
+    "hierarchy built once, kept when a seed moves, rebuilt when D changes", failures);
+}
+
+void CheckOpenCL(bool fp64, int& failures)
+{
+  ld::OpenCLSolver cl;
+  if (!cl.Configure("", fp64 ? ld::OpenCLSolver::Precision::Double : ld::OpenCLSolver::Precision::Single))
+  {
+    std::printf("No OpenCL device (%s): OpenCL multigrid not checked\n", cl.GetError().c_str());
+    return;
+  }
+  for (const Medium& m : Media)
+  {
+    // fp32's rounding floor of the residual is above 1e-5 past a contrast of ~1e5, whatever the
+    // preconditioner (Jacobi's too): those media are checked in fp64.
+    if (!fp64 && (m.Contrast > 1e5 || m.Contrast < 1e-5))
+    {
+      continue;
+    }
+    const ld::Problem p = MakeProblem(m);
+    ld::ReferenceSolver ref;
+    std::vector<double> expected, phi;
+    ld::SteadyResult rr, rc;
+    const bool ran = Solve(ref, p, ld::Preconditioner::Multigrid, 1e-12, expected, rr) &&
+      Solve(cl, p, ld::Preconditioner::Multigrid, fp64 ? 1e-10 : 1e-5, phi, rc);
+    const double error = ldtest::RelativeL2(phi, expected);
+    std::ostringstream msg;
+    msg << m.Name << ": OpenCL " << (fp64 ? "fp64" : "fp32") << " multigrid, " << rc.Iterations << " iterations, residual "
+        << rc.RelativeResidual << ", error " << error << " (" << cl.GetError() << ")";
+    std::printf("%s\n", msg.str().c_str());
+    // fp32's rounding floor on these contrasts is near 1e-5: a 1e-4 error bound.
+    const double bound = fp64 ? 1e2 * ErrorBound(m) : 1e-4;
+    ldtest::Check(ran && (rc.Converged || !rc.Warning.empty()) && error < bound, msg.str(),
+      failures);
+    ldtest::Check(NonZeroEnclosed(m, phi) == 0, msg.str() + ": walled-off box exactly 0", failures);
+  }
+}
+}
+
+int TestLightDiffusionMultigrid(int, char*[])
+{
+  int failures = 0;
+  CheckAgainstDirect(failures);
+  CheckAgainstJacobi(failures);
+  CheckSymmetry(failures);
+  CheckReuse(failures);
+  CheckOpenCL(false, failures);
+  CheckOpenCL(true, failures);
+  return failures ? 1 : 0;
+}
