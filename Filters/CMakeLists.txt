@@ -9,6 +9,7 @@ set(ld_kernel_sources
   ldStep.cl
   ldFused.cl
   ldSteady.cl
+  ldMultigrid.cl
   ldReduce.cl
   ldOutput.cl)
 list(TRANSFORM ld_kernel_sources PREPEND "${CMAKE_CURRENT_SOURCE_DIR}/../Kernels/")
@@ -33,6 +34,7 @@ set(ld_core_classes
   ldLabels
   ldMedium
   ldMediumBuilder
+  ldMultigrid
   ldOpenCLContext
   ldOpenCLSolver
   ldPartition
@@ -46,6 +48,7 @@ set(ld_core_classes
   ldStepTuning
   ldTransferFunction)
 set(ld_core_private_classes
+  ldOpenCLMultigrid
   ldOpenCLResources
   ldOpenCLSteady
   ldOpenCLStepper)
