@@ -23,7 +23,8 @@
 // source ball at the top of the trachea, steady state to 1e-4), at the CT's resolution and
 // resampled by each of --scales (0.5,1,2: half and double resolution per axis). Times are the
 // filter's own (LightDiffusionWallTime: medium, solve, output); an FTCS step is the filter's
-// time-stepping cost per step on the same grid ((t(2n) - t(n)) / n).
+// time-stepping cost per step on the same grid ((t(2n) - t(n)) / n); "filter s" is the filter's
+// time around any solve (a one-step run less the step), the part of a time no solver changes.
 //
 //   ldSteadyBenchmark --ct Data/lung-airway.vti [--scales 0.5,1,2] [--backend opencl|reference]
 //                     [--only jacobi|multigrid]
@@ -446,8 +447,8 @@ int CT(int argc, char* argv[])
   std::printf("CT %s, main job's recipe, steady state to 1e-4, backend %s; times in s and in "
               "FTCS steps of the same grid\n",
     file.c_str(), backend.c_str());
-  std::printf("%-16s %-10s %5s %9s %8s %5s %9s %8s %9s\n", "grid", "precond", "iters", "first s",
-    "steps", "iters", "moved s", "steps", "step ms");
+  std::printf("%-16s %-10s %5s %9s %8s %5s %9s %8s %9s %9s\n", "grid", "precond", "iters",
+    "first s", "steps", "iters", "moved s", "steps", "step ms", "filter s");
   for (double scale : scales)
   {
     vtkNew<vtkImageResize> resize;
@@ -481,6 +482,15 @@ int CT(int argc, char* argv[])
     }
     std::sort(steps.begin(), steps.end());
     const double step = steps[1];
+    // The filter's own cost around any solve (the medium from the CT, the outputs): one step's
+    // run less the step, so that the solver's share of a solve shows.
+    std::vector<double> fixed;
+    for (int rep = 0; rep < 3; ++rep)
+    {
+      light->SetNumberOfIterations(1);
+      fixed.push_back(Run(light) - step);
+    }
+    std::sort(fixed.begin(), fixed.end());
     light->SetSolver(vtkLightDiffusion::SOLVER_STEADY_STATE);
     light->SetNumberOfIterations(0);
     light->SetConvergenceTolerance(1e-4);
@@ -503,9 +513,10 @@ int CT(int argc, char* argv[])
       points->SetPoint(0, seeds[1]);
       points->Modified();
       const double moved = Run(light);
-      std::printf("%-16s %-10s %5d %9.3f %8.0f %5d %9.3f %8.0f %9.3f\n", grid,
+      std::printf("%-16s %-10s %5d %9.3f %8.0f %5d %9.3f %8.0f %9.3f %9.3f\n", grid,
         kind == vtkLightDiffusion::PRECONDITIONER_JACOBI ? "Jacobi" : "multigrid", firstIterations,
-        first, first / step, light->GetLastIterations(), moved, moved / step, 1e3 * step);
+        first, first / step, light->GetLastIterations(), moved, moved / step, 1e3 * step,
+        fixed[1]);
       std::fflush(stdout);
     }
   }
