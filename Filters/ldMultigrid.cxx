@@ -80,21 +80,13 @@ void MultigridLevel::Residual(const double* b, const double* x, double* r) const
   });
 }
 
-void MultigridLevel::Relax(const double* b, double* x, int color) const
+void MultigridLevel::Smooth(const double* b, const double* x, double* y, double omega) const
 {
-  const int* n = this->Dims;
-  for (int k = 0; k < n[2]; ++k)
-  {
-    for (int j = 0; j < n[1]; ++j)
-    {
-      for (int i = (color + j + k) & 1; i < n[0]; i += 2)
-      {
-        const std::int64_t q = Index(n, i, j, k);
-        const double d = this->Diag[q];
-        x[q] = d > 0.0 ? (b[q] + Neighbours(*this, x, i, j, k, q)) / d : 0.0;
-      }
-    }
-  }
+  ForEach(this->Dims, [&](int i, int j, int k, std::int64_t q) {
+    const double d = this->Diag[q];
+    const double r = x ? b[q] - d * x[q] + Neighbours(*this, x, i, j, k, q) : b[q];
+    y[q] = d > 0.0 ? (x ? x[q] : 0.0) + omega * r / d : 0.0;
+  });
 }
 
 namespace
@@ -287,8 +279,121 @@ std::uint64_t Multigrid::Digest(const MultigridLevel& fine)
   return h;
 }
 
+namespace
+{
+bool SameMedium(const Problem& a, const Problem& b)
+{
+  return std::equal(a.Dims, a.Dims + 3, b.Dims) && std::equal(a.Spacing, a.Spacing + 3, b.Spacing) &&
+    a.BoundaryKind == b.BoundaryKind && a.DConstant == b.DConstant && a.DField == b.DField &&
+    a.DFieldScale == b.DFieldScale && a.AbsorptionKind == b.AbsorptionKind &&
+    a.KaConstant == b.KaConstant && a.Albedo == b.Albedo && a.KaField == b.KaField &&
+    a.KaFieldScale == b.KaFieldScale;
+}
+}
+
+bool Multigrid::SameOperator(const Problem& p) const
+{
+  if (!this->HasMedium || this->Levels.empty() || !SameMedium(p, this->Medium))
+  {
+    return false;
+  }
+  // The regions p's sources light must be exactly the regions lit before.
+  std::vector<char> hit(static_cast<std::size_t>(this->Regions), 0);
+  int count = 0;
+  for (const SourceVoxel& s : p.Sources)
+  {
+    if (s.Rate <= 0.0)
+    {
+      continue;
+    }
+    const int r = this->Region[static_cast<std::size_t>(s.Index)];
+    if (r < 0)
+    {
+      return false;
+    }
+    count += hit[static_cast<std::size_t>(r)] ? 0 : 1;
+    hit[static_cast<std::size_t>(r)] = 1;
+  }
+  return count == this->Regions;
+}
+
+void Multigrid::RememberMedium(const Problem& p)
+{
+  this->Medium = p;
+  this->Medium.Sources.clear();
+  this->Medium.InitialFluence.clear();
+  this->HasMedium = true;
+  // Each source's region by a flood fill over the faces that couple (W > 0) of the finest level.
+  const MultigridLevel& L = this->Levels[0];
+  const int* n = L.Dims;
+  const std::int64_t stride[3] = { 1, n[0], static_cast<std::int64_t>(n[0]) * n[1] };
+  this->Region.assign(static_cast<std::size_t>(L.Size()), -1);
+  this->Regions = 0;
+  std::vector<std::int64_t> stack;
+  for (const SourceVoxel& s : p.Sources)
+  {
+    if (s.Rate <= 0.0 || L.Diag[s.Index] <= 0.0 || this->Region[s.Index] >= 0)
+    {
+      continue;
+    }
+    const int label = this->Regions++;
+    this->Region[s.Index] = label;
+    stack.push_back(s.Index);
+    while (!stack.empty())
+    {
+      const std::int64_t q = stack.back();
+      stack.pop_back();
+      std::int64_t rest = q;
+      for (int a = 0; a < 3; ++a)
+      {
+        const int idx = static_cast<int>(rest % n[a]);
+        rest /= n[a];
+        const std::int64_t nb[2] = { q - stride[a], q + stride[a] };
+        const bool open[2] = { idx > 0 && L.W[a][q - stride[a]] > 0.0,
+          idx < n[a] - 1 && L.W[a][q] > 0.0 };
+        for (int e = 0; e < 2; ++e)
+        {
+          if (open[e] && this->Region[nb[e]] < 0)
+          {
+            this->Region[nb[e]] = label;
+            stack.push_back(nb[e]);
+          }
+        }
+      }
+    }
+  }
+}
+
+bool Multigrid::Prepare(const Problem& p)
+{
+  if (this->SameOperator(p))
+  {
+    return false;
+  }
+  const bool rebuilt = this->Prepare(FineLevel(p));
+  this->RememberMedium(p);
+  return rebuilt;
+}
+
+void Multigrid::SetSweeps(int s)
+{
+  this->Sweeps = s < 1 ? 1 : s;
+  // The roots of the Chebyshev polynomial of degree s on [Top / Range, Top]: the product of
+  // (1 - omega_k lambda) is smallest there among polynomials with p(0) = 1.
+  this->Weights.resize(static_cast<std::size_t>(this->Sweeps));
+  const double pi = std::acos(-1.0), lo = SpectrumTop / SpectrumRange, hi = SpectrumTop;
+  for (int k = 0; k < this->Sweeps; ++k)
+  {
+    const double root =
+      0.5 * (hi + lo) + 0.5 * (hi - lo) * std::cos(pi * (2 * k + 1) / (2.0 * this->Sweeps));
+    this->Weights[static_cast<std::size_t>(k)] = 1.0 / root;
+  }
+}
+
 bool Multigrid::Prepare(MultigridLevel fine)
 {
+  // Prepare(Problem) says again which medium this is.
+  this->HasMedium = false;
   const std::uint64_t digest = Digest(fine);
   if (!this->Levels.empty())
   {
@@ -313,6 +418,7 @@ bool Multigrid::Prepare(MultigridLevel fine)
     Coarsen(this->Levels.back(), coarse);
     MultigridLevel& parent = this->Levels.back();
     parent.R.assign(static_cast<std::size_t>(parent.Size()), 0.0);
+    parent.T.assign(static_cast<std::size_t>(parent.Size()), 0.0);
     // Only the coarsening needed the terms; the operator is W and diag.
     for (int a = 0; a < 3; ++a)
     {
@@ -391,6 +497,19 @@ void Multigrid::SolveCoarsest(const double* b, double* x) const
   }
 }
 
+void Multigrid::Smooth(MultigridLevel& L, const double* b, double* x, bool fromZero) const
+{
+  // x and T in turn, so that the last step writes x: the first reads T when the count is odd
+  // (after the correction, Cycle puts its start there).
+  const int steps = this->Sweeps;
+  for (int s = 0; s < steps; ++s)
+  {
+    double* out = (steps - 1 - s) % 2 == 0 ? x : L.T.data();
+    const double* in = s == 0 && fromZero ? nullptr : (out == x ? L.T.data() : x);
+    L.Smooth(b, in, out, this->Weights[static_cast<std::size_t>(s)]);
+  }
+}
+
 void Multigrid::Cycle(int l, const double* b, double* x)
 {
   MultigridLevel& L = this->Levels[l];
@@ -399,12 +518,7 @@ void Multigrid::Cycle(int l, const double* b, double* x)
     this->SolveCoarsest(b, x);
     return;
   }
-  std::fill(x, x + L.Size(), 0.0);
-  for (int s = 0; s < this->Sweeps; ++s)
-  {
-    L.Relax(b, x, 0);
-    L.Relax(b, x, 1);
-  }
+  this->Smooth(L, b, x, true);
   L.Residual(b, x, L.R.data());
   MultigridLevel& C = this->Levels[l + 1];
   const int* r = L.Ratio;
@@ -413,15 +527,12 @@ void Multigrid::Cycle(int l, const double* b, double* x)
     C.B[Index(C.Dims, i / r[0], j / r[1], k / r[2])] += L.R[q];
   });
   this->Cycle(l + 1, C.B.data(), C.X.data());
+  double* start = this->Sweeps % 2 ? L.T.data() : x;
   ForEach(L.Dims, [&](int i, int j, int k, std::int64_t q) {
-    x[q] += L.Diag[q] > 0.0 ? C.X[Index(C.Dims, i / r[0], j / r[1], k / r[2])] : 0.0;
+    start[q] = x[q] + (L.Diag[q] > 0.0 ? C.X[Index(C.Dims, i / r[0], j / r[1], k / r[2])] : 0.0);
   });
-  // The adjoint smoother after the correction: the cycle is symmetric.
-  for (int s = 0; s < this->Sweeps; ++s)
-  {
-    L.Relax(b, x, 1);
-    L.Relax(b, x, 0);
-  }
+  // The same polynomial after the correction: its factors commute, so the cycle is symmetric.
+  this->Smooth(L, b, x, false);
 }
 
 void Multigrid::Precondition(const double* r, double* z)

@@ -18,9 +18,13 @@
  * - Semicoarsening: an axis is coarsened only while its coupling 1/h^2 is within a factor of 2
  *   of the strongest axis's, so the CT's 0.63 x 0.63 x 5 mm voxels coarsen in x and y first
  *   (point smoothing then smooths what the coarse grids cannot represent).
- * - Smoothing is red-black Gauss-Seidel, red then black (twice) before the coarse correction
- *   and black then red after it: the V-cycle is a symmetric positive definite operator, as CG
- *   requires.
+ * - Smoothing is a Chebyshev polynomial of the diagonally scaled operator: Sweeps steps
+ *   x += omega_k diag^-1 (b - A x), omega_k the inverse roots of the Chebyshev polynomial on
+ *   [SpectrumTop / SpectrumRange, SpectrumTop] (diag^-1 A has its spectrum in (0, 2]: A is
+ *   diagonally dominant), the same steps before and after the coarse correction. Every point
+ *   of a step updates independently (one contiguous pass, which vectorises, where red-black
+ *   Gauss-Seidel needs two strided ones), and the factors commute: the V-cycle is a symmetric
+ *   positive definite operator, as CG requires.
  * - The coarsest grid (at most CoarsestPoints points) is solved exactly by dense Cholesky.
  *
  * Points that no source reaches (walls of D = 0, regions enclosed by them, infinite Ka) have
@@ -56,9 +60,9 @@ struct LIGHTDIFFUSIONFILTERS_EXPORT MultigridLevel
   std::vector<double> Ka;
   /// diag(A); 0 where the point is held at 0.
   std::vector<double> Diag;
-  /// Work vectors: right-hand side and correction (coarse levels), residual (all but the
-  /// coarsest).
-  std::vector<double> B, X, R;
+  /// Work vectors: right-hand side and correction (coarse levels), residual and the smoother's
+  /// second iterate (all but the coarsest).
+  std::vector<double> B, X, R, T;
   /// The coarsening from this level to the next: 2 along a coarsened axis, else 1.
   int Ratio[3] = { 1, 1, 1 };
 
@@ -72,8 +76,8 @@ struct LIGHTDIFFUSIONFILTERS_EXPORT MultigridLevel
   void Apply(const double* x, double* y) const;
   /// r = b - A x.
   void Residual(const double* b, const double* x, double* r) const;
-  /// One Gauss-Seidel half sweep over the points of one colour ((i + j + k) % 2 == color).
-  void Relax(const double* b, double* x, int color) const;
+  /// One smoothing step y = x + omega diag^-1 (b - A x) (x = nullptr: from x = 0); y != x.
+  void Smooth(const double* b, const double* x, double* y, double omega) const;
 };
 
 class LIGHTDIFFUSIONFILTERS_EXPORT Multigrid
@@ -94,14 +98,28 @@ public:
   /// Takes the finest level; rebuilds the coarse levels unless `fine` equals the current finest
   /// (then the hierarchy is kept). Returns whether it rebuilt.
   bool Prepare(MultigridLevel fine);
+  /// The hierarchy of p's operator. Without building the finest level when p's medium is the one
+  /// of the last call and its sources reach the same regions (a seed moved within the region
+  /// it lit): the finest level depends on the sources only through which regions they reach.
+  /// Returns whether it rebuilt.
+  bool Prepare(const Problem& p);
   /// z = one V-cycle applied to r, from z = 0 (vectors of the finest level's size).
   void Precondition(const double* r, double* z);
 
   int GetNumberOfLevels() const { return static_cast<int>(this->Levels.size()); }
   const MultigridLevel& GetLevel(int l) const { return this->Levels[l]; }
-  /// Smoothing sweeps (red + black) before and after the coarse correction.
-  void SetSweeps(int s) { this->Sweeps = s < 1 ? 1 : s; }
+  /// The upper end of the smoother's interval: diag^-1 A's spectrum lies in (0, 2].
+  static constexpr double SpectrumTop = 2.0;
+  /// The interval's width: the smoother damps the eigenvalues in [SpectrumTop / SpectrumRange,
+  /// SpectrumTop], the coarse grids the rest.
+  static constexpr double SpectrumRange = 4.0;
+
+  Multigrid() { this->SetSweeps(2); }
+  /// Smoothing steps (the Chebyshev polynomial's degree) before and after the coarse correction.
+  void SetSweeps(int s);
   int GetSweeps() const { return this->Sweeps; }
+  /// omega_k of the smoothing steps, in their order.
+  const std::vector<double>& GetWeights() const { return this->Weights; }
   /// x = the coarsest level's exact solution for b (0 where it is held at 0).
   void SolveCoarsest(const double* b, double* x) const;
   /// The coarsest level's Cholesky factor (row-major, lower triangle; identity rows where the
@@ -117,13 +135,28 @@ private:
   /// Factorises the coarsest level's matrix (dense Cholesky; identity rows where diag = 0).
   void FactorCoarsest();
   void Cycle(int l, const double* b, double* x);
+  /// The smoothing steps on x (from x = 0 when fromZero), through L.T; the last writes x.
+  void Smooth(MultigridLevel& L, const double* b, double* x, bool fromZero) const;
+
+  /// Whether p's medium is the one the hierarchy was built for and its sources reach the same
+  /// regions.
+  bool SameOperator(const Problem& p) const;
+  /// Keeps what SameOperator compares: p's medium and the regions of the finest level.
+  void RememberMedium(const Problem& p);
 
   std::vector<MultigridLevel> Levels;
+  /// The medium the hierarchy was built for (Sources and InitialFluence left empty).
+  Problem Medium;
+  bool HasMedium = false;
+  /// Region[q]: the index of the region that light reaches q in (the first source's 0, ...),
+  /// -1 where q is held at 0.
+  std::vector<int> Region;
+  int Regions = 0;
   /// The coarsest level's Cholesky factor, row-major lower triangle.
   std::vector<double> Factor;
   std::uint64_t FineDigest = 0;
-  /// Two sweeps each way: on the bundled CT 20 iterations instead of 34, for about the same time.
   int Sweeps = 2;
+  std::vector<double> Weights;
 };
 
 } // namespace ld

@@ -38,7 +38,7 @@ enum class KernelId : int
   DotBox,
   PackBox,
   CGResidual,
-  MGRelax,
+  MGSmooth,
   MGResidual,
   MGRestrict,
   MGProlong,
@@ -283,8 +283,8 @@ struct CGResidualArgs
   };
 };
 
-/// ld_mg_relax and ld_mg_residual (which has R after X and no Color).
-struct MGStencilArgs
+/// ld_mg_smooth
+struct MGSmoothArgs
 {
   enum : unsigned int
   {
@@ -294,10 +294,12 @@ struct MGStencilArgs
     Diag,
     B,
     X,
+    Y,
     Nx,
     Ny,
     Nz,
-    Color,
+    Omega,
+    FromZero,
     Count
   };
 };
@@ -348,6 +350,7 @@ struct MGProlongArgs
     Diag,
     XC,
     X,
+    Y,
     Nx,
     Ny,
     Nz,

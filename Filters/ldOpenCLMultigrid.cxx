@@ -21,7 +21,7 @@ void OpenCLMultigrid::Release()
 {
   for (Level& L : this->Levels)
   {
-    for (cl_mem m : { L.W[0], L.W[1], L.W[2], L.Diag, L.B, L.X, L.R })
+    for (cl_mem m : { L.W[0], L.W[1], L.W[2], L.Diag, L.B, L.X, L.R, L.T })
     {
       if (m)
       {
@@ -72,7 +72,7 @@ cl_mem OpenCLMultigrid::Buffer(std::size_t count)
 
 bool OpenCLMultigrid::Upload(const Multigrid& mg, bool rebuilt)
 {
-  this->Sweeps = mg.GetSweeps();
+  this->Weights = mg.GetWeights();
   if (!rebuilt && !this->Levels.empty())
   {
     return true;
@@ -102,6 +102,7 @@ bool OpenCLMultigrid::Upload(const Multigrid& mg, bool rebuilt)
     D.B = l > 0 ? this->Buffer(n) : nullptr;
     D.X = l > 0 ? this->Buffer(n) : nullptr;
     D.R = l + 1 < levels ? this->Buffer(n) : nullptr;
+    D.T = l + 1 < levels ? this->Buffer(n) : nullptr;
   }
   // L L^T = A_c, so sqrt(Scale) L is the factor of Scale A_c.
   this->Factor = this->Failed ? nullptr : this->Buffer(mg.GetCoarsestFactor(), std::sqrt(this->Scale));
@@ -118,20 +119,36 @@ void OpenCLMultigrid::Range(const int n[3], std::size_t global[2], std::size_t l
   global[1] = static_cast<std::size_t>(n[2]);
 }
 
-bool OpenCLMultigrid::Relax(const Level& L, cl_mem b, cl_mem x, int color)
+bool OpenCLMultigrid::Step(const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega)
 {
   std::size_t global[2], local[2];
   Range(L.Dims, global, local);
-  KernelArgs args = this->Res.Args(KernelId::MGRelax);
-  args.Mem(MGStencilArgs::W0, L.W[0])
-    .Mem(MGStencilArgs::W1, L.W[1])
-    .Mem(MGStencilArgs::W2, L.W[2])
-    .Mem(MGStencilArgs::Diag, L.Diag)
-    .Mem(MGStencilArgs::B, b)
-    .Mem(MGStencilArgs::X, x)
-    .Int3(MGStencilArgs::Nx, L.Dims)
-    .Int(MGStencilArgs::Color, color);
-  return this->Res.Launch(KernelId::MGRelax, args, 2, global, local);
+  KernelArgs args = this->Res.Args(KernelId::MGSmooth);
+  // From x = 0 the kernel reads no x: y stands in for it.
+  args.Mem(MGSmoothArgs::W0, L.W[0])
+    .Mem(MGSmoothArgs::W1, L.W[1])
+    .Mem(MGSmoothArgs::W2, L.W[2])
+    .Mem(MGSmoothArgs::Diag, L.Diag)
+    .Mem(MGSmoothArgs::B, b)
+    .Mem(MGSmoothArgs::X, x ? x : y)
+    .Mem(MGSmoothArgs::Y, y)
+    .Int3(MGSmoothArgs::Nx, L.Dims)
+    .Real(MGSmoothArgs::Omega, omega)
+    .Int(MGSmoothArgs::FromZero, x ? 0 : 1);
+  return this->Res.Launch(KernelId::MGSmooth, args, 2, global, local);
+}
+
+bool OpenCLMultigrid::Smooth(const Level& L, cl_mem b, cl_mem x, bool fromZero)
+{
+  const int steps = static_cast<int>(this->Weights.size());
+  bool ok = true;
+  for (int s = 0; s < steps && ok; ++s)
+  {
+    cl_mem out = (steps - 1 - s) % 2 == 0 ? x : L.T;
+    cl_mem in = s == 0 && fromZero ? nullptr : (out == x ? L.T : x);
+    ok = this->Step(L, b, in, out, this->Weights[static_cast<std::size_t>(s)]);
+  }
+  return ok;
 }
 
 bool OpenCLMultigrid::Coarsest(const Level& L, cl_mem b, cl_mem x)
@@ -154,12 +171,7 @@ bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x)
   {
     return this->Coarsest(L, b, x);
   }
-  const std::size_t n = static_cast<std::size_t>(L.Dims[0]) * L.Dims[1] * L.Dims[2];
-  bool ok = this->Res.Zero(x, this->Res.RealSize(), n * this->Res.RealSize());
-  for (int s = 0; s < this->Sweeps && ok; ++s)
-  {
-    ok = this->Relax(L, b, x, 0) && this->Relax(L, b, x, 1);
-  }
+  bool ok = this->Smooth(L, b, x, true);
   std::size_t global[2], local[2];
   Range(L.Dims, global, local);
   KernelArgs res = this->Res.Args(KernelId::MGResidual);
@@ -184,20 +196,18 @@ bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x)
   ok = ok && this->Res.Launch(KernelId::MGRestrict, restrict, 2, cglobal, clocal) &&
     this->Cycle(l + 1, C.B, C.X);
   KernelArgs prolong = this->Res.Args(KernelId::MGProlong);
+  // Into where the smoothing after the correction starts (see Smooth).
   prolong.Mem(MGProlongArgs::Diag, L.Diag)
     .Mem(MGProlongArgs::XC, C.X)
     .Mem(MGProlongArgs::X, x)
+    .Mem(MGProlongArgs::Y, this->Weights.size() % 2 ? L.T : x)
     .Int3(MGProlongArgs::Nx, L.Dims)
     .Int3(MGProlongArgs::Rx, L.Ratio)
     .Int(MGProlongArgs::Cx, C.Dims[0])
     .Int(MGProlongArgs::Cy, C.Dims[1]);
   ok = ok && this->Res.Launch(KernelId::MGProlong, prolong, 2, global, local);
-  // The adjoint smoother after the correction: the cycle is symmetric.
-  for (int s = 0; s < this->Sweeps && ok; ++s)
-  {
-    ok = this->Relax(L, b, x, 1) && this->Relax(L, b, x, 0);
-  }
-  return ok;
+  // The same polynomial after the correction: the cycle is symmetric.
+  return ok && this->Smooth(L, b, x, false);
 }
 
 bool OpenCLMultigrid::Precondition(cl_mem r, cl_mem z)

@@ -6,7 +6,7 @@
  * The hierarchy is built on the host in double (ld::Multigrid::Prepare) and uploaded in the
  * arithmetic type, scaled by one power of two so that the finest diagonal is O(1) (the
  * preconditioner's scale does not matter to CG, but float's range does); the cycle then runs in
- * kernels (Kernels/ldMultigrid.cl): red-black Gauss-Seidel, residual, restriction and
+ * kernels (Kernels/ldMultigrid.cl): the Chebyshev smoother's steps, residual, restriction and
  * prolongation per level, and the coarsest grid's exact solve with its Cholesky factor (at most
  * Multigrid::CoarsestPoints points, one work-item): nothing waits for the host within a cycle.
  * The buffers are kept while the hierarchy is.
@@ -47,12 +47,15 @@ private:
     int Ratio[3] = { 1, 1, 1 };
     cl_mem W[3] = { nullptr, nullptr, nullptr };
     cl_mem Diag = nullptr;
-    cl_mem B = nullptr, X = nullptr, R = nullptr;
+    cl_mem B = nullptr, X = nullptr, R = nullptr, T = nullptr;
   };
   cl_mem Buffer(const std::vector<double>& values, double scale);
   cl_mem Buffer(std::size_t count);
   bool Cycle(std::size_t l, cl_mem b, cl_mem x);
-  bool Relax(const Level& L, cl_mem b, cl_mem x, int color);
+  /// One smoothing step y = x + omega diag^-1 (b - A x) (x = nullptr: from x = 0).
+  bool Step(const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega);
+  /// ld::Multigrid::Smooth's steps: x and T in turn, the last writing x.
+  bool Smooth(const Level& L, cl_mem b, cl_mem x, bool fromZero);
   bool Coarsest(const Level& L, cl_mem b, cl_mem x);
   /// The NDRange over a level's x-rows.
   static void Range(const int n[3], std::size_t global[2], std::size_t local[2]);
@@ -61,7 +64,7 @@ private:
   std::vector<Level> Levels;
   /// The device operator is Scale times the host's.
   double Scale = 1.0;
-  int Sweeps = 1;
+  std::vector<double> Weights;
   /// The coarsest grid's Cholesky factor of Scale A.
   cl_mem Factor = nullptr;
   bool Failed = false;

@@ -36,7 +36,7 @@ const KernelInfo KernelTable[] = {
   { "ld_dot_box", DotBoxArgs::Count },
   { "ld_pack_box", PackBoxArgs::Count },
   { "ld_cg_residual", CGResidualArgs::Count },
-  { "ld_mg_relax", MGStencilArgs::Count },
+  { "ld_mg_smooth", MGSmoothArgs::Count },
   { "ld_mg_residual", MGResidualArgs::Count },
   { "ld_mg_restrict", MGRestrictArgs::Count },
   { "ld_mg_prolong", MGProlongArgs::Count },

@@ -63,7 +63,7 @@ bool OpenCLSteady::PrepareMultigrid()
 {
   // The device operator is the time unit times the host one: the same preconditioner.
   const std::size_t n = static_cast<std::size_t>(this->P->NumberOfPoints());
-  const bool rebuilt = this->MG.Prepare(Multigrid::FineLevel(*this->P));
+  const bool rebuilt = this->MG.Prepare(*this->P);
   return this->DeviceMG.Upload(this->MG, rebuilt) &&
     this->Res.UploadReals(BufferId::CGInvDiag, std::vector<double>(n, 1.0)) &&
     this->Res.Ensure(BufferId::CGZ, n * this->Res.RealSize());

@@ -297,7 +297,7 @@ bool ReferenceSolver::Steady::Prepare()
   this->S.Apply(this->S.Phi, this->Q, &this->Diag);
   if (this->Kind == Preconditioner::Multigrid)
   {
-    this->MG.Prepare(Multigrid::FineLevel(p));
+    this->MG.Prepare(p);
   }
   const bool distributed = this->S.GetDistribution() != nullptr;
   this->Mine.assign(n, distributed ? 0 : 1);

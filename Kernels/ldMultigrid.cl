@@ -7,21 +7,6 @@
 // decided once per row, and a plain loop is what PoCL compiles well here (a work-item per point
 // with six bounds checks measured several times slower than an FTCS step).
 
-// The neighbours' sum of w_f x_nb at p = row + i; ym, yp, zm, zp: the row has those neighbours.
-#define LD_MG_NEIGHBOURS(s, x, p, i)                                                              \
-  if ((i) > 0)                                                                                   \
-    s += w0[(p)-1] * x[(p)-1];                                                                   \
-  if ((i) < nx - 1)                                                                              \
-    s += w0[p] * x[(p) + 1];                                                                     \
-  if (ym)                                                                                        \
-    s += w1[(p)-sy] * x[(p)-sy];                                                                 \
-  if (yp)                                                                                        \
-    s += w1[p] * x[(p) + sy];                                                                    \
-  if (zm)                                                                                        \
-    s += w2[(p)-sz] * x[(p)-sz];                                                                 \
-  if (zp)                                                                                        \
-    s += w2[p] * x[(p) + sz];
-
 #define LD_MG_ROW                                                                                \
   const int j = get_global_id(0), k = get_global_id(1);                                          \
   if (j >= ny || k >= nz)                                                                        \
@@ -31,23 +16,68 @@
   const long sy = nx, sz = (long)nx * ny, row = (long)nx * (j + (long)ny * k);                   \
   const int ym = j > 0, yp = j < ny - 1, zm = k > 0, zp = k < nz - 1;
 
-// One Gauss-Seidel half sweep over the points of one colour, (i + j + k) % 2 == color: their
-// neighbours are all of the other colour, so the rows of a colour update independently.
-__kernel void ld_mg_relax(__global const real* restrict w0, __global const real* restrict w1,
+// The row's offsets to its y and z neighbours, 0 where it has none: the face coefficient of a
+// missing + neighbour is 0 already (the last plane's), a missing - neighbour's term is dropped
+// by fym, fzm. Branch-free, so that the row's interior loop vectorises.
+#define LD_MG_OFFSETS                                                                            \
+  const long oym = ym ? sy : 0, oyp = yp ? sy : 0, ozm = zm ? sz : 0, ozp = zp ? sz : 0;        \
+  const real fym = ym ? (real)1 : (real)0, fzm = zm ? (real)1 : (real)0;
+
+// The y and z neighbours' sum of w_f x_nb at p.
+#define LD_MG_YZ(x, p)                                                                           \
+  (fym * w1[(p)-oym] * x[(p)-oym] + w1[p] * x[(p) + oyp] + fzm * w2[(p)-ozm] * x[(p)-ozm] +      \
+    w2[p] * x[(p) + ozp])
+
+// The x neighbours' sum inside a row (0 < i < nx - 1): the face before the row's first point
+// is the previous row's last, 0, but it may lie outside the grid, hence the ends apart.
+#define LD_MG_X(x, p) (w0[(p)-1] * x[(p)-1] + w0[p] * x[(p) + 1])
+#define LD_MG_X_END(x, p, i)                                                                     \
+  (((i) > 0 ? w0[(p)-1] * x[(p)-1] : (real)0) + ((i) < nx - 1 ? w0[p] * x[(p) + 1] : (real)0))
+
+// One smoothing step y = x + omega (b - A x) / diag (from x = 0 when fromZero), 0 where the
+// point is held at 0; y and x are different buffers, so every point updates independently.
+#define LD_MG_SMOOTH(p, xsum)                                                                    \
+  {                                                                                              \
+    const real d = diag[p];                                                                      \
+    const real s = b[p] - d * x[p] + (xsum) + LD_MG_YZ(x, p);                                    \
+    y[p] = d > (real)0 ? x[p] + omega * s / d : (real)0;                                         \
+  }
+
+__kernel void ld_mg_smooth(__global const real* restrict w0, __global const real* restrict w1,
   __global const real* restrict w2, __global const real* restrict diag,
-  __global const real* restrict b, __global real* x, const int nx, const int ny, const int nz,
-  const int color)
+  __global const real* restrict b, __global const real* restrict x, __global real* restrict y,
+  const int nx, const int ny, const int nz, const real omega, const int fromZero)
 {
   LD_MG_ROW
-  for (int i = (color + j + k) & 1; i < nx; i += 2)
+  if (fromZero)
+  {
+    for (int i = 0; i < nx; ++i)
+    {
+      const long p = row + i;
+      y[p] = diag[p] > (real)0 ? omega * b[p] / diag[p] : (real)0;
+    }
+    return;
+  }
+  LD_MG_OFFSETS
+  LD_MG_SMOOTH(row, LD_MG_X_END(x, row, 0))
+  for (int i = 1; i < nx - 1; ++i)
   {
     const long p = row + i;
-    const real d = diag[p];
-    real s = b[p];
-    LD_MG_NEIGHBOURS(s, x, p, i)
-    x[p] = d > (real)0 ? s / d : (real)0;
+    LD_MG_SMOOTH(p, LD_MG_X(x, p))
+  }
+  if (nx > 1)
+  {
+    const long p = row + nx - 1;
+    LD_MG_SMOOTH(p, LD_MG_X_END(x, p, nx - 1))
   }
 }
+
+#define LD_MG_RESIDUAL(p, xsum)                                                                  \
+  {                                                                                              \
+    const real d = diag[p];                                                                      \
+    const real s = b[p] - d * x[p] + (xsum) + LD_MG_YZ(x, p);                                    \
+    r[p] = d > (real)0 ? s : (real)0;                                                            \
+  }
 
 // r = b - A x.
 __kernel void ld_mg_residual(__global const real* restrict w0, __global const real* restrict w1,
@@ -56,13 +86,17 @@ __kernel void ld_mg_residual(__global const real* restrict w0, __global const re
   const int nx, const int ny, const int nz)
 {
   LD_MG_ROW
-  for (int i = 0; i < nx; ++i)
+  LD_MG_OFFSETS
+  LD_MG_RESIDUAL(row, LD_MG_X_END(x, row, 0))
+  for (int i = 1; i < nx - 1; ++i)
   {
     const long p = row + i;
-    const real d = diag[p];
-    real s = b[p] - d * x[p];
-    LD_MG_NEIGHBOURS(s, x, p, i)
-    r[p] = d > (real)0 ? s : (real)0;
+    LD_MG_RESIDUAL(p, LD_MG_X(x, p))
+  }
+  if (nx > 1)
+  {
+    const long p = row + nx - 1;
+    LD_MG_RESIDUAL(p, LD_MG_X_END(x, p, nx - 1))
   }
 }
 
@@ -95,10 +129,10 @@ __kernel void ld_mg_restrict(__global const real* restrict r, __global real* res
   }
 }
 
-// x += the coarse correction of each fine point's block, except where the point is held at 0.
-// One work-item per fine row.
+// y = x + the coarse correction of each fine point's block, except where the point is held at
+// 0 (y may be x). One work-item per fine row.
 __kernel void ld_mg_prolong(__global const real* restrict diag, __global const real* restrict xc,
-  __global real* restrict x, const int nx, const int ny, const int nz, const int rx,
+  __global const real* x, __global real* y, const int nx, const int ny, const int nz, const int rx,
   const int ry, const int rz, const int cx, const int cy)
 {
   const int j = get_global_id(0), k = get_global_id(1);
@@ -110,7 +144,7 @@ __kernel void ld_mg_prolong(__global const real* restrict diag, __global const r
   const long crow = (long)cx * (j / ry + (long)cy * (k / rz));
   for (int i = 0; i < nx; ++i)
   {
-    x[row + i] += diag[row + i] > (real)0 ? xc[crow + i / rx] : (real)0;
+    y[row + i] = x[row + i] + (diag[row + i] > (real)0 ? xc[crow + i / rx] : (real)0);
   }
 }
 

@@ -247,10 +247,13 @@ void CheckAgainstJacobi(int& failures)
 
 void CheckSymmetry(int& failures)
 {
-  // <u, M v> = <v, M u> and <u, M u> > 0 for random u, v: CG's requirements of M.
+  // <u, M v> = <v, M u> and <u, M u> > 0 for random u, v: CG's requirements of M (an odd and
+  // an even number of smoothing steps take different paths through the work vectors).
   for (const Medium& m : Media)
+    for (int sweeps : { 1, 2, 3 })
   {
     ld::Multigrid mg;
+    mg.SetSweeps(sweeps);
     mg.Prepare(ld::Multigrid::FineLevel(MakeProblem(m)));
     const std::size_t n = static_cast<std::size_t>(m.N[0]) * m.N[1] * m.N[2];
     std::mt19937 rng(7);
@@ -274,11 +277,20 @@ void CheckSymmetry(int& failures)
       scale += std::fabs(u[i] * mv[i]);
     }
     std::ostringstream msg;
-    msg << m.Name << ": " << mg.GetNumberOfLevels() << " levels, <u,Mv> = " << umv
+    msg << m.Name << ", " << sweeps << " smoothing steps: " << mg.GetNumberOfLevels() << " levels, <u,Mv> = " << umv
         << ", <v,Mu> = " << vmu << ", <u,Mu> = " << umu;
     ldtest::Check(mg.GetNumberOfLevels() >= 3, msg.str() + " (at least 3 levels)", failures);
     ldtest::Check(std::fabs(umv - vmu) <= 1e-11 * scale && umu > 0.0, msg.str(), failures);
   }
+}
+
+// Whether mg's finest level is the one built from scratch for p (W and diag, bit for bit).
+bool FinestIs(const ld::Multigrid& mg, const ld::Problem& p)
+{
+  const ld::MultigridLevel fresh = ld::Multigrid::FineLevel(p);
+  const ld::MultigridLevel& kept = mg.GetLevel(0);
+  return kept.Diag == fresh.Diag && kept.W[0] == fresh.W[0] && kept.W[1] == fresh.W[1] &&
+    kept.W[2] == fresh.W[2];
 }
 
 void CheckReuse(int& failures)
@@ -292,6 +304,73 @@ void CheckReuse(int& failures)
   const bool changedMedium = mg.Prepare(ld::Multigrid::FineLevel(changed));
   ldtest::Check(built && !movedSeed && changedMedium,
     "hierarchy built once, kept when a seed moves, rebuilt when D changes", failures);
+
+  // From the problem: the finest level is not even built while the medium and the regions the
+  // sources light stay; what it keeps must be what a fresh build gives.
+  ld::Multigrid cached;
+  const ld::Problem first = MakeProblem(m), moved = MakeProblem(m, 3);
+  ld::Problem inside = moved, absorbing = moved;
+  // A third source inside the walled box lights a region that was held at 0.
+  inside.Sources.push_back({ At(m.N, m.N[0] - 5, m.N[1] / 2 - 2, m.N[2] / 2), 1.0 });
+  std::sort(inside.Sources.begin(), inside.Sources.end(),
+    [](const ld::SourceVoxel& a, const ld::SourceVoxel& b) { return a.Index < b.Index; });
+  absorbing.KaField[At(m.N, 5, 5, 5)] += 1.0f;
+  const bool b0 = cached.Prepare(first);
+  const bool b1 = cached.Prepare(moved);
+  const bool keptOk = FinestIs(cached, moved);
+  const bool b2 = cached.Prepare(inside);
+  const bool insideOk = FinestIs(cached, inside);
+  const bool b3 = cached.Prepare(moved);
+  const bool b4 = cached.Prepare(absorbing);
+  const bool absorbingOk = FinestIs(cached, absorbing);
+  std::ostringstream msg;
+  msg << "Prepare(problem): built " << b0 << ", seed moved " << b1 << " (finest as fresh "
+      << keptOk << "), source in the walled box " << b2 << " (" << insideOk << "), back " << b3
+      << ", Ka changed " << b4 << " (" << absorbingOk << ")";
+  ldtest::Check(b0 && !b1 && keptOk && b2 && insideOk && b3 && b4 && absorbingOk, msg.str(),
+    failures);
+}
+
+// The smoother's steps, alone: from x = 0, Sweeps steps of x += omega_k diag^-1 (b - A x) are
+// p(diag^-1 A) diag^-1 b for the Chebyshev polynomial; on an eigenvector-free check, its error
+// on A x = b must shrink for every Sweeps (a smoother that diverges would not).
+void CheckSmoother(int& failures)
+{
+  const ld::Problem p = MakeProblem(Media[2]);
+  for (int sweeps : { 1, 2, 3, 4 })
+  {
+    ld::Multigrid mg;
+    mg.SetSweeps(sweeps);
+    mg.Prepare(p);
+    const ld::MultigridLevel& L = mg.GetLevel(0);
+    const std::size_t n = static_cast<std::size_t>(L.Size());
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u01(-1.0, 1.0);
+    // error e: rough, on the points solved for; A-norm before and after the steps.
+    std::vector<double> e(n), ae(n), next(n), an(n);
+    for (std::size_t i = 0; i < n; ++i)
+      e[i] = L.Diag[i] > 0.0 ? u01(rng) : 0.0;
+    double before = 0.0, after = 0.0;
+    L.Apply(e.data(), ae.data());
+    for (std::size_t i = 0; i < n; ++i)
+      before += e[i] * ae[i];
+    // The error propagates as x does for b = 0.
+    const std::vector<double> zero(n, 0.0);
+    for (double omega : mg.GetWeights())
+    {
+      L.Smooth(zero.data(), e.data(), next.data(), omega);
+      e.swap(next);
+    }
+    L.Apply(e.data(), an.data());
+    for (std::size_t i = 0; i < n; ++i)
+      after += e[i] * an[i];
+    std::ostringstream msg;
+    msg << "Chebyshev smoother, " << sweeps << " steps: rough error's A-norm^2 " << before
+        << " -> " << after;
+    std::printf("%s\n", msg.str().c_str());
+    ldtest::Check(mg.GetWeights().size() == static_cast<std::size_t>(sweeps) && after < 0.5 * before,
+      msg.str(), failures);
+  }
 }
 
 void CheckOpenCL(bool fp64, int& failures)
@@ -337,6 +416,7 @@ int TestLightDiffusionMultigrid(int, char*[])
   CheckAgainstJacobi(failures);
   CheckSymmetry(failures);
   CheckReuse(failures);
+  CheckSmoother(failures);
   CheckOpenCL(false, failures);
   CheckOpenCL(true, failures);
   return failures ? 1 : 0;
