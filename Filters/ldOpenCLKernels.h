@@ -298,6 +298,7 @@ struct MGSmoothArgs
     Nx,
     Ny,
     Nz,
+    Omega0,
     Omega,
     FromZero,
     Count

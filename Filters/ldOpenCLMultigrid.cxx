@@ -119,7 +119,8 @@ void OpenCLMultigrid::Range(const int n[3], std::size_t global[2], std::size_t l
   global[1] = static_cast<std::size_t>(n[2]);
 }
 
-bool OpenCLMultigrid::Step(const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega)
+bool OpenCLMultigrid::Step(
+  const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega, double omega0)
 {
   std::size_t global[2], local[2];
   Range(L.Dims, global, local);
@@ -133,8 +134,9 @@ bool OpenCLMultigrid::Step(const Level& L, cl_mem b, cl_mem x, cl_mem y, double 
     .Mem(MGSmoothArgs::X, x ? x : y)
     .Mem(MGSmoothArgs::Y, y)
     .Int3(MGSmoothArgs::Nx, L.Dims)
+    .Real(MGSmoothArgs::Omega0, omega0)
     .Real(MGSmoothArgs::Omega, omega)
-    .Int(MGSmoothArgs::FromZero, x ? 0 : 1);
+    .Int(MGSmoothArgs::FromZero, x ? 0 : (omega0 > 0.0 ? 2 : 1));
   return this->Res.Launch(KernelId::MGSmooth, args, 2, global, local);
 }
 
@@ -142,7 +144,15 @@ bool OpenCLMultigrid::Smooth(const Level& L, cl_mem b, cl_mem x, bool fromZero)
 {
   const int steps = static_cast<int>(this->Weights.size());
   bool ok = true;
-  for (int s = 0; s < steps && ok; ++s)
+  int s = 0;
+  if (fromZero && steps >= 2)
+  {
+    // The first two steps in one pass, written where the second would write.
+    ok = this->Step(L, b, nullptr, (steps - 2) % 2 == 0 ? x : L.T, this->Weights[1],
+      this->Weights[0]);
+    s = 2;
+  }
+  for (; s < steps && ok; ++s)
   {
     cl_mem out = (steps - 1 - s) % 2 == 0 ? x : L.T;
     cl_mem in = s == 0 && fromZero ? nullptr : (out == x ? L.T : x);

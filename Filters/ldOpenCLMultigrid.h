@@ -52,8 +52,9 @@ private:
   cl_mem Buffer(const std::vector<double>& values, double scale);
   cl_mem Buffer(std::size_t count);
   bool Cycle(std::size_t l, cl_mem b, cl_mem x);
-  /// One smoothing step y = x + omega diag^-1 (b - A x) (x = nullptr: from x = 0).
-  bool Step(const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega);
+  /// One smoothing step y = x + omega diag^-1 (b - A x) (x = nullptr: from x = 0; then
+  /// omega0 > 0: the steps omega0 and omega, in one pass).
+  bool Step(const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega, double omega0 = 0.0);
   /// ld::Multigrid::Smooth's steps: x and T in turn, the last writing x.
   bool Smooth(const Level& L, cl_mem b, cl_mem x, bool fromZero);
   bool Coarsest(const Level& L, cl_mem b, cl_mem x);

@@ -43,13 +43,34 @@
     y[p] = d > (real)0 ? x[p] + omega * s / d : (real)0;                                         \
   }
 
+// The first step from x = 0 gives x = omega0 b / diag: v is that value at q.
+#define LD_MG_FIRST(q) (diag[q] > (real)0 ? omega0 * b[q] / diag[q] : (real)0)
+
+// The first two steps from x = 0 in one pass: the first's values are formed where the second
+// needs them (b and diag are read anyway), so x is neither written nor read.
+#define LD_MG_SMOOTH2(p, xsum)                                                                   \
+  {                                                                                              \
+    const real d = diag[p], v = LD_MG_FIRST(p);                                                  \
+    const real s = b[p] - d * v + (xsum) + fym * w1[(p)-oym] * LD_MG_FIRST((p)-oym) +            \
+      w1[p] * LD_MG_FIRST((p) + oyp) + fzm * w2[(p)-ozm] * LD_MG_FIRST((p)-ozm) +                \
+      w2[p] * LD_MG_FIRST((p) + ozp);                                                            \
+    y[p] = d > (real)0 ? v + omega * s / d : (real)0;                                            \
+  }
+#define LD_MG_X2(p) (w0[(p)-1] * LD_MG_FIRST((p)-1) + w0[p] * LD_MG_FIRST((p) + 1))
+#define LD_MG_X2_END(p, i)                                                                       \
+  (((i) > 0 ? w0[(p)-1] * LD_MG_FIRST((p)-1) : (real)0) +                                        \
+    ((i) < nx - 1 ? w0[p] * LD_MG_FIRST((p) + 1) : (real)0))
+
+// fromZero: 0, a step from x; 1, the first step from x = 0 (omega0 unused); 2, the first two
+// from x = 0 (omega0 then omega), x unread.
 __kernel void ld_mg_smooth(__global const real* restrict w0, __global const real* restrict w1,
   __global const real* restrict w2, __global const real* restrict diag,
   __global const real* restrict b, __global const real* restrict x, __global real* restrict y,
-  const int nx, const int ny, const int nz, const real omega, const int fromZero)
+  const int nx, const int ny, const int nz, const real omega0, const real omega,
+  const int fromZero)
 {
   LD_MG_ROW
-  if (fromZero)
+  if (fromZero == 1)
   {
     for (int i = 0; i < nx; ++i)
     {
@@ -59,6 +80,21 @@ __kernel void ld_mg_smooth(__global const real* restrict w0, __global const real
     return;
   }
   LD_MG_OFFSETS
+  if (fromZero == 2)
+  {
+    LD_MG_SMOOTH2(row, LD_MG_X2_END(row, 0))
+    for (int i = 1; i < nx - 1; ++i)
+    {
+      const long p = row + i;
+      LD_MG_SMOOTH2(p, LD_MG_X2(p))
+    }
+    if (nx > 1)
+    {
+      const long p = row + nx - 1;
+      LD_MG_SMOOTH2(p, LD_MG_X2_END(p, nx - 1))
+    }
+    return;
+  }
   LD_MG_SMOOTH(row, LD_MG_X_END(x, row, 0))
   for (int i = 1; i < nx - 1; ++i)
   {
