@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 namespace ld
 {
@@ -116,79 +117,189 @@ Region::Overlap Region::Compare(const unsigned char* p, const unsigned char* t, 
   return o;
 }
 
-Region::Diagnostics Region::Diagnose(const float* phi, const std::vector<float>& d, double d0,
-  const std::vector<unsigned char>& edgePoints, const std::vector<unsigned char>& like,
-  const int dims[3], const double spacing[3], const std::vector<unsigned char>& region)
+namespace
+{
+// The census of one face p|q along axis a (q = p + stride[a]).
+struct Census
+{
+  double FlowAll = 0.0, FlowEdge = 0.0;
+  std::int64_t Boundary = 0, Open = 0, Dark = 0;
+};
+
+void CountFace(const float* phi, const Region::Evidence& e, const std::vector<unsigned char>& region,
+  double area, double h, double dark, std::int64_t p, std::int64_t q, Census& c)
+{
+  double df = e.D0;
+  if (!e.D.empty())
+  {
+    const double dp = e.D[p], dq = e.D[q];
+    df = dp + dq > 0.0 ? 2.0 * dp * dq / (dp + dq) : 0.0;
+  }
+  const bool edge =
+    !e.Edge.empty() ? (e.Edge[p] || e.Edge[q]) : (!e.D.empty() && df <= 0.5 * e.D0);
+  // Flow through the face: D_f |phi_q - phi_p| / h times its area (anisotropic grids add up).
+  const double flow = df * std::abs(static_cast<double>(phi[q]) - phi[p]) / h * area;
+  c.FlowAll += flow;
+  c.FlowEdge += edge ? flow : 0.0;
+  if (region.empty() || region[p] == region[q])
+  {
+    return;
+  }
+  ++c.Boundary;
+  const std::int64_t outside = region[p] ? q : p;
+  const bool edgeOutside = !e.Edge.empty() ? e.Edge[outside] != 0 : edge;
+  if (edgeOutside || !(e.Like.empty() || e.Like[outside] != 0))
+  {
+    return;
+  }
+  ++c.Open;
+  c.Dark += phi[outside] < dark ? 1 : 0;
+}
+
+void AddAction(Region::Diagnostics& d, const std::string& action)
+{
+  if (std::find(d.Actions.begin(), d.Actions.end(), action) == d.Actions.end())
+  {
+    d.Actions.push_back(action);
+  }
+}
+
+// The causes the diagnostics point at; each names one change.
+struct Causes
+{
+  bool Short = false;     // over 4 % of the region's boundary opens onto the structure
+  bool Dark = false;      // ... where the fluence is at single precision's resolution
+  bool Medium = false;    // the medium's own decay takes most of the allowed fall
+  bool LowKappa = false;  // D inside is below 3 % of D0
+  bool OpenWalls = false; // light crosses the walls
+  bool Spread = false;    // the region covers background or most of the volume
+  bool Strict = false;    // none of these: the criterion is stricter than the light's fall
+};
+
+Causes Find(const Region::Evidence& e, bool withRegion, const Region::Diagnostics& d)
+{
+  Causes c;
+  const bool local = e.RegionScale == Region::Scale::Local;
+  c.Short = withRegion && d.OpenBoundaryFraction > 0.04;
+  c.Dark = c.Short && d.DarkFraction > 0.5;
+  // D this low all through the region: the contrast takes the structure's noise for walls.
+  c.LowKappa = withRegion && !e.D.empty() && d.RegionDiffusion < 0.03;
+  c.Medium = withRegion && local && !c.Dark && d.MediumFall >= 0.7 * e.Decay;
+  // D near D0 all through a region that stops short: the contrast sees no noise, so it sees
+  // the walls little more; the light leaves through them.
+  c.OpenWalls = d.EdgeFlowFraction > 0.5 ||
+    (c.Short && !c.Dark && !c.Medium && !e.D.empty() && d.RegionDiffusion > 0.8);
+  c.Spread = withRegion && (d.BackgroundFraction > 0.1 || d.VolumeFraction > 0.5);
+  // A criterion under 5 times the medium's own fall leaves too little for the spreading near
+  // the source and at bends, even where no boundary is open yet.
+  const bool tight = local && e.Decay < 5.0 * d.MediumFall;
+  c.Strict = (c.Short || tight) && !c.Dark && !c.Medium && !c.LowKappa && !c.OpenWalls;
+  return c;
+}
+
+void Advise(const Region::Evidence& e, bool withRegion, Region::Diagnostics& d)
+{
+  const Causes c = Find(e, withRegion, d);
+  const bool local = e.RegionScale == Region::Scale::Local;
+  std::vector<std::string> reasons;
+  auto say = [&](bool when, const char* reason, std::initializer_list<const char*> actions) {
+    if (when)
+    {
+      reasons.emplace_back(reason);
+      for (const char* a : actions)
+      {
+        AddAction(d, a);
+      }
+    }
+  };
+  say(c.OpenWalls, "the light crosses the walls", { "lower GradientContrast" });
+  say(c.Spread, "the region covers background or most of the volume",
+    { local ? "lower RegionDecay" : "raise RegionThreshold" });
+  say(c.Dark && e.DoublePrecision, "the light does not reach further (fluence below 1e-7 of its peak)",
+    { "lower AbsorptionCoefficient" });
+  say(c.Dark && !e.DoublePrecision,
+    "the light does not reach further (fluence at single precision's resolution)",
+    { "lower AbsorptionCoefficient", "use Precision Double" });
+  say(c.LowKappa, "D inside the structure is below 3 % of D0 (the contrast takes its noise for walls)",
+    { "raise GradientContrast" });
+  say(c.Medium && !c.LowKappa, "the absorption inside makes the light fall faster than RegionDecay allows",
+    { "lower AbsorptionCoefficient" });
+  say(c.Strict, local ? "the light goes on, falling faster than RegionDecay allows"
+                      : "the fluence falls below RegionThreshold inside the structure",
+    { local ? "raise RegionDecay" : "lower RegionThreshold" });
+  const bool over = c.OpenWalls || c.Spread;
+  const bool shortRegion = c.Short || c.Medium || c.LowKappa || c.Strict;
+  if (!over && !shortRegion)
+  {
+    d.Advice = "ok: the region ends at walls and the light stays inside them";
+    return;
+  }
+  std::string text = over && shortRegion ? "overflow and stops short: "
+                                         : (over ? "overflow: " : "stops short: ");
+  for (std::size_t i = 0; i < reasons.size(); ++i)
+  {
+    text += (i ? "; " : "") + reasons[i];
+  }
+  text += " - ";
+  for (std::size_t i = 0; i < d.Actions.size(); ++i)
+  {
+    text += (i ? ", " : "") + d.Actions[i];
+  }
+  d.Advice = text;
+}
+} // namespace
+
+Region::Diagnostics Region::Diagnose(const float* phi, const int dims[3], const double spacing[3],
+  const std::vector<unsigned char>& region, const Evidence& e)
 {
   Diagnostics out;
   const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
-  const double edgeD = 0.5 * d0;
-  double flowAll = 0.0, flowEdge = 0.0;
-  std::int64_t boundary = 0, boundaryOpen = 0;
-  const bool withRegion = !region.empty();
-  for (int k = 0; k < dims[2]; ++k)
+  const std::int64_t n = stride[2] * dims[2];
+  double peak = 0.0;
+  for (std::int64_t i = 0; i < n; ++i)
   {
-    for (int j = 0; j < dims[1]; ++j)
+    peak = std::max(peak, static_cast<double>(phi[i]));
+  }
+  Census c;
+  for (std::int64_t p = 0; p < n; ++p)
+  {
+    const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+    for (int a = 0; a < 3; ++a)
     {
-      for (int i = 0; i < dims[0]; ++i)
+      if (idx[a] + 1 < dims[a])
       {
-        const int idx[3] = { i, j, k };
-        const std::int64_t p = i + j * stride[1] + k * stride[2];
-        for (int a = 0; a < 3; ++a)
-        {
-          if (idx[a] + 1 >= dims[a])
-          {
-            continue;
-          }
-          const std::int64_t q = p + stride[a];
-          double df = d0;
-          if (!d.empty())
-          {
-            const double dp = d[p], dq = d[q];
-            df = dp + dq > 0.0 ? 2.0 * dp * dq / (dp + dq) : 0.0;
-          }
-          const bool edge =
-            !edgePoints.empty() ? (edgePoints[p] || edgePoints[q]) : (!d.empty() && df <= edgeD);
-          // Flow through the face per unit area: D_f |phi_q - phi_p| / h (the area factor is
-          // common to the faces of one axis; weight by it so anisotropic grids add up).
-          const double area = spacing[0] * spacing[1] * spacing[2] / spacing[a];
-          const double flow =
-            df * std::abs(static_cast<double>(phi[q]) - phi[p]) / spacing[a] * area;
-          flowAll += flow;
-          flowEdge += edge ? flow : 0.0;
-          if (withRegion && region[p] != region[q])
-          {
-            ++boundary;
-            const std::int64_t outside = region[p] ? q : p;
-            const bool edgeOutside = !edgePoints.empty() ? edgePoints[outside] != 0 : edge;
-            const bool likeOutside = like.empty() || like[outside] != 0;
-            boundaryOpen += !edgeOutside && likeOutside ? 1 : 0;
-          }
-        }
+        const double area = spacing[0] * spacing[1] * spacing[2] / spacing[a];
+        CountFace(phi, e, region, area, spacing[a], DarkLevel * peak, p, p + stride[a], c);
       }
     }
   }
-  out.EdgeFlowFraction = flowAll > 0.0 ? flowEdge / flowAll : 0.0;
-  out.BoundaryFaces = boundary;
-  out.OpenBoundaryFraction = boundary > 0 ? static_cast<double>(boundaryOpen) / boundary : 0.0;
-  if (d.empty() && edgePoints.empty())
+  std::int64_t inside = 0, background = 0, interior = 0;
+  double logD = 0.0;
+  for (std::size_t i = 0; i < region.size(); ++i)
+  {
+    inside += region[i] ? 1 : 0;
+    background += region[i] && !e.Background.empty() && e.Background[i] ? 1 : 0;
+    if (region[i] && !e.D.empty() && (e.Edge.empty() || !e.Edge[i]))
+    {
+      logD += std::log(std::max(e.D[i] / e.D0, 1e-12));
+      ++interior;
+    }
+  }
+  out.EdgeFlowFraction = c.FlowAll > 0.0 ? c.FlowEdge / c.FlowAll : 0.0;
+  out.BoundaryFaces = c.Boundary;
+  out.OpenBoundaryFraction = c.Boundary > 0 ? static_cast<double>(c.Open) / c.Boundary : 0.0;
+  out.DarkFraction = c.Open > 0 ? static_cast<double>(c.Dark) / c.Open : 0.0;
+  out.RegionDiffusion = interior > 0 ? std::exp(logD / interior) : 1.0;
+  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
+  out.MediumFall = hmin * std::sqrt(std::max(0.0, e.Absorption) / (out.RegionDiffusion * e.D0));
+  out.BackgroundFraction = inside > 0 ? static_cast<double>(background) / inside : 0.0;
+  out.VolumeFraction = n > 0 ? static_cast<double>(inside) / n : 0.0;
+  if (e.D.empty() && e.Edge.empty())
   {
     out.Advice = "no edges (constant D): the contrast does not apply";
+    return out;
   }
-  else if (out.EdgeFlowFraction > 0.5)
-  {
-    out.Advice = "overflow: over half of the light flow crosses edges; lower GradientContrast "
-                 "(or raise the absorption outside the structure)";
-  }
-  else if (withRegion && out.OpenBoundaryFraction > 0.04)
-  {
-    out.Advice = "stops short: the region ends inside the structure; raise GradientContrast, "
-                 "lower the absorption inside it or the RegionThreshold";
-  }
-  else
-  {
-    out.Advice = "ok: the light stays inside edges and fills the structure";
-  }
+  Advise(e, !region.empty(), out);
   return out;
 }
 
@@ -252,33 +363,42 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
   {
     return out;
   }
-  std::vector<float> d;
-  std::vector<unsigned char> edges, like;
+  Evidence e;
+  e.D0 = s.DiffusionCoefficient;
+  e.RegionScale = static_cast<Scale>(s.RegionScale);
+  e.Decay = s.RegionDecay;
+  e.Absorption = s.AbsorptionCoefficient;
+  e.DoublePrecision = s.Precision == Settings::PrecisionDouble;
   if (scalars && gradient)
   {
-    Medium::EdgeStopping(scalars, dims, spacing, s.DiffusionCoefficient, kappa, d);
+    Medium::EdgeStopping(scalars, dims, spacing, s.DiffusionCoefficient, kappa, e.D);
   }
   if (estimated)
   {
     // D = 1/(1 + (g/wall)^2) <= 1/2 exactly where g >= wall.
     std::vector<float> unit;
     Medium::EdgeStopping(scalars, dims, spacing, 1.0, est.WallGradient, unit);
-    edges.resize(unit.size());
+    e.Edge.resize(unit.size());
     for (std::size_t i = 0; i < unit.size(); ++i)
     {
-      edges[i] = unit[i] <= 0.5f ? 1 : 0;
+      e.Edge[i] = unit[i] <= 0.5f ? 1 : 0;
     }
     out.HasWallGradient = true;
     out.WallGradient = est.WallGradient;
-    // Like the structure: within the inner window of the automatic absorption.
-    like.resize(static_cast<std::size_t>(n));
+    // Like the structure: within the absorption's inner window; background: where the
+    // automatic absorption is full (beyond 1.5 w) and beyond the walls' partial-volume value.
+    const double background = std::max(1.5 * est.Window, std::abs(est.EdgeValue - est.SeedValue));
+    e.Like.resize(static_cast<std::size_t>(n));
+    e.Background.resize(static_cast<std::size_t>(n));
     for (std::int64_t i = 0; i < n; ++i)
     {
-      like[i] = std::abs(scalars[i] - est.SeedValue) <= est.Window ? 1 : 0;
+      const double dev = std::abs(scalars[i] - est.SeedValue);
+      e.Like[i] = dev <= est.Window ? 1 : 0;
+      e.Background[i] = dev > background ? 1 : 0;
     }
   }
   out.HasDiagnostics = true;
-  out.Diagnosis = Diagnose(phi, d, s.DiffusionCoefficient, edges, like, dims, spacing, out.Mask);
+  out.Diagnosis = Diagnose(phi, dims, spacing, out.Mask, e);
   return out;
 }
 

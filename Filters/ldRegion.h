@@ -9,17 +9,9 @@
  * 1 + log10(phi / max(phi)) / decades, clamped to [0, 1] (t = 0.5 with 4 decades keeps points
  * within 2 decades of the maximum).
  *
- * Diagnose() tells which way to turn the contrast: with the D field of the solve it measures
- * the light that crosses "edge" faces (faces with an edge point at either end: a point whose
- * scalar gradient is that of the walls near the seeds, see ld::AutoContrast; or, without
- * that, whose D is at most D0/2), as a fraction of all the light flowing across faces, and the
- * fraction of the region's boundary faces that open onto more of the seeded structure (the
- * outside point is no edge point and its value is like the structure's). Light that
- * overflows sends much of its flow through edges; light that stops short leaves a boundary
- * open onto the structure it should have filled. Advice: "overflow" above an edge-flow
- * fraction of 0.5, else "stops short" above an open-boundary fraction of 0.04, else "ok": the
- * thresholds that separate the overflowing runs from the short ones on the phantoms with
- * ground truth of Testing/Regions.
+ * Diagnose() reads from the solution where the region ends and where the light goes (the
+ * share of the light flow through wall faces, the kind of the region's boundary faces) and
+ * says what to change, property and direction; see Diagnose.
  *
  * Analyze() is the filter's region output: the mask from the settings, and the diagnostics with
  * the D of the run and the edges the automatic contrast sees around the seeds. VTK-free.
@@ -90,22 +82,62 @@ public:
   static Overlap Compare(
     const unsigned char* predicted, const unsigned char* truth, std::int64_t n);
 
+  /// What Diagnose reads besides the fluence and the region (none of it is the truth).
+  struct Evidence
+  {
+    std::vector<float> D; ///< D per point (empty: constant D0)
+    double D0 = 1.0;
+    /// 1 at wall points (empty: where D <= D0/2; no walls when D is empty too).
+    std::vector<unsigned char> Edge;
+    /// 1 where the value is like the seeded structure's (empty: everywhere).
+    std::vector<unsigned char> Like;
+    /// 1 where the value is background: fully absorbing (empty: nowhere).
+    std::vector<unsigned char> Background;
+    Scale RegionScale = Scale::Local;
+    double Decay = 0.5;      ///< RegionDecay (Local)
+    double Absorption = 0.0; ///< Ka inside the structure
+    bool DoublePrecision = false;
+  };
+
   struct Diagnostics
   {
     double EdgeFlowFraction = 0.0;     ///< light flow through edge faces / all face flow
     double OpenBoundaryFraction = 0.0; ///< region boundary faces opening onto the structure
+    double DarkFraction = 0.0;  ///< open faces whose outer fluence is below DarkLevel x peak
+    double RegionDiffusion = 1.0; ///< geometric mean of D / D0 over the region's non-wall points
+    double MediumFall = 0.0; ///< hmin sqrt(Ka / D) with that D: ln phi's fall per voxel
+    double BackgroundFraction = 0.0; ///< region points in the background
+    double VolumeFraction = 0.0;     ///< region points / all points
     std::int64_t BoundaryFaces = 0;
+    /// What to change, each "raise P", "lower P" or "use Precision Double".
+    std::vector<std::string> Actions;
     std::string Advice;
   };
+  /// Fluence below this fraction of its peak is at single precision's resolution.
+  static constexpr double DarkLevel = 1e-7;
   /**
-   * phi: fluence; d: D per point (empty: constant d0); edge: 1 at edge points (empty: the
-   * points where D <= d0/2; no edges when d is empty too); like: 1 where the value is like the
-   * seeded structure's (empty: everywhere); region: the thresholded mask (may be empty: then
-   * only the flow fraction).
+   * The region's diagnosis from the solution alone. Its boundary faces are walled (a wall
+   * point at either end), open (the outside point is like the structure: the region ends
+   * inside it) or neither. Causes, each naming a change:
+   * - over half the light flow crosses walls, or over 4 % of the boundary is open while D
+   *   stays above 0.8 D0 through the region (the contrast is blind to the walls too): the
+   *   light crosses the walls, lower GradientContrast;
+   * - over 10 % of the region is background, or it covers over half the volume: lower
+   *   RegionDecay (Local) or raise RegionThreshold;
+   * - over 4 % open and most open faces dark (fluence below DarkLevel x peak): lower
+   *   AbsorptionCoefficient and use Precision Double;
+   * - D below 3 % of D0 through the region: the contrast takes the structure's noise for
+   *   walls, raise GradientContrast;
+   * - (Local) the medium's own decay hmin sqrt(Ka/D) reaches 0.7 RegionDecay: lower
+   *   AbsorptionCoefficient;
+   * - over 4 % open, or (Local) RegionDecay under 5 times that decay, and none of the above:
+   *   raise RegionDecay (or lower RegionThreshold).
+   * The verdict is "overflow" (the first two), "stops short" (the others), both, or "ok";
+   * Advice is "verdict: reasons - changes". The thresholds separate the runs of
+   * Testing/Regions/advice_sweep.py (the tuning phantoms).
    */
-  static Diagnostics Diagnose(const float* phi, const std::vector<float>& d, double d0,
-    const std::vector<unsigned char>& edge, const std::vector<unsigned char>& like,
-    const int dims[3], const double spacing[3], const std::vector<unsigned char>& region);
+  static Diagnostics Diagnose(const float* phi, const int dims[3], const double spacing[3],
+    const std::vector<unsigned char>& region, const Evidence& e);
 
   /// The region of one run and what it says about the contrast.
   struct Analysis

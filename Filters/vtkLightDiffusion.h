@@ -369,7 +369,9 @@ public:
   /// Region of interest (off by default: 0). With a threshold t in (0, 1], the output gets a
   /// "Region" point array (unsigned char 0/1): the points whose normalised fluence reaches t,
   /// and the field data LightDiffusionEdgeFlowFraction, ...OpenBoundaryFraction and
-  /// ...RegionAdvice (which way to turn the contrast; see ld::Region). Values outside [0, 1]
+  /// ...RegionAdvice (what to change, property and direction; see ld::Region::Diagnose), with
+  /// its evidence ...DarkFraction, ...RegionDiffusion, ...MediumFall and ...BackgroundFraction.
+  /// Values outside [0, 1]
   /// are refused.
   virtual void SetRegionThreshold(double v) { this->Assign(this->Settings.RegionThreshold, v); }
   virtual double GetRegionThreshold() { return this->Settings.RegionThreshold; }

@@ -157,6 +157,10 @@ void vtkLightDiffusionOutput::WriteRegion(
   {
     SetValue(fd, "LightDiffusionEdgeFlowFraction", analysis.Diagnosis.EdgeFlowFraction);
     SetValue(fd, "LightDiffusionOpenBoundaryFraction", analysis.Diagnosis.OpenBoundaryFraction);
+    SetValue(fd, "LightDiffusionDarkFraction", analysis.Diagnosis.DarkFraction);
+    SetValue(fd, "LightDiffusionRegionDiffusion", analysis.Diagnosis.RegionDiffusion);
+    SetValue(fd, "LightDiffusionMediumFall", analysis.Diagnosis.MediumFall);
+    SetValue(fd, "LightDiffusionBackgroundFraction", analysis.Diagnosis.BackgroundFraction);
     SetString(fd, "LightDiffusionRegionAdvice", analysis.Diagnosis.Advice);
   }
 }

@@ -432,8 +432,19 @@
           points whose normalised fluence reaches t, and diagnostics in the field data:
           LightDiffusionEdgeFlowFraction (the share of the light flow that crosses edge faces,
           where D is below D0/2), LightDiffusionOpenBoundaryFraction (the share of the
-          region's boundary that opens onto more of the seeded structure) and LightDiffusionRegionAdvice (which way to
-          turn Gradient Contrast).
+          region's boundary that opens onto more of the seeded structure) and LightDiffusionRegionAdvice, read
+          from the solution alone. It starts with "ok" (the region ends at walls and the light stays
+          inside them), "stops short", "overflow" or "overflow and stops short", then says why and,
+          after " - ", what to change: "lower GradientContrast" (the light crosses the walls: over
+          half its flow, or D near D0 all through a region that ends inside the structure), "lower
+          RegionDecay" / "raise RegionThreshold" (over 10 % of the region is background, or it covers
+          over half the volume), "lower AbsorptionCoefficient" and "use Precision Double" (the region
+          ends where the fluence is below 1e-7 of its peak), "raise GradientContrast" (D inside the
+          structure below 3 % of D0: the light diffuses only a short way), "lower
+          AbsorptionCoefficient" (the absorption does that), "raise RegionDecay" / "lower
+          RegionThreshold" (the criterion is stricter than the light's fall). "no edges (constant D)":
+          no walls to judge by. Its evidence: LightDiffusionDarkFraction, LightDiffusionRegionDiffusion,
+          LightDiffusionMediumFall, LightDiffusionBackgroundFraction.
         </Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="RegionScale" command="SetRegionScale" number_of_elements="1" default_values="2">

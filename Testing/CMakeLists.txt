@@ -12,6 +12,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionPartition.cxx
   TestLightDiffusionProperties.cxx
   TestLightDiffusionRandomized.cxx
+  TestLightDiffusionRegionAdvice.cxx
   TestLightDiffusionRegionGrowth.cxx
   TestLightDiffusionRegions.cxx
   TestLightDiffusionResolution.cxx
@@ -39,6 +40,7 @@ foreach (test_file IN LISTS lightdiffusion_cxx_tests)
 endforeach ()
 set_property(TEST Cxx.TestLightDiffusionRegions APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionRegionGrowth APPEND PROPERTY LABELS regions)
+set_property(TEST Cxx.TestLightDiffusionRegionAdvice APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionBackends APPEND PROPERTY LABELS opencl)
 set_property(TEST Cxx.TestLightDiffusionTuning APPEND PROPERTY LABELS opencl)
 set_property(TEST Cxx.TestLightDiffusionMultigrid APPEND PROPERTY LABELS opencl)

@@ -9,8 +9,9 @@ independent reference) and checks, with the settings of the benchmark (REGIONS.m
   - DominantSeed with one seed label per tube separates the two touching tubes (Dice >= 0.85 each);
   - AutomaticContrast avoids both failure modes where a fixed kappa fails: with kappa = 400 the
     light crosses the walls into the absorbing tissue, so it falls steeply along the tube and the
-    local region ends early (Dice <= 0.7, advice "overflow"); kappa = 1 stops short (Dice <= 0.7,
-    leak <= 0.02).
+    local region ends early (Dice <= 0.7, advice "overflow", naming "lower GradientContrast");
+    kappa = 1 stops short (Dice <= 0.7, leak <= 0.02, advice "stops short", naming "raise
+    GradientContrast").
 """
 import os
 import sys
@@ -76,12 +77,14 @@ def main(plugin, work):
 
     over, out = run(name, dict(SETTINGS, AutomaticContrast=0, GradientContrast=400.0))
     dice, leak = overlap(over, truth == 1)
-    check(dice <= 0.7 and out["advice"].startswith("overflow"),
+    check(dice <= 0.7 and out["advice"].startswith("overflow") and "lower GradientContrast" in out["advice"],
           "kappa 400 overflows: Dice %.3f <= 0.7 (leak %.3f), advice \"%s\"" % (dice, leak, out["advice"]))
     short, out = run(name, dict(SETTINGS, AutomaticContrast=0, GradientContrast=1.0))
     dice, leak = overlap(short, truth == 1)
     check(dice <= 0.7 and leak <= 0.02, "kappa 1 stops short: Dice %.3f <= 0.7, leak %.3f <= 0.02 (advice \"%s\")"
           % (dice, leak, out["advice"]))
+    check(out["advice"].startswith("stops short") and "raise GradientContrast" in out["advice"],
+          "kappa 1: the advice says stops short, raise GradientContrast: \"%s\"" % out["advice"])
 
 
 if __name__ == "__main__":

@@ -384,7 +384,8 @@ def write_report(path, report):
             a["k1"]["dice"], a["k1"]["leak"], a["auto"]["flow"], a["k400"]["flow"], a["k1"]["flow"],
             a["auto"]["open"], a["k400"]["open"], a["k1"]["open"], short(a["auto"]["advice"]),
             short(a["k400"]["advice"]), short(a["k1"]["advice"])))
-    count = lambda tag, word: sum(1 for a in auto_rows if short(a[tag]["advice"]) == word)
+    # "overflow and stops short" counts for both words.
+    count = lambda tag, word: sum(1 for a in auto_rows if word in short(a[tag]["advice"]))
     L += ["", "The advice says \"ok\" for %d of %d automatic runs, \"overflow\" for %d of %d kappa-400 runs and "
           "\"stops short\" for %d of %d kappa-1 runs." % (
               count("auto", "ok"), len(auto_rows), count("k400", "overflow"), len(auto_rows),

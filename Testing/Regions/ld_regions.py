@@ -82,6 +82,8 @@ def run_job(job, readers):
            "edge_flow": field(data, "LightDiffusionEdgeFlowFraction"),
            "open_boundary": field(data, "LightDiffusionOpenBoundaryFraction"),
            "advice": field(data, "LightDiffusionRegionAdvice"),
+           "evidence": {k: field(data, "LightDiffusion" + k) for k in (
+               "DarkFraction", "RegionDiffusion", "MediumFall", "BackgroundFraction", "RegionPoints")},
            "iterations": field(data, "LightDiffusionIterations"),
            "device": field(data, "LightDiffusionDevice")}
     name = "DominantSeed" if job.get("labels") is not None else "Region"
