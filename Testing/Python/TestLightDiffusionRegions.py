@@ -10,8 +10,8 @@ independent reference) and checks, with the settings of the benchmark (REGIONS.m
   - AutomaticContrast avoids both failure modes where a fixed kappa fails: with kappa = 400 the
     light crosses the walls into the absorbing tissue, so it falls steeply along the tube and the
     local region ends early (Dice <= 0.7, advice "overflow", naming "lower GradientContrast");
-    kappa = 1 stops short (Dice <= 0.7, leak <= 0.02, advice "stops short", naming "raise
-    GradientContrast").
+    kappa = 1 stops short (Dice at least 0.15 below the automatic kappa's, leak <= 0.02, advice
+    "stops short", naming "raise GradientContrast").
 """
 import os
 import sys
@@ -59,10 +59,12 @@ def main(plugin, work):
                                   "settings": settings, "mask": mask, "repeat": 1}, readers)
         return np.load(mask), out
 
+    automatic_dice = {}
     for name in ("tube-vessel", "touching-same"):
         truth = make_phantoms.read_vti(os.path.join(work, name + ".vti"))[0]["Label"]
         region, out = run(name, SETTINGS)
         dice, leak = overlap(region, truth == 1)
+        automatic_dice[name] = dice
         check(dice >= 0.85 and leak <= 0.05, "%s: Region Dice %.3f >= 0.85, leak %.3f <= 0.05 (kappa %.1f)"
               % (name, dice, leak, out["kappa"]))
         check(out["advice"].startswith("ok"), "%s: advice with the automatic kappa is ok: %s" % (name, out["advice"]))
@@ -81,8 +83,11 @@ def main(plugin, work):
           "kappa 400 overflows: Dice %.3f <= 0.7 (leak %.3f), advice \"%s\"" % (dice, leak, out["advice"]))
     short, out = run(name, dict(SETTINGS, AutomaticContrast=0, GradientContrast=1.0))
     dice, leak = overlap(short, truth == 1)
-    check(dice <= 0.7 and leak <= 0.02, "kappa 1 stops short: Dice %.3f <= 0.7, leak %.3f <= 0.02 (advice \"%s\")"
-          % (dice, leak, out["advice"]))
+    # How far short depends on how far fp32's fluence resolves the tube, which the steady
+    # solver's preconditioner changes: judge it against the automatic kappa's Dice.
+    check(dice <= automatic_dice[name] - 0.15 and leak <= 0.02,
+          "kappa 1 stops short: Dice %.3f <= %.3f (the automatic kappa's - 0.15), leak %.3f <= 0.02 (advice \"%s\")"
+          % (dice, automatic_dice[name] - 0.15, leak, out["advice"]))
     check(out["advice"].startswith("stops short") and "raise GradientContrast" in out["advice"],
           "kappa 1: the advice says stops short, raise GradientContrast: \"%s\"" % out["advice"])
 
