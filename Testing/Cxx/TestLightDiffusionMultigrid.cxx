@@ -197,7 +197,7 @@ const Medium Media[] = {
 
 void CheckAgainstDirect(int& failures)
 {
-  // Small grids (two levels and more: CoarsestPoints is 600) against the dense solve.
+  // Small grids (two levels and more: CoarsestPoints is 64) against the dense solve.
   for (const Medium& big : Media)
   {
     Medium m = big;
