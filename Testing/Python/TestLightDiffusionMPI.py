@@ -33,7 +33,7 @@ from vtkmodules.vtkCommonCore import vtkIntArray, vtkPoints
 from vtkmodules.vtkCommonDataModel import vtkPolyData
 
 # The fp32 steady state's promised distance from serial, relative L2 per rank's piece
-# (README.md, Guarantees; Documentation/TESTING.md).
+# (Documentation/TESTING.md, Guarantees).
 STEADY_FP32_BOUND = {"Fluence": 2e-6, "Irradiance": 5e-5, "Brightness": 2e-6}
 # Brightness (log of Fluence over its global peak, which the ranks agree on) follows Fluence.
 ARRAYS = ("Fluence", "Irradiance", "Brightness")
@@ -184,7 +184,7 @@ def compare(name, settings, wavelet, seeds, refdir, write):
             continue
         if name == "steady":
             # fp32 conjugate gradients: the ranks add their dot products in another order, so
-            # the iterates differ by float rounding; the README's bounds (Guarantees), exactly.
+            # the iterates differ by float rounding; the bounds of Documentation/TESTING.md (Guarantees), exactly.
             bound = STEADY_FP32_BOUND[array]
             norm = float(np.linalg.norm(piece)) or 1.0
             l2 = float(np.linalg.norm(local - piece)) / norm if local.shape == piece.shape else np.inf
