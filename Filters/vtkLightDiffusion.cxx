@@ -217,66 +217,72 @@ void vtkLightDiffusion::RemoveAllDiffusionPoints()
   }
 }
 
+namespace
+{
+// The panel's flat (scalar, value) lists: true when the list changed.
+bool ResizeValues(std::vector<double>& values, int n)
+{
+  if (n < 0 || static_cast<std::size_t>(n) == values.size())
+  {
+    return false;
+  }
+  values.resize(static_cast<std::size_t>(n), 0.0);
+  return true;
+}
+
+bool SetListValue(std::vector<double>& values, int index, double value)
+{
+  if (index < 0)
+  {
+    return false;
+  }
+  if (static_cast<std::size_t>(index) >= values.size())
+  {
+    values.resize(static_cast<std::size_t>(index) + 1, 0.0);
+  }
+  else if (values[index] == value || (std::isnan(values[index]) && std::isnan(value)))
+  {
+    return false;
+  }
+  values[index] = value;
+  return true;
+}
+}
+
 void vtkLightDiffusion::SetNumberOfDiffusionValues(int n)
 {
-  std::vector<double>& values = this->Internal->DiffusionValues;
-  if (n >= 0 && static_cast<std::size_t>(n) != values.size())
+  if (ResizeValues(this->Internal->DiffusionValues, n))
   {
-    values.resize(static_cast<std::size_t>(n), 0.0);
-    this->Settings.DiffusionTFOddValues = FromValues(values, this->Settings.DiffusionTF);
+    this->Settings.DiffusionTFOddValues = FromValues(this->Internal->DiffusionValues, this->Settings.DiffusionTF);
     this->Modified();
   }
 }
 
 void vtkLightDiffusion::SetDiffusionValue(int index, double value)
 {
-  std::vector<double>& values = this->Internal->DiffusionValues;
-  if (index < 0)
+  if (SetListValue(this->Internal->DiffusionValues, index, value))
   {
-    return;
+    this->Settings.DiffusionTFOddValues = FromValues(this->Internal->DiffusionValues, this->Settings.DiffusionTF);
+    this->Modified();
   }
-  if (static_cast<std::size_t>(index) >= values.size())
-  {
-    values.resize(static_cast<std::size_t>(index) + 1, 0.0);
-  }
-  else if (values[index] == value || (std::isnan(values[index]) && std::isnan(value)))
-  {
-    return;
-  }
-  values[index] = value;
-  this->Settings.DiffusionTFOddValues = FromValues(values, this->Settings.DiffusionTF);
-  this->Modified();
 }
 
 void vtkLightDiffusion::SetNumberOfAbsorptionValues(int n)
 {
-  std::vector<double>& values = this->Internal->AbsorptionValues;
-  if (n >= 0 && static_cast<std::size_t>(n) != values.size())
+  if (ResizeValues(this->Internal->AbsorptionValues, n))
   {
-    values.resize(static_cast<std::size_t>(n), 0.0);
-    this->Settings.AbsorptionTFOddValues = FromValues(values, this->Settings.AbsorptionTF);
+    this->Settings.AbsorptionTFOddValues = FromValues(this->Internal->AbsorptionValues, this->Settings.AbsorptionTF);
     this->Modified();
   }
 }
 
 void vtkLightDiffusion::SetAbsorptionValue(int index, double value)
 {
-  std::vector<double>& values = this->Internal->AbsorptionValues;
-  if (index < 0)
+  if (SetListValue(this->Internal->AbsorptionValues, index, value))
   {
-    return;
+    this->Settings.AbsorptionTFOddValues = FromValues(this->Internal->AbsorptionValues, this->Settings.AbsorptionTF);
+    this->Modified();
   }
-  if (static_cast<std::size_t>(index) >= values.size())
-  {
-    values.resize(static_cast<std::size_t>(index) + 1, 0.0);
-  }
-  else if (values[index] == value || (std::isnan(values[index]) && std::isnan(value)))
-  {
-    return;
-  }
-  values[index] = value;
-  this->Settings.AbsorptionTFOddValues = FromValues(values, this->Settings.AbsorptionTF);
-  this->Modified();
 }
 
 int vtkLightDiffusion::GetNumberOfDiffusionPoints() const
