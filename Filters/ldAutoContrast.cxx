@@ -110,7 +110,7 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
   const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
   if (!(radius > 0.0))
   {
-    radius = 12.0 * hmin;
+    radius = AutomaticRadius(spacing);
   }
   seedRadius = std::max(seedRadius, 1.01 * hmin);
   const std::int64_t sy = dims[0], sz = static_cast<std::int64_t>(dims[0]) * dims[1];
@@ -193,6 +193,16 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
   est.Window = Window(seedValue, edgeValue, spread);
   est.Samples = static_cast<std::int64_t>(ball.size());
   return true;
+}
+
+double AutoContrast::AutomaticRadius(const double spacing[3])
+{
+  // A ball in world units: the statistics read the same physical neighbourhood along every
+  // axis. 12 voxels of the finest spacing alone reach about one 5 mm slice either side of the
+  // seed, so a structure a few slices thick never shows its walls across the slices.
+  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
+  const double hmax = std::max({ spacing[0], spacing[1], spacing[2] });
+  return std::max(12.0 * hmin, 3.0 * hmax);
 }
 
 double AutoContrast::Window(double seedValue, double edgeValue, double spread)

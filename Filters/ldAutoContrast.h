@@ -55,13 +55,22 @@ public:
 
   /**
    * seeds: continuous voxel indices (0-based along each axis). radius: the neighbourhood, in
-   * world units (<= 0: 12 voxels of the smallest spacing). seedRadius: the ball giving the
+   * world units (<= 0: AutomaticRadius(spacing)). seedRadius: the ball giving the
    * structure's value (world units; at least the nearest voxels). Returns false (and leaves
    * est untouched) when no seed lies in the grid or the ball is homogeneous (no gradient).
    */
   static bool Choose(const double* scalars, const int dims[3], const double spacing[3],
     const std::vector<std::array<double, 3>>& seeds, double radius, double seedRadius,
     Estimate& est);
+
+  /**
+   * The neighbourhood's radius (world units) when none is given: max(12 hmin, 3 hmax), a ball 12
+   * voxels of the finest spacing across, that still reaches 3 voxels along the coarsest axis. On
+   * isotropic or mildly anisotropic grids (hmax <= 4 hmin) that is 12 hmin; on thick slices
+   * (0.6 x 0.6 x 5 mm: 15 mm) 12 hmin alone would reach about one slice either side, too few
+   * to see a wall across the slices.
+   */
+  static double AutomaticRadius(const double spacing[3]);
 
   /// The absorption window's half-width: min(|edgeValue - seedValue|, 20 spread), the walls'
   /// partial-volume value unless the structure's own values are much tighter than that.

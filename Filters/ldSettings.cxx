@@ -169,7 +169,7 @@ std::string Settings::CheckRegion() const
   else if (!(std::isfinite(this->AutomaticRadius) && this->AutomaticRadius >= 0.0))
   {
     os << "AutomaticRadius is " << Number(this->AutomaticRadius)
-       << "; it must be finite and >= 0 (0: 12 voxels).";
+       << "; it must be finite and >= 0 (0: automatic, max(12 hmin, 3 hmax)).";
   }
   return os.str();
 }

@@ -422,7 +422,7 @@ public:
 
   ///@{
   /// Radius (world units) of the neighbourhood of the seeds that the automatic choices read
-  /// (0, default: 12 voxels of the smallest spacing).
+  /// (0, default: max(12 hmin, 3 hmax) for the smallest and largest spacings).
   virtual void SetAutomaticRadius(double v) { this->Assign(this->Settings.AutomaticRadius, v); }
   virtual double GetAutomaticRadius() { return this->Settings.AutomaticRadius; }
   ///@}

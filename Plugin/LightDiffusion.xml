@@ -420,8 +420,10 @@
         <DoubleRangeDomain name="range" min="0"/>
         <Documentation>
           Radius (world units) of the neighbourhood of the seeds read by Automatic Contrast and
-          Automatic Absorption; 0 takes 12 voxels of the smallest spacing. It should reach the
-          walls of the seeded structure.
+          Automatic Absorption; 0 takes max(12 hmin, 3 hmax) for the smallest and largest
+          spacings: 12 voxels on isotropic data, and at least 3 voxels along the coarsest axis
+          on thick slices (0.6 x 0.6 x 5 mm: 15 mm). It should reach the walls of the seeded
+          structure.
         </Documentation>
       </DoubleVectorProperty>
       <!-- region of interest -->

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The local region criterion (ld::Region::Grow) against a brute-force fixed point and against
 // exponential profiles whose per-voxel fall is known in closed form; the partial-volume rim
-// (ld::Region::AddRim) and the absorption window (ld::AutoContrast::Window) against hand counts.
+// (ld::Region::AddRim) and the absorption window (ld::AutoContrast::Window) against hand counts;
+// the automatic neighbourhood of ld::AutoContrast::Choose against a brute-force count of the
+// voxels within the documented radius, and against a wall it must reach across thick slices.
 #include "ldAutoContrast.h"
 #include "ldRegion.h"
 #include "ldTestUtilities.h"
@@ -60,11 +62,97 @@ std::vector<unsigned char> FixedPoint(const std::vector<float>& phi, const int d
   }
   return r;
 }
+
+// The number of grid points within `radius` (world units) of point c (voxel indices): the ball
+// the documentation describes, counted with no clipping shortcut.
+std::int64_t PointsWithin(const int dims[3], const double h[3], const double c[3], double radius)
+{
+  std::int64_t n = 0;
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i)
+      {
+        const double dx = (i - c[0]) * h[0], dy = (j - c[1]) * h[1], dz = (k - c[2]) * h[2];
+        n += dx * dx + dy * dy + dz * dz <= radius * radius ? 1 : 0;
+      }
+  return n;
+}
+
+// A slab s = 0 within `halfSlices` slices of slice k0 and 100 beyond, plus a deterministic
+// noise of amplitude 1, so that the ball has a noise gradient everywhere and a wall gradient
+// (100 / (2 h_z)) only on the slab's faces.
+std::vector<double> Slab(const int dims[3], int k0, int halfSlices)
+{
+  std::vector<double> s(static_cast<std::size_t>(dims[0]) * dims[1] * dims[2]);
+  std::uint32_t state = 2024u;
+  for (std::size_t p = 0; p < s.size(); ++p)
+  {
+    state = state * 1664525u + 1013904223u;
+    const int k = static_cast<int>(p / (static_cast<std::size_t>(dims[0]) * dims[1]));
+    s[p] = (std::abs(k - k0) <= halfSlices ? 0.0 : 100.0) + (state >> 8) / 16777216.0;
+  }
+  return s;
+}
+
+// Choose with `radius` (0: automatic) from the centre of the slab; false if it found nothing.
+bool ChooseOnSlab(const int dims[3], const double h[3], int halfSlices, double radius,
+  ld::AutoContrast::Estimate& est)
+{
+  const std::vector<double> s = Slab(dims, dims[2] / 2, halfSlices);
+  const std::vector<std::array<double, 3>> seeds = { { (dims[0] - 1) / 2.0, (dims[1] - 1) / 2.0,
+    static_cast<double>(dims[2] / 2) } };
+  return ld::AutoContrast::Choose(s.data(), dims, h, seeds, radius, 0.0, est);
+}
+
+int AutomaticRadius()
+{
+  int failures = 0;
+  // 0.6 x 0.6 x 5 mm: the rule max(12 hmin, 3 hmax) gives 15 mm, 3 slices either side; a slab
+  // whose faces lie 2 slices (10 mm) from the seed has its walls inside that ball. 12 hmin
+  // (7.2 mm) would reach one slice and see only noise.
+  const int dims[3] = { 61, 61, 11 };
+  const double aniso[3] = { 0.6, 0.6, 5.0 };
+  const double centre[3] = { 30.0, 30.0, 5.0 };
+  const double wallGradient = 100.0 / (2.0 * aniso[2]);
+  ld::AutoContrast::Estimate est;
+  const bool found = ChooseOnSlab(dims, aniso, 2, 0.0, est);
+  ldtest::Check(found && est.Samples == PointsWithin(dims, aniso, centre, 15.0),
+    "0.6 x 0.6 x 5 mm: the automatic ball holds the points within 15 mm (" +
+      std::to_string(est.Samples) + " read, " +
+      std::to_string(PointsWithin(dims, aniso, centre, 15.0)) + " expected)",
+    failures);
+  ldtest::Check(found && std::abs(est.EdgeGradient - wallGradient) < 0.05 * wallGradient,
+    "0.6 x 0.6 x 5 mm: the automatic ball reaches the walls 2 slices away (edge gradient " +
+      std::to_string(est.EdgeGradient) + ", wall " + std::to_string(wallGradient) + ")",
+    failures);
+  ldtest::Check(ld::AutoContrast::AutomaticRadius(aniso) == 15.0,
+    "AutomaticRadius(0.6, 0.6, 5) is 3 x 5 mm", failures);
+  // An explicit radius is read as given: 7.2 mm stays within the slab and sees only noise.
+  const bool explicitFound = ChooseOnSlab(dims, aniso, 2, 7.2, est);
+  ldtest::Check(explicitFound && est.Samples == PointsWithin(dims, aniso, centre, 7.2) &&
+      est.EdgeGradient < 0.5 * wallGradient,
+    "an explicit radius 7.2 mm reads the points within 7.2 mm only", failures);
+  // Isotropic 1 mm: 12 voxels, as before; the slab's walls 14 voxels away are out of reach.
+  const int iso[3] = { 31, 31, 31 };
+  const double h1[3] = { 1.0, 1.0, 1.0 };
+  const double isoCentre[3] = { 15.0, 15.0, 15.0 };
+  const bool isoFound = ChooseOnSlab(iso, h1, 13, 0.0, est);
+  ldtest::Check(isoFound && est.Samples == PointsWithin(iso, h1, isoCentre, 12.0) &&
+      est.EdgeGradient < 5.0,
+    "1 mm isotropic: the automatic ball holds the points within 12 mm (" +
+      std::to_string(est.Samples) + " read)",
+    failures);
+  // Mildly anisotropic (0.7 x 0.7 x 2.5 mm: 3 hmax = 7.5 < 12 hmin = 8.4): 12 hmin.
+  const double mild[3] = { 0.7, 0.7, 2.5 };
+  ldtest::Check(ld::AutoContrast::AutomaticRadius(mild) == 12.0 * 0.7,
+    "AutomaticRadius(0.7, 0.7, 2.5) is 12 x 0.7 mm", failures);
+  return failures;
+}
 }
 
 int TestLightDiffusionRegionGrowth(int, char*[])
 {
-  int failures = 0;
+  int failures = AutomaticRadius();
   {
     // Random fluence (log-uniform over 6 decades, a few zeros and negatives) on an anisotropic
     // grid; Grow from two seeds must give exactly the fixed point, for several decays.
