@@ -46,8 +46,10 @@ enum class KernelId : int
   Count
 };
 
-/// ld_step and ld_step_interior; ld_step_vector takes KSeg (z-planes per work-item) after Bz.
-struct StepArgs
+/// The parameters every time-step kernel starts with: the state in and out, the medium, the
+/// real scalars and the grid. A kernel's own parameters follow from Count on; its struct
+/// derives from this one, so that StepArgs::Phi and FusedArgs::Phi are the same position.
+struct StepHeadArgs
 {
   enum : unsigned int
   {
@@ -65,7 +67,16 @@ struct StepArgs
     Nx,
     Ny,
     Nz,
-    Ox,
+    Count
+  };
+};
+
+/// ld_step and ld_step_interior; ld_step_vector takes KSeg (z-planes per work-item) after Bz.
+struct StepArgs : StepHeadArgs
+{
+  enum : unsigned int
+  {
+    Ox = StepHeadArgs::Count,
     Oy,
     Oz,
     Bx,
@@ -78,25 +89,11 @@ struct StepArgs
 };
 
 /// ld_step_fused: the step arguments up to Nz, then its tile and its sources.
-struct FusedArgs
+struct FusedArgs : StepHeadArgs
 {
   enum : unsigned int
   {
-    Phi,
-    Out,
-    DField,
-    KaField,
-    D0,
-    KInv,
-    KAlb,
-    Dt,
-    Cx,
-    Cy,
-    Cz,
-    Nx,
-    Ny,
-    Nz,
-    Rows,
+    Rows = StepHeadArgs::Count,
     Planes,
     YTiles,
     SrcIdx,
@@ -161,8 +158,9 @@ struct IrradianceArgs
   };
 };
 
-/// ld_apply
-struct ApplyArgs
+/// The parameters the steady operator's kernels start with: phi in, A phi out, the medium, the
+/// real scalars and the grid.
+struct ApplyHeadArgs
 {
   enum : unsigned int
   {
@@ -170,7 +168,6 @@ struct ApplyArgs
     Y,
     DField,
     KaField,
-    InvDiag,
     D0,
     Ka0,
     KAlb3,
@@ -180,30 +177,27 @@ struct ApplyArgs
     Nx,
     Ny,
     Nz,
+    Count
+  };
+};
+
+/// ld_apply: the operator, then the inverse diagonal it writes when Diagonal is set.
+struct ApplyArgs : ApplyHeadArgs
+{
+  enum : unsigned int
+  {
+    InvDiag = ApplyHeadArgs::Count,
     Diagonal,
     Count
   };
 };
 
-/// ld_apply_vector
-struct ApplyVectorArgs
+/// ld_apply_vector: the operator, then the z-planes per work-item.
+struct ApplyVectorArgs : ApplyHeadArgs
 {
   enum : unsigned int
   {
-    Phi,
-    Y,
-    DField,
-    KaField,
-    D0,
-    Ka0,
-    KAlb3,
-    Cx,
-    Cy,
-    Cz,
-    Nx,
-    Ny,
-    Nz,
-    KSeg,
+    KSeg = ApplyHeadArgs::Count,
     Count
   };
 };
@@ -283,8 +277,9 @@ struct CGResidualArgs
   };
 };
 
-/// ld_mg_smooth
-struct MGSmoothArgs
+/// The multigrid level's operator (face weights and diagonal), right-hand side and iterate:
+/// the first parameters of ld_mg_smooth and ld_mg_residual.
+struct MGLevelArgs
 {
   enum : unsigned int
   {
@@ -294,7 +289,16 @@ struct MGSmoothArgs
     Diag,
     B,
     X,
-    Y,
+    Count
+  };
+};
+
+/// ld_mg_smooth
+struct MGSmoothArgs : MGLevelArgs
+{
+  enum : unsigned int
+  {
+    Y = MGLevelArgs::Count,
     Nx,
     Ny,
     Nz,
@@ -305,17 +309,12 @@ struct MGSmoothArgs
   };
 };
 
-struct MGResidualArgs
+/// ld_mg_residual
+struct MGResidualArgs : MGLevelArgs
 {
   enum : unsigned int
   {
-    W0,
-    W1,
-    W2,
-    Diag,
-    B,
-    X,
-    R,
+    R = MGLevelArgs::Count,
     Nx,
     Ny,
     Nz,
@@ -418,23 +417,12 @@ struct EnergyRowsArgs
   };
 };
 
-/// ld_dot_box
-struct DotBoxArgs
+/// ld_dot_box: ld_change_rows' parameters, then whether the sum is weighted.
+struct DotBoxArgs : ChangeRowsArgs
 {
   enum : unsigned int
   {
-    A,
-    B,
-    Partial,
-    Nx,
-    Ny,
-    Ox,
-    Oy,
-    Oz,
-    Bx,
-    By,
-    Bz,
-    Weighted,
+    Weighted = ChangeRowsArgs::Count,
     Count
   };
 };

@@ -27,19 +27,14 @@ __kernel void ld_change_rows(__global const store* restrict a, __global const st
   partial[2 * r + 1] = n2;
 }
 
-// Row sums over the whole grid, one work-item per (j, k) row: a.b, or (weighted = 1)
-// r.(invdiag r) and r.r.
-__kernel void ld_dot_rows(__global const real* restrict a, __global const real* restrict b,
-  __global real* restrict partial, const int nx, const int rows, const int weighted)
+// One row's sums of ld_dot_rows and ld_dot_box: the n values from `row` give a.b, or
+// (weighted = 1) a.(b a) and a.a, stored at partial[2 slot] and partial[2 slot + 1].
+inline void ld_dot_row(__global const real* restrict a, __global const real* restrict b,
+  const long row, const int n, const int weighted, __global real* restrict partial,
+  const long slot)
 {
-  const int r = get_global_id(0);
-  if (r >= rows)
-  {
-    return;
-  }
-  const long row = (long)r * nx;
   real s0 = (real)0, s1 = (real)0;
-  for (int i = 0; i < nx; ++i)
+  for (int i = 0; i < n; ++i)
   {
     const real x = a[row + i];
     if (weighted)
@@ -52,8 +47,21 @@ __kernel void ld_dot_rows(__global const real* restrict a, __global const real* 
       s0 += x * b[row + i];
     }
   }
-  partial[2 * r] = s0;
-  partial[2 * r + 1] = s1;
+  partial[2 * slot] = s0;
+  partial[2 * slot + 1] = s1;
+}
+
+// Row sums over the whole grid, one work-item per (j, k) row: a.b, or (weighted = 1)
+// r.(invdiag r) and r.r.
+__kernel void ld_dot_rows(__global const real* restrict a, __global const real* restrict b,
+  __global real* restrict partial, const int nx, const int rows, const int weighted)
+{
+  const int r = get_global_id(0);
+  if (r >= rows)
+  {
+    return;
+  }
+  ld_dot_row(a, b, (long)r * nx, nx, weighted, partial, r);
 }
 
 // One work-group sums the pairs in partial[0 .. 2 rows) into s[slot0] and s[slot1].
@@ -143,21 +151,5 @@ __kernel void ld_dot_box(__global const real* restrict a, __global const real* r
     return;
   }
   const long row = (long)ox + (long)(lj + oy) * nx + (long)(lk + oz) * nx * ny;
-  real s0 = (real)0, s1 = (real)0;
-  for (int i = 0; i < bx; ++i)
-  {
-    const real x = a[row + i];
-    if (weighted)
-    {
-      s0 += x * x * b[row + i];
-      s1 += x * x;
-    }
-    else
-    {
-      s0 += x * b[row + i];
-    }
-  }
-  const long r = lj + (long)lk * by;
-  partial[2 * r] = s0;
-  partial[2 * r + 1] = s1;
+  ld_dot_row(a, b, row, bx, weighted, partial, lj + (long)lk * by);
 }

@@ -10,9 +10,9 @@
 
 // Either y = A x (diagonal == 0) or invdiag = 1 / diag(A) (diagonal == 1; x and y unused).
 __kernel void ld_apply(__global const real* restrict phi, __global real* restrict y,
-  __global const store* restrict dfield, __global const store* restrict kafield,
-  __global real* restrict invdiag, const real d0, const real ka0, const real kalb3, const real cx,
-  const real cy, const real cz, const int nx, const int ny, const int nz, const int diagonal)
+  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
+  const real ka0, const real kalb3, const real cx, const real cy, const real cz, const int nx,
+  const int ny, const int nz, __global real* restrict invdiag, const int diagonal)
 {
   // No contraction into FMAs, here and in ld_apply_vector: then both give the same bits,
   // whichever the compiler would fuse in its scalar and its vector code.
