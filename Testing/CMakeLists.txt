@@ -170,7 +170,8 @@ target_compile_definitions(ldBenchmark PRIVATE LD_BENCHMARK_LINK_OPENCL)
 # libOpenCL and (statically) the C++ runtime, so that it runs where nothing is installed.
 # Run here on PoCL, every kernel, so that it cannot rot.
 add_executable(ldGpuCheck Verification/ldGpuCheck.cxx)
-target_include_directories(ldGpuCheck PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks")
+target_include_directories(ldGpuCheck PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks"
+  "${CMAKE_CURRENT_SOURCE_DIR}/Cxx")
 target_link_libraries(ldGpuCheck PRIVATE LightDiffusionCore -static-libstdc++ -static-libgcc)
 target_compile_definitions(ldGpuCheck PRIVATE LD_BENCHMARK_LINK_OPENCL)
 add_test(NAME GpuCheck.PoCL
@@ -181,7 +182,8 @@ set_tests_properties(GpuCheck.PoCL PROPERTIES LABELS "opencl;verification" TIMEO
 
 # Numerical verification: one ctest per case; the same program writes Testing/VERIFICATION.md.
 add_executable(ldVerify Verification/ldVerify.cxx)
-target_include_directories(ldVerify PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
+target_include_directories(ldVerify PRIVATE "${PROJECT_SOURCE_DIR}/Filters"
+  "${CMAKE_CURRENT_SOURCE_DIR}/Cxx")
 target_link_libraries(ldVerify PRIVATE LightDiffusion::Filters)
 foreach (verification_case IN ITEMS eigenmode eigenmode-continuum point-source point-source-cg
     steady-agreement impulse
@@ -215,7 +217,8 @@ create_test_sourcelist(lightdiffusion_rendering_sources LightDiffusionRenderingT
 list(TRANSFORM lightdiffusion_rendering_tests PREPEND "Rendering/")
 add_executable(LightDiffusionRenderingTests LightDiffusionRenderingTests.cxx
   ${lightdiffusion_rendering_tests})
-target_include_directories(LightDiffusionRenderingTests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Rendering")
+target_include_directories(LightDiffusionRenderingTests PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/Rendering"
+  "${PROJECT_SOURCE_DIR}/Examples/Cxx")
 target_compile_definitions(LightDiffusionRenderingTests PRIVATE
   "LD_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"" "LD_BINARY_DIR=\"${CMAKE_CURRENT_BINARY_DIR}\"")
 target_link_libraries(LightDiffusionRenderingTests PRIVATE LightDiffusion::Filters

@@ -4,6 +4,7 @@
 // boundary kinds and both emission modes, after hundreds of iterations.
 #include "ldOpenCLSolver.h"
 #include "ldReferenceSolver.h"
+#include "ldTestProblems.h"
 #include "ldTestUtilities.h"
 
 #include <algorithm>
@@ -14,65 +15,11 @@
 
 namespace
 {
+// The medium every comparison here runs on (ldTestProblems.h).
 ld::Problem MakeProblem(bool dfield, ld::Absorption absorption, ld::Boundary boundary,
   ld::Emission emission)
 {
-  ld::Problem p;
-  p.Dims[0] = 37;
-  p.Dims[1] = 30;
-  p.Dims[2] = 23;
-  p.Spacing[0] = 0.7;
-  p.Spacing[1] = 1.0;
-  p.Spacing[2] = 1.6;
-  p.BoundaryKind = boundary;
-  p.EmissionKind = emission;
-  const std::int64_t n = p.NumberOfPoints();
-  p.DConstant = 0.8;
-  if (dfield)
-  {
-    p.DField.resize(n);
-  }
-  if (absorption == ld::Absorption::Field)
-  {
-    p.KaField.resize(n);
-  }
-  for (int k = 0; k < p.Dims[2]; ++k)
-  {
-    for (int j = 0; j < p.Dims[1]; ++j)
-    {
-      for (int i = 0; i < p.Dims[0]; ++i)
-      {
-        const std::int64_t q = i + p.Dims[0] * (j + static_cast<std::int64_t>(p.Dims[1]) * k);
-        if (dfield)
-        {
-          // Smooth variation, a slab 1000x less diffusive, and a closed wall (D = 0) with a hole.
-          double d = 0.5 + 0.4 * std::sin(0.3 * i) * std::cos(0.2 * j + 0.1 * k);
-          if (i >= 20 && i <= 22)
-          {
-            d *= 1e-3;
-          }
-          if (k == 15 && !(i > 8 && i < 12 && j > 8 && j < 12))
-          {
-            d = 0.0;
-          }
-          p.DField[q] = static_cast<float>(d);
-        }
-        if (absorption == ld::Absorption::Field)
-        {
-          p.KaField[q] = static_cast<float>(0.02 + 0.01 * std::cos(0.25 * (i + j + k)));
-        }
-      }
-    }
-  }
-  p.AbsorptionKind = absorption;
-  p.KaConstant = absorption == ld::Absorption::Constant ? 0.015 : 0.0;
-  p.Albedo = 0.97;
-  // Three sources with different rates, one on the grid's corner.
-  const std::int64_t sy = p.Dims[0], sz = sy * p.Dims[1];
-  p.Sources.push_back({ 0, 0.5 });
-  p.Sources.push_back({ 10 + 12 * sy + 8 * sz, 2.0 });
-  p.Sources.push_back({ 11 + 12 * sy + 8 * sz, 1.0 });
-  return p;
+  return ldtest::BackendProblem(dfield, absorption, boundary, emission);
 }
 
 // Sets the step kernel. Fused gets tiles of 4 rows and 5 planes (8 x 5 of them, the last ones

@@ -73,12 +73,7 @@ int TestLightDiffusionBadInput(int, char*[])
     filter->SetDevice("");
     filter->SetGradientContrast(100.0);
     setup();
-    observer->Clear();
-    const int ok = filter->GetExecutive()->Update();
-    const bool pass = ok == 0 && observer->ErrorContains(needle);
-    ldtest::Check(pass, std::string(what) + " -> \"" +
-        (observer->Errors.empty() ? std::string("no error") : observer->Errors.front()) + "\"",
-      failures);
+    ldtest::ExpectRefusal(filter, observer, what, needle, failures);
     // A refusal leaves empty outputs, never the previous result (vtkImageData keeps its active
     // scalars through the executive's PrepareForNewData).
     vtkImageData* out = filter->GetOutput();
@@ -168,13 +163,7 @@ int TestLightDiffusionBadInput(int, char*[])
       f->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_CONSTANT);
       f->SetAbsorptionCoefficient(0.0);
       f->SetComputeIrradiance(false);
-      std::vector<float> phi;
-      if (f->GetExecutive()->Update() == 1)
-      {
-        vtkFloatArray* a = vtkFloatArray::SafeDownCast(f->GetOutput()->GetPointData()->GetArray("Fluence"));
-        phi.assign(a->GetPointer(0), a->GetPointer(0) + a->GetNumberOfValues());
-      }
-      return phi;
+      return ldtest::UpdatedFluence(f);
     };
     const std::vector<float> unit = fluenceWithD(1.0, 1.0), huge = fluenceWithD(1e300, 1e300);
 
@@ -202,13 +191,7 @@ int TestLightDiffusionBadInput(int, char*[])
       f->SetTimeStepMode(mode);
       f->SetTimeStep(1e-300);
       f->SetComputeIrradiance(false);
-      std::vector<float> phi;
-      if (f->GetExecutive()->Update() == 1)
-      {
-        vtkFloatArray* a = vtkFloatArray::SafeDownCast(f->GetOutput()->GetPointData()->GetArray("Fluence"));
-        phi.assign(a->GetPointer(0), a->GetPointer(0) + a->GetNumberOfValues());
-      }
-      return phi;
+      return ldtest::UpdatedFluence(f);
     };
     const std::vector<float> automatic = steadyFluence(vtkLightDiffusion::TIME_STEP_FRACTION),
                              tiny = steadyFluence(vtkLightDiffusion::TIME_STEP_EXPLICIT);

@@ -12,6 +12,7 @@
 #include "ldSettings.h"
 #include "ldSolution.h"
 #include "ldSources.h"
+#include "ldTestProblems.h"
 #include "ldTestUtilities.h"
 
 #include <algorithm>
@@ -184,12 +185,7 @@ void TestOverlaps(int& failures)
 void TestSummary(int& failures)
 {
   ld::Problem problem;
-  problem.Dims[0] = 6;
-  problem.Dims[1] = 5;
-  problem.Dims[2] = 4;
-  problem.Spacing[0] = 0.5;
-  problem.Spacing[1] = 2.0;
-  problem.Spacing[2] = 1.0; // voxel volume 1
+  ldtest::SetGrid(problem, 6, 5, 4, 0.5, 2.0, 1.0); // voxel volume 1
   problem.Sources = { { 1 + 6 * (2 + 5 * 1), 3.0 }, { 4 + 6 * (3 + 5 * 2), 5.0 } };
   problem.InitialFluence.assign(6 * 5 * 4, 0.0f);
   problem.InitialFluence[0 + 6 * (4 + 5 * 3)] = 7.0f;
@@ -225,11 +221,19 @@ void TestSummary(int& failures)
 ld::Problem Grid(int nx, int ny, int nz, double h)
 {
   ld::Problem p;
-  p.Dims[0] = nx;
-  p.Dims[1] = ny;
-  p.Dims[2] = nz;
-  p.Spacing[0] = p.Spacing[1] = p.Spacing[2] = h;
+  ldtest::SetGrid(p, nx, ny, nz, h, h, h);
   return p;
+}
+
+// Edge-stopping D from the image gradient, D0 = 2, with contrast kappa (0: from the image), on
+// the 3 x 2 grid of spacing 2 of TestEdgeStopping.
+ld::Settings GradientSettings(double kappa)
+{
+  ld::Settings s;
+  s.DiffusionMode = ld::Settings::DiffusionGradient;
+  s.DiffusionCoefficient = 2.0;
+  s.GradientContrast = kappa;
+  return s;
 }
 
 std::string Build(const ld::Settings& s, const std::vector<double>& scalars, ld::Problem& p,
@@ -246,10 +250,7 @@ void TestEdgeStopping(int& failures)
   //   s = 0 10 30      gx = 5 7.5 10       gy = 20 20 20
   //       40 50 70          5 7.5 10
   // D = D0 / (1 + (gx^2 + gy^2) / kappa^2).
-  ld::Settings s;
-  s.DiffusionMode = ld::Settings::DiffusionGradient;
-  s.DiffusionCoefficient = 2.0;
-  s.GradientContrast = 5.0;
+  ld::Settings s = GradientSettings(5.0);
   const std::vector<double> scalars = { 0, 10, 30, 40, 50, 70 };
   ld::Problem p = Grid(3, 2, 1, 2.0);
   ld::MediumBuilder::Choice choice;
@@ -465,10 +466,7 @@ void TestImageContrast(int& failures)
   // GradientContrast = 0: kappa is the median |grad s| over the points where it is not 0. On
   // the 3 x 2 grid of TestEdgeStopping |grad s|^2 = gx^2 + 20^2 with gx = 5, 7.5, 10 in each
   // row: six values, whose upper median is sqrt(7.5^2 + 20^2).
-  ld::Settings s;
-  s.DiffusionMode = ld::Settings::DiffusionGradient;
-  s.DiffusionCoefficient = 2.0;
-  s.GradientContrast = 0.0;
+  ld::Settings s = GradientSettings(0.0);
   const std::vector<double> scalars = { 0, 10, 30, 40, 50, 70 };
   const double k2 = 7.5 * 7.5 + 20.0 * 20.0;
   ld::Problem p = Grid(3, 2, 1, 2.0);

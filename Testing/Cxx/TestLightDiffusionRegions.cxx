@@ -127,12 +127,7 @@ int TestLightDiffusionRegions(int, char*[])
   auto expectError = [&](const char* what, const char* needle, const std::function<void()>& setup) {
     reset();
     setup();
-    observer->Clear();
-    const int ok = filter->GetExecutive()->Update();
-    const bool pass = ok == 0 && observer->ErrorContains(needle);
-    ldtest::Check(pass, std::string(what) + " -> \"" +
-        (observer->Errors.empty() ? std::string("no error") : observer->Errors.front()) + "\"",
-      failures);
+    ldtest::ExpectRefusal(filter, observer, what, needle, failures);
   };
   auto run = [&]() {
     observer->Clear();

@@ -3,7 +3,10 @@
 #ifndef ldTestUtilities_h
 #define ldTestUtilities_h
 
+#include "vtkAlgorithm.h"
 #include "vtkCommand.h"
+#include "vtkExecutive.h"
+#include "vtkFloatArray.h"
 #include "vtkImageData.h"
 #include "vtkNew.h"
 #include "vtkObject.h"
@@ -100,6 +103,32 @@ inline bool Check(bool ok, const std::string& what, int& failures)
     ++failures;
   }
   return ok;
+}
+
+/// Runs `f` (its observer cleared first) and checks that the request fails with an error
+/// containing `needle`; the check's line quotes the first error.
+inline bool ExpectRefusal(vtkAlgorithm* f, MessageObserver* observer, const std::string& what,
+  const std::string& needle, int& failures)
+{
+  observer->Clear();
+  const int ok = f->GetExecutive()->Update();
+  const bool pass = ok == 0 && observer->ErrorContains(needle);
+  return Check(pass, what + " -> \"" +
+      (observer->Errors.empty() ? std::string("no error") : observer->Errors.front()) + "\"",
+    failures);
+}
+
+/// Runs `f` and returns its output's point array Fluence (empty when the request fails).
+inline std::vector<float> UpdatedFluence(vtkAlgorithm* f)
+{
+  std::vector<float> phi;
+  if (f->GetExecutive()->Update() == 1)
+  {
+    vtkFloatArray* a = vtkFloatArray::SafeDownCast(
+      vtkImageData::SafeDownCast(f->GetOutputDataObject(0))->GetPointData()->GetArray("Fluence"));
+    phi.assign(a->GetPointer(0), a->GetPointer(0) + a->GetNumberOfValues());
+  }
+  return phi;
 }
 
 } // namespace ldtest

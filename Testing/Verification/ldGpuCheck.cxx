@@ -21,6 +21,7 @@
 #include "ldOpenCLContext.h"
 #include "ldOpenCLSolver.h"
 #include "ldReferenceSolver.h"
+#include "ldTestProblems.h"
 
 #include <chrono>
 #include <cmath>
@@ -45,56 +46,10 @@ struct Kernel
 const Kernel AllKernels[] = { { "automatic", Shape::Automatic }, { "split", Shape::Split },
   { "points", Shape::Points }, { "vector", Shape::Vector }, { "fused", Shape::Fused } };
 
+// The backend comparisons' medium (Testing/Cxx/ldTestProblems.h), continuous emission.
 ld::Problem AccuracyProblem(bool dfield, ld::Absorption absorption, ld::Boundary boundary)
 {
-  ld::Problem p;
-  p.Dims[0] = 37;
-  p.Dims[1] = 30;
-  p.Dims[2] = 23;
-  p.Spacing[0] = 0.7;
-  p.Spacing[1] = 1.0;
-  p.Spacing[2] = 1.6;
-  p.BoundaryKind = boundary;
-  p.EmissionKind = ld::Emission::Continuous;
-  const std::int64_t n = p.NumberOfPoints();
-  p.DConstant = 0.8;
-  p.AbsorptionKind = absorption;
-  p.KaConstant = absorption == ld::Absorption::Constant ? 0.015 : 0.0;
-  p.Albedo = 0.97;
-  if (dfield)
-  {
-    p.DField.resize(static_cast<std::size_t>(n));
-  }
-  if (absorption == ld::Absorption::Field)
-  {
-    p.KaField.resize(static_cast<std::size_t>(n));
-  }
-  for (int k = 0; k < p.Dims[2]; ++k)
-  {
-    for (int j = 0; j < p.Dims[1]; ++j)
-    {
-      for (int i = 0; i < p.Dims[0]; ++i)
-      {
-        const std::size_t q = static_cast<std::size_t>(i + p.Dims[0] * (j + p.Dims[1] * k));
-        if (dfield)
-        {
-          double d = 0.5 + 0.4 * std::sin(0.3 * i) * std::cos(0.2 * j + 0.1 * k);
-          d *= (i >= 20 && i <= 22) ? 1e-3 : 1.0;
-          d = (k == 15 && !(i > 8 && i < 12 && j > 8 && j < 12)) ? 0.0 : d;
-          p.DField[q] = static_cast<float>(d);
-        }
-        if (absorption == ld::Absorption::Field)
-        {
-          p.KaField[q] = static_cast<float>(0.02 + 0.01 * std::cos(0.25 * (i + j + k)));
-        }
-      }
-    }
-  }
-  const std::int64_t sy = p.Dims[0], sz = sy * p.Dims[1];
-  p.Sources.push_back({ 0, 0.5 });
-  p.Sources.push_back({ 10 + 12 * sy + 8 * sz, 2.0 });
-  p.Sources.push_back({ 11 + 12 * sy + 8 * sz, 1.0 });
-  return p;
+  return ldtest::BackendProblem(dfield, absorption, boundary, ld::Emission::Continuous);
 }
 
 bool Advance(ld::Solver& s, int iterations)

@@ -12,6 +12,7 @@
 // the double-precision backends are held to double-precision tolerances. --markdown writes the table (Testing/VERIFICATION.md).
 #include "ldOpenCLSolver.h"
 #include "ldReferenceSolver.h"
+#include "ldTestProblems.h"
 
 #include <algorithm>
 #include <array>
@@ -416,12 +417,7 @@ void CaseImpulse(const Backend& b)
 ld::Problem Heterogeneous(ld::Boundary boundary, bool absorbing, ld::Emission emission)
 {
   ld::Problem p;
-  p.Dims[0] = 30;
-  p.Dims[1] = 26;
-  p.Dims[2] = 21;
-  p.Spacing[0] = 0.9;
-  p.Spacing[1] = 1.1;
-  p.Spacing[2] = 1.4;
+  ldtest::SetGrid(p, 30, 26, 21, 0.9, 1.1, 1.4);
   p.BoundaryKind = boundary;
   p.EmissionKind = emission;
   const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
@@ -442,6 +438,17 @@ ld::Problem Heterogeneous(ld::Boundary boundary, bool absorbing, ld::Emission em
   p.Sources.push_back({ Index(p, 15, 13, 10), 2.0 });
   p.Sources.push_back({ Index(p, 3, 20, 5), 1.0 });
   return p;
+}
+
+// The light the sources emit per unit time.
+double TotalRate(const ld::Problem& p)
+{
+  double q = 0.0;
+  for (const auto& v : p.Sources)
+  {
+    q += v.Rate;
+  }
+  return q;
 }
 
 // Steps one iteration at a time and compares the energy change with the law at every step.
@@ -526,11 +533,7 @@ void CaseAbsorptionBalance(const Backend& b)
 {
   const ld::Problem p = Heterogeneous(ld::Boundary::Reflective, true, ld::Emission::Continuous);
   const double dt = 0.9 * p.StabilityLimit();
-  double q = 0;
-  for (const auto& v : p.Sources)
-  {
-    q += v.Rate;
-  }
+  const double q = TotalRate(p);
   const double e = StepwiseBalance(b, p, dt, 300, [&](const std::vector<double>& before, const std::vector<double>& after) {
     double change = 0, absorbed = 0;
     for (std::size_t i = 0; i < after.size(); ++i)
@@ -551,11 +554,7 @@ void CaseOutflow(const Backend& b)
 {
   const ld::Problem p = Heterogeneous(ld::Boundary::Vacuum, false, ld::Emission::Continuous);
   const double dt = 0.9 * p.StabilityLimit();
-  double q = 0;
-  for (const auto& v : p.Sources)
-  {
-    q += v.Rate;
-  }
+  const double q = TotalRate(p);
   double largestOutflow = 0.0;
   const double e = StepwiseBalance(b, p, dt, 300, [&](const std::vector<double>& before, const std::vector<double>& after) {
     // Flux through the boundary faces, from the state before the step: D_i phi_i / h^2 each.
@@ -755,10 +754,7 @@ void CaseExtremeMedia(const Backend& b)
   for (const Medium& m : media)
   {
     ld::Problem p = Heterogeneous(ld::Boundary::Vacuum, false, ld::Emission::Continuous);
-    p.Dims[0] = 14;
-    p.Dims[1] = 12;
-    p.Dims[2] = 10;
-    p.Spacing[0] = p.Spacing[1] = p.Spacing[2] = 1.0;
+    ldtest::SetGrid(p, 14, 12, 10, 1.0, 1.0, 1.0);
     p.DField.assign(static_cast<std::size_t>(p.NumberOfPoints()), 1.0f);
     p.Sources = { { Index(p, 7, 6, 5), 1.0 } };
     m.Set(p);
