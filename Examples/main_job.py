@@ -54,8 +54,8 @@ def light_diffusion(volume, seed, kappa=25.0, ka_air=1e-4, ka_tissue=0.3):
     return light
 
 
-def black_view(size):
-    """A render view with a black background and no orientation axes."""
+def black_view(size, background=(0.0, 0.0, 0.0)):
+    """A render view with a fixed background (black unless given) and no orientation axes."""
     view = CreateView("RenderView")
     view.ViewSize = size
     view.OrientationAxesVisibility = 0
@@ -63,7 +63,7 @@ def black_view(size):
         view.UseColorPaletteForBackground = 0
     except AttributeError:
         pass
-    view.Background = [0.0, 0.0, 0.0]
+    view.Background = list(background)
     return view
 
 

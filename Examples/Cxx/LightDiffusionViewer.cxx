@@ -5,6 +5,7 @@
 //   LightDiffusionViewer VOLUME.vti X Y Z OUTPUT.png [ARRAY]
 //
 // Example: LightDiffusionViewer Data/lung-airway.vti -9.9 -174.9 -65 out/viewer.png CT
+#include "LightDiffusionCTRecipe.h"
 #include "vtkLightDiffusion.h"
 
 #include <vtkCamera.h>
@@ -52,13 +53,7 @@ int main(int argc, char* argv[])
   {
     light->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, argv[6]);
   }
-  light->SetSourceRadius(3.0);
-  light->SetGradientContrast(25.0);
-  light->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_TRANSFER_FUNCTION);
-  light->AddAbsorptionPoint(-1100, 1e-4);
-  light->AddAbsorptionPoint(-600, 1e-4);
-  light->AddAbsorptionPoint(-300, 0.3);
-  light->AddAbsorptionPoint(3000, 0.3);
+  ldexample::ApplyCTRecipe(light);
   light->SetSolver(vtkLightDiffusion::SOLVER_STEADY_STATE);
   light->SetConvergenceTolerance(1e-6);
   light->SetComputeIrradiance(false);
@@ -88,15 +83,7 @@ int main(int argc, char* argv[])
   opacity->AddPoint(0.001 * top, 0.0);
   opacity->AddPoint(0.01 * top, 0.2);
   opacity->AddPoint(top, 0.9);
-  vtkNew<vtkVolumeProperty> property;
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
-  property->SetInterpolationTypeToLinear();
-  vtkNew<vtkVolume> volume;
-  volume->SetMapper(mapper);
-  volume->SetProperty(property);
-  vtkNew<vtkRenderer> renderer;
-  renderer->AddVolume(volume);
+  vtkSmartPointer<vtkRenderer> renderer = ldexample::VolumeRenderer(mapper, color, opacity);
   renderer->SetBackground(0.0, 0.0, 0.0);
   vtkNew<vtkRenderWindow> window;
   window->SetOffScreenRendering(1);

@@ -24,6 +24,9 @@ from vtkmodules.util.numpy_support import vtk_to_numpy
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "Examples"))
+import main_job  # noqa: E402
+
 MAX_FRACTION = 0.001
 failures = []
 
@@ -65,15 +68,7 @@ def compare(png, name, baseline_dir):
 
 
 def view(size):
-    v = CreateView("RenderView")
-    v.ViewSize = size
-    v.OrientationAxesVisibility = 0
-    try:
-        v.UseColorPaletteForBackground = 0
-    except AttributeError:
-        pass
-    v.Background = [0.1, 0.1, 0.12]
-    return v
+    return main_job.black_view(size, (0.1, 0.1, 0.12))
 
 
 def ct_light(volume):
@@ -99,14 +94,7 @@ def volume_slice_glyph(out_dir, baseline_dir):
     light.ComputeBrightness = 0
     v = view([300, 300])
 
-    back = Slice(Input=volume)
-    back.SliceType.Origin = [0.0, -126.0, 0.0]
-    back.SliceType.Normal = [0.0, 1.0, 0.0]
-    back_display = Show(back, v)
-    ColorBy(back_display, ("POINTS", "CT"))
-    ct_lut = GetColorTransferFunction("CT")
-    ct_lut.ApplyPreset("Grayscale", True)
-    ct_lut.RescaleTransferFunction(-1000.0, 400.0)
+    main_job.show_ct_slice(volume, v, -126.0)
 
     display = Show(light, v)
     display.SetRepresentationType("Volume")

@@ -35,15 +35,7 @@ int TestLightDiffusionVolume(int, char*[])
   opacity->AddPoint(0.005, 0.0);
   opacity->AddPoint(0.01, 0.2);
   opacity->AddPoint(0.32, 0.5);
-  vtkNew<vtkVolumeProperty> property;
-  property->SetColor(color);
-  property->SetScalarOpacity(opacity);
-  property->SetInterpolationTypeToLinear();
-  vtkNew<vtkVolume> volume;
-  volume->SetMapper(mapper);
-  volume->SetProperty(property);
-  vtkNew<vtkRenderer> renderer;
-  renderer->AddVolume(volume);
+  vtkSmartPointer<vtkRenderer> renderer = ldexample::VolumeRenderer(mapper, color, opacity);
   auto window = ldrender::Window(renderer);
   ldrender::CoronalCamera(renderer);
   return ldrender::Compare(window, "TestLightDiffusionVolume");

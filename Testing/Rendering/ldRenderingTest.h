@@ -7,6 +7,7 @@
 #ifndef ldRenderingTest_h
 #define ldRenderingTest_h
 
+#include "LightDiffusionCTRecipe.h"
 #include "vtkLightDiffusion.h"
 
 #include "vtkCamera.h"
@@ -42,14 +43,8 @@ inline vtkSmartPointer<vtkLightDiffusion> Phantom(int iterations, double strengt
   auto light = vtkSmartPointer<vtkLightDiffusion>::New();
   light->SetInputConnection(reader->GetOutputPort());
   light->SetSourceData(seeds);
-  light->SetSourceRadius(3.0);
+  ldexample::ApplyCTRecipe(light);
   light->SetSourceStrength(strength);
-  light->SetGradientContrast(25.0);
-  light->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_TRANSFER_FUNCTION);
-  light->AddAbsorptionPoint(-1100, 1e-4);
-  light->AddAbsorptionPoint(-600, 1e-4);
-  light->AddAbsorptionPoint(-300, 0.3);
-  light->AddAbsorptionPoint(3000, 0.3);
   light->SetConvergenceTolerance(0.0);
   if (iterations > 0)
   {
