@@ -82,6 +82,25 @@ def show_ct_slice(volume, view, y):
     return ct_slice
 
 
+def show_volume(source, view, array, preset, value_range, opacity=None, fixed=False):
+    """Shows `source` in `view` as a Volume coloured by its point array `array`: the colour preset
+    `preset` over value_range (lo, hi); `opacity`, if given, the opacity function's points (x,
+    alpha, 0.5, 0.0 each) over the same range; `fixed`: the colour map never rescales itself."""
+    display = Show(source, view)
+    display.SetRepresentationType("Volume")
+    ColorBy(display, ("POINTS", array))
+    lut = GetColorTransferFunction(array)
+    if fixed:
+        lut.AutomaticRescaleRangeMode = "Never"
+    lut.ApplyPreset(preset, True)
+    lut.RescaleTransferFunction(*value_range)
+    if opacity is not None:
+        pwf = GetOpacityTransferFunction(array)
+        pwf.Points = opacity
+        pwf.RescaleTransferFunction(*value_range)
+    return display, lut
+
+
 def anterior_camera(view, volume):
     """Parallel view from the front (LPS: -y is anterior), head up, framing the volume."""
     bounds = volume.GetDataInformation().GetBounds()
@@ -128,15 +147,8 @@ def main():
     view = black_view([700, 800])
     show_ct_slice(volume, view, args.slice_y + 25.0)
 
-    glow = Show(decades, view)
-    glow.SetRepresentationType("Volume")
-    ColorBy(glow, ("POINTS", "FluenceDecades"))
-    lut = GetColorTransferFunction("FluenceDecades")
-    lut.ApplyPreset("Inferno (matplotlib)", True)
-    lut.RescaleTransferFunction(-DECADES, 0.0)
-    opacity = GetOpacityTransferFunction("FluenceDecades")
-    opacity.Points = [-DECADES, 0.0, 0.5, 0.0, -DECADES + 0.5, 0.15, 0.5, 0.0, 0.0, 0.9, 0.5, 0.0]
-    opacity.RescaleTransferFunction(-DECADES, 0.0)
+    glow, lut = show_volume(decades, view, "FluenceDecades", "Inferno (matplotlib)", (-DECADES, 0.0),
+                            [-DECADES, 0.0, 0.5, 0.0, -DECADES + 0.5, 0.15, 0.5, 0.0, 0.0, 0.9, 0.5, 0.0])
     glow.SetScalarBarVisibility(view, True)
     bar = GetScalarBar(lut, view)
     bar.Title = "log10 fluence / max"

@@ -32,12 +32,7 @@ def main():
     RenameSource("Light Diffusion", light)
     view = GetActiveViewOrCreate("RenderView")
     main_job.show_ct_slice(volume, view, -126.0)
-    display = Show(light, view)
-    display.SetRepresentationType("Volume")
-    ColorBy(display, ("POINTS", "Fluence"))
-    lut = GetColorTransferFunction("Fluence")
-    lut.ApplyPreset("Inferno (matplotlib)", True)
-    lut.RescaleTransferFunction(0.0, 0.05)
+    main_job.show_volume(light, view, "Fluence", "Inferno (matplotlib)", (0.0, 0.05))
     SetActiveSource(light)
     view.CameraPosition = [-10.0, -700.0, -145.0]
     view.CameraFocalPoint = [-10.0, -125.0, -145.0]

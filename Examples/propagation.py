@@ -46,16 +46,8 @@ def main():
 
     view = main_job.black_view([300, 400])
     main_job.show_ct_slice(volume, view, -126.0)
-    glow = Show(decades, view)
-    glow.SetRepresentationType("Volume")
-    ColorBy(glow, ("POINTS", "Log10Fluence"))
-    lut = GetColorTransferFunction("Log10Fluence")
-    lut.AutomaticRescaleRangeMode = "Never"
-    lut.ApplyPreset("Inferno (matplotlib)", True)
-    lut.RescaleTransferFunction(-4.0, -0.5)
-    pwf = GetOpacityTransferFunction("Log10Fluence")
-    pwf.Points = [-4.0, 0.0, 0.5, 0.0, -3.5, 0.15, 0.5, 0.0, -0.5, 0.9, 0.5, 0.0]
-    pwf.RescaleTransferFunction(-4.0, -0.5)
+    main_job.show_volume(decades, view, "Log10Fluence", "Inferno (matplotlib)", (-4.0, -0.5),
+                         [-4.0, 0.0, 0.5, 0.0, -3.5, 0.15, 0.5, 0.0, -0.5, 0.9, 0.5, 0.0], fixed=True)
     main_job.anterior_camera(view, volume)
 
     light.UpdatePipelineInformation()

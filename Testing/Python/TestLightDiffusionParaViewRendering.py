@@ -96,16 +96,9 @@ def volume_slice_glyph(out_dir, baseline_dir):
 
     main_job.show_ct_slice(volume, v, -126.0)
 
-    display = Show(light, v)
-    display.SetRepresentationType("Volume")
-    ColorBy(display, ("POINTS", "Fluence"))
-    lut = GetColorTransferFunction("Fluence")
-    lut.ApplyPreset("Rainbow Uniform", True)
-    lut.AutomaticRescaleRangeMode = "Never"
-    lut.RescaleTransferFunction(0.0, 0.1)
-    pwf = GetOpacityTransferFunction("Fluence")
-    pwf.Points = [0.0, 0.0, 0.5, 0.0, 0.0005, 0.0, 0.5, 0.0, 0.002, 0.3, 0.5, 0.0, 0.1, 0.8, 0.5, 0.0]
-    pwf.RescaleTransferFunction(0.0, 0.1)
+    main_job.show_volume(light, v, "Fluence", "Rainbow Uniform", (0.0, 0.1),
+                         [0.0, 0.0, 0.5, 0.0, 0.0005, 0.0, 0.5, 0.0, 0.002, 0.3, 0.5, 0.0, 0.1, 0.8, 0.5, 0.0],
+                         fixed=True)
 
     lit = Threshold(Input=light)
     lit.Scalars = ["POINTS", "Fluence"]
