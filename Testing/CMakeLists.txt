@@ -271,6 +271,7 @@ target_link_libraries(ldSteadyBenchmark PRIVATE LightDiffusion::Filters VTK::Com
 add_executable(ldFusedTiles Benchmarks/ldFusedTiles.cxx)
 target_include_directories(ldFusedTiles PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(ldFusedTiles PRIVATE LightDiffusion::Filters)
+include("${CMAKE_CURRENT_SOURCE_DIR}/Benchmarks/Anchors.cmake")
 
 if (LIGHTDIFFUSION_BUILD_PLUGIN)
   add_test(NAME Examples.Propagation

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages the project builds and tests with.
 # ParaView's CMake config calls find_dependency for many libraries, so their -dev
-# packages are needed even though the project links none of them directly.
+# packages are needed even though the project links none of them directly. libhypre-dev
+# (hypre) builds ldAnchorBenchmark and its test: the project builds without it.
 set -euo pipefail
 pkgs=(
   cmake g++ make git
@@ -14,6 +15,7 @@ pkgs=(
   libogg-dev libtheora-dev libavcodec-dev libavformat-dev libswscale-dev libpugixml-dev
   libcgns-dev libprotobuf-dev protobuf-compiler libopenmpi-dev libdouble-conversion-dev
   libgl2ps-dev libpython3-dev libutfcpp-dev nlohmann-json3-dev libfmt-dev libcli11-dev
+  libhypre-dev
 )
 missing=()
 for p in "${pkgs[@]}"; do
