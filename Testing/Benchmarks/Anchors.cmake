@@ -23,7 +23,7 @@ if (NOT LIGHTDIFFUSION_ANCHORS STREQUAL "OFF")
       COMMAND ldAnchorBenchmark --check --cases hard:32,ct:0.5 --repeats 1
         --ct "${PROJECT_SOURCE_DIR}/Data/lung-airway.vti")
     set_tests_properties(Benchmarks.AnchorAgreement PROPERTIES LABELS "benchmark;verification"
-      TIMEOUT 600)
+      TIMEOUT 600 SKIP_RETURN_CODE 125)
   elseif (LIGHTDIFFUSION_ANCHORS STREQUAL "ON")
     message(FATAL_ERROR "LIGHTDIFFUSION_ANCHORS is ON but hypre (HYPRE_struct_ls.h, libHYPRE) "
       "or MPI was not found: install libhypre-dev (scripts/install-deps.sh).")

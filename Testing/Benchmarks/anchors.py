@@ -184,11 +184,14 @@ def main():
     data = rows(dirs, args.tolerance, args.repeats)
     import pyamg
     import scipy
-    cpu = platform.processor() or platform.machine()
+    cpu = platform.machine()
+    if os.path.exists("/proc/cpuinfo"):
+        with open("/proc/cpuinfo") as f:
+            cpu = next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), cpu)
     text = table(data, "<!-- python3 Testing/Benchmarks/anchors.py --cases {} --repeats {} -->\n"
-                 "{}; PyAMG {} (scipy {}), {} cores ({})".format(
-                     args.cases, args.repeats, first, pyamg.__version__, scipy.__version__,
-                     os.cpu_count(), cpu))
+                 "{} cores ({}); {}; PyAMG {} (scipy {}).".format(
+                     args.cases, args.repeats, os.cpu_count(), cpu, first, pyamg.__version__,
+                     scipy.__version__))
     text += summary(data)
     print()
     print(text)

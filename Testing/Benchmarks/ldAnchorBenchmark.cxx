@@ -597,9 +597,10 @@ int main(int argc, char* argv[])
   ld::OpenCLSolver cl;
   if (!o.Sweep && !cl.Configure("", ld::OpenCLSolver::Precision::Single))
   {
+    // ctest's SKIP_RETURN_CODE: no device is not a disagreement.
     std::printf("OpenCL unavailable: %s\n", cl.GetError().c_str());
     anchor::Finalize();
-    return 1;
+    return 125;
   }
   std::printf("tolerance %g on ||b - A x||_2 / ||b||_2; PFMG: %s; OpenCL device: %s; medians "
               "of %d repeats (C++ reference: %d)\n",
