@@ -508,11 +508,26 @@ bool Check(const Case& c, const anchor::System& sys, const std::vector<Answer>& 
         std::abs(rel - a.Reported), slack);
     k.Expect(rel <= tolerance * (fp32 ? 1.1 : 1.001),
       a.Name + "'s answer: our operator's residual", rel, tolerance * (fp32 ? 1.1 : 1.001));
+    // ||x - x_tight|| <= (||r(x)|| + ||r(x_tight)||) / lambda_min, for x as it is.
+    const double own = anchor::RelativeResidual(sys, a.X);
     const double bound = lambda > 0.0
-      ? (rel + tightResidual) * bnorm / lambda / anchor::Norm(tight.X) : HUGE_VAL;
+      ? (own + tightResidual) * bnorm / lambda / anchor::Norm(tight.X) : HUGE_VAL;
     k.Expect(anchor::RelativeDifference(a.X, tight.X) <= bound,
       a.Name + " vs hypre 1e-12: within ||r|| / lambda_min",
       anchor::RelativeDifference(a.X, tight.X), bound);
+  }
+  // hypre's answer and ours, directly: within (||r_hypre|| + ||r_ours||) / lambda_min.
+  const Answer& hypre = answers.back();
+  for (std::size_t i = 0; i + 1 < answers.size() && lambda > 0.0; ++i)
+  {
+    std::vector<double> d(sys.Size());
+    for (std::size_t j = 0; j < d.size(); ++j)
+      d[j] = hypre.X[j] - answers[i].X[j];
+    const double bound = (anchor::RelativeResidual(sys, hypre.X) +
+                           anchor::RelativeResidual(sys, answers[i].X)) *
+      bnorm / lambda;
+    k.Expect(anchor::Norm(d) <= bound, "||x_hypre - x_" + answers[i].Name + "|| / bound",
+      anchor::Norm(d) / bound, 1.0);
   }
   if (c.Image)
   {
