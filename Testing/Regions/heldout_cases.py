@@ -256,10 +256,12 @@ def montage(path, img, truth, seed, spacing):
     iio.imwrite(path, (np.concatenate(rows, axis=0) * 255).astype(np.uint8))
 
 
-def main(data, work):
+def main(data, work, cases=None, sources=None):
+    """Writes every case of `cases` (default: this file's CASES) into work (see the docstring)."""
+    cases, sources = cases or CASES, sources or SOURCES
     os.makedirs(work, exist_ok=True)
     info = []
-    for name, make in CASES:
+    for name, make in cases:
         img, truth, seed, spacing, (what, reference) = make(data)
         img = np.ascontiguousarray(img, np.float32)
         nz, ny, nx = img.shape
@@ -270,7 +272,7 @@ def main(data, work):
         montage(os.path.join(work, name + ".png"), img, truth, seed, spacing)
         interval, band, m, t = peer_window(img, seed)
         sx, sy, sz = seed[2], seed[1], seed[0]
-        info.append({"name": name, "source": SOURCES[name], "what": what, "reference": reference,
+        info.append({"name": name, "source": sources[name], "what": what, "reference": reference,
                      "shape": [nx, ny, nz], "spacing": list(spacing), "seed_voxel": [sx, sy, sz],
                      "seed_world": [sx * spacing[0], sy * spacing[1], sz * spacing[2]],
                      "truth_points": int(truth.sum()), "interval": interval, "walker_band": band,
