@@ -190,7 +190,9 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
   est.SeedValue = seedValue;
   est.EdgeValue = edgeValue;
   est.SeedSpread = spread;
-  est.Window = Window(seedValue, edgeValue, spread);
+  const double narrow = Window(seedValue, edgeValue, spread);
+  const double walls = std::abs(edgeValue - seedValue);
+  est.Window = narrow < walls && !SeparateClass(s, dims, seedValue, edgeValue, narrow) ? walls : narrow;
   est.Samples = static_cast<std::int64_t>(ball.size());
   return true;
 }
@@ -205,6 +207,51 @@ double AutoContrast::Window(double seedValue, double edgeValue, double spread)
   // core), the walls' value alone.
   const double wall = std::abs(edgeValue - seedValue);
   return spread > 0.0 ? std::min(wall, 20.0 * spread) : wall;
+}
+
+bool AutoContrast::SeparateClass(
+  const double* s, const int dims[3], double seedValue, double edgeValue, double narrow)
+{
+  const double walls = std::abs(edgeValue - seedValue);
+  const double side = edgeValue >= seedValue ? 1.0 : -1.0;
+  int lattice[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    lattice[a] = (dims[a] + 1) / 2;
+  }
+  const std::int64_t ly = lattice[0], lz = static_cast<std::int64_t>(lattice[0]) * lattice[1];
+  // 0: elsewhere, 1: the structure's own class (within the narrow window), 2: the band.
+  std::vector<unsigned char> kind(static_cast<std::size_t>(lz * lattice[2]));
+  std::int64_t own = 0;
+  for (int k = 0; k < lattice[2]; ++k)
+  {
+    for (int j = 0; j < lattice[1]; ++j)
+    {
+      for (int i = 0; i < lattice[0]; ++i)
+      {
+        const double d = (Median27(s, dims, 2 * i, 2 * j, 2 * k) - seedValue) * side;
+        unsigned char& c = kind[i + j * ly + k * lz];
+        c = std::abs(d) <= narrow ? 1 : (d > narrow && d <= walls ? 2 : 0);
+        own += c == 1 ? 1 : 0;
+      }
+    }
+  }
+  std::int64_t interior = 0;
+  for (int k = 1; k + 1 < lattice[2]; ++k)
+  {
+    for (int j = 1; j + 1 < lattice[1]; ++j)
+    {
+      for (int i = 1; i + 1 < lattice[0]; ++i)
+      {
+        const std::int64_t p = i + j * ly + k * lz;
+        interior += kind[p] == 2 && kind[p - 1] == 2 && kind[p + 1] == 2 && kind[p - ly] == 2 &&
+            kind[p + ly] == 2 && kind[p - lz] == 2 && kind[p + lz] == 2
+          ? 1
+          : 0;
+      }
+    }
+  }
+  return interior > own;
 }
 
 void AutoContrast::Absorption(const double* s, const int dims[3], const Estimate& est,

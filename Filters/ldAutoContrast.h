@@ -49,7 +49,9 @@ public:
     double SeedValue = 0.0;     ///< median s within SeedRadius of the seeds
     double EdgeValue = 0.0;     ///< median s over the wall voxels (|grad s| >= WallGradient)
     double SeedSpread = 0.0;    ///< robust spread of the 3x3x3 medians within SeedRadius
-    double Window = 0.0;        ///< the absorption window's half-width (see Window())
+    /// The absorption window's half-width: Window() where SeparateClass() finds a class of
+    /// values between it and the walls, else |EdgeValue - SeedValue|.
+    double Window = 0.0;
     std::int64_t Samples = 0;   ///< voxels read
   };
 
@@ -66,6 +68,19 @@ public:
   /// The absorption window's half-width: min(|edgeValue - seedValue|, 20 spread), the walls'
   /// partial-volume value unless the structure's own values are much tighter than that.
   static double Window(double seedValue, double edgeValue, double spread);
+
+  /**
+   * Whether the values between the narrow window (seedValue +- narrow) and the walls' value,
+   * on the walls' side, form a class of their own: a homogeneous material (the lungs at
+   * -850 HU beside airways at -1000) rather than the partial-volume voxels of the structure's
+   * walls and thin parts. Read through 3x3x3 medians on the lattice of every second point:
+   * true when the points of that band whose 6 lattice neighbours are all in it too (the
+   * band's interior: a wall's partial-volume shell, one or two voxels thick, has none)
+   * outnumber the lattice points within the narrow window (the structure's own class).
+   * Choose() narrows the window only then.
+   */
+  static bool SeparateClass(
+    const double* scalars, const int dims[3], double seedValue, double edgeValue, double narrow);
 
   /**
    * Ka per point: kaInside where |s - SeedValue| <= w, kaOutside where |s - SeedValue| >= 1.5 w

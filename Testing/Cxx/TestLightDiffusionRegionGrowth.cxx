@@ -157,5 +157,28 @@ int TestLightDiffusionRegionGrowth(int, char*[])
       ld::AutoContrast::Window(-10.0, 100.0, 10.0) == 110.0 &&
       ld::AutoContrast::Window(0.0, -100.0, 0.0) == 100.0,
     "Window: min(wall distance, 20 spreads), the wall distance without a spread", failures);
+  {
+    // SeparateClass on a 20^3 grid: an air slab (x < 6, -1000) in tissue (+40) whose face is
+    // a one-voxel partial-volume layer (x = 6, -500): no class between the narrow window
+    // (-1000 +- 80) and the walls (-400). Then a block at -850 (a lung) from x = 8 on: on the
+    // lattice of every second point its interior (5 x 8 x 8 points) outnumbers the air's
+    // 3 x 10 x 10.
+    const int dims[3] = { 20, 20, 20 };
+    std::vector<double> s(8000, 40.0);
+    for (int p = 0; p < 8000; ++p)
+    {
+      const int x = p % 20;
+      s[p] = x < 6 ? -1000.0 : (x == 6 ? -500.0 : 40.0);
+    }
+    const bool shell = ld::AutoContrast::SeparateClass(s.data(), dims, -1000.0, -400.0, 80.0);
+    for (int p = 0; p < 8000; ++p)
+    {
+      s[p] = p % 20 >= 8 ? -850.0 : s[p];
+    }
+    const bool lung = ld::AutoContrast::SeparateClass(s.data(), dims, -1000.0, -400.0, 80.0);
+    ldtest::Check(!shell && lung,
+      "SeparateClass: a partial-volume layer is no class of its own, a homogeneous -850 block is",
+      failures);
+  }
   return failures == 0 ? 0 : 1;
 }
