@@ -8,9 +8,11 @@ independent reference) and checks, with the settings of the benchmark (REGIONS.m
     (tube-vessel, touching-same), advice "ok";
   - DominantSeed with one seed label per tube separates the two touching tubes (Dice >= 0.85 each);
   - AutomaticContrast avoids both failure modes where a fixed kappa fails: with kappa = 400 the
-    light crosses the walls into the absorbing tissue, so it falls steeply along the tube and the
-    local region ends early (Dice <= 0.7, advice "overflow", naming "lower GradientContrast");
-    kappa = 1 stops short (Dice at least 0.15 below the automatic kappa's, leak <= 0.02, advice
+    light crosses the walls of the branching tree (branching) into the absorbing tissue, so it
+    falls steeply along the branches and the local region ends early (Dice at least 0.1 below
+    the automatic kappa's, advice "overflow", naming "lower GradientContrast"; on the straight
+    tubes, whose absorption window reaches their walls, kappa 400 loses little); on
+    touching-same kappa = 1 stops short (Dice at least 0.15 below the automatic kappa's, leak <= 0.02, advice
     "stops short", naming "raise GradientContrast").
 """
 import os
@@ -46,7 +48,7 @@ def main(plugin, work):
     import subprocess
     subprocess.run([sys.executable if os.path.basename(sys.executable).startswith("python") else "/usr/bin/python3",
                     os.path.join(os.path.dirname(HERE), "Regions", "make_phantoms.py"), work,
-                    "--only", "tube-vessel", "touching-same"], check=True)
+                    "--only", "tube-vessel", "touching-same", "branching"], check=True)
     import json
     with open(os.path.join(work, "phantoms.json")) as f:
         info = json.load(f)
@@ -77,10 +79,13 @@ def main(plugin, work):
         check(dice >= 0.85, "two labels: DominantSeed == %d against tube %d: Dice %.3f >= 0.85 (leak %.3f)"
               % (label, label, dice, leak))
 
-    over, out = run(name, dict(SETTINGS, AutomaticContrast=0, GradientContrast=400.0))
-    dice, leak = overlap(over, truth == 1)
-    check(dice <= 0.7 and out["advice"].startswith("overflow") and "lower GradientContrast" in out["advice"],
-          "kappa 400 overflows: Dice %.3f <= 0.7 (leak %.3f), advice \"%s\"" % (dice, leak, out["advice"]))
+    tree = make_phantoms.read_vti(os.path.join(work, "branching.vti"))[0]["Label"] == 1
+    auto_tree = overlap(run("branching", SETTINGS)[0], tree)[0]
+    over, out = run("branching", dict(SETTINGS, AutomaticContrast=0, GradientContrast=400.0))
+    dice, leak = overlap(over, tree)
+    check(dice <= auto_tree - 0.1 and out["advice"].startswith("overflow") and "lower GradientContrast" in out["advice"],
+          "branching, kappa 400 overflows: Dice %.3f <= %.3f (the automatic kappa's - 0.1; leak %.3f), advice \"%s\""
+          % (dice, auto_tree - 0.1, leak, out["advice"]))
     short, out = run(name, dict(SETTINGS, AutomaticContrast=0, GradientContrast=1.0))
     dice, leak = overlap(short, truth == 1)
     # How far short depends on how far fp32's fluence resolves the tube, which the steady
