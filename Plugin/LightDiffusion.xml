@@ -409,10 +409,13 @@
           Source Radius of the seeds, read through 3x3x3 medians) within a window w of that value,
           and 10 D0/h^2 (light absorbed within a fraction of a voxel) beyond 1.5 w, linear in
           between. w is the distance to the value of its walls (the median value of the
-          high-gradient voxels near the seeds), or 20 times the spread of the structure's own
-          values (1.4826 times their median absolute deviation) when that is smaller: then a
-          neighbouring class of values close to the structure's, with no wall between (lungs
-          beside airways), absorbs too. Light that leaks through a wall then goes no further.
+          high-gradient voxels near the seeds), so that the structure's thin and partial-volume
+          parts keep their light; it narrows to 20 times the spread of the structure's own
+          values (1.4826 times their median absolute deviation) only where the values between
+          that and the walls' form a class of their own (more homogeneous points in that band
+          than in the structure's class, over the whole volume): a neighbouring material close
+          to the structure's, with no wall between (lungs beside airways), then absorbs too.
+          Light that leaks through a wall then goes no further.
         </Documentation>
       </IntVectorProperty>
       <DoubleVectorProperty name="AutomaticRadius" command="SetAutomaticRadius" number_of_elements="1"

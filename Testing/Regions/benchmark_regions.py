@@ -18,13 +18,15 @@ Information each method gets (the same seeds; no method sees the truth):
 - Light Diffusion: the seed points; Steady State, AutomaticContrast, AutomaticAbsorption,
   SourceRadius 2, reflective faces, tolerance 1e-4, the local region (RegionScale Local,
   RegionDecay 0.5: grown from the seed while ln phi falls by at most 0.5 per voxel, plus the
-  partial-volume rim; RegionThreshold 0.2 only turns it on), no irradiance. RegionDecay 0.5 and
-  the absorption window's 20 spreads were chosen on these cases (decays 0.5, 1, 1.5; spreads
-  5, 10, 20, 30, 40), the setting that evaluate_heldout.py then uses unchanged.
+  partial-volume rim; RegionThreshold 0.2 only turns it on), no irradiance. RegionDecay 0.5,
+  the absorption window's 20 spreads and the test that narrows the window to them
+  (ld::AutoContrast::SeparateClass) were chosen on these cases and on evaluate_heldout.py's
+  first set (decays 0.5, 1, 1.5; spreads 5, 10, 20, 30, 40); evaluate_heldout.py --set 2 uses
+  the setting unchanged.
 - ConnectedThreshold: the seed voxels and the interval [m - w, m + w], m and w from the filter's
   automatic estimate (LightDiffusionSeedValue, |LightDiffusionEdgeValue - m|): the widest
   interval our absorption window can take (it takes 20 spreads of the seed's values when that is
-  narrower), so both see the same intensity information.
+  narrower and a class of values lies between), so both see the same intensity information.
 - ConfidenceConnected: the seed voxels; multiplier 2.5, 4 iterations, initial radius 2 (its
   own statistics).
 - random_walker: foreground markers = the voxels within 2 voxels of the seeds, background

@@ -84,7 +84,7 @@ def score(work, cases, names):
             "                  'n': n, 'quarters': [float((p & t & (q == k)).sum() / max(1, (t & (q == k)).sum()))\n"
             "                                       for k in range(4)]}\n"
             # Of the reference points Light Diffusion missed, the share where the fluence is below
-            # 1e-7 of its peak (fp32's resolution: the solve's values there are rounding, or 0).
+            # 1e-7 of its peak (where the light fell steeply on its way).
             "    phi = np.load(work + '/' + c['name'] + '-fluence.npy').astype(float)\n"
             "    missed = t & ~(np.load(work + '/' + c['name'] + '-Light Diffusion.npy') > 0)\n"
             "    row['Light Diffusion']['dark'] = float((phi[missed] <= 1e-7 * phi.max()).mean()) if missed.any() else 0.0\n"
@@ -183,11 +183,15 @@ def causes(c):
     if low and q[0] < 0.8:
         why.append("misses part of the structure even next to the seed (quarter 1 recall %.2f): the light's "
                    "absorption window or edges exclude part of the reference there" % q[0])
-    if low and ld.get("missed"):
-        why.append("of the %d reference points it missed, %.0f %% have a fluence below 1e-7 of the peak, "
-                   "fp32's resolution, where the solve's values are rounding or 0 (the light has decayed "
-                   "beyond what single precision resolves; the rest are excluded by the criterion or the "
-                   "absorption window)" % (ld["missed"], 100 * ld["dark"]))
+    if low and ld.get("missed") and ld["dark"] < 0.5:
+        why.append("of the %d reference points it missed, %.0f %% have a fluence below 1e-7 of the peak: "
+                   "the light reaches most of them, and the criterion (a fall of more than RegionDecay per "
+                   "voxel) or the absorption window excludes them" % (ld["missed"], 100 * ld["dark"]))
+    elif low and ld.get("missed"):
+        why.append("of the %d reference points it missed, %.0f %% have a fluence below 1e-7 of the peak: "
+                   "the light falls by more than RegionDecay per voxel on its way there (absorbed where "
+                   "the absorption window excludes the structure's values, or leaking through its walls), "
+                   "which ends the region" % (ld["missed"], 100 * ld["dark"]))
     if ld["leak"] > 0.2:
         why.append("overflows: %.0f %% of its region lies outside the reference (%d points predicted, %d in "
                    "the reference)" % (100 * ld["leak"], ld["n"], c["truth_points"]))
