@@ -12,7 +12,7 @@ Prints one markdown table; --update-docs writes it into Testing/Benchmarks/RESUL
 5, between the anchors markers).
 
     python3 Testing/Benchmarks/anchors.py [--cases hard:64,hard:128,ct:1] [--repeats 3]
-                                          [--update-docs]
+                                          [--amg-repeats 1] [--update-docs]
 
 The first run makes its own venv (build/anchors-venv: pyamg, scipy, numpy from PyPI).
 """
@@ -143,10 +143,13 @@ def summary(data):
         parts = []
         for r in rs[2:]:
             ratio = r["solve"] / ours["solve"]
-            word = "faster" if ratio < 1 else "slower"
-            parts.append("{} solves {:.2f}x {} ({})".format(
-                r["solver"], 1 / ratio if ratio < 1 else ratio, word,
-                "setup {:.2f} s against our {:.2f} s".format(r["setup"], ours["setup"])))
+            if abs(ratio - 1) < 0.05:
+                how = "solves in the same time (within 5 %)"
+            else:
+                how = "solves {:.2f}x {}".format(max(ratio, 1 / ratio),
+                                                 "faster" if ratio < 1 else "slower")
+            parts.append("{} {} (setup {:.2f} s against our {:.2f} s)".format(
+                r["solver"], how, r["setup"], ours["setup"]))
         lines.append("- {} ({}): against ours OpenCL fp32 ({:.2f} s to solve), {}.".format(
             case, ours["grid"], ours["solve"], "; ".join(parts)))
     return "\n".join(lines) + "\n"
@@ -166,6 +169,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--cases", default="hard:64,hard:128,ct:1")
     parser.add_argument("--repeats", type=int, default=3)
+    # PyAMG's runs take 5-25 s each at 128^3 and on the CT: one keeps the command near 3 min.
+    parser.add_argument("--amg-repeats", type=int, default=1)
     parser.add_argument("--tolerance", type=float, default=1e-4)
     parser.add_argument("--binary", default=os.path.join(ROOT, "build", "bin", "ldAnchorBenchmark"))
     parser.add_argument("--export", default=os.path.join(ROOT, "build", "anchors"))
@@ -181,7 +186,7 @@ def main():
         sys.exit("ldAnchorBenchmark failed")
     first = run.stdout.splitlines()[0]
     dirs = [os.path.join(args.export, c.replace(":", "-")) for c in args.cases.split(",")]
-    data = rows(dirs, args.tolerance, args.repeats)
+    data = rows(dirs, args.tolerance, args.amg_repeats)
     import pyamg
     import scipy
     cpu = platform.machine()
@@ -189,9 +194,9 @@ def main():
         with open("/proc/cpuinfo") as f:
             cpu = next((l.split(":", 1)[1].strip() for l in f if l.startswith("model name")), cpu)
     text = table(data, "<!-- python3 Testing/Benchmarks/anchors.py --cases {} --repeats {} -->\n"
-                 "{} cores ({}); {}; PyAMG {} (scipy {}).".format(
+                 "{} cores ({}); {}; PyAMG {} (scipy {}), {} run(s).".format(
                      args.cases, args.repeats, os.cpu_count(), cpu, first, pyamg.__version__,
-                     scipy.__version__))
+                     scipy.__version__, args.amg_repeats))
     text += summary(data)
     print()
     print(text)
