@@ -135,6 +135,9 @@ bool OpenCLContext::ListDevices(std::vector<OpenCLDeviceInfo>& devices, std::str
       cl_uint units = 1;
       clGetDeviceInfo(d, CL_DEVICE_MAX_COMPUTE_UNITS, sizeof(units), &units, nullptr);
       info.ComputeUnits = units > 0 ? units : 1;
+      cl_uint width = 1;
+      clGetDeviceInfo(d, CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT, sizeof(width), &width, nullptr);
+      info.NativeFloatWidth = width > 0 ? width : 1;
       devices.push_back(info);
     }
   }

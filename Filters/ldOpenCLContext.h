@@ -43,6 +43,9 @@ struct OpenCLDeviceInfo
   unsigned int ComputeUnits = 1;
   /// The global memory cache (0 when the device reports none).
   std::uint64_t CacheBytes = 0;
+  /// CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT: floats in the device's SIMD register (PoCL: 8 with
+  /// AVX2, 16 with AVX-512; 1 on most GPUs). Sets the vector kernels' width (OpenCLStepper).
+  unsigned int NativeFloatWidth = 1;
   /// "Platform / Device (GPU|CPU|...)"
   std::string Describe() const;
 };

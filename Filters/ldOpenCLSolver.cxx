@@ -139,6 +139,16 @@ void OpenCLSolver::SetCPUPrefetch(bool on)
   this->Stepper->Requested.CPUPrefetch = on;
 }
 
+void OpenCLSolver::SetVectorWidth(int points)
+{
+  this->Stepper->Requested.VectorWidth = points;
+}
+
+int OpenCLSolver::GetVectorWidth() const
+{
+  return this->Stepper->VectorWidth();
+}
+
 bool OpenCLSolver::GetCPUPrefetch() const
 {
   return this->Stepper->Requested.CPUPrefetch;

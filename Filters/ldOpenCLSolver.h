@@ -63,8 +63,8 @@ public:
 
   /// Which step kernel runs: one work-item per point, split (a point kernel
   /// without boundary tests on the interior of the box plus the point kernel on the slabs at
-  /// the grid's faces), vector (explicit 16-wide vectors marching up z over the whole box,
-  /// grid faces included, in one launch; a box narrower than 16 points runs split), or fused
+  /// the grid's faces), vector (explicit 8- or 16-wide vectors, see SetVectorWidth, marching up
+  /// z over the whole box, grid faces included, in one launch; a narrower box runs split), or fused
   /// (vector, and several steps per pass through the cache once the active box is the whole
   /// grid: the default on CPU devices; split on GPUs). Half storage, and grids whose x-y plane
   /// exceeds 1/6 of 2 MiB (e.g. 512^2 in single), run points for Split (measured slower
@@ -85,6 +85,13 @@ public:
   /// by default; off for A/B timing: ldFusedTiles). Takes effect at the next SetProblem.
   void SetCPUPrefetch(bool on);
   bool GetCPUPrefetch() const;
+  /// Points per vector of the vector and fused kernels: 8 or 16, or 0 (the default) for one
+  /// SIMD register of floats where the device's is 8 wide (AVX2), else 16 (doubles: 8). The
+  /// results are the same bits at either width. For tests and A/B timing (ldFusedTiles); takes
+  /// effect at the next SetProblem.
+  void SetVectorWidth(int points);
+  /// The width the last SetProblem built the kernels with.
+  int GetVectorWidth() const;
   /// The fused kernel's tile after SetProblem (0 when it does not run).
   int GetFusedRows() const;
   int GetFusedPlanes() const;

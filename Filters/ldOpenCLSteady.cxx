@@ -137,7 +137,7 @@ bool OpenCLSteady::Apply()
 bool OpenCLSteady::ApplyOperator(cl_mem in, cl_mem out, bool diagonal)
 {
   const int* n = this->P->Dims;
-  // 16-wide (8 in fp64) vectors marching up z where the vector step runs (the same bits as
+  // Vectors of VectorWidth() points marching up z where the vector step runs (the same bits as
   // ld_apply; measured 2.4x faster at 128^3), ld_apply for the diagonal and else.
   if (!diagonal && this->Stepper.UsesVector() && n[0] >= this->Stepper.VectorWidth())
   {

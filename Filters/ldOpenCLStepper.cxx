@@ -54,6 +54,20 @@ static_assert(SameArgs(FusedArgs::Phi, StepArgs::Phi) && SameArgs(FusedArgs::Out
   "ld_step_fused's leading arguments are those of ld_step");
 }
 
+int OpenCLStepper::VectorWidth() const
+{
+  const int asked = this->Requested.VectorWidth;
+  if (asked == 8 || asked == 16)
+  {
+    return asked;
+  }
+  if (this->Res.IsDouble())
+  {
+    return 8;
+  }
+  return this->Res.GetDevice().NativeFloatWidth == 8 ? 8 : 16;
+}
+
 const char* OpenCLStepper::GetKernelName() const
 {
   return this->UseFused ? "fused"

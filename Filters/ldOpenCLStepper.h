@@ -41,11 +41,16 @@ public:
     int FusedPlanes = 0;
     int FusedSteps = 0;
     bool CPUPrefetch = true;
+    /// Points per vector of the vector kernels: 8 or 16 (0: VectorWidth's rule).
+    int VectorWidth = 0;
   };
   Request Requested;
 
-  /// Points in a vector of the vector kernels (ld_step_vector, ld_apply_vector): LD_VW.
-  int VectorWidth() const { return this->Res.IsDouble() ? 8 : 16; }
+  /// Points in a vector of the vector kernels (ld_step_vector, ld_step_fused, ld_apply_vector):
+  /// LD_VW. The requested one, else one SIMD register of floats where the device's is 8 wide
+  /// (AVX2: with 16, every vector operation is two, and the fused kernel's chunk values no
+  /// longer fit the 16 registers), else 16 floats; doubles: 8.
+  int VectorWidth() const;
   /// Whether the program is built with the fused kernel's software prefetch (LD_CPU_PREFETCH).
   bool CPUPrefetch() const { return this->Requested.CPUPrefetch && !this->Res.GetDevice().IsGPU; }
 

@@ -103,8 +103,9 @@ inline real ld_face_half(real a, real b)
 #endif
 
 // ---- Explicit vectors: a chunk of LD_VW consecutive points of an x-row (ld_step_vector,
-// ld_step_fused, ld_apply_vector). The host sets LD_VW (16 floats or 8 doubles: 512 bits);
-// 16 without it, so that the source also compiles alone.
+// ld_step_fused, ld_apply_vector). The host sets LD_VW: 8 or 16 floats (one AVX2 register or
+// one AVX-512 register: OpenCLStepper::VectorWidth), 8 doubles; 16 without it, so that the
+// source also compiles alone. The lanes are independent, so the width never changes the bits.
 #ifndef LD_VW
 #define LD_VW 16
 #endif

@@ -64,8 +64,12 @@ inline realv ld_finish_v(realv v, const realv dc, __global const store* restrict
     dc, kafield, p, kinv, kalb, dt)
 
 // The first step on the chunk at point p of phi (offsets to its y and z neighbours: 0 where
-// missing). Stores its faces in the ring: FX (x-), FY + nx (the y- face of the row above) and
-// FZp (the z- face of the plane above); reads FY and FZm (its own y- and z- faces).
+// missing). Stores its faces in the ring: FY + nx (the y- face of the row above) and FZp (the
+// z- face of the plane above); reads FX (its x- faces, of the whole row: ld_row_x_faces), FY
+// and FZm (its own y- and z- faces). Its x+ faces are FX one point on, the next chunk's first
+// x- face included (the same bits: ld_face_half is symmetric), where a chunk of its own would
+// need a scalar division and three shuffles; at x = nx - 1 the face, which multiplies a zero
+// difference, is D there, as in LD_X_FACES_EDGE.
 inline realv ld_first_chunk(__global const store* restrict phi, __global const store* restrict dfield,
   __global const store* restrict kafield, const long p, const long oym, const long oyp,
   const long ozm, const long ozp, __local real* restrict FX, __local real* restrict FY,
@@ -84,18 +88,35 @@ inline realv ld_first_chunk(__global const store* restrict phi, __global const s
 #else
   const realv dc = (realv)d0;
 #endif
-  realv xm, xp, fxm, fxp;
-  LD_X_NEIGHBOURS(LD_FGLI, xm, xp, fxm, fxp)
+  const realv xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_FGL(c - 1);
+  const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_FGL(c + 1);
 #if LD_D_FIELD
+  const realv fxm = LD_LL(FX);
+  const realv fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(dc)) : LD_LL(FX + 1);
   const realv fym = LD_LL(FY), fzm = LD_LL(FZm);
   const realv fyp = ld_face_half_v(dc, LD_FGL(d + oyp)), fzp = ld_face_half_v(dc, LD_FGL(d + ozp));
-  LD_LS(FX, fxm);
   LD_LS(FY + nx, fyp);
   LD_LS(FZp, fzp);
 #else
-  const realv fym = dc, fyp = dc, fzm = dc, fzp = dc;
+  const realv fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc;
 #endif
   return LD_CHUNK_VALUE;
+}
+
+// The x- faces of the row at point pr of the grid into FX (the ring's row), for the first step:
+// at x = 0 the face is face(D, D) (finite; it multiplies a zero difference).
+inline void ld_row_x_faces(__global const store* restrict dfield, const long pr, const int chunks,
+  const int last, __local real* restrict FX)
+{
+#if LD_D_FIELD
+  const realv d0v = LD_FGL(dfield + pr);
+  LD_LS(FX, ld_face_half_v(d0v, LD_SHIFTR(d0v.s0, d0v)));
+  for (int c = 1; c < chunks; ++c)
+  {
+    const int i0 = min(c * LD_VW, last);
+    LD_LS(FX + i0, ld_face_half_v(LD_FGL(dfield + pr + i0), LD_FGL(dfield + pr + i0 - 1)));
+  }
+#endif
 }
 
 // A later step on the chunk at c in the ring (point p of the grid), from the previous step's
@@ -233,6 +254,7 @@ __kernel void ld_step_fused(__global const store* restrict phi, __global store* 
           const int lr = (j - r0) * nx;
           const realv wall = ld_wall_xy(false, false, ylo, yhi, cx, cy);
           const bool walls = ylo || yhi || wallz != (real)0;
+          ld_row_x_faces(dfield, pr, chunks, last, FX + lr);
           for (int c = 1; c < chunks - 1; ++c)
           {
             const int l = lr + c * LD_VW;

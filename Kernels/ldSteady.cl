@@ -74,8 +74,8 @@ inline realv ld_face_v(realv a, realv b)
   const realv s = a + b, lo = fmin(a, b), hi = fmax(a, b);
   return select((realv)0, (real)2 * lo * (hi / s), s > (realv)0);
 }
-// y = A x for conjugate gradients with ld_step_vector's layout: a work-item takes 16 points of
-// a row (8 in fp64) and marches them up kseg planes, carrying the z face of the plane below;
+// y = A x for conjugate gradients with ld_step_vector's layout: a work-item takes LD_VW points of
+// a row and marches them up kseg planes, carrying the z face of the plane below;
 // the x+ faces are the x- faces shifted one lane. ld_apply's expressions in its order (x-, x+,
 // y-, y+, z-, z+; a missing side adds its wall term W D to the diagonal, in x by a per-lane
 // select), so the bits are ld_apply's. Needs nx >= LD_VW; the diagonal stays with ld_apply

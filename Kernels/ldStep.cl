@@ -120,8 +120,8 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
 }
 
 // The x neighbours of the chunk at phi[p] (global) and its x faces, with LOAD(buffer, index)
-// for the vector loads (ld_step_vector and the fused kernel load differently). Inside the grid
-// they are loads one point to either side, and the x- faces shifted one lane are the x+ faces
+// for the vector loads (ld_step_vector; the fused kernel takes its x faces from its ring).
+// Inside the grid they are loads one point to either side, and the x- faces shifted one lane are the x+ faces
 // (with one scalar face for the last lane, between dc's last lane and the next point: one
 // scalar load, a software conversion in half); a lane at the grid's x face sees itself there
 // (difference 0), and loads stay in the row. The face that multiplies that zero difference

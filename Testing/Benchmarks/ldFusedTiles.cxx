@@ -9,11 +9,12 @@
 // same fluence bits (they ran the same iterations: the tiling changes where points are
 // computed, not how).
 //
-//   ldFusedTiles [--sizes 64,128] [--iterations N] [--rounds R] [--device S] [--copy]
-//                ROWS,PLANES,STEPS|auto[:noprefetch] [...]
+//   ldFusedTiles [--sizes 64,128] [--iterations N] [--rounds R] [--device S] [--copy] [--cpu-time]
+//                ROWS,PLANES,STEPS|auto[:noprefetch][:w8|:w16] [...]
 //
 // 0 for rows, planes or steps: the solver's own choice (ChooseFusedTile); "auto" is 0,0,0;
-// ":noprefetch" turns the first step's software prefetch off (SetCPUPrefetch).
+// ":noprefetch" turns the first step's software prefetch off (SetCPUPrefetch); ":w8" and
+// ":w16" set the points per vector (SetVectorWidth; else the solver's rule).
 // --copy adds, per size, the copy bandwidth of the same device for a buffer of one fluence array
 // (ldBenchmark's reference, ldBenchmarkBandwidth.h) to the rotation, so that every round
 // measures it next to the step; each entry's "% of copy" is then the median over the rounds of
@@ -34,6 +35,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -44,12 +46,25 @@ namespace
 
 using ldbench::Median;
 
+// --cpu-time: the process's CPU time (all PoCL threads) instead of the wall clock, as
+// ldBenchmark --cpu-time: on a machine shared with other jobs, time spent waiting for a core
+// then counts for nothing.
+bool UseCpuTime = false;
+
+double ProcessCpuMs()
+{
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
 double Run(ld::Solver& solver, int iterations)
 {
   ld::RunOptions options;
   options.Iterations = iterations;
   options.CheckInterval = iterations;
   ld::RunResult result;
+  const double c0 = ProcessCpuMs();
   const auto t0 = std::chrono::steady_clock::now();
   if (!solver.Advance(options, result))
   {
@@ -57,12 +72,14 @@ double Run(ld::Solver& solver, int iterations)
     std::exit(1);
   }
   const auto t1 = std::chrono::steady_clock::now();
-  return std::chrono::duration<double, std::milli>(t1 - t0).count() / iterations;
+  const double c1 = ProcessCpuMs();
+  return (UseCpuTime ? c1 - c0 : std::chrono::duration<double, std::milli>(t1 - t0).count()) /
+    iterations;
 }
 
 struct Entry
 {
-  int Size = 0, Rows = 0, Planes = 0, Steps = 0, Iterations = 0;
+  int Size = 0, Rows = 0, Planes = 0, Steps = 0, Iterations = 0, Width = 0;
   bool Prefetch = true;
   std::unique_ptr<ld::OpenCLSolver> Solver;
   std::vector<double> Ms, Ratio, OfCopy;
@@ -75,7 +92,7 @@ int main(int argc, char* argv[])
   int iterations = 30, rounds = 7;
   std::string device;
   bool copy = false;
-  std::vector<std::array<int, 4>> shapes;
+  std::vector<std::array<int, 5>> shapes;
   for (int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -95,6 +112,10 @@ int main(int argc, char* argv[])
       rounds = std::atoi(next);
       ++a;
     }
+    else if (arg == "--cpu-time")
+    {
+      UseCpuTime = true;
+    }
     else if (arg == "--copy")
     {
       copy = true;
@@ -106,18 +127,26 @@ int main(int argc, char* argv[])
     }
     else
     {
-      std::array<int, 4> t = { 0, 0, 0, 1 };
+      std::array<int, 5> t = { 0, 0, 0, 1, 0 };
       std::string shape = arg;
-      const std::string off = ":noprefetch";
-      if (shape.size() > off.size() && shape.compare(shape.size() - off.size(), off.size(), off) == 0)
+      auto strip = [&shape](const std::string& tail) {
+        const bool has = shape.size() > tail.size() &&
+          shape.compare(shape.size() - tail.size(), tail.size(), tail) == 0;
+        if (has)
+        {
+          shape.erase(shape.size() - tail.size());
+        }
+        return has;
+      };
+      t[4] = strip(":w8") ? 8 : (strip(":w16") ? 16 : 0);
+      if (strip(":noprefetch"))
       {
         t[3] = 0;
-        shape.erase(shape.size() - off.size());
       }
       if (shape != "auto" && std::sscanf(shape.c_str(), "%d,%d,%d", &t[0], &t[1], &t[2]) != 3)
       {
         std::fprintf(stderr,
-          "unknown argument %s (a shape is ROWS,PLANES,STEPS or auto, then :noprefetch)\n",
+          "unknown argument %s (a shape is ROWS,PLANES,STEPS or auto, then :noprefetch, :w8 or :w16)\n",
           arg.c_str());
         return 2;
       }
@@ -126,7 +155,7 @@ int main(int argc, char* argv[])
   }
   if (shapes.empty())
   {
-    shapes.push_back({ 0, 0, 0, 1 });
+    shapes.push_back({ 0, 0, 0, 1, 0 });
   }
   if (sizes.empty() || *std::min_element(sizes.begin(), sizes.end()) < 16 || iterations < 1 ||
     rounds < 1)
@@ -151,12 +180,14 @@ int main(int argc, char* argv[])
       e.Planes = t[1];
       e.Steps = t[2];
       e.Prefetch = t[3] != 0;
+      e.Width = t[4];
       const double scale = std::pow(static_cast<double>(smallest) / n, 3);
       e.Iterations = std::max(12, static_cast<int>(std::lround(iterations * scale)));
       e.Solver.reset(new ld::OpenCLSolver);
       e.Solver->SetKernelShape(ld::OpenCLSolver::KernelShape::Fused);
       e.Solver->SetFusedTile(e.Rows, e.Planes, e.Steps);
       e.Solver->SetCPUPrefetch(e.Prefetch);
+      e.Solver->SetVectorWidth(e.Width);
       if (!e.Solver->Configure(device, ld::OpenCLSolver::Precision::Single) ||
         !e.Solver->SetProblem(problem, dt))
       {
@@ -258,9 +289,10 @@ int main(int argc, char* argv[])
   {
     Entry& e = entries[i];
     char req[48], used[32];
-    std::snprintf(req, sizeof(req), "%d,%d,%d%s", e.Rows, e.Planes, e.Steps, e.Prefetch ? "" : ":nopf");
-    std::snprintf(used, sizeof(used), "%d,%d,%d", e.Solver->GetFusedRows(),
-      e.Solver->GetFusedPlanes(), e.Solver->GetFusedSteps());
+    std::snprintf(req, sizeof(req), "%d,%d,%d%s%s", e.Rows, e.Planes, e.Steps,
+      e.Prefetch ? "" : ":nopf", e.Width == 8 ? ":w8" : (e.Width == 16 ? ":w16" : ""));
+    std::snprintf(used, sizeof(used), "%d,%d,%d:w%d", e.Solver->GetFusedRows(),
+      e.Solver->GetFusedPlanes(), e.Solver->GetFusedSteps(), e.Solver->GetVectorWidth());
     const double med = Median(e.Ms);
     char frac[16] = "-";
     if (!e.OfCopy.empty())

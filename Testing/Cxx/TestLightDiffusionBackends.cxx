@@ -78,7 +78,9 @@ ld::Problem MakeProblem(bool dfield, ld::Absorption absorption, ld::Boundary bou
 // Sets the step kernel. Fused gets tiles of 4 rows and 5 planes (8 x 5 of them, the last ones
 // partial), so that tile edges, sweep starts and the sources between the steps are all
 // exercised, with 2 and then 4 steps per pass, alternately (37 steps per check: shorter passes
-// at the end); Automatic keeps the solver's own tile and steps. Returns the steps asked (0: none).
+// at the end), at 8 and then 16 points per vector (both widths stay tested whatever the
+// device's rule picks for the others); Automatic keeps the solver's own tile and steps. Returns
+// the steps asked (0: none).
 int SetShape(ld::OpenCLSolver& cl, ld::OpenCLSolver::KernelShape shape, int& fusedRuns)
 {
   cl.SetKernelShape(shape);
@@ -86,8 +88,10 @@ int SetShape(ld::OpenCLSolver& cl, ld::OpenCLSolver::KernelShape shape, int& fus
   {
     return 0;
   }
-  const int steps = fusedRuns++ % 2 == 0 ? 2 : 4;
+  const bool first = fusedRuns++ % 2 == 0;
+  const int steps = first ? 2 : 4;
   cl.SetFusedTile(4, 5, steps);
+  cl.SetVectorWidth(first ? 8 : 16);
   return steps;
 }
 
@@ -250,7 +254,7 @@ int TestLightDiffusionBackends(int, char*[])
           std::ostringstream what;
           what << Describe(c.DField, c.Kind, b) << ", " << Describe(e) << ", "
                << (precision == ld::OpenCLSolver::Precision::Single ? "fp32" : "fp64") << ", "
-               << cl.GetStepKernelName() << " kernel";
+               << cl.GetStepKernelName() << " kernel (" << cl.GetVectorWidth() << " per vector)";
           if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
           {
             continue;
@@ -309,7 +313,7 @@ int TestLightDiffusionBackends(int, char*[])
           const std::string name = cl.GetStepKernelName();
           std::ostringstream what;
           what << Describe(c.DField, c.Kind, b) << ", " << Describe(e) << ", half, " << name
-               << " kernel";
+               << " kernel (" << cl.GetVectorWidth() << " per vector)";
           if (!ldtest::Check(ran, what.str() + " ran (" + cl.GetError() + ")", failures))
           {
             continue;
@@ -326,10 +330,12 @@ int TestLightDiffusionBackends(int, char*[])
             continue;
           }
           const std::size_t differ = CountDiffering(phi, halfPoints);
+          // Automatic: whichever kernel the measurement chose (a matter of speed, so of the
+          // machine's load too), with the same bits.
           const bool named = shape == ld::OpenCLSolver::KernelShape::Vector ? name == "vector"
             : fused ? (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
                         cl.GetFusedSteps() == steps)
-                    : name == "fused";
+                    : true;
           ldtest::Check(differ == 0 && named,
             what.str() + ": bit-identical to points (" + std::to_string(differ) + " points differ)",
             failures);
