@@ -11,6 +11,9 @@ namespace ld
 
 namespace
 {
+// Wall-clock ms after which the measurement adds no round beyond its third.
+constexpr double MeasureBudgetMs = 400.0;
+
 // The split kernels' work-groups. Measured on PoCL 3.1: 16 x 16 runs the interior
 // kernel 1.7x faster at 64^3 and 128^3 than PointRange's 64 x 4, and the same at 256^3 (the
 // point kernel, on the contrary, is 1.3x slower with it); a slab one point thick in x (the
@@ -189,18 +192,29 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   // No sources in the timing (the fused kernel's are added in its sweep; few points anyway).
   this->Res.Release(BufferId::PlaneStart);
   // Round robin: every candidate once (after a warm-up launch, and only a probe launch where
-  // that is over twice the best so far), then twice more those within 1.3x of the best,
-  // keeping each one's best round, so that a burst of other work on the machine falls on one
-  // round of one candidate rather than on all of one candidate's rounds. A round lasts about
-  // 4 ms (at least 2 launches), well above the timer and the launch overhead.
+  // that is over twice the best so far), then up to four more rounds of those within 2x of the
+  // best (the second round) and then 1.3x, keeping each one's best round, so that a burst of
+  // other work on the machine falls on one round of one candidate rather than on all of one
+  // candidate's rounds, and one slow first round (a preempted thread) does not drop the
+  // candidate that would win. A round lasts about 4 ms (at least 2 launches), well above the
+  // timer and the launch overhead; the rounds after the third stop once the measurement has
+  // taken MeasureBudgetMs.
   std::vector<double> ms(candidates.size(), 0.0);
   double bestMs = 0.0;
-  for (int pass = 0; pass < 3; ++pass)
+  const auto start = std::chrono::steady_clock::now();
+  for (int pass = 0; pass < 5; ++pass)
   {
+    const double spent =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (pass >= 3 && spent > MeasureBudgetMs)
+    {
+      break;
+    }
+    const double keep = pass == 1 ? 2.0 : 1.3;
     for (std::size_t i = 0; i < candidates.size(); ++i)
     {
       const StepChoice& c = candidates[i];
-      if (pass > 0 && (ms[i] == 0.0 || ms[i] > 1.3 * bestMs))
+      if (pass > 0 && (ms[i] == 0.0 || ms[i] > keep * bestMs))
       {
         continue;
       }
