@@ -86,7 +86,8 @@ public:
   void SetCPUPrefetch(bool on);
   bool GetCPUPrefetch() const;
   /// Points per vector of the vector and fused kernels: 8 or 16, or 0 (the default) for one
-  /// SIMD register of floats where the device's is 8 wide (AVX2), else 16 (doubles: 8). The
+  /// SIMD register of floats where the device's is 8 wide (AVX2) in single precision, else 16
+  /// (doubles: 8). The
   /// results are the same bits at either width. For tests and A/B timing (ldFusedTiles); takes
   /// effect at the next SetProblem.
   void SetVectorWidth(int points);

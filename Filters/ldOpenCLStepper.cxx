@@ -68,7 +68,9 @@ int OpenCLStepper::VectorWidth() const
   {
     return 8;
   }
-  return this->Res.GetDevice().NativeFloatWidth == 8 ? 8 : 16;
+  // Half storage keeps 16: with 8, PoCL's AVX2 target made its fused step 2.8x slower (CPU
+  // time at one thread, 128^3: the conversions of 8 halves at a time).
+  return this->Res.GetDevice().NativeFloatWidth == 8 && !this->Res.IsHalf() ? 8 : 16;
 }
 
 const char* OpenCLStepper::GetKernelName() const

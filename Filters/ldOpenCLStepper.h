@@ -49,8 +49,8 @@ public:
   /// Points in a vector of the vector kernels (ld_step_vector, ld_step_fused, ld_apply_vector):
   /// LD_VW. The requested one, else one SIMD register of floats where the device's is 8 wide
   /// (AVX2, 16 registers: with 16 floats every vector operation is two instructions and the
-  /// fused kernel's chunk values compete for half as many registers), else 16 floats;
-  /// doubles: 8.
+  /// fused kernel's chunk values compete for half as many registers) and the storage is
+  /// single, else 16 floats; doubles: 8.
   int VectorWidth() const;
   /// Whether the program is built with the fused kernel's software prefetch (LD_CPU_PREFETCH).
   bool CPUPrefetch() const { return this->Requested.CPUPrefetch && !this->Res.GetDevice().IsGPU; }
