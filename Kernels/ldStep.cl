@@ -121,10 +121,10 @@ inline realv ld_update_v(realv pc, realv dc, realv xm, realv xp, realv fxm, real
 
 // The x neighbours of the chunk at phi[p] (global) and its x faces, with LOAD(buffer, index)
 // for the vector loads (ld_step_vector; the fused kernel takes its x faces from its ring).
-// Inside the grid they are loads one point to either side, and the x- faces shifted one lane are the x+ faces
-// (with one scalar face for the last lane, between dc's last lane and the next point: one
-// scalar load, a software conversion in half); a lane at the grid's x face sees itself there
-// (difference 0), and loads stay in the row. The face that multiplies that zero difference
+// Inside the grid they are loads one point to either side, and the x- faces shifted one lane
+// are the x+ faces (with one scalar face for the last lane, between dc's last lane and the next
+// point: one scalar load, a software conversion in half); a lane at the grid's x face sees
+// itself there (difference 0), and loads stay in the row. The face that multiplies that zero difference
 // only has to be finite: at x = nx - 1 it is D there, which saves a division.
 #if LD_D_FIELD
 #define LD_X_FACES_INNER(LOAD, fxm, fxp)                                                           \

@@ -146,7 +146,8 @@ int main(int argc, char* argv[])
       if (shape != "auto" && std::sscanf(shape.c_str(), "%d,%d,%d", &t[0], &t[1], &t[2]) != 3)
       {
         std::fprintf(stderr,
-          "unknown argument %s (a shape is ROWS,PLANES,STEPS or auto, then :noprefetch, :w8 or :w16)\n",
+          "unknown argument %s (a shape is ROWS,PLANES,STEPS or auto, then :noprefetch, "
+          ":w8 or :w16)\n",
           arg.c_str());
         return 2;
       }
