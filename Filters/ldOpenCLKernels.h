@@ -39,9 +39,9 @@ enum class KernelId : int
   PackBox,
   CGResidual,
   MGSmooth,
-  MGResidual,
-  MGRestrict,
-  MGProlong,
+  MGRestrictResidual,
+  MGCorrect,
+  MGApplyRows,
   MGCoarsest,
   Count
 };
@@ -266,6 +266,7 @@ struct CGPArgs
     RZOld,
     RZNew,
     First,
+    Scaled,
     N,
     Count
   };
@@ -305,7 +306,8 @@ struct MGSmoothArgs
   };
 };
 
-struct MGResidualArgs
+/// ld_mg_restrict_residual
+struct MGRestrictResidualArgs
 {
   enum : unsigned int
   {
@@ -315,20 +317,6 @@ struct MGResidualArgs
     Diag,
     B,
     X,
-    R,
-    Nx,
-    Ny,
-    Nz,
-    Count
-  };
-};
-
-/// ld_mg_restrict
-struct MGRestrictArgs
-{
-  enum : unsigned int
-  {
-    R,
     BC,
     Nx,
     Ny,
@@ -343,14 +331,18 @@ struct MGRestrictArgs
   };
 };
 
-/// ld_mg_prolong
-struct MGProlongArgs
+/// ld_mg_correct
+struct MGCorrectArgs
 {
   enum : unsigned int
   {
+    W0,
+    W1,
+    W2,
     Diag,
-    XC,
+    B,
     X,
+    XC,
     Y,
     Nx,
     Ny,
@@ -360,6 +352,27 @@ struct MGProlongArgs
     Rz,
     Cx,
     Cy,
+    Omega,
+    Count
+  };
+};
+
+/// ld_mg_apply_rows
+struct MGApplyRowsArgs
+{
+  enum : unsigned int
+  {
+    W0,
+    W1,
+    W2,
+    Diag,
+    X,
+    Y,
+    Partial,
+    Nx,
+    Ny,
+    Nz,
+    Unit,
     Count
   };
 };

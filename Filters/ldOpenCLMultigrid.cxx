@@ -21,7 +21,7 @@ void OpenCLMultigrid::Release()
 {
   for (Level& L : this->Levels)
   {
-    for (cl_mem m : { L.W[0], L.W[1], L.W[2], L.Diag, L.B, L.X, L.R, L.T })
+    for (cl_mem m : { L.W[0], L.W[1], L.W[2], L.Diag, L.B, L.X, L.T })
     {
       if (m)
       {
@@ -98,10 +98,10 @@ bool OpenCLMultigrid::Upload(const Multigrid& mg, bool rebuilt)
       D.W[a] = this->Buffer(H.W[a], this->Scale);
     }
     D.Diag = this->Buffer(H.Diag, this->Scale);
-    // The finest level's b and x are the caller's r and z; the coarsest needs no residual.
+    // The finest level's b and x are the caller's r and z; the coarsest needs no smoothing (the
+    // residual is never stored).
     D.B = l > 0 ? this->Buffer(n) : nullptr;
     D.X = l > 0 ? this->Buffer(n) : nullptr;
-    D.R = l + 1 < levels ? this->Buffer(n) : nullptr;
     D.T = l + 1 < levels ? this->Buffer(n) : nullptr;
   }
   // L L^T = A_c, so sqrt(Scale) L is the factor of Scale A_c.
@@ -124,15 +124,9 @@ bool OpenCLMultigrid::Step(
 {
   std::size_t global[2], local[2];
   Range(L.Dims, global, local);
-  KernelArgs args = this->Res.Args(KernelId::MGSmooth);
   // From x = 0 the kernel reads no x: y stands in for it.
-  args.Mem(MGSmoothArgs::W0, L.W[0])
-    .Mem(MGSmoothArgs::W1, L.W[1])
-    .Mem(MGSmoothArgs::W2, L.W[2])
-    .Mem(MGSmoothArgs::Diag, L.Diag)
-    .Mem(MGSmoothArgs::B, b)
-    .Mem(MGSmoothArgs::X, x ? x : y)
-    .Mem(MGSmoothArgs::Y, y)
+  KernelArgs args = this->StencilArgs(KernelId::MGSmooth, L, b, x ? x : y);
+  args.Mem(MGSmoothArgs::Y, y)
     .Int3(MGSmoothArgs::Nx, L.Dims)
     .Real(MGSmoothArgs::Omega0, omega0)
     .Real(MGSmoothArgs::Omega, omega)
@@ -140,25 +134,67 @@ bool OpenCLMultigrid::Step(
   return this->Res.Launch(KernelId::MGSmooth, args, 2, global, local);
 }
 
-bool OpenCLMultigrid::Smooth(const Level& L, cl_mem b, cl_mem x, bool fromZero)
+KernelArgs OpenCLMultigrid::StencilArgs(KernelId k, const Level& L, cl_mem b, cl_mem x)
+{
+  // The kernels that read a level's stencil take it, b and x first, in this order.
+  static_assert(MGSmoothArgs::W0 == 0 && MGSmoothArgs::X == 5 &&
+      MGRestrictResidualArgs::W0 == 0 && MGRestrictResidualArgs::X == 5 &&
+      MGCorrectArgs::W0 == 0 && MGCorrectArgs::X == 5,
+    "the stencil's arguments lead");
+  KernelArgs args = this->Res.Args(k);
+  args.Mem(0, L.W[0]).Mem(1, L.W[1]).Mem(2, L.W[2]).Mem(3, L.Diag).Mem(4, b).Mem(5, x);
+  return args;
+}
+
+cl_mem OpenCLMultigrid::Output(int s, cl_mem into, cl_mem spare) const
+{
+  return (static_cast<int>(this->Weights.size()) - 1 - s) % 2 == 0 ? into : spare;
+}
+
+bool OpenCLMultigrid::Smooth(const Level& L, cl_mem b, cl_mem into, cl_mem spare, int from)
 {
   const int steps = static_cast<int>(this->Weights.size());
   bool ok = true;
-  int s = 0;
-  if (fromZero && steps >= 2)
+  int s = from;
+  if (from == 0 && steps >= 2)
   {
     // The first two steps in one pass, written where the second would write.
-    ok = this->Step(L, b, nullptr, (steps - 2) % 2 == 0 ? x : L.T, this->Weights[1],
-      this->Weights[0]);
+    ok = this->Step(L, b, nullptr, this->Output(1, into, spare), this->Weights[1], this->Weights[0]);
     s = 2;
   }
   for (; s < steps && ok; ++s)
   {
-    cl_mem out = (steps - 1 - s) % 2 == 0 ? x : L.T;
-    cl_mem in = s == 0 && fromZero ? nullptr : (out == x ? L.T : x);
-    ok = this->Step(L, b, in, out, this->Weights[static_cast<std::size_t>(s)]);
+    cl_mem in = s == 0 ? nullptr : this->Output(s - 1, into, spare);
+    ok = this->Step(L, b, in, this->Output(s, into, spare), this->Weights[static_cast<std::size_t>(s)]);
   }
   return ok;
+}
+
+bool OpenCLMultigrid::RestrictResidual(const Level& L, const Level& C, cl_mem b, cl_mem x)
+{
+  std::size_t global[2], local[2];
+  Range(C.Dims, global, local);
+  KernelArgs args = this->StencilArgs(KernelId::MGRestrictResidual, L, b, x);
+  args.Mem(MGRestrictResidualArgs::BC, C.B)
+    .Int3(MGRestrictResidualArgs::Nx, L.Dims)
+    .Int3(MGRestrictResidualArgs::Rx, L.Ratio)
+    .Int3(MGRestrictResidualArgs::Cx, C.Dims);
+  return this->Res.Launch(KernelId::MGRestrictResidual, args, 2, global, local);
+}
+
+bool OpenCLMultigrid::Correct(const Level& L, const Level& C, cl_mem b, cl_mem x, cl_mem y)
+{
+  std::size_t global[2], local[2];
+  Range(L.Dims, global, local);
+  KernelArgs args = this->StencilArgs(KernelId::MGCorrect, L, b, x);
+  args.Mem(MGCorrectArgs::XC, C.X)
+    .Mem(MGCorrectArgs::Y, y)
+    .Int3(MGCorrectArgs::Nx, L.Dims)
+    .Int3(MGCorrectArgs::Rx, L.Ratio)
+    .Int(MGCorrectArgs::Cx, C.Dims[0])
+    .Int(MGCorrectArgs::Cy, C.Dims[1])
+    .Real(MGCorrectArgs::Omega, this->Weights[0]);
+  return this->Res.Launch(KernelId::MGCorrect, args, 2, global, local);
 }
 
 bool OpenCLMultigrid::Coarsest(const Level& L, cl_mem b, cl_mem x)
@@ -181,48 +217,42 @@ bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x)
   {
     return this->Coarsest(L, b, x);
   }
-  bool ok = this->Smooth(L, b, x, true);
-  std::size_t global[2], local[2];
-  Range(L.Dims, global, local);
-  KernelArgs res = this->Res.Args(KernelId::MGResidual);
-  res.Mem(MGResidualArgs::W0, L.W[0])
-    .Mem(MGResidualArgs::W1, L.W[1])
-    .Mem(MGResidualArgs::W2, L.W[2])
-    .Mem(MGResidualArgs::Diag, L.Diag)
-    .Mem(MGResidualArgs::B, b)
-    .Mem(MGResidualArgs::X, x)
-    .Mem(MGResidualArgs::R, L.R)
-    .Int3(MGResidualArgs::Nx, L.Dims);
-  ok = ok && this->Res.Launch(KernelId::MGResidual, res, 2, global, local);
   const Level& C = this->Levels[l + 1];
-  std::size_t cglobal[2], clocal[2];
-  Range(C.Dims, cglobal, clocal);
-  KernelArgs restrict = this->Res.Args(KernelId::MGRestrict);
-  restrict.Mem(MGRestrictArgs::R, L.R)
-    .Mem(MGRestrictArgs::BC, C.B)
-    .Int3(MGRestrictArgs::Nx, L.Dims)
-    .Int3(MGRestrictArgs::Rx, L.Ratio)
-    .Int3(MGRestrictArgs::Cx, C.Dims);
-  ok = ok && this->Res.Launch(KernelId::MGRestrict, restrict, 2, cglobal, clocal) &&
-    this->Cycle(l + 1, C.B, C.X);
-  KernelArgs prolong = this->Res.Args(KernelId::MGProlong);
-  // Into where the smoothing after the correction starts (see Smooth).
-  prolong.Mem(MGProlongArgs::Diag, L.Diag)
-    .Mem(MGProlongArgs::XC, C.X)
-    .Mem(MGProlongArgs::X, x)
-    .Mem(MGProlongArgs::Y, this->Weights.size() % 2 ? L.T : x)
-    .Int3(MGProlongArgs::Nx, L.Dims)
-    .Int3(MGProlongArgs::Rx, L.Ratio)
-    .Int(MGProlongArgs::Cx, C.Dims[0])
-    .Int(MGProlongArgs::Cy, C.Dims[1]);
-  ok = ok && this->Res.Launch(KernelId::MGProlong, prolong, 2, global, local);
-  // The same polynomial after the correction: the cycle is symmetric.
-  return ok && this->Smooth(L, b, x, false);
+  // After the correction, step 0 reads the smoothed iterate and writes Output(0, x, T), so
+  // the smoothing before it ends in the other buffer.
+  cl_mem post0 = this->Output(0, x, L.T), pre = post0 == x ? L.T : x;
+  return this->Smooth(L, b, pre, post0, 0) && this->RestrictResidual(L, C, b, pre) &&
+    this->Cycle(l + 1, C.B, C.X) && this->Correct(L, C, b, pre, post0) &&
+    // The same polynomial after the correction: the cycle is symmetric.
+    this->Smooth(L, b, x, L.T, 1);
 }
 
 bool OpenCLMultigrid::Precondition(cl_mem r, cl_mem z)
 {
   return !this->Levels.empty() && this->Cycle(0, r, z);
+}
+
+bool OpenCLMultigrid::Apply(cl_mem x, cl_mem y, cl_mem partial, double unit)
+{
+  if (this->Levels.empty())
+  {
+    return false;
+  }
+  const Level& L = this->Levels[0];
+  std::size_t global[2], local[2];
+  Range(L.Dims, global, local);
+  KernelArgs args = this->Res.Args(KernelId::MGApplyRows);
+  // The device stencil is Scale A: unit / Scale, a power of two, is exact.
+  args.Mem(MGApplyRowsArgs::W0, L.W[0])
+    .Mem(MGApplyRowsArgs::W1, L.W[1])
+    .Mem(MGApplyRowsArgs::W2, L.W[2])
+    .Mem(MGApplyRowsArgs::Diag, L.Diag)
+    .Mem(MGApplyRowsArgs::X, x)
+    .Mem(MGApplyRowsArgs::Y, y)
+    .Mem(MGApplyRowsArgs::Partial, partial)
+    .Int3(MGApplyRowsArgs::Nx, L.Dims)
+    .Real(MGApplyRowsArgs::Unit, unit / this->Scale);
+  return this->Res.Launch(KernelId::MGApplyRows, args, 2, global, local);
 }
 
 } // namespace ld

@@ -37,9 +37,9 @@ const KernelInfo KernelTable[] = {
   { "ld_pack_box", PackBoxArgs::Count },
   { "ld_cg_residual", CGResidualArgs::Count },
   { "ld_mg_smooth", MGSmoothArgs::Count },
-  { "ld_mg_residual", MGResidualArgs::Count },
-  { "ld_mg_restrict", MGRestrictArgs::Count },
-  { "ld_mg_prolong", MGProlongArgs::Count },
+  { "ld_mg_restrict_residual", MGRestrictResidualArgs::Count },
+  { "ld_mg_correct", MGCorrectArgs::Count },
+  { "ld_mg_apply_rows", MGApplyRowsArgs::Count },
   { "ld_mg_coarsest", MGCoarsestArgs::Count },
 };
 static_assert(sizeof(KernelTable) / sizeof(KernelTable[0]) == static_cast<int>(KernelId::Count),

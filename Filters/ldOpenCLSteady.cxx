@@ -55,8 +55,10 @@ bool OpenCLSteady::Prepare()
   {
     return false;
   }
-  return this->ApplyOperator(this->Res.State(), this->Res.Mem(BufferId::CGQ), true) &&
-    (this->Kind != Preconditioner::Multigrid || this->PrepareMultigrid());
+  // Jacobi's 1/diag(A); multigrid reads no diagonal of the solver's.
+  return this->Kind == Preconditioner::Multigrid
+    ? this->PrepareMultigrid()
+    : this->ApplyOperator(this->Res.State(), this->Res.Mem(BufferId::CGQ), true);
 }
 
 bool OpenCLSteady::PrepareMultigrid()
@@ -65,7 +67,6 @@ bool OpenCLSteady::PrepareMultigrid()
   const std::size_t n = static_cast<std::size_t>(this->P->NumberOfPoints());
   const bool rebuilt = this->MG.Prepare(*this->P);
   return this->DeviceMG.Upload(this->MG, rebuilt) &&
-    this->Res.UploadReals(BufferId::CGInvDiag, std::vector<double>(n, 1.0)) &&
     this->Res.Ensure(BufferId::CGZ, n * this->Res.RealSize());
 }
 
@@ -131,6 +132,13 @@ bool OpenCLSteady::ClampSolution()
 
 bool OpenCLSteady::Apply()
 {
+  if (this->Kind == Preconditioner::Multigrid)
+  {
+    // The finest level's stencil is the operator (in the time unit, RhsScale): q = A p and the
+    // rows of p.q in one pass, which Dot(PQ) then only sums.
+    return this->DeviceMG.Apply(this->Res.Mem(BufferId::CGP), this->Res.Mem(BufferId::CGQ),
+      this->Res.Mem(BufferId::CGPartial), this->RhsScale);
+  }
   return this->ApplyOperator(this->Res.Mem(BufferId::CGP), this->Res.Mem(BufferId::CGQ), false);
 }
 
@@ -175,11 +183,12 @@ void OpenCLSteady::Operands(Product what, cl_mem& a, cl_mem& b, int& weighted) c
 
 bool OpenCLSteady::Dot(Product what, int slot0, int slot1)
 {
-  if (this->Kind == Preconditioner::Multigrid && what == Product::Residual)
+  if (this->Kind == Preconditioner::Multigrid)
   {
-    // r.z, then r.r as r.(1 r).
-    return this->DotInto(this->Res.Mem(BufferId::CGR), this->Res.Mem(BufferId::CGZ), 0, slot0) &&
-      this->DotInto(this->Res.Mem(BufferId::CGR), this->Res.Mem(BufferId::CGInvDiag), 1, slot1);
+    // p.q: Apply has left its rows; r.z and r.r in one pass.
+    return what == Product::PQ
+      ? this->Reduce(this->DeviceMG.Rows(), slot0, -1)
+      : this->DotInto(this->Res.Mem(BufferId::CGR), this->Res.Mem(BufferId::CGZ), 2, slot0, slot1);
   }
   cl_mem a, b;
   int weighted;
@@ -199,12 +208,14 @@ bool OpenCLSteady::DotInto(cl_mem a, cl_mem b, int weighted, int slot0, int slot
     .Int(DotRowsArgs::Nx, this->P->Dims[0])
     .Int(DotRowsArgs::Rows, rows)
     .Int(DotRowsArgs::Weighted, weighted);
-  if (!this->Res.Launch(KernelId::DotRows, dotRows, 1, &rowGlobal, nullptr))
-  {
-    return false;
-  }
+  return this->Res.Launch(KernelId::DotRows, dotRows, 1, &rowGlobal, nullptr) &&
+    this->Reduce(rows, slot0, slot1);
+}
+
+bool OpenCLSteady::Reduce(int rows, int slot0, int slot1)
+{
   KernelArgs reduce = this->Res.Args(KernelId::ReducePairs);
-  reduce.Mem(ReducePairsArgs::Partial, partial)
+  reduce.Mem(ReducePairsArgs::Partial, this->Res.Mem(BufferId::CGPartial))
     .Int(ReducePairsArgs::Rows, rows)
     .Mem(ReducePairsArgs::S, this->Res.Mem(BufferId::CGScalars))
     .Int(ReducePairsArgs::Slot0, slot0)
@@ -277,6 +288,7 @@ bool OpenCLSteady::UpdateDirection(int rzOld, int rzNew, bool first)
     .Int(CGPArgs::RZOld, rzOld)
     .Int(CGPArgs::RZNew, rzNew)
     .Int(CGPArgs::First, first ? 1 : 0)
+    .Int(CGPArgs::Scaled, this->Kind == Preconditioner::Multigrid ? 0 : 1)
     .Long(CGPArgs::N, static_cast<std::int64_t>(n));
   return this->Res.Launch(KernelId::CGUpdateP, args, 1, &global, nullptr);
 }

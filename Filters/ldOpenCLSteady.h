@@ -11,9 +11,10 @@
  * distributed, the rows of the owned points are summed in double on the host.
  *
  * With the multigrid preconditioner, z = M^-1 r is one V-cycle on the device (ld::OpenCLMultigrid,
- * its hierarchy built by ld::Multigrid on the host and kept while the operator is); CGInvDiag
- * then holds ones, so that the Jacobi kernels form r.r and p = z + beta p from z unchanged, and
- * the residual is read every iteration (the coarsest grid's solve waits for the device anyway).
+ * its hierarchy built by ld::Multigrid on the host and kept while the operator is); q = A p is
+ * then the finest level's stored stencil with p.q's row sums in the same pass (forming the faces
+ * from D costs more than reading them), r.z and r.r are one pass, p = z + beta p reads no
+ * diagonal, and the residual is read every iteration (a multigrid solve takes few).
  */
 #ifndef ldOpenCLSteady_h
 #define ldOpenCLSteady_h
@@ -76,8 +77,11 @@ private:
   bool RightHandSide();
   /// out = A in; with `diagonal`, also 1/diag(A) into CGInvDiag (the point kernel only).
   bool ApplyOperator(cl_mem in, cl_mem out, bool diagonal);
-  /// Row sums of a.b (weighted: a.(b a) and a.a) into slot0 and slot1 (-1: none).
+  /// Row sums of a.b (weighted 1: a.(b a) and a.a; 2: a.b and a.a) into slot0 and slot1 (-1:
+  /// none).
   bool DotInto(cl_mem a, cl_mem b, int weighted, int slot0, int slot1 = -1);
+  /// The pairs of row sums in CGPartial summed into slot0 and slot1 (-1: none).
+  bool Reduce(int rows, int slot0, int slot1);
   /// The vectors that a product multiplies, and whether it is the weighted one (r.(invdiag r)
   /// and r.r).
   void Operands(Product what, cl_mem& a, cl_mem& b, int& weighted) const;

@@ -28,7 +28,7 @@ __kernel void ld_change_rows(__global const store* restrict a, __global const st
 }
 
 // Row sums over the whole grid, one work-item per (j, k) row: a.b, or (weighted = 1)
-// r.(invdiag r) and r.r.
+// r.(invdiag r) and r.r, or (weighted = 2) a.b and a.a (r.z and r.r in one pass).
 __kernel void ld_dot_rows(__global const real* restrict a, __global const real* restrict b,
   __global real* restrict partial, const int nx, const int rows, const int weighted)
 {
@@ -42,9 +42,14 @@ __kernel void ld_dot_rows(__global const real* restrict a, __global const real* 
   for (int i = 0; i < nx; ++i)
   {
     const real x = a[row + i];
-    if (weighted)
+    if (weighted == 1)
     {
       s0 += x * x * b[row + i];
+      s1 += x * x;
+    }
+    else if (weighted == 2)
+    {
+      s0 += x * b[row + i];
       s1 += x * x;
     }
     else

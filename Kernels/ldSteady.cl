@@ -208,10 +208,11 @@ __kernel void ld_cg_xr(__global real* restrict x, __global real* restrict r,
   r[i] -= alpha * q[i];
 }
 
-// p = invdiag r + beta p with beta = s[rzNew] / s[rzOld] (first: beta = 0).
+// p = invdiag r + beta p with beta = s[rzNew] / s[rzOld] (first: beta = 0); scaled = 0: p = r +
+// beta p (r is then z = M^-1 r, formed apart, and invdiag is not read).
 __kernel void ld_cg_p(__global real* restrict p, __global const real* restrict r,
   __global const real* restrict invdiag, __global const real* restrict s, const int rzOld,
-  const int rzNew, const int first, const long n)
+  const int rzNew, const int first, const int scaled, const long n)
 {
   const long i = get_global_id(0);
   if (i >= n)
@@ -220,7 +221,8 @@ __kernel void ld_cg_p(__global real* restrict p, __global const real* restrict r
   }
   const real old = s[rzOld];
   const real beta = first || !(old > (real)0) ? (real)0 : s[rzNew] / old;
-  p[i] = invdiag[i] * r[i] + (first ? (real)0 : beta * p[i]);
+  const real z = scaled ? invdiag[i] * r[i] : r[i];
+  p[i] = z + (first ? (real)0 : beta * p[i]);
 }
 
 // The true residual: r = b - A x, with r = b and q = A x on entry.

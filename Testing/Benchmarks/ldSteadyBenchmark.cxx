@@ -24,7 +24,9 @@
 // resampled by each of --scales (0.5,1,2: half and double resolution per axis). Times are the
 // filter's own (LightDiffusionWallTime: medium, solve, output); an FTCS step is the filter's
 // time-stepping cost per step on the same grid ((t(2n) - t(n)) / n); "filter s" is the filter's
-// time around any solve (a one-step run less the step), the part of a time no solver changes.
+// time around any solve (a one-step run less the step), the part of a time no solver changes;
+// "cpu first" and "cpu moved" are the same two runs in the process's CPU time, in FTCS steps
+// of CPU time (steadier than the wall time where other work shares the machine).
 //
 //   ldSteadyBenchmark --ct Data/lung-airway.vti [--scales 0.5,1,2] [--backend opencl|reference]
 //                     [--only jacobi|multigrid]
@@ -40,6 +42,7 @@
 #include "vtkXMLImageDataReader.h"
 
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -415,11 +418,17 @@ void Recipe(vtkLightDiffusion* light, bool opencl)
   light->SetComputeIrradiance(false);
 }
 
+// The process's CPU time (all threads, the device's included on a CPU device) of the last Run:
+// on a machine shared with other work it varies less than the wall time.
+double LastCpu = 0.0;
+
 // Wall time of the filter's run (its own measure).
 double Run(vtkLightDiffusion* light)
 {
+  const std::clock_t c0 = std::clock();
   light->Modified();
   light->Update();
+  LastCpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   return light->GetLastWallTime();
 }
 }
@@ -447,8 +456,8 @@ int CT(int argc, char* argv[])
   std::printf("CT %s, main job's recipe, steady state to 1e-4, backend %s; times in s and in "
               "FTCS steps of the same grid\n",
     file.c_str(), backend.c_str());
-  std::printf("%-16s %-10s %5s %9s %8s %5s %9s %8s %9s %9s\n", "grid", "precond", "iters",
-    "first s", "steps", "iters", "moved s", "steps", "step ms", "filter s");
+  std::printf("%-16s %-10s %5s %9s %8s %5s %9s %8s %9s %9s %9s %9s\n", "grid", "precond", "iters",
+    "first s", "steps", "iters", "moved s", "steps", "step ms", "filter s", "cpu first", "cpu moved");
   for (double scale : scales)
   {
     vtkNew<vtkImageResize> resize;
@@ -472,16 +481,19 @@ int CT(int argc, char* argv[])
     light->SetConvergenceTolerance(0.0);
     light->SetNumberOfIterations(200);
     Run(light); // warm-up: kernels compiled
-    std::vector<double> steps;
+    std::vector<double> steps, cpuSteps;
     for (int rep = 0; rep < 3; ++rep)
     {
       light->SetNumberOfIterations(200);
       const double t1 = Run(light);
+      const double c1 = LastCpu;
       light->SetNumberOfIterations(600);
       steps.push_back((Run(light) - t1) / 400.0);
+      cpuSteps.push_back((LastCpu - c1) / 400.0);
     }
     std::sort(steps.begin(), steps.end());
-    const double step = steps[1];
+    std::sort(cpuSteps.begin(), cpuSteps.end());
+    const double step = steps[1], cpuStep = cpuSteps[1];
     // The filter's own cost around any solve (the medium from the CT, the outputs): one step's
     // run less the step, so that the solver's share of a solve shows.
     std::vector<double> fixed;
@@ -509,14 +521,15 @@ int CT(int argc, char* argv[])
       // A fresh hierarchy: the filter's solver is new for each grid, and the first solve of a
       // medium builds it.
       const double first = Run(light);
+      const double firstCpu = LastCpu;
       const int firstIterations = light->GetLastIterations();
       points->SetPoint(0, seeds[1]);
       points->Modified();
       const double moved = Run(light);
-      std::printf("%-16s %-10s %5d %9.3f %8.0f %5d %9.3f %8.0f %9.3f %9.3f\n", grid,
+      std::printf("%-16s %-10s %5d %9.3f %8.0f %5d %9.3f %8.0f %9.3f %9.3f %9.0f %9.0f\n", grid,
         kind == vtkLightDiffusion::PRECONDITIONER_JACOBI ? "Jacobi" : "multigrid", firstIterations,
         first, first / step, light->GetLastIterations(), moved, moved / step, 1e3 * step,
-        fixed[1]);
+        fixed[1], firstCpu / cpuStep, LastCpu / cpuStep);
       std::fflush(stdout);
     }
   }

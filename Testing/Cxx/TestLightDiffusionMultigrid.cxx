@@ -405,6 +405,18 @@ void CheckOpenCL(bool fp64, int& failures)
     ldtest::Check(ran && (rc.Converged || !rc.Warning.empty()) && error < bound, msg.str(),
       failures);
     ldtest::Check(NonZeroEnclosed(m, phi) == 0, msg.str() + ": walled-off box exactly 0", failures);
+    if (fp64)
+    {
+      // The device's cycle (its fused passes, q = A p from the finest stencil) is the
+      // reference's preconditioner: in fp64 CG takes the same iterations to the same tolerance
+      // (one more or less where the last residual lands at the tolerance).
+      std::vector<double> same;
+      ld::SteadyResult rs;
+      const bool again = Solve(ref, p, ld::Preconditioner::Multigrid, 1e-10, same, rs);
+      std::ostringstream it;
+      it << m.Name << ": OpenCL fp64 " << rc.Iterations << " iterations, reference " << rs.Iterations;
+      ldtest::Check(again && std::abs(rc.Iterations - rs.Iterations) <= 1, it.str(), failures);
+    }
   }
 }
 }
