@@ -132,7 +132,7 @@ bool OpenCLSteady::ClampSolution()
 
 bool OpenCLSteady::Apply()
 {
-  if (this->Kind == Preconditioner::Multigrid)
+  if (this->StencilApply())
   {
     // The finest level's stencil is the operator (in the time unit, RhsScale): q = A p and the
     // rows of p.q in one pass, which Dot(PQ) then only sums.
@@ -183,12 +183,15 @@ void OpenCLSteady::Operands(Product what, cl_mem& a, cl_mem& b, int& weighted) c
 
 bool OpenCLSteady::Dot(Product what, int slot0, int slot1)
 {
-  if (this->Kind == Preconditioner::Multigrid)
+  if (what == Product::PQ && this->StencilApply())
   {
-    // p.q: Apply has left its rows; r.z and r.r in one pass.
-    return what == Product::PQ
-      ? this->Reduce(this->DeviceMG.Rows(), slot0, -1)
-      : this->DotInto(this->Res.Mem(BufferId::CGR), this->Res.Mem(BufferId::CGZ), 2, slot0, slot1);
+    // Apply has left p.q's rows.
+    return this->Reduce(this->DeviceMG.Rows(), slot0, -1);
+  }
+  if (this->Kind == Preconditioner::Multigrid && what == Product::Residual)
+  {
+    // r.z and r.r in one pass.
+    return this->DotInto(this->Res.Mem(BufferId::CGR), this->Res.Mem(BufferId::CGZ), 2, slot0, slot1);
   }
   cl_mem a, b;
   int weighted;

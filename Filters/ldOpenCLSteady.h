@@ -11,10 +11,11 @@
  * distributed, the rows of the owned points are summed in double on the host.
  *
  * With the multigrid preconditioner, z = M^-1 r is one V-cycle on the device (ld::OpenCLMultigrid,
- * its hierarchy built by ld::Multigrid on the host and kept while the operator is); q = A p is
- * then the finest level's stored stencil with p.q's row sums in the same pass (forming the faces
- * from D costs more than reading them), r.z and r.r are one pass, p = z + beta p reads no
- * diagonal, and the residual is read every iteration (a multigrid solve takes few).
+ * its hierarchy built by ld::Multigrid on the host and kept while the operator is); in fp64
+ * q = A p is then the finest level's stored stencil with p.q's row sums in the same pass
+ * (forming the faces from D costs more than reading them; see StencilApply), r.z and r.r are
+ * one pass, p = z + beta p reads no diagonal, and the residual is read every iteration (a
+ * multigrid solve takes few).
  */
 #ifndef ldOpenCLSteady_h
 #define ldOpenCLSteady_h
@@ -86,8 +87,16 @@ private:
   /// and r.r).
   void Operands(Product what, cl_mem& a, cl_mem& b, int& weighted) const;
 
-  /// Multigrid: CGInvDiag = 1 (see the class comment).
+  /// The multigrid hierarchy for the problem.
   bool PrepareMultigrid();
+  /// Whether q = A p is the finest level's stencil: in fp64 only. In fp32 its rounding differs
+  /// from the solver's operator's by enough that, where the absorption is weak (A x a small
+  /// difference of large terms), the true residual of CG's solution stalls above 1e-4 (the CT
+  /// at double resolution): there CG iterates with the operator its residual is measured with.
+  bool StencilApply() const
+  {
+    return this->Kind == Preconditioner::Multigrid && this->Res.IsDouble();
+  }
 
   OpenCLResources& Res;
   Preconditioner Kind = Preconditioner::Jacobi;
