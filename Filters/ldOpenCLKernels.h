@@ -39,9 +39,9 @@ enum class KernelId : int
   PackBox,
   CGResidual,
   MGSmooth,
-  MGResidual,
-  MGRestrict,
-  MGProlong,
+  MGRestrictResidual,
+  MGCorrect,
+  MGApplyRows,
   MGCoarsest,
   Count
 };
@@ -260,6 +260,7 @@ struct CGPArgs
     RZOld,
     RZNew,
     First,
+    Scaled,
     N,
     Count
   };
@@ -278,7 +279,7 @@ struct CGResidualArgs
 };
 
 /// The multigrid level's operator (face weights and diagonal), right-hand side and iterate:
-/// the first parameters of ld_mg_smooth and ld_mg_residual.
+/// the first parameters of ld_mg_smooth, ld_mg_restrict_residual and ld_mg_correct.
 struct MGLevelArgs
 {
   enum : unsigned int
@@ -309,25 +310,12 @@ struct MGSmoothArgs : MGLevelArgs
   };
 };
 
-/// ld_mg_residual
-struct MGResidualArgs : MGLevelArgs
+/// ld_mg_restrict_residual
+struct MGRestrictResidualArgs : MGLevelArgs
 {
   enum : unsigned int
   {
-    R = MGLevelArgs::Count,
-    Nx,
-    Ny,
-    Nz,
-    Count
-  };
-};
-
-/// ld_mg_restrict
-struct MGRestrictArgs
-{
-  enum : unsigned int
-  {
-    R,
+    BC = MGLevelArgs::Count,
     BC,
     Nx,
     Ny,
@@ -342,14 +330,12 @@ struct MGRestrictArgs
   };
 };
 
-/// ld_mg_prolong
-struct MGProlongArgs
+/// ld_mg_correct
+struct MGCorrectArgs : MGLevelArgs
 {
   enum : unsigned int
   {
-    Diag,
-    XC,
-    X,
+    XC = MGLevelArgs::Count,
     Y,
     Nx,
     Ny,
@@ -359,6 +345,27 @@ struct MGProlongArgs
     Rz,
     Cx,
     Cy,
+    Omega,
+    Count
+  };
+};
+
+/// ld_mg_apply_rows
+struct MGApplyRowsArgs
+{
+  enum : unsigned int
+  {
+    W0,
+    W1,
+    W2,
+    Diag,
+    X,
+    Y,
+    Partial,
+    Nx,
+    Ny,
+    Nz,
+    Unit,
     Count
   };
 };

@@ -28,7 +28,8 @@ __kernel void ld_change_rows(__global const store* restrict a, __global const st
 }
 
 // One row's sums of ld_dot_rows and ld_dot_box: the n values from `row` give a.b, or
-// (weighted = 1) a.(b a) and a.a, stored at partial[2 slot] and partial[2 slot + 1].
+// (weighted = 1) a.(b a) and a.a, or (weighted = 2) a.b and a.a, stored at partial[2 slot]
+// and partial[2 slot + 1].
 inline void ld_dot_row(__global const real* restrict a, __global const real* restrict b,
   const long row, const int n, const int weighted, __global real* restrict partial,
   const long slot)
@@ -37,9 +38,14 @@ inline void ld_dot_row(__global const real* restrict a, __global const real* res
   for (int i = 0; i < n; ++i)
   {
     const real x = a[row + i];
-    if (weighted)
+    if (weighted == 1)
     {
       s0 += x * x * b[row + i];
+      s1 += x * x;
+    }
+    else if (weighted == 2)
+    {
+      s0 += x * b[row + i];
       s1 += x * x;
     }
     else
@@ -52,7 +58,7 @@ inline void ld_dot_row(__global const real* restrict a, __global const real* res
 }
 
 // Row sums over the whole grid, one work-item per (j, k) row: a.b, or (weighted = 1)
-// r.(invdiag r) and r.r.
+// r.(invdiag r) and r.r, or (weighted = 2) a.b and a.a (r.z and r.r in one pass).
 __kernel void ld_dot_rows(__global const real* restrict a, __global const real* restrict b,
   __global real* restrict partial, const int nx, const int rows, const int weighted)
 {
