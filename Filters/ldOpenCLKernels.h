@@ -316,7 +316,6 @@ struct MGRestrictResidualArgs : MGLevelArgs
   enum : unsigned int
   {
     BC = MGLevelArgs::Count,
-    BC,
     Nx,
     Ny,
     Nz,
