@@ -268,9 +268,12 @@ if (LIGHTDIFFUSION_BUILD_PLUGIN)
   set_tests_properties(Examples.StateFile PROPERTIES LABELS "example;plugin")
 endif ()
 add_executable(ldSteadyBenchmark Benchmarks/ldSteadyBenchmark.cxx)
-target_include_directories(ldSteadyBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
+# The benchmarks apply the example's CT recipe (Examples/Cxx/LightDiffusionCTRecipe.h, whose
+# volume helper needs RenderingCore's headers).
+target_include_directories(ldSteadyBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters"
+  "${PROJECT_SOURCE_DIR}/Examples/Cxx")
 target_link_libraries(ldSteadyBenchmark PRIVATE LightDiffusion::Filters VTK::CommonDataModel
-  VTK::ImagingCore VTK::IOXML)
+  VTK::ImagingCore VTK::IOXML VTK::RenderingCore)
 add_executable(ldFusedTiles Benchmarks/ldFusedTiles.cxx)
 target_include_directories(ldFusedTiles PRIVATE "${PROJECT_SOURCE_DIR}/Filters")
 target_link_libraries(ldFusedTiles PRIVATE LightDiffusion::Filters)

@@ -13,9 +13,9 @@ if (NOT LIGHTDIFFUSION_ANCHORS STREQUAL "OFF")
     add_executable(ldAnchorBenchmark Benchmarks/ldAnchorBenchmark.cxx
       Benchmarks/ldAnchorHypre.cxx Benchmarks/ldAnchorSystem.cxx)
     target_include_directories(ldAnchorBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters"
-      "${LIGHTDIFFUSION_HYPRE_INCLUDE_DIR}")
+      "${PROJECT_SOURCE_DIR}/Examples/Cxx" "${LIGHTDIFFUSION_HYPRE_INCLUDE_DIR}")
     target_link_libraries(ldAnchorBenchmark PRIVATE LightDiffusion::Filters VTK::CommonDataModel
-      VTK::ImagingCore VTK::IOXML "${LIGHTDIFFUSION_HYPRE_LIBRARY}" MPI::MPI_C)
+      VTK::ImagingCore VTK::IOXML VTK::RenderingCore "${LIGHTDIFFUSION_HYPRE_LIBRARY}" MPI::MPI_C)
     # The C API only: without these mpi.h pulls in MPI's C++ bindings and their library.
     target_compile_definitions(ldAnchorBenchmark PRIVATE OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
     # Agreement on the same matrices, small sizes; no timing is asserted.

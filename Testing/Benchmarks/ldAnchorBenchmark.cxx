@@ -42,6 +42,8 @@
 #include "ldReferenceSolver.h"
 #include "ldSettings.h"
 #include "ldSources.h"
+#include "ldSteadyCases.h"
+#include "LightDiffusionCTRecipe.h"
 #include "vtkLightDiffusion.h"
 
 #include "vtkDataArray.h"
@@ -155,27 +157,8 @@ Options Parse(int argc, char* argv[])
 // ldSteadyBenchmark --preconditioners' medium, seeded at x = 0.2 N.
 ld::Problem HardMedium(int size)
 {
-  ld::Problem p;
-  p.Dims[0] = p.Dims[1] = p.Dims[2] = size;
-  const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
-  p.DField.resize(n);
-  double mean = 0.0;
-  for (int k = 0; k < size; ++k)
-    for (int j = 0; j < size; ++j)
-      for (int i = 0; i < size; ++i)
-      {
-        double d = 0.55 + 0.45 * std::sin(6.0 * i / size) * std::cos((4.0 * j + 3.0 * k) / size);
-        d *= (8 * i / size == 2) ? 1e-3 : 1.0;
-        const bool window = std::abs(2 * i - size) < size / 4 && std::abs(2 * j - size) < size / 4;
-        d = (4 * k / size == 3 && 4 * k % size < 4 && !window) ? 0.0 : d;
-        p.DField[i + size * (j + static_cast<std::size_t>(size) * k)] = static_cast<float>(d);
-        mean += d;
-      }
-  mean /= n;
-  const double length = size / 6.0;
-  p.KaConstant = mean / (length * length);
-  const std::int64_t c = size / 2, i = static_cast<std::int64_t>(0.2 * size);
-  p.Sources.assign(1, { i + size * (c + static_cast<std::int64_t>(size) * c), 1.0 });
+  ld::Problem p = ldbench::HardMedium(size);
+  ldbench::Seed(p, size, 0.2);
   return p;
 }
 
@@ -186,13 +169,7 @@ void Recipe(vtkLightDiffusion* light)
 {
   light->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "CT");
   light->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_GRADIENT);
-  light->SetGradientContrast(25.0);
-  light->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_TRANSFER_FUNCTION);
-  const double tf[8] = { -1100, 1e-4, -600, 1e-4, -300, 0.3, 3000, 0.3 };
-  light->SetNumberOfAbsorptionValues(8);
-  for (int i = 0; i < 8; ++i)
-    light->SetAbsorptionValue(i, tf[i]);
-  light->SetSourceRadius(3.0);
+  ldexample::ApplyCTRecipe(light);
   light->SetComputeIrradiance(false);
 }
 

@@ -32,6 +32,8 @@
 //                     [--only jacobi|multigrid]
 #include "ldOpenCLSolver.h"
 #include "ldReferenceSolver.h"
+#include "ldSteadyCases.h"
+#include "LightDiffusionCTRecipe.h"
 #include "vtkLightDiffusion.h"
 
 #include "vtkImageData.h"
@@ -223,37 +225,6 @@ int main(int argc, char* argv[])
 
 namespace
 {
-// The medium of the preconditioner study (see the file's comment).
-ld::Problem HardMedium(int size)
-{
-  ld::Problem p;
-  p.Dims[0] = p.Dims[1] = p.Dims[2] = size;
-  const std::size_t n = static_cast<std::size_t>(p.NumberOfPoints());
-  p.DField.resize(n);
-  double mean = 0.0;
-  for (int k = 0; k < size; ++k)
-    for (int j = 0; j < size; ++j)
-      for (int i = 0; i < size; ++i)
-      {
-        double d = 0.55 + 0.45 * std::sin(6.0 * i / size) * std::cos((4.0 * j + 3.0 * k) / size);
-        d *= (8 * i / size == 2) ? 1e-3 : 1.0; // a slab across x
-        const bool window = std::abs(2 * i - size) < size / 4 && std::abs(2 * j - size) < size / 4;
-        d = (4 * k / size == 3 && 4 * k % size < 4 && !window) ? 0.0 : d; // a wall across z
-        p.DField[i + size * (j + static_cast<std::size_t>(size) * k)] = static_cast<float>(d);
-        mean += d;
-      }
-  mean /= n;
-  const double length = size / 6.0;
-  p.KaConstant = mean / (length * length);
-  return p;
-}
-
-void Seed(ld::Problem& p, int size, double where)
-{
-  const std::int64_t c = size / 2, i = static_cast<std::int64_t>(where * size);
-  p.Sources.assign(1, { i + size * (c + static_cast<std::int64_t>(size) * c), 1.0 });
-}
-
 struct Timed
 {
   double Seconds = 0.0;
@@ -356,20 +327,20 @@ int Preconditioners(int argc, char* argv[])
   }
   for (int size : sizes)
   {
-    ld::Problem p = HardMedium(size);
-    Seed(p, size, 0.2);
+    ld::Problem p = ldbench::HardMedium(size);
+    ldbench::Seed(p, size, 0.2);
     const double step = StepSeconds(*solver, p, std::max(10, 2000000 / (size * size * size) * 10));
     SolveTimed(*solver, p, ld::Preconditioner::Jacobi, 1e-2); // warm-up: kernels compiled
     for (ld::Preconditioner kind : { ld::Preconditioner::Jacobi, ld::Preconditioner::Multigrid })
     {
       const char* name = kind == ld::Preconditioner::Jacobi ? "Jacobi" : "multigrid";
-      Seed(p, size, 0.2);
+      ldbench::Seed(p, size, 0.2);
       // A medium seen for the first time: multigrid builds its hierarchy.
       ld::Problem other = p;
       other.KaConstant *= 1.0000001;
       SolveTimed(*solver, other, kind, 1e-1);
       const Timed first = SolveTimed(*solver, p, kind, tolerance);
-      Seed(p, size, 0.6);
+      ldbench::Seed(p, size, 0.6);
       const Timed again = SolveTimed(*solver, p, kind, tolerance);
       std::printf("%6d %-10s %5d %9.3f %8.0f %5d %9.3f %8.0f %9.3f\n", size, name,
         first.Iterations, first.Seconds, first.Seconds / step, again.Iterations, again.Seconds,
@@ -406,15 +377,7 @@ void Recipe(vtkLightDiffusion* light, bool opencl)
   light->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "CT");
   light->SetBackend(opencl ? vtkLightDiffusion::BACKEND_OPENCL : vtkLightDiffusion::BACKEND_REFERENCE);
   light->SetDiffusionMode(vtkLightDiffusion::DIFFUSION_GRADIENT);
-  light->SetGradientContrast(25.0);
-  light->SetAbsorptionMode(vtkLightDiffusion::ABSORPTION_TRANSFER_FUNCTION);
-  const double tf[8] = { -1100, 1e-4, -600, 1e-4, -300, 0.3, 3000, 0.3 };
-  light->SetNumberOfAbsorptionValues(8);
-  for (int i = 0; i < 8; ++i)
-  {
-    light->SetAbsorptionValue(i, tf[i]);
-  }
-  light->SetSourceRadius(3.0);
+  ldexample::ApplyCTRecipe(light);
   light->SetComputeIrradiance(false);
 }
 
