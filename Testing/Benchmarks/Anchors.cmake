@@ -13,7 +13,8 @@ if (NOT LIGHTDIFFUSION_ANCHORS STREQUAL "OFF")
     add_executable(ldAnchorBenchmark Benchmarks/ldAnchorBenchmark.cxx
       Benchmarks/ldAnchorHypre.cxx Benchmarks/ldAnchorSystem.cxx)
     target_include_directories(ldAnchorBenchmark PRIVATE "${PROJECT_SOURCE_DIR}/Filters"
-      "${PROJECT_SOURCE_DIR}/Examples/Cxx" "${LIGHTDIFFUSION_HYPRE_INCLUDE_DIR}")
+      "${PROJECT_SOURCE_DIR}/Examples/Cxx" "${PROJECT_SOURCE_DIR}/Testing/Cxx"
+      "${LIGHTDIFFUSION_HYPRE_INCLUDE_DIR}")
     target_link_libraries(ldAnchorBenchmark PRIVATE LightDiffusion::Filters VTK::CommonDataModel
       VTK::ImagingCore VTK::IOXML VTK::RenderingCore "${LIGHTDIFFUSION_HYPRE_LIBRARY}" MPI::MPI_C)
     # The C API only: without these mpi.h pulls in MPI's C++ bindings and their library.

@@ -43,6 +43,7 @@
 #include "ldSettings.h"
 #include "ldSources.h"
 #include "ldSteadyCases.h"
+#include "ldTestProblems.h"
 #include "LightDiffusionCTRecipe.h"
 #include "vtkLightDiffusion.h"
 
@@ -391,7 +392,7 @@ void Report(const Case& c, const anchor::System& sys, const Answer& a, const Ans
 {
   std::printf("%-9s %-14s %-16s %8.3f %8.3f %5d %10.3g %10.3g %10.3g\n", c.Name.c_str(),
     c.Grid.c_str(), a.Name.c_str(), a.Setup, a.Solve, a.Iterations, a.Reported,
-    anchor::RelativeResidual(sys, a.X), anchor::RelativeDifference(a.X, tight.X));
+    anchor::RelativeResidual(sys, a.X), ldtest::RelativeL2(a.X, tight.X));
   std::fflush(stdout);
 }
 
@@ -489,9 +490,9 @@ bool Check(const Case& c, const anchor::System& sys, const std::vector<Answer>& 
     const double own = anchor::RelativeResidual(sys, a.X);
     const double bound = lambda > 0.0
       ? (own + tightResidual) * bnorm / lambda / anchor::Norm(tight.X) : HUGE_VAL;
-    k.Expect(anchor::RelativeDifference(a.X, tight.X) <= bound,
+    k.Expect(ldtest::RelativeL2(a.X, tight.X) <= bound,
       a.Name + " vs hypre 1e-12: within ||r|| / lambda_min",
-      anchor::RelativeDifference(a.X, tight.X), bound);
+      ldtest::RelativeL2(a.X, tight.X), bound);
   }
   // hypre's answer and ours, directly: within (||r_hypre|| + ||r_ours||) / lambda_min.
   const Answer& hypre = answers.back();
@@ -511,7 +512,7 @@ bool Check(const Case& c, const anchor::System& sys, const std::vector<Answer>& 
     std::vector<double> filter;
     const bool ran = FilterFluence(c.Image, 1e-9, filter);
     // The Fluence array is float: rounding 6e-8 per value.
-    const double d = ran ? anchor::RelativeDifference(filter, tight.X) : HUGE_VAL;
+    const double d = ran ? ldtest::RelativeL2(filter, tight.X) : HUGE_VAL;
     k.Expect(d <= 1e-6, "the filter's Fluence = this system's solution", d, 1e-6);
   }
   return k.Ok;

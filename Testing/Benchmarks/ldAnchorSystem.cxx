@@ -147,17 +147,6 @@ double RelativeResidual(const System& s, const std::vector<double>& x)
   return Norm(ax) / Norm(s.B);
 }
 
-double RelativeDifference(const std::vector<double>& a, const std::vector<double>& b)
-{
-  double d = 0.0, n = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-  {
-    d += (a[i] - b[i]) * (a[i] - b[i]);
-    n += b[i] * b[i];
-  }
-  return std::sqrt(d / n);
-}
-
 bool OperatorResidual(const ld::Problem& p, const std::vector<double>& x, std::vector<double>& r,
   std::string& error)
 {

@@ -52,8 +52,6 @@ bool OperatorResidual(const ld::Problem& p, const std::vector<double>& x, std::v
 /// non-positive off-diagonal), over the rows that are not held; 0 when none is strictly dominant.
 double SmallestEigenvalueBound(const System& s);
 
-/// ||a - b||_2 / ||b||_2.
-double RelativeDifference(const std::vector<double>& a, const std::vector<double>& b);
 double Norm(const std::vector<double>& v);
 
 /// Writes the raw float64 arrays (little endian, x fastest) of `s` into `dir` as diag.f64,

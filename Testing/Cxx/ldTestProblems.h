@@ -7,10 +7,25 @@
 #include "ldProblem.h"
 
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 
 namespace ldtest
 {
+
+/// ||a - b||_2 / ||b||_2 in double (||a - b||_2 where b is 0), for any two indexable arrays.
+template <typename A, typename B>
+double RelativeL2(const A& a, const B& b)
+{
+  double d = 0.0, n = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+  {
+    const double x = static_cast<double>(a[i]) - static_cast<double>(b[i]);
+    d += x * x;
+    n += static_cast<double>(b[i]) * static_cast<double>(b[i]);
+  }
+  return n > 0.0 ? std::sqrt(d / n) : std::sqrt(d);
+}
 
 /// Sets the grid of `p`: nx x ny x nz points with spacing hx x hy x hz.
 inline void SetGrid(ld::Problem& p, int nx, int ny, int nz, double hx, double hy, double hz)

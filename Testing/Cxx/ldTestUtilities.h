@@ -3,6 +3,8 @@
 #ifndef ldTestUtilities_h
 #define ldTestUtilities_h
 
+#include "ldTestProblems.h"
+
 #include "vtkAlgorithm.h"
 #include "vtkCommand.h"
 #include "vtkExecutive.h"
@@ -24,19 +26,6 @@ namespace ldtest
 
 /// VTK_SKIP_RETURN_CODE: ctest reports the test as skipped (SKIP_RETURN_CODE 125).
 constexpr int Skip = 125;
-
-template <typename A, typename B>
-double RelativeL2(const A& a, const B& b)
-{
-  double d = 0.0, n = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-  {
-    const double x = static_cast<double>(a[i]) - static_cast<double>(b[i]);
-    d += x * x;
-    n += static_cast<double>(b[i]) * static_cast<double>(b[i]);
-  }
-  return n > 0.0 ? std::sqrt(d / n) : std::sqrt(d);
-}
 
 /// A CT-like volume: a tube of "air" (-1000) through "tissue" (40) along z, 32 x 28 x 20
 /// points with anisotropic spacing 0.8 x 0.8 x 1.5; the gradient mode makes D vary ~50x.

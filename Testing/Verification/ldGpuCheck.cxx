@@ -61,17 +61,6 @@ bool Advance(ld::Solver& s, int iterations)
   return s.Advance(options, result);
 }
 
-double RelativeL2(const std::vector<double>& a, const std::vector<double>& b)
-{
-  double d = 0.0, n = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-  {
-    d += (a[i] - b[i]) * (a[i] - b[i]);
-    n += b[i] * b[i];
-  }
-  return n > 0.0 ? std::sqrt(d / n) : std::sqrt(d);
-}
-
 struct Options
 {
   std::string Device, Out = ".";
@@ -178,7 +167,7 @@ int CheckAccuracy(const Options& o, bool hasDouble, std::ostream& csv, std::ostr
                              prec ? ld::OpenCLSolver::Precision::Double
                                   : ld::OpenCLSolver::Precision::Single) &&
             cl.SetProblem(p, dt) && Advance(cl, o.Iterations) && cl.GetFluence(phi.data());
-          const double e = ran ? RelativeL2(phi, refPhi) : 1.0;
+          const double e = ran ? ldtest::RelativeL2(phi, refPhi) : 1.0;
           const bool same = ran && (first.empty() || phi == first);
           if (ran && first.empty())
           {
