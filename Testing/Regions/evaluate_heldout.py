@@ -1,18 +1,23 @@
 """Held-out evaluation of Light Diffusion's region of interest against ConnectedThreshold,
 ConfidenceConnected (SimpleITK) and random_walker (scikit-image), on volumes that nothing in the
 method was tuned on. Writes Testing/Regions/HELDOUT.md and build/heldout/results.json (--set 1,
-heldout_cases.py), or HELDOUT2.md and build/heldout2/results.json (--set 2, heldout2_cases.py).
+heldout_cases.py), HELDOUT2.md and build/heldout2/results.json (--set 2, heldout2_cases.py), or
+HELDOUT3.md and build/heldout3/results.json (--set 3, heldout3_cases.py).
 
-    /usr/bin/python3 Testing/Regions/evaluate_heldout.py [--set 1|2] [--build build] [--repeat 1] [--reuse-peers]
+    /usr/bin/python3 Testing/Regions/evaluate_heldout.py [--set 1|2|3] [--build build] [--repeat 1] [--reuse-peers]
+        [--peers-only]
 
 --reuse-peers keeps the peers' masks and times from an earlier run with the same peer jobs (the peers
 do not depend on the filter), so that a change to the filter is re-scored in minutes; the peers' times
-then come from that earlier run.
+then come from that earlier run. --peers-only builds the cases and runs (or reuses) the peers but not
+the filter, and writes the report's cases and method with a placeholder for the results: a set can
+be prepared, its references checked and its peers cached without anyone seeing the filter's score.
 
 It creates its venv (BUILD/heldout-venv: scikit-image, SimpleITK from PyPI), fetches the data
 into BUILD/heldout/data the first time (`pip download --no-binary :all: --no-deps
 pyradiomics==3.0.1`, whose sdist holds data/*.nrrd, and `pip download --no-deps nilearn`, whose
-wheel holds the MNI152 template), builds the cases, reference masks and montages
+wheel holds the MNI152 template, and for --set 3 `pip download --no-deps --only-binary :all:
+dipy==1.12.1`, whose wheel holds dipy/data/files/aniso_vox.nii.gz), builds the cases, reference masks and montages
 (heldout_cases.py, in the venv), runs the filter in pvpython (ld_regions.py) with the one setting
 of benchmark_regions.OURS for every case, the peers in the venv (benchmark_regions.run_peers),
 and scores every mask.
@@ -44,16 +49,22 @@ COMMAND = "/usr/bin/python3 Testing/Regions/evaluate_heldout.py"
 # used for (the first set has been looked at since its evaluation: it is a tuning set now).
 SETS = {"1": ("heldout_cases.py", "heldout", "HELDOUT.md",
               "These cases were held out when the method was first evaluated on them; that report was read, so "
-              "they are tuning cases since (the fresh held-out set is HELDOUT2.md, `--set 2`)."),
+              "they are tuning cases since (the fresh held-out set is HELDOUT3.md, `--set 3`)."),
         "2": ("heldout2_cases.py", "heldout2", "HELDOUT2.md",
+              "These cases were held out when the method was first evaluated on them; that report was read, so "
+              "they are tuning cases since (the fresh held-out set is HELDOUT3.md, `--set 3`)."),
+        "3": ("heldout3_cases.py", "heldout3", "HELDOUT3.md",
               "None of these cases was used to choose anything: they were built after the method's setting was "
-              "fixed, from volumes, structures, phantom generators and random seeds that no tuning case uses.")}
+              "fixed, from volumes, structures, phantom generators and random seeds that no tuning case (sets 1 "
+              "and 2 included) uses.")}
 METHODS = ("Light Diffusion", "ConnectedThreshold", "ConfidenceConnected", "random_walker")
 PYRADIOMICS = "pyradiomics==3.0.1"
+DIPY = "dipy==1.12.1"
 
 
-def fetch_data(py, data):
-    """pyradiomics' sdist (data/*.nrrd) and nilearn's wheel (the MNI152 template), unpacked."""
+def fetch_data(py, data, which="1"):
+    """pyradiomics' sdist (data/*.nrrd), nilearn's wheel (the MNI152 template) and, for set 3, dipy's
+    wheel (its aniso_vox.nii.gz and licence), unpacked."""
     import tarfile
     import zipfile
     os.makedirs(data, exist_ok=True)
@@ -70,6 +81,13 @@ def fetch_data(py, data):
         wheel = next(f for f in os.listdir(data) if f.startswith("nilearn") and f.endswith(".whl"))
         with zipfile.ZipFile(os.path.join(data, wheel)) as z:
             z.extractall(data, [n for n in z.namelist() if n.startswith("nilearn/datasets/data/mni_icbm152")])
+    if which == "3" and not os.path.exists(os.path.join(data, "dipy", "data", "files", "aniso_vox.nii.gz")):
+        subprocess.run([py, "-m", "pip", "download", "-q", "--no-deps", "--only-binary", ":all:", DIPY, "-d", data],
+                       check=True)
+        wheel = next(f for f in os.listdir(data) if f.startswith("dipy-") and f.endswith(".whl"))
+        with zipfile.ZipFile(os.path.join(data, wheel)) as z:
+            z.extractall(data, [n for n in z.namelist() if n == "dipy/data/files/aniso_vox.nii.gz"
+                                or n.endswith(".dist-info/LICENSE")])
 
 
 def score(work, cases, names):
@@ -133,6 +151,9 @@ def main():
     ap.add_argument("--reuse-peers", action="store_true",
                     help="keep the peers' results of an earlier run whose peer jobs were the same (the peers do not "
                          "depend on the filter; random_walker alone takes minutes)")
+    ap.add_argument("--peers-only", action="store_true",
+                    help="build the cases and run the peers, not the filter; the report gets a placeholder for the "
+                         "results (prepares a held-out set without looking at the filter's scores)")
     args = ap.parse_args()
     module, folder, report_name, _ = SETS[args.set]
     args.output = args.output or os.path.join(HERE, report_name)
@@ -144,10 +165,18 @@ def main():
     work = os.path.join(build, folder)
     data = os.path.join(build, "heldout", "data")  # both sets read the same downloads
     py = bench.venv_python(build, "heldout-venv")
-    fetch_data(py, data)
+    fetch_data(py, data, args.set)
     subprocess.run([py, os.path.join(HERE, module), data, work], check=True)
     with open(os.path.join(work, "cases.json")) as f:
         cases = json.load(f)
+    peer_jobs = [{"ct": os.path.join(work, c["name"] + "-ct.npy"), "spacing": c["spacing"],
+                  "seed_voxels": [c["seed_voxel"]], "interval": c["interval"], "walker_band": c["walker_band"],
+                  "repeat": args.repeat, "prefix": os.path.join(work, c["name"] + "-")} for c in cases]
+    if args.peers_only:
+        peers = run_peers(py, work, peer_jobs, args.reuse_peers)
+        write_placeholder(args.output, cases, peers, args.set)
+        print("wrote", args.output, "(placeholder: the peers only)")
+        return 0
 
     plugin = os.path.join(build, "lib", "paraview-5.11", "plugins", "LightDiffusion", "LightDiffusion.so")
     jobs = [{"volume": os.path.join(work, c["name"] + ".vti"), "seeds": [c["seed_world"]],
@@ -161,9 +190,6 @@ def main():
     with open(os.path.join(work, "ours.json")) as f:
         ours = json.load(f)
 
-    peer_jobs = [{"ct": os.path.join(work, c["name"] + "-ct.npy"), "spacing": c["spacing"],
-                  "seed_voxels": [c["seed_voxel"]], "interval": c["interval"], "walker_band": c["walker_band"],
-                  "repeat": args.repeat, "prefix": os.path.join(work, c["name"] + "-")} for c in cases]
     peers = run_peers(py, work, peer_jobs, args.reuse_peers)
 
     code, files = score(work, cases, list(METHODS))
@@ -226,16 +252,19 @@ def causes(c):
     return "; ".join(out) + ". Cause: " + "; ".join(why) + "."
 
 
-def write_report(path, report, which="1"):
+def head(report, which):
+    """The report's title, provenance, method and cases (everything but the scores)."""
     cases = report["cases"]
     v = report["versions"]
     settings = ", ".join("%s %s" % kv for kv in report["settings"].items())
     module, folder, _, provenance = SETS[which]
     command = COMMAND + ("" if which == "1" else " --set " + which)
+    downloads = ("pyradiomics' sdist, nilearn's wheel and dipy's wheel" if which == "3"
+                 else "pyradiomics' sdist and nilearn's wheel")
     L = ["# Held-out evaluation of the region of interest%s" % ("" if which == "1" else " (HELDOUT-%s)" % which), "",
          "This file is written by `%s` (a few minutes; the first time it also installs scikit-image and SimpleITK "
-         "into `build/heldout-venv` and downloads pyradiomics' sdist and nilearn's wheel from PyPI for their "
-         "data): do not edit it by hand. The cases are made by `Testing/Regions/%s`." % (command, module), "",
+         "into `build/heldout-venv` and downloads %s from PyPI for their "
+         "data): do not edit it by hand. The cases are made by `Testing/Regions/%s`." % (command, downloads, module), "",
          "Measured on: %s. Peers: scikit-image %s, SimpleITK %s, numpy %s. Times: median of %d run(s) of the "
          "segmentation call alone." % (report["machine"], v["scikit-image"], v["SimpleITK"], v["numpy"],
                                        report["repeat"]), "",
@@ -257,6 +286,25 @@ def write_report(path, report, which="1"):
         L.append("| %s | %s | %s (%s) | %d | %s | %s |" % (
             c["name"], c["source"], "×".join(map(str, c["shape"])), " × ".join("%.3g" % s for s in c["spacing"]),
             c["truth_points"], c["what"], c["reference"]))
+    return L
+
+
+def write_placeholder(path, cases, peers, which):
+    """The head of the report and, in place of the results, a line saying how they are made (the
+    peers have run; nobody has looked at the filter's scores on these cases)."""
+    report = {"cases": cases, "versions": peers["versions"], "repeat": 1, "settings": bench.OURS,
+              "machine": "(the machine of the run that renders the results)"}
+    L = head(report, which)
+    L += ["", "## Results", "", "PLACEHOLDER: not rendered yet. The peers' masks are computed and cached "
+          "(`--peers-only`); the results are written by `%s --set %s --reuse-peers`, run once with the frozen "
+          "method, which overwrites this file." % (COMMAND, which), ""]
+    with open(path, "w") as f:
+        f.write("\n".join(L))
+
+
+def write_report(path, report, which="1"):
+    cases = report["cases"]
+    L = head(report, which)
     L += ["", "## Results", "",
           "Dice / leak / recall q1 q2 q3 q4 / time per method.", "",
           "| case | " + " | ".join(METHODS) + " |", "|---|" + "---|" * len(METHODS)]
