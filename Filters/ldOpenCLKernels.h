@@ -24,6 +24,8 @@ enum class KernelId : int
   StepInterior,
   StepVector,
   StepFused,
+  StepFusedFaces,
+  Faces,
   AddSources,
   ChangeRows,
   Irradiance,
@@ -102,6 +104,32 @@ struct FusedArgs : StepHeadArgs
     Sources,
     Ring,
     K,
+    Count
+  };
+};
+
+/// ld_step_fused_faces: ld_step_fused's arguments, then the stored faces and the points per
+/// face array.
+struct FusedFacesArgs : FusedArgs
+{
+  enum : unsigned int
+  {
+    Faces = FusedArgs::Count,
+    FacePoints,
+    Count
+  };
+};
+
+/// ld_faces
+struct FacesArgs
+{
+  enum : unsigned int
+  {
+    DField,
+    Faces,
+    Nx,
+    Ny,
+    Nz,
     Count
   };
 };

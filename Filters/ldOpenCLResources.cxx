@@ -22,6 +22,8 @@ const KernelInfo KernelTable[] = {
   { "ld_step_interior", StepArgs::Count },
   { "ld_step_vector", StepArgs::VectorCount },
   { "ld_step_fused", FusedArgs::Count },
+  { "ld_step_fused_faces", FusedFacesArgs::Count },
+  { "ld_faces", FacesArgs::Count },
   { "ld_add_sources", AddSourcesArgs::Count },
   { "ld_change_rows", ChangeRowsArgs::Count },
   { "ld_irradiance", IrradianceArgs::Count },
@@ -54,6 +56,7 @@ const OpenCLResources::Role BufferRoles[] = {
   OpenCLResources::Role::State, // SourceIndex
   OpenCLResources::Role::State, // SourceValue
   OpenCLResources::Role::State, // PlaneStart
+  OpenCLResources::Role::State, // Faces
   OpenCLResources::Role::State, // Partial
   OpenCLResources::Role::Steady, // CGR
   OpenCLResources::Role::Steady, // CGP

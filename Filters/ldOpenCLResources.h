@@ -41,6 +41,7 @@ enum class BufferId : int
   SourceIndex, // source voxels: index, and the increment per step (or the impulse)
   SourceValue,
   PlaneStart,  // the first source of each z-plane, for the fused kernel's continuous sources
+  Faces,       // the x-, y- and z- faces of every point, only while ld_step_fused_faces runs
   Partial,     // per-row partial sums of the measurements
   CGR,         // conjugate gradients: residual, direction, A p, 1/diag(A), scalar slots,
   CGP,         // per-row partial sums, and the source rates

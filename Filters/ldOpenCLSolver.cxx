@@ -178,7 +178,7 @@ std::string OpenCLSolver::GetStepKernelChoice() const
 {
   // The tile actually run (the rule's rows where the choice left them to it).
   const std::string name = this->Stepper->GetKernelName();
-  return name == "fused" ? name + ":" + std::to_string(this->Stepper->GetFusedSteps()) + ":" +
+  return name == "fused" || name == "faces" ? name + ":" + std::to_string(this->Stepper->GetFusedSteps()) + ":" +
       std::to_string(this->Stepper->GetFusedRows())
                          : name;
 }
@@ -243,6 +243,7 @@ bool OpenCLSolver::CheckMemory(const Problem& p)
     static_cast<std::uint64_t>(p.NumberOfPoints()) * this->Res->StoreSize();
   if (need <= limit && field <= dev.MaxAllocation)
   {
+    this->Stepper->Requested.SpareBytes = limit - need;
     return true;
   }
   std::ostringstream os;

@@ -75,7 +75,10 @@ public:
     Points = 1,
     Split = 3,
     Vector = 4,
-    Fused = 5
+    Fused = 5,
+    /// Fused, its first step loading the faces stored once per medium (3 reals per point more
+    /// device memory) instead of dividing; with a D field, else fused.
+    FusedFaces = 6
   };
   void SetKernelShape(KernelShape k);
   /// The tile of the fused kernel: rows (y) and planes (z) of the output per work-item, and the

@@ -75,7 +75,7 @@ int OpenCLStepper::VectorWidth() const
 
 const char* OpenCLStepper::GetKernelName() const
 {
-  return this->UseFused ? "fused"
+  return this->UseFused ? (this->UseFaces ? "faces" : "fused")
                         : (this->UseVector ? "vector" : (this->UseSplit ? "split" : "points"));
 }
 
@@ -83,6 +83,8 @@ bool OpenCLStepper::Prepare(const Problem& p, double timeStep)
 {
   this->Measured.clear();
   this->MeasurementMs = 0.0;
+  // The faces are those of the medium just uploaded.
+  this->FacesStored = false;
   this->TuningKey = this->MakeTuningKey(p);
   if (this->Requested.Shape == KernelShape::Automatic)
   {
@@ -99,7 +101,44 @@ bool OpenCLStepper::Prepare(const Problem& p, double timeStep)
     this->ChoiceOrigin = "requested";
   }
   this->Apply(this->Chosen, p, p.Dims);
-  return this->UploadPlaneStarts(p) && this->SetCommonArgs(p, timeStep, p.Dims);
+  return this->StoreFaces(p, this->UseFaces) && this->UploadPlaneStarts(p) &&
+    this->SetCommonArgs(p, timeStep, p.Dims);
+}
+
+bool OpenCLStepper::FacesPossible(const Problem& p) const
+{
+  const std::uint64_t bytes =
+    3 * static_cast<std::uint64_t>(p.NumberOfPoints()) * this->Res.RealSize();
+  return p.HasDField() && !this->Res.GetDevice().IsGPU && bytes <= this->Requested.SpareBytes &&
+    bytes <= this->Res.GetDevice().MaxAllocation;
+}
+
+bool OpenCLStepper::StoreFaces(const Problem& p, bool keep)
+{
+  if (!keep)
+  {
+    this->Res.Release(BufferId::Faces);
+    this->FacesStored = false;
+    return true;
+  }
+  if (this->FacesStored)
+  {
+    return true;
+  }
+  const std::size_t bytes =
+    3 * static_cast<std::size_t>(p.NumberOfPoints()) * this->Res.RealSize();
+  if (!this->Res.Ensure(BufferId::Faces, bytes))
+  {
+    return false;
+  }
+  KernelArgs args = this->Res.Args(KernelId::Faces);
+  args.Mem(FacesArgs::DField, this->Res.Mem(BufferId::DField))
+    .Mem(FacesArgs::Faces, this->Res.Mem(BufferId::Faces))
+    .Int3(FacesArgs::Nx, p.Dims);
+  std::size_t global[3], local[3];
+  PointRange(p.Dims, global, local);
+  this->FacesStored = this->Res.Launch(KernelId::Faces, args, 3, global, local);
+  return this->FacesStored;
 }
 
 std::string OpenCLStepper::MakeTuningKey(const Problem& p) const
@@ -151,29 +190,48 @@ bool OpenCLStepper::ChooseAutomatic(const Problem& p, double timeStep)
   return true;
 }
 
-bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
+std::vector<StepChoice> OpenCLStepper::Candidates(const Problem& p)
 {
   // The candidates: on CPUs every layout and the fused kernel at 2 to 4 steps per pass, at
   // the rule's tile and at half its rows; on GPUs the work-item-per-point kernels (one
   // float16 and a z-march per work-item is a CPU layout).
   std::vector<StepChoice> candidates;
   const bool gpu = this->Res.GetDevice().IsGPU;
+  // With a D field, each fused candidate also with its faces stored (they are stored here
+  // for the timing and kept only if it wins).
+  const bool faces = this->FacesPossible(p);
   if (!gpu && p.Dims[0] >= this->VectorWidth())
   {
     for (int steps : { 3, 2, 4 })
     {
-      candidates.push_back({ static_cast<int>(KernelShape::Fused), steps, 0 });
-      this->ChooseFusedTile(p.Dims, p.HasDField(), steps, 0);
-      if (this->UseFused && this->FusedRows >= 8)
+      for (KernelShape shape : { KernelShape::Fused, KernelShape::FusedFaces })
       {
-        candidates.push_back(
-          { static_cast<int>(KernelShape::Fused), steps, this->FusedRows / 2 });
+        const bool stored = shape == KernelShape::FusedFaces;
+        if (stored && !faces)
+        {
+          continue;
+        }
+        // Its ring holds no faces: a larger tile.
+        this->ChooseFusedTile(p.Dims, p.HasDField() && !stored, steps, 0);
+        const int half = this->UseFused && this->FusedRows >= 8 ? this->FusedRows / 2 : -1;
+        candidates.push_back({ static_cast<int>(shape), steps, 0 });
+        if (half > 0)
+        {
+          candidates.push_back({ static_cast<int>(shape), steps, half });
+        }
       }
     }
     candidates.push_back({ static_cast<int>(KernelShape::Vector), 0, 0 });
   }
   candidates.push_back({ static_cast<int>(KernelShape::Split), 0, 0 });
   candidates.push_back({ static_cast<int>(KernelShape::Points), 0, 0 });
+  return candidates;
+}
+
+bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
+{
+  const std::vector<StepChoice> candidates = this->Candidates(p);
+  const bool faces = this->FacesPossible(p);
   // A slab of the grid's first planes, with the grid's x-y plane: about 2^20 points (on a
   // device with a small cache, enough planes to overflow it, so that the slab meets the memory
   // system that the grid will, up to that size).
@@ -193,6 +251,10 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
     static_cast<int>(std::min<std::uint64_t>(std::max<std::uint64_t>(planes, 4), p.Dims[2])) };
   // No sources in the timing (the fused kernel's are added in its sweep; few points anyway).
   this->Res.Release(BufferId::PlaneStart);
+  if (faces && !this->StoreFaces(p, true))
+  {
+    return false;
+  }
   // Round robin: every candidate once (after a warm-up launch, and only a probe launch where
   // that is over twice the best so far), then up to four more rounds of those within 2x of the
   // best (the second round) and then 1.3x, keeping each one's best round, so that a burst of
@@ -221,7 +283,9 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
         continue;
       }
       this->Apply(c, p, slab);
-      if ((c.Shape == static_cast<int>(KernelShape::Fused) && !this->UseFused) ||
+      const bool fusedShape = c.Shape == static_cast<int>(KernelShape::Fused) ||
+        c.Shape == static_cast<int>(KernelShape::FusedFaces);
+      if ((fusedShape && !this->UseFused) ||
         (c.Shape == static_cast<int>(KernelShape::Split) && !this->UseSplit))
       {
         continue; // it would run another candidate's kernel
@@ -292,15 +356,21 @@ void OpenCLStepper::Apply(const StepChoice& c, const Problem& p, const int n[3])
   const bool planesFit =
     6.0 * n[0] * n[1] * static_cast<double>(this->Res.StoreSize()) <= 2.0 * 1024 * 1024;
   const KernelShape shape = static_cast<KernelShape>(c.Shape);
-  this->UseVector = shape == KernelShape::Vector || shape == KernelShape::Fused;
+  const bool fused = shape == KernelShape::Fused || shape == KernelShape::FusedFaces;
+  this->UseVector = shape == KernelShape::Vector || fused;
   // The vector kernels run split on boxes narrower than a vector (the growing active box).
   this->UseSplit = !this->Res.IsHalf() && planesFit &&
     (shape == KernelShape::Split || this->UseVector);
   this->UseFused = false;
-  if (shape == KernelShape::Fused)
+  this->UseFaces = false;
+  if (fused)
   {
-    this->ChooseFusedTile(n, p.HasDField(), c.Steps, c.Rows);
-    if (this->UseFused && this->Requested.Shape == KernelShape::Fused)
+    // Without a D field (or room for the faces) FusedFaces runs fused; with them its ring
+    // holds the fluence only.
+    const bool faces = shape == KernelShape::FusedFaces && this->FacesPossible(p);
+    this->ChooseFusedTile(n, p.HasDField() && !faces, c.Steps, c.Rows);
+    this->UseFaces = this->UseFused && faces;
+    if (this->UseFused && this->Requested.Shape == static_cast<KernelShape>(c.Shape))
     {
       // An explicit tile's planes (tests and benchmarks).
       const int planes = this->Requested.FusedPlanes;
@@ -405,8 +475,8 @@ bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt, const int n[3])
     p.AbsorptionKind == Absorption::FromAlbedo ? dt * (1.0 - p.Albedo) / 3.0 / ds : 0.0,
     dt * this->Res.KaScale, dt * ds * p.InverseSpacingSquared(0),
     dt * ds * p.InverseSpacingSquared(1), dt * ds * p.InverseSpacingSquared(2) };
-  for (KernelId k :
-    { KernelId::Step, KernelId::StepInterior, KernelId::StepVector, KernelId::StepFused })
+  for (KernelId k : { KernelId::Step, KernelId::StepInterior, KernelId::StepVector,
+         KernelId::StepFused, KernelId::StepFusedFaces })
   {
     KernelArgs args = this->Res.Args(k);
     args.Mem(StepArgs::DField, this->Res.Mem(BufferId::DField))
@@ -417,7 +487,7 @@ bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt, const int n[3])
     {
       args.Int(StepArgs::KSeg, VectorPlanes);
     }
-    if (k == KernelId::StepFused && this->UseFused)
+    if ((k == KernelId::StepFused || k == KernelId::StepFusedFaces) && this->UseFused)
     {
       const bool sources = this->Res.Mem(BufferId::PlaneStart) != nullptr;
       args.Int(FusedArgs::Rows, this->FusedRows)
@@ -428,6 +498,12 @@ bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt, const int n[3])
         .Mem(FusedArgs::PlaneStart, sources ? this->Res.Mem(BufferId::PlaneStart) : nullptr)
         .Int(FusedArgs::Sources, sources ? 1 : 0)
         .Local(FusedArgs::Ring, this->FusedRingBytes);
+      if (k == KernelId::StepFusedFaces)
+      {
+        // The faces are those of the whole grid (the measurement's slab is its first planes).
+        args.Mem(FusedFacesArgs::Faces, this->Res.Mem(BufferId::Faces))
+          .Long(FusedFacesArgs::FacePoints, p.NumberOfPoints());
+      }
     }
     if (!this->Res.Check(args.Error(), "clSetKernelArg(ld_step)"))
     {
@@ -597,11 +673,12 @@ void OpenCLStepper::VectorRange(const int b[3], std::size_t global[3], std::size
 
 bool OpenCLStepper::LaunchFused(cl_mem in, cl_mem out, int steps)
 {
-  KernelArgs args = this->Res.Args(KernelId::StepFused);
+  const KernelId k = this->UseFaces ? KernelId::StepFusedFaces : KernelId::StepFused;
+  KernelArgs args = this->Res.Args(k);
   args.Mem(FusedArgs::Phi, in).Mem(FusedArgs::Out, out).Int(FusedArgs::K, steps);
   // A work-group of one work-item per tile: it sweeps its tile alone, through its own ring.
   const std::size_t global = static_cast<std::size_t>(this->FusedTiles), local = 1;
-  return this->Res.Launch(KernelId::StepFused, args, 1, &global, &local);
+  return this->Res.Launch(k, args, 1, &global, &local);
 }
 
 } // namespace ld

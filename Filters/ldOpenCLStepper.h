@@ -14,6 +14,7 @@
 #include "ldOpenCLResources.h"
 #include "ldStepTuning.h"
 
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <utility>
@@ -43,6 +44,9 @@ public:
     bool CPUPrefetch = true;
     /// Points per vector of the vector kernels: 8 or 16 (0: VectorWidth's rule).
     int VectorWidth = 0;
+    /// Device memory beyond what the state needs (OpenCLSolver::CheckMemory): the stored
+    /// faces of FusedFaces (3 reals per point) are a candidate only where they fit in it.
+    std::uint64_t SpareBytes = 0;
   };
   Request Requested;
 
@@ -72,7 +76,7 @@ public:
   bool UsesVector() const { return this->UseVector; }
   /// The NDRange of the vector kernels over a box of b points.
   void VectorRange(const int b[3], std::size_t global[3], std::size_t local[3]) const;
-  /// "points", "split", "vector" or "fused".
+  /// "points", "split", "vector", "fused" or "faces" (fused with stored faces).
   const char* GetKernelName() const;
   /// The choice in StepChoice's text form ("fused:3:32", "vector", ...), how it was made
   /// ("requested", "environment", "cache" or "measured"), and the cache key of the problem.
@@ -99,6 +103,8 @@ private:
   bool ChooseAutomatic(const Problem& p, double timeStep);
   /// The cache key: device, driver, threads, program options, plane size and memory class.
   std::string MakeTuningKey(const Problem& p) const;
+  /// The candidates that Measure times for p (it sets the fused tile as it goes).
+  std::vector<StepChoice> Candidates(const Problem& p);
   /// Times the candidates on the first planes of the grid (from the state, into Previous)
   /// and returns the fastest.
   bool Measure(const Problem& p, double timeStep, StepChoice& best);
@@ -106,7 +112,14 @@ private:
   bool TimeShape(const int n[3], int launches, double& ms);
   /// Sets the flags and the fused tile for choice c on an n grid.
   void Apply(const StepChoice& c, const Problem& p, const int n[3]);
-  /// Chooses the tile and sets UseFused (false where the kernel cannot run).
+  /// Whether FusedFaces can run on p: a D field (else there are no divisions to save), a CPU
+  /// device (the fused kernel's) and room for its faces.
+  bool FacesPossible(const Problem& p) const;
+  /// Stores the faces of p's medium (ld_faces) unless they are stored; with `keep` false
+  /// releases them instead.
+  bool StoreFaces(const Problem& p, bool keep);
+  /// Chooses the tile and sets UseFused (false where the kernel cannot run); `dfield`: the
+  /// ring also holds the faces (ld_step_fused with a D field, not ld_step_fused_faces).
   void ChooseFusedTile(const int n[3], bool dfield, int steps, int rows);
   /// The index of the first continuous source in each z-plane (nz + 1 entries; the sources
   /// are uploaded sorted by index), for the sources the fused kernel adds between its steps.
@@ -132,6 +145,9 @@ private:
   /// ld_step_fused: up to FusedSteps steps over the whole grid per launch, in tiles of FusedRows
   /// x FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
   bool UseFused = false;
+  /// The fused kernel's variant ld_step_fused_faces, reading the faces that StoreFaces stored
+  /// (FacesStored) instead of dividing.
+  bool UseFaces = false, FacesStored = false;
   int FusedRows = 0, FusedPlanes = 0, FusedYTiles = 0, FusedTiles = 0, FusedSteps = 0;
   std::size_t FusedRingBytes = 0;
 };

@@ -19,7 +19,7 @@ namespace ld
 
 namespace
 {
-constexpr int Points = 1, Split = 3, Vector = 4, Fused = 5;
+constexpr int Points = 1, Split = 3, Vector = 4, Fused = 5, Faces = 6;
 
 std::mutex& MemoryMutex()
 {
@@ -87,8 +87,9 @@ std::string StepChoice::ToString() const
     case Vector:
       return "vector";
     case Fused:
+    case Faces:
     {
-      std::string s = "fused";
+      std::string s = this->Shape == Faces ? "faces" : "fused";
       if (this->Steps > 0 || this->Rows > 0)
       {
         s += ":" + std::to_string(this->Steps);
@@ -119,14 +120,14 @@ bool StepChoice::Parse(const std::string& text, StepChoice& c)
     c = r;
     return true;
   }
-  if (name != "fused")
+  if (name != "fused" && name != "faces")
   {
     return false;
   }
-  r.Shape = Fused;
+  r.Shape = name == "faces" ? Faces : Fused;
   if (colon != std::string::npos)
   {
-    // fused:STEPS[:ROWS], STEPS 0 (the rule's) or 2..16, ROWS 0 (the rule's) or 1..4096.
+    // fused:STEPS[:ROWS] (faces the same), STEPS 0 (the rule's) or 2..16, ROWS 0 (the rule's) or 1..4096.
     std::istringstream in(text.substr(colon + 1));
     char sep = 0;
     if (!(in >> r.Steps) || (r.Steps != 0 && (r.Steps < 2 || r.Steps > 16)))
@@ -263,7 +264,7 @@ bool FromEnvironment(StepChoice& c, std::string& error)
   if (!StepChoice::Parse(v, c))
   {
     error = std::string(OverrideVariable) + "=\"" + v +
-      "\" is not a step kernel: points, split, vector, fused, fused:STEPS or fused:STEPS:ROWS";
+      "\" is not a step kernel: points, split, vector, fused, fused:STEPS, fused:STEPS:ROWS or faces in the forms of fused";
     return false;
   }
   return true;

@@ -30,12 +30,14 @@ namespace ld
 /// A step kernel and, for the fused one, its steps per pass and tile rows (0: the rule's).
 struct LIGHTDIFFUSIONFILTERS_EXPORT StepChoice
 {
-  /// OpenCLSolver::KernelShape's values: 1 points, 3 split, 4 vector, 5 fused.
+  /// OpenCLSolver::KernelShape's values: 1 points, 3 split, 4 vector, 5 fused, 6 fused with
+  /// stored faces ("faces").
   int Shape = 0;
   int Steps = 0;
   int Rows = 0;
 
-  /// "points", "split", "vector", "fused" or "fused:STEPS" or "fused:STEPS:ROWS".
+  /// "points", "split", "vector", "fused" or "fused:STEPS" or "fused:STEPS:ROWS", and "faces"
+  /// in the three forms of "fused".
   std::string ToString() const;
   /// Parses ToString's form; false (and c unchanged) for anything else.
   static bool Parse(const std::string& text, StepChoice& c);

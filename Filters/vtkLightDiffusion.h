@@ -142,7 +142,8 @@ public:
   ///@{
   /// OpenCL step kernel: empty (default) chooses by measurement at the first use of a device
   /// and problem class, and caches the choice (see ldStepTuning.h); otherwise "points",
-  /// "split", "vector", "fused", "fused:STEPS" or "fused:STEPS:ROWS". All give the same bits.
+  /// "split", "vector", "fused", "fused:STEPS" or "fused:STEPS:ROWS", or "faces" in those forms
+  /// (fused with the D field's faces stored once). All give the same bits.
   /// Wins over the environment variable LD_STEP_KERNEL.
   virtual void SetStepKernel(const char* v)
   {

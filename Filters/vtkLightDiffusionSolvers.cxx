@@ -126,7 +126,7 @@ bool vtkLightDiffusionSolvers::Choose(
         vtkErrorWithObjectMacro(filter, "StepKernel \"" << s.StepKernel
                                   << "\" is not a step kernel: leave it empty (chosen by "
                                      "measurement) or give points, split, vector, fused, "
-                                     "fused:STEPS or fused:STEPS:ROWS.");
+                                     "fused:STEPS, fused:STEPS:ROWS or faces in those forms.");
         return false;
       }
       this->OpenCL->SetKernelShape(static_cast<ld::OpenCLSolver::KernelShape>(kernel.Shape));

@@ -19,6 +19,11 @@
 // loops have no branches; its face is then face(D, D), finite, and multiplies a zero difference,
 // and the wall terms (ldBoundary.cl) are subtracted, as in ld_step_vector. Sources: the continuous
 // sources sorted by index, planestart[k] the first one in plane k. Needs nx >= LD_VW.
+//
+// ld_step_fused_faces is the same sweep with every step's faces loaded from three arrays that
+// ld_faces fills once per medium (the host keeps them only while this kernel is the one chosen):
+// no divisions, and a ring of the fluence only (3 (K - 1) planes instead of 6 K - 2, so tiles of
+// twice the rows or more fit), for 12 more bytes read per point and pass (single precision).
 
 // The first step reads the plane above (ozp) first: where the sweep meets it, its rows come from
 // the L3 or DRAM, and the hardware prefetcher, which stays within 4 KiB pages, let the loads stall
@@ -63,6 +68,19 @@ inline realv ld_finish_v(realv v, const realv dc, __global const store* restrict
                 cz, wallxy, wallz, walls),                                                         \
     dc, kafield, p, kinv, kalb, dt)
 
+// The six faces of the chunk at point p from the faces that ld_faces stored (x-, y- and z- faces
+// per point), for ld_step_fused_faces, whose steps all read them there (no faces in its ring):
+// the x+, y+ and z+ faces are the x-, y- and z- faces of the neighbours, the same bits
+// (ld_face_half is symmetric); where that neighbour is missing (offset 0; x: the last lane
+// shifted in) any finite face does, as it multiplies a zero difference.
+#define LD_STORED_FACES(gx, gy, gz, p, oyp, ozp)                                                   \
+  fxm = LD_GL((gx) + (p));                                                                         \
+  fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(fxm)) : LD_GL((gx) + (p) + 1);                                \
+  fym = LD_GL((gy) + (p));                                                                         \
+  fyp = LD_GL((gy) + (p) + (oyp));                                                                 \
+  fzm = LD_GL((gz) + (p));                                                                         \
+  fzp = LD_GL((gz) + (p) + (ozp))
+
 // The first step on the chunk at point p of phi (offsets to its y and z neighbours: 0 where
 // missing). Stores its faces in the ring: FY + nx (the y- face of the row above) and FZp (the
 // z- face of the plane above); reads FX (its x- faces, of the whole row: ld_row_x_faces), FY
@@ -75,7 +93,9 @@ inline realv ld_first_chunk(__global const store* restrict phi, __global const s
   const long ozm, const long ozp, __local real* restrict FX, __local real* restrict FY,
   __local real* restrict FZm, __local real* restrict FZp, const int nx, const real d0,
   const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
-  const realv wallxy, const real wallz, const bool walls, const bool xlo, const bool xhi)
+  const realv wallxy, const real wallz, const bool walls, const bool xlo, const bool xhi,
+  __global const real* restrict gx, __global const real* restrict gy,
+  __global const real* restrict gz, const bool stored)
 {
   __global const store* c = phi + p;
   LD_PREFETCH(c + ozp + 4 * nx);
@@ -83,7 +103,14 @@ inline realv ld_first_chunk(__global const store* restrict phi, __global const s
   const realv pm = LD_FGL(c + ozm), pp = LD_FGL(c + ozp), ym = LD_FGL(c + oym), yp = LD_FGL(c + oyp);
 #if LD_D_FIELD
   __global const store* d = dfield + p;
-  LD_PREFETCH(d + ozp + 4 * nx);
+  if (stored)
+  {
+    LD_PREFETCH(gz + p + ozp + 4 * nx);
+  }
+  else
+  {
+    LD_PREFETCH(d + ozp + 4 * nx);
+  }
   const realv dc = LD_FGL(d);
 #else
   const realv dc = (realv)d0;
@@ -91,12 +118,22 @@ inline realv ld_first_chunk(__global const store* restrict phi, __global const s
   const realv xm = xlo ? LD_SHIFTR(pc.s0, pc) : LD_FGL(c - 1);
   const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_FGL(c + 1);
 #if LD_D_FIELD
-  const realv fxm = LD_LL(FX);
-  const realv fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(dc)) : LD_LL(FX + 1);
-  const realv fym = LD_LL(FY), fzm = LD_LL(FZm);
-  const realv fyp = ld_face_half_v(dc, LD_FGL(d + oyp)), fzp = ld_face_half_v(dc, LD_FGL(d + ozp));
-  LD_LS(FY + nx, fyp);
-  LD_LS(FZp, fzp);
+  realv fxm, fxp, fym, fyp, fzm, fzp;
+  if (stored)
+  {
+    LD_STORED_FACES(gx, gy, gz, p, oyp, ozp);
+  }
+  else
+  {
+    fxm = LD_LL(FX);
+    fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(dc)) : LD_LL(FX + 1);
+    fym = LD_LL(FY);
+    fzm = LD_LL(FZm);
+    fyp = ld_face_half_v(dc, LD_FGL(d + oyp));
+    fzp = ld_face_half_v(dc, LD_FGL(d + ozp));
+    LD_LS(FY + nx, fyp);
+    LD_LS(FZp, fzp);
+  }
 #else
   const realv fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc;
 #endif
@@ -106,9 +143,13 @@ inline realv ld_first_chunk(__global const store* restrict phi, __global const s
 // The x- faces of the row at point pr of the grid into FX (the ring's row), for the first step:
 // at x = 0 the face is face(D, D) (finite; it multiplies a zero difference).
 inline void ld_row_x_faces(__global const store* restrict dfield, const long pr, const int chunks,
-  const int last, __local real* restrict FX)
+  const int last, __local real* restrict FX, const bool stored)
 {
 #if LD_D_FIELD
+  if (stored)
+  {
+    return; // the steps read the stored faces
+  }
   const realv d0v = LD_FGL(dfield + pr);
   LD_LS(FX, ld_face_half_v(d0v, LD_SHIFTR(d0v.s0, d0v)));
   for (int c = 1; c < chunks; ++c)
@@ -128,7 +169,9 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
   __local const real* restrict FZp, const int nx, __global const store* restrict dfield,
   __global const store* restrict kafield, const long p, const real d0, const real kinv,
   const real kalb, const real dt, const real cx, const real cy, const real cz, const realv wallxy,
-  const real wallz, const bool walls, const bool xlo, const bool xhi)
+  const real wallz, const bool walls, const bool xlo, const bool xhi,
+  __global const real* restrict gx, __global const real* restrict gy,
+  __global const real* restrict gz, const long ozp, const bool stored)
 {
   const realv pc = LD_LL(c);
   const realv pm = LD_LL(zm), pp = LD_LL(zp), ym = LD_LL(c + oym), yp = LD_LL(c + oyp);
@@ -136,9 +179,21 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
   const realv xp = xhi ? LD_SHIFTL(pc, LD_LAST(pc)) : LD_LL(c + 1);
 #if LD_D_FIELD
   const realv dc = LD_FGL(dfield + p);
-  const realv fxm = LD_LL(FX);
-  const realv fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(fxm)) : LD_LL(FX + 1);
-  const realv fym = LD_LL(FY), fyp = LD_LL(FY + nx), fzm = LD_LL(FZm), fzp = LD_LL(FZp);
+  realv fxm, fxp, fym, fyp, fzm, fzp;
+  if (stored)
+  {
+    // The ring's rows are the grid's (oyp: 0 or nx).
+    LD_STORED_FACES(gx, gy, gz, p, oyp, ozp);
+  }
+  else
+  {
+    fxm = LD_LL(FX);
+    fxp = xhi ? LD_SHIFTL(fxm, LD_LAST(fxm)) : LD_LL(FX + 1);
+    fym = LD_LL(FY);
+    fyp = LD_LL(FY + nx);
+    fzm = LD_LL(FZm);
+    fzp = LD_LL(FZp);
+  }
 #else
   const realv dc = (realv)d0, fxm = dc, fxp = dc, fym = dc, fyp = dc, fzm = dc, fzp = dc;
 #endif
@@ -152,7 +207,8 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
     const int l = lr + (i0);                                                                       \
     const long p = pr + (i0);                                                                      \
     const realv v = ld_next_chunk(Pc + l, Pm + l, Pp + l, oym, oyp, FX + l, FY + l, FZm + l,       \
-      FZp + l, nx, dfield, kafield, p, d0, kinv, kalb, dt, cx, cy, cz, wxy, wallz, ws, xlo, xhi);  \
+      FZp + l, nx, dfield, kafield, p, d0, kinv, kalb, dt, cx, cy, cz, wxy, wallz, ws, xlo, xhi,   \
+      gx, gy, gz, gozp, stored);                                                                   \
     STORE;                                                                                         \
   }
 #define LD_NEXT_ROWS(STORE)                                                                        \
@@ -178,14 +234,22 @@ inline realv ld_next_chunk(__local const real* restrict c, __local const real* r
     }                                                                                              \
   }
 
-__kernel void ld_step_fused(__global const store* restrict phi, __global store* restrict out,
-  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
-  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
-  const int nx, const int ny, const int nz, const int rows, const int planes, const int ytiles,
+// The sweep of one tile, for ld_step_fused (stored false: the first step divides and keeps its
+// faces in the ring) and ld_step_fused_faces (stored true: every step loads the faces that
+// ld_faces stored, gf, in three arrays of fn values: x-, y- and z- faces). Always inlined, so that each kernel compiles its own
+// branch-free code for its constant `stored`.
+inline __attribute__((always_inline)) void ld_fused_sweep(__global const store* restrict phi,
+  __global store* restrict out, __global const store* restrict dfield,
+  __global const store* restrict kafield, const real d0, const real kinv, const real kalb,
+  const real dt, const real cx, const real cy, const real cz, const int nx, const int ny,
+  const int nz, const int rows, const int planes, const int ytiles,
   __global const long* restrict srcidx, __global const real* restrict srcinc,
   __global const int* restrict planestart, const int sources, __local real* restrict ring,
-  const int K)
+  const int K, __global const real* restrict gf, const long fn, const bool stored)
 {
+  __global const real* gx = gf;
+  __global const real* gy = gf + fn;
+  __global const real* gz = gf + 2 * fn;
   const int t = get_global_id(0);
   const int ja = (t % ytiles) * rows, ka = (t / ytiles) * planes;
   if (ja >= ny || ka >= nz)
@@ -228,7 +292,7 @@ __kernel void ld_step_fused(__global const store* restrict phi, __global store* 
         // The faces that no earlier row or plane of the sweep computed: the y- faces of its
         // first row and, on its first plane, the z- faces.
         const bool first = m == m0; // the sweep's first plane
-        for (int j = j0; j < (first ? j1 : j0 + 1); ++j)
+        for (int j = j0; !stored && j < (first ? j1 : j0 + 1); ++j)
         {
           const long oym = j == 0 ? 0 : -sy;
           for (int c = 0; c < chunks; ++c)
@@ -254,13 +318,13 @@ __kernel void ld_step_fused(__global const store* restrict phi, __global store* 
           const int lr = (j - r0) * nx;
           const realv wall = ld_wall_xy(false, false, ylo, yhi, cx, cy);
           const bool walls = ylo || yhi || wallz != (real)0;
-          ld_row_x_faces(dfield, pr, chunks, last, FX + lr);
+          ld_row_x_faces(dfield, pr, chunks, last, FX + lr, stored);
           for (int c = 1; c < chunks - 1; ++c)
           {
             const int l = lr + c * LD_VW;
             LD_LS(P + l, LD_RING(ld_first_chunk(phi, dfield, kafield, pr + c * LD_VW, oym, oyp, ozm, ozp,
                            FX + l, FY + l, FZm + l, FZp + l, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                           wall, wallz, walls, false, false)));
+                           wall, wallz, walls, false, false, gx, gy, gz, stored)));
           }
           // The edge chunks with constant flags (one chunk: both), so that each compiles to
           // its own straight code instead of both sides' code and selects.
@@ -268,17 +332,17 @@ __kernel void ld_step_fused(__global const store* restrict phi, __global store* 
           {
             LD_LS(P + lr, LD_RING(ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
                             FY + lr, FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                            ld_wall_xy(true, true, ylo, yhi, cx, cy), wallz, true, true, true)));
+                            ld_wall_xy(true, true, ylo, yhi, cx, cy), wallz, true, true, true, gx, gy, gz, stored)));
           }
           else
           {
             LD_LS(P + lr, LD_RING(ld_first_chunk(phi, dfield, kafield, pr, oym, oyp, ozm, ozp, FX + lr,
                             FY + lr, FZm + lr, FZp + lr, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                            ld_wall_xy(true, false, ylo, yhi, cx, cy), wallz, true, true, false)));
+                            ld_wall_xy(true, false, ylo, yhi, cx, cy), wallz, true, true, false, gx, gy, gz, stored)));
             const int l = lr + last;
             LD_LS(P + l, LD_RING(ld_first_chunk(phi, dfield, kafield, pr + last, oym, oyp, ozm, ozp,
                            FX + l, FY + l, FZm + l, FZp + l, nx, d0, kinv, kalb, dt, cx, cy, cz,
-                           ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true)));
+                           ld_wall_xy(false, true, ylo, yhi, cx, cy), wallz, true, false, true, gx, gy, gz, stored)));
           }
         }
       }
@@ -288,6 +352,7 @@ __kernel void ld_step_fused(__global const store* restrict phi, __global store* 
         __local const real* Pc = in + (m % 3) * slot;
         __local const real* Pm = zlo ? Pc : in + ((m + 2) % 3) * slot;
         __local const real* Pp = zhi ? Pc : in + ((m + 1) % 3) * slot;
+        const long gozp = zhi ? 0 : sz;
         if (st < K)
         {
           LD_NEXT_ROWS(LD_LS(P + l, LD_RING(v)))
@@ -320,4 +385,51 @@ __kernel void ld_step_fused(__global const store* restrict phi, __global store* 
       }
     }
   }
+}
+
+__kernel void ld_step_fused(__global const store* restrict phi, __global store* restrict out,
+  __global const store* restrict dfield, __global const store* restrict kafield, const real d0,
+  const real kinv, const real kalb, const real dt, const real cx, const real cy, const real cz,
+  const int nx, const int ny, const int nz, const int rows, const int planes, const int ytiles,
+  __global const long* restrict srcidx, __global const real* restrict srcinc,
+  __global const int* restrict planestart, const int sources, __local real* restrict ring,
+  const int K)
+{
+  ld_fused_sweep(phi, out, dfield, kafield, d0, kinv, kalb, dt, cx, cy, cz, nx, ny, nz, rows,
+    planes, ytiles, srcidx, srcinc, planestart, sources, ring, K, 0, 0, false);
+}
+
+// ld_step_fused with the faces that ld_faces stored for the medium, read by every step instead of
+// divided by the first one and kept in the ring; the same bits.
+__kernel void ld_step_fused_faces(__global const store* restrict phi,
+  __global store* restrict out, __global const store* restrict dfield,
+  __global const store* restrict kafield, const real d0, const real kinv, const real kalb,
+  const real dt, const real cx, const real cy, const real cz, const int nx, const int ny,
+  const int nz, const int rows, const int planes, const int ytiles,
+  __global const long* restrict srcidx, __global const real* restrict srcinc,
+  __global const int* restrict planestart, const int sources, __local real* restrict ring,
+  const int K, __global const real* restrict faces, const long fn)
+{
+  ld_fused_sweep(phi, out, dfield, kafield, d0, kinv, kalb, dt, cx, cy, cz, nx, ny, nz, rows,
+    planes, ytiles, srcidx, srcinc, planestart, sources, ring, K, faces, fn, true);
+}
+
+// The faces of every point of an n[0] x n[1] x n[2] medium, for ld_step_fused_faces: at point p,
+// faces[p], faces[fn + p] and faces[2 fn + p] are its x-, y- and z- faces, ld_face_half of D
+// there and at the neighbour, as the step kernels compute them (the point itself where the
+// neighbour is missing). Run once per medium, not per step.
+__kernel void ld_faces(__global const store* restrict dfield, __global real* restrict faces,
+  const int nx, const int ny, const int nz)
+{
+  const int i = get_global_id(0), j = get_global_id(1), k = get_global_id(2);
+  if (i >= nx || j >= ny || k >= nz)
+  {
+    return;
+  }
+  const long sy = nx, sz = (long)nx * ny, fn = sz * nz;
+  const long p = i + j * sy + k * sz;
+  const real dc = LD_LD(dfield, p);
+  faces[p] = ld_face_half(dc, i > 0 ? LD_LD(dfield, p - 1) : dc);
+  faces[fn + p] = ld_face_half(dc, j > 0 ? LD_LD(dfield, p - sy) : dc);
+  faces[2 * fn + p] = ld_face_half(dc, k > 0 ? LD_LD(dfield, p - sz) : dc);
 }

@@ -533,7 +533,9 @@
           device in $XDG_CACHE_HOME/LightDiffusion/step-kernels.txt (or the file named by the
           environment variable LD_STEP_KERNEL_CACHE; "off": no file). Otherwise one of points,
           split, vector, fused, fused:STEPS (steps per pass through the cache) or
-          fused:STEPS:ROWS (and rows per tile). All kernels give the same bits; this property
+          fused:STEPS:ROWS (and rows per tile), or faces in the same three forms (fused, with
+          the harmonic-mean faces of a D field stored once per medium instead of divided in
+          every pass: 3 values per point more device memory). All kernels give the same bits; this property
           wins over the environment variable LD_STEP_KERNEL, which wins over the cache. The
           output's field data LightDiffusionStepKernel says which kernel ran and how it was
           chosen.

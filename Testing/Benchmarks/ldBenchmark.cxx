@@ -6,7 +6,7 @@
 //   ldBenchmark [--sizes 64,128,256] [--iterations N] [--repeats R] [--csv FILE] [--device S]
 //               [--constant-d] [--precision single,double,half|both|all] [--bandwidth-csv FILE]
 //               [--initial-fluence zero|uniform]
-//               [--kernels fused,vector,split,points|all] [--fused-tile ROWS,PLANES[,STEPS]]
+//               [--kernels fused,faces,vector,split,points|all] [--fused-tile ROWS,PLANES[,STEPS]]
 //               [--no-reference] [--cpu-time]
 //               [--dump-fluence FILE [--dump-iterations K]]
 //   ldBenchmark --autotune [--sizes ...] [--repeats R] [--precision P] [--constant-d] [--csv FILE]
@@ -220,11 +220,11 @@ int main(int argc, char* argv[])
     }
     else if (arg == "--kernels")
     {
-      // A comma-separated list of fused, vector, split, points; all = all four.
+      // A comma-separated list of fused, faces, vector, split, points; all = all five.
       std::string k = next;
       if (k == "all")
       {
-        k = "fused,vector,split,points";
+        k = "fused,faces,vector,split,points";
       }
       shapes.clear();
       std::stringstream list(k);
@@ -241,6 +241,8 @@ int main(int argc, char* argv[])
           shapes.push_back(ld::OpenCLSolver::KernelShape::Vector);
         else if (item == "fused")
           shapes.push_back(ld::OpenCLSolver::KernelShape::Fused);
+        else if (item == "faces")
+          shapes.push_back(ld::OpenCLSolver::KernelShape::FusedFaces);
         else
           shapes.clear();
         if (shapes.empty())
@@ -249,7 +251,7 @@ int main(int argc, char* argv[])
       if (shapes.empty())
       {
         std::fprintf(
-          stderr, "--kernels takes a list of automatic, fused, vector, split, points, or all\n");
+          stderr, "--kernels takes a list of automatic, fused, faces, vector, split, points, or all\n");
         return 2;
       }
       ++a;
@@ -460,6 +462,7 @@ int main(int argc, char* argv[])
           : kernel == ld::OpenCLSolver::KernelShape::Split                  ? "split"
           : kernel == ld::OpenCLSolver::KernelShape::Vector                 ? "vector"
           : kernel == ld::OpenCLSolver::KernelShape::Fused                  ? "fused"
+          : kernel == ld::OpenCLSolver::KernelShape::FusedFaces             ? "faces"
                                                                             : "points";
         const std::string label = std::string("OpenCL ") + kname;
         report(cl, precisionName, label.c_str(), kname, moved, copy);

@@ -10,11 +10,12 @@
 // computed, not how).
 //
 //   ldFusedTiles [--sizes 64,128] [--iterations N] [--rounds R] [--device S] [--copy] [--cpu-time]
-//                ROWS,PLANES,STEPS|auto[:noprefetch][:w8|:w16] [...]
+//                ROWS,PLANES,STEPS|auto[:noprefetch][:w8|:w16][:faces] [...]
 //
 // 0 for rows, planes or steps: the solver's own choice (ChooseFusedTile); "auto" is 0,0,0;
 // ":noprefetch" turns the first step's software prefetch off (SetCPUPrefetch); ":w8" and
-// ":w16" set the points per vector (SetVectorWidth; else the solver's rule).
+// ":w16" set the points per vector (SetVectorWidth; else the solver's rule); ":faces" runs the
+// fused kernel with the faces stored once (KernelShape::FusedFaces) instead of dividing.
 // --copy adds, per size, the copy bandwidth of the same device for a buffer of one fluence array
 // (ldBenchmark's reference, ldBenchmarkBandwidth.h) to the rotation, so that every round
 // measures it next to the step; each entry's "% of copy" is then the median over the rounds of
@@ -80,7 +81,7 @@ double Run(ld::Solver& solver, int iterations)
 struct Entry
 {
   int Size = 0, Rows = 0, Planes = 0, Steps = 0, Iterations = 0, Width = 0;
-  bool Prefetch = true;
+  bool Prefetch = true, Faces = false;
   std::unique_ptr<ld::OpenCLSolver> Solver;
   std::vector<double> Ms, Ratio, OfCopy;
 };
@@ -92,7 +93,7 @@ int main(int argc, char* argv[])
   int iterations = 30, rounds = 7;
   std::string device;
   bool copy = false;
-  std::vector<std::array<int, 5>> shapes;
+  std::vector<std::array<int, 6>> shapes;
   for (int a = 1; a < argc; ++a)
   {
     const std::string arg = argv[a];
@@ -127,7 +128,7 @@ int main(int argc, char* argv[])
     }
     else
     {
-      std::array<int, 5> t = { 0, 0, 0, 1, 0 };
+      std::array<int, 6> t = { 0, 0, 0, 1, 0, 0 };
       std::string shape = arg;
       auto strip = [&shape](const std::string& tail) {
         const bool has = shape.size() > tail.size() &&
@@ -138,6 +139,7 @@ int main(int argc, char* argv[])
         }
         return has;
       };
+      t[5] = strip(":faces") ? 1 : 0;
       t[4] = strip(":w8") ? 8 : (strip(":w16") ? 16 : 0);
       if (strip(":noprefetch"))
       {
@@ -147,7 +149,7 @@ int main(int argc, char* argv[])
       {
         std::fprintf(stderr,
           "unknown argument %s (a shape is ROWS,PLANES,STEPS or auto, then :noprefetch, "
-          ":w8 or :w16)\n",
+          ":w8 or :w16, then :faces)\n",
           arg.c_str());
         return 2;
       }
@@ -156,7 +158,7 @@ int main(int argc, char* argv[])
   }
   if (shapes.empty())
   {
-    shapes.push_back({ 0, 0, 0, 1, 0 });
+    shapes.push_back({ 0, 0, 0, 1, 0, 0 });
   }
   if (sizes.empty() || *std::min_element(sizes.begin(), sizes.end()) < 16 || iterations < 1 ||
     rounds < 1)
@@ -182,10 +184,12 @@ int main(int argc, char* argv[])
       e.Steps = t[2];
       e.Prefetch = t[3] != 0;
       e.Width = t[4];
+      e.Faces = t[5] != 0;
       const double scale = std::pow(static_cast<double>(smallest) / n, 3);
       e.Iterations = std::max(12, static_cast<int>(std::lround(iterations * scale)));
       e.Solver.reset(new ld::OpenCLSolver);
-      e.Solver->SetKernelShape(ld::OpenCLSolver::KernelShape::Fused);
+      e.Solver->SetKernelShape(e.Faces ? ld::OpenCLSolver::KernelShape::FusedFaces
+                                       : ld::OpenCLSolver::KernelShape::Fused);
       e.Solver->SetFusedTile(e.Rows, e.Planes, e.Steps);
       e.Solver->SetCPUPrefetch(e.Prefetch);
       e.Solver->SetVectorWidth(e.Width);
@@ -290,10 +294,12 @@ int main(int argc, char* argv[])
   {
     Entry& e = entries[i];
     char req[48], used[32];
-    std::snprintf(req, sizeof(req), "%d,%d,%d%s%s", e.Rows, e.Planes, e.Steps,
-      e.Prefetch ? "" : ":nopf", e.Width == 8 ? ":w8" : (e.Width == 16 ? ":w16" : ""));
-    std::snprintf(used, sizeof(used), "%d,%d,%d:w%d", e.Solver->GetFusedRows(),
-      e.Solver->GetFusedPlanes(), e.Solver->GetFusedSteps(), e.Solver->GetVectorWidth());
+    std::snprintf(req, sizeof(req), "%d,%d,%d%s%s%s", e.Rows, e.Planes, e.Steps,
+      e.Prefetch ? "" : ":nopf", e.Width == 8 ? ":w8" : (e.Width == 16 ? ":w16" : ""),
+      e.Faces ? ":faces" : "");
+    std::snprintf(used, sizeof(used), "%d,%d,%d:w%d%s", e.Solver->GetFusedRows(),
+      e.Solver->GetFusedPlanes(), e.Solver->GetFusedSteps(), e.Solver->GetVectorWidth(),
+      std::string(e.Solver->GetStepKernelName()) == "faces" ? ":faces" : "");
     const double med = Median(e.Ms);
     char frac[16] = "-";
     if (!e.OfCopy.empty())

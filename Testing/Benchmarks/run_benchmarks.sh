@@ -120,7 +120,7 @@ run_ld() { # label tag extra-args...
     fi
     echo "== ldBenchmark $n^3, $label" >&2
     "$bench" --sizes "$n" --iterations "$(iterations_for "$n")" --repeats "$repeats" \
-      --kernels automatic,fused,vector,split,points "${devargs[@]}" --csv "$out/ld-$tag-$n.csv" \
+      --kernels automatic,fused,faces,vector,split,points "${devargs[@]}" --csv "$out/ld-$tag-$n.csv" \
       --bandwidth-csv "$out/bw-$tag-$n.csv" "$@" >&2
   done
   # One CSV per run: the first header, then every size's rows (none: no file, no merge input).

@@ -27,11 +27,12 @@ ld::Problem MakeProblem(bool dfield, ld::Absorption absorption, ld::Boundary bou
 // exercised, with 2 and then 4 steps per pass, alternately (37 steps per check: shorter passes
 // at the end), at 8 and then 16 points per vector (both widths stay tested whatever the
 // device's rule picks for the others); Automatic keeps the solver's own tile and steps. Returns
-// the steps asked (0: none).
+// the steps asked (0: none). FusedFaces (fused with the faces stored once) the same.
 int SetShape(ld::OpenCLSolver& cl, ld::OpenCLSolver::KernelShape shape, int& fusedRuns)
 {
   cl.SetKernelShape(shape);
-  if (shape != ld::OpenCLSolver::KernelShape::Fused)
+  if (shape != ld::OpenCLSolver::KernelShape::Fused &&
+    shape != ld::OpenCLSolver::KernelShape::FusedFaces)
   {
     return 0;
   }
@@ -185,6 +186,7 @@ int TestLightDiffusionBackends(int, char*[])
         for (auto shape : { ld::OpenCLSolver::KernelShape::Split, ld::OpenCLSolver::KernelShape::Points,
                ld::OpenCLSolver::KernelShape::Vector,
                ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Fused,
+               ld::OpenCLSolver::KernelShape::FusedFaces, ld::OpenCLSolver::KernelShape::FusedFaces,
                ld::OpenCLSolver::KernelShape::Automatic })
         {
           // Automatic: the solver's own tile (one tile in y here) and steps (3).
@@ -228,9 +230,12 @@ int TestLightDiffusionBackends(int, char*[])
           {
             const std::size_t differ = CountDiffering(phi, splitPhi);
             const std::string name = cl.GetStepKernelName();
+            // FusedFaces stores faces only with a D field (else it runs fused).
+            const char* fusedName =
+              shape == ld::OpenCLSolver::KernelShape::FusedFaces && c.DField ? "faces" : "fused";
             const bool named = (shape != ld::OpenCLSolver::KernelShape::Vector || name == "vector") &&
-              (shape != ld::OpenCLSolver::KernelShape::Fused ||
-                (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
+              (steps == 0 ||
+                (name == fusedName && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
                   cl.GetFusedSteps() == steps));
             ldtest::Check(differ == 0 && named,
               what.str() + ": bit-identical to split (" + std::to_string(differ) + " points differ)",
@@ -244,6 +249,7 @@ int TestLightDiffusionBackends(int, char*[])
         int halfFusedRuns = 0;
         for (auto shape : { ld::OpenCLSolver::KernelShape::Points, ld::OpenCLSolver::KernelShape::Vector,
                ld::OpenCLSolver::KernelShape::Fused, ld::OpenCLSolver::KernelShape::Fused,
+               ld::OpenCLSolver::KernelShape::FusedFaces, ld::OpenCLSolver::KernelShape::FusedFaces,
                ld::OpenCLSolver::KernelShape::Automatic })
         {
           ld::OpenCLSolver cl;
@@ -280,7 +286,10 @@ int TestLightDiffusionBackends(int, char*[])
           // Automatic: whichever kernel the measurement chose (a matter of speed, so of the
           // machine's load too), with the same bits.
           const bool named = shape == ld::OpenCLSolver::KernelShape::Vector ? name == "vector"
-            : fused ? (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
+            : fused ? (name == (shape == ld::OpenCLSolver::KernelShape::FusedFaces && c.DField
+                                   ? "faces"
+                                   : "fused") &&
+                        cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
                         cl.GetFusedSteps() == steps)
                     : true;
           ldtest::Check(differ == 0 && named,

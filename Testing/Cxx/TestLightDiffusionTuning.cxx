@@ -82,14 +82,15 @@ bool Run(ld::OpenCLSolver& cl, const ld::Problem& p, std::vector<float>& phi)
 
 void TestChoiceText()
 {
-  for (const char* text : { "points", "split", "vector", "fused", "fused:3", "fused:4:32" })
+  for (const char* text : { "points", "split", "vector", "fused", "fused:3", "fused:4:32", "faces",
+         "faces:2", "faces:3:16" })
   {
     ld::StepChoice c;
     Expect(ld::StepChoice::Parse(text, c) && c.ToString() == text,
       std::string("\"") + text + "\" parses and prints back");
   }
   for (const char* text : { "", "fast", "fused:1", "fused:3:x", "fused:3:8:2", "vector:2",
-         "fused:-2", "Fused" })
+         "fused:-2", "Fused", "faces:1", "faces:3:8:2" })
   {
     ld::StepChoice c;
     Expect(!ld::StepChoice::Parse(text, c), std::string("\"") + text + "\" is refused");
@@ -158,6 +159,13 @@ void TestPrecedenceAndBits(const ld::Problem& p, const std::string& path)
     "the first automatic run measures: " + measured.GetError());
   const auto candidates = measured.GetStepKernelMeasurements();
   Expect(candidates.size() >= 3, "it timed several candidates");
+  // A D field on a CPU device: the fused kernel with stored faces is among them.
+  bool faces = false;
+  for (const auto& m : candidates)
+  {
+    faces = faces || m.first.compare(0, 5, "faces") == 0;
+  }
+  Expect(faces || measured.GetContext().GetDevice().IsGPU, "the stored-faces kernel was timed");
   const std::string key = measured.GetStepKernelKey();
   Expect(ReadAll(path).find(key + "\t") != std::string::npos, "and stored its choice");
 

@@ -44,7 +44,8 @@ struct Kernel
   Shape Value;
 };
 const Kernel AllKernels[] = { { "automatic", Shape::Automatic }, { "split", Shape::Split },
-  { "points", Shape::Points }, { "vector", Shape::Vector }, { "fused", Shape::Fused } };
+  { "points", Shape::Points }, { "vector", Shape::Vector }, { "fused", Shape::Fused },
+  { "faces", Shape::FusedFaces } };
 
 // The backend comparisons' medium (Testing/Cxx/ldTestProblems.h), continuous emission.
 ld::Problem AccuracyProblem(bool dfield, ld::Absorption absorption, ld::Boundary boundary)
@@ -73,7 +74,7 @@ struct Options
 bool ParseKernels(const std::string& list, std::vector<Kernel>& kernels)
 {
   kernels.clear();
-  std::stringstream in(list == "all" ? "automatic,split,points,vector,fused" : list);
+  std::stringstream in(list == "all" ? "automatic,split,points,vector,fused,faces" : list);
   std::string item;
   while (std::getline(in, item, ','))
   {
