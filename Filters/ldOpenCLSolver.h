@@ -77,7 +77,7 @@ public:
     Vector = 4,
     Fused = 5,
     /// Fused, its first step loading the faces stored once per medium (3 reals per point more
-    /// device memory) instead of dividing; with a D field, else fused.
+    /// device memory) instead of dividing; with a D field in single or double, else fused.
     FusedFaces = 6
   };
   void SetKernelShape(KernelShape k);

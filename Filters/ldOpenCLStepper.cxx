@@ -109,8 +109,9 @@ bool OpenCLStepper::FacesPossible(const Problem& p) const
 {
   const std::uint64_t bytes =
     3 * static_cast<std::uint64_t>(p.NumberOfPoints()) * this->Res.RealSize();
-  return p.HasDField() && !this->Res.GetDevice().IsGPU && bytes <= this->Requested.SpareBytes &&
-    bytes <= this->Res.GetDevice().MaxAllocation;
+  // Not in half storage, which is there to save memory: its faces (reals) would triple it.
+  return p.HasDField() && !this->Res.GetDevice().IsGPU && !this->Res.IsHalf() &&
+    bytes <= this->Requested.SpareBytes && bytes <= this->Res.GetDevice().MaxAllocation;
 }
 
 bool OpenCLStepper::StoreFaces(const Problem& p, bool keep)
@@ -211,9 +212,11 @@ std::vector<StepChoice> OpenCLStepper::Candidates(const Problem& p)
         {
           continue;
         }
-        // Its ring holds no faces: a larger tile.
+        // Its ring holds no faces, so its rule's tile is larger; only that one is timed, so
+        // that the measurement stays well under a second at 256^3.
         this->ChooseFusedTile(p.Dims, p.HasDField() && !stored, steps, 0);
-        const int half = this->UseFused && this->FusedRows >= 8 ? this->FusedRows / 2 : -1;
+        const int half =
+          !stored && this->UseFused && this->FusedRows >= 8 ? this->FusedRows / 2 : -1;
         candidates.push_back({ static_cast<int>(shape), steps, 0 });
         if (half > 0)
         {

@@ -113,7 +113,8 @@ private:
   /// Sets the flags and the fused tile for choice c on an n grid.
   void Apply(const StepChoice& c, const Problem& p, const int n[3]);
   /// Whether FusedFaces can run on p: a D field (else there are no divisions to save), a CPU
-  /// device (the fused kernel's) and room for its faces.
+  /// device (the fused kernel's), single or double precision (not half storage, which saves
+  /// memory) and room for its faces.
   bool FacesPossible(const Problem& p) const;
   /// Stores the faces of p's medium (ld_faces) unless they are stored; with `keep` false
   /// releases them instead.

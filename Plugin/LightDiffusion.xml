@@ -535,7 +535,7 @@
           split, vector, fused, fused:STEPS (steps per pass through the cache) or
           fused:STEPS:ROWS (and rows per tile), or faces in the same three forms (fused, with
           the harmonic-mean faces of a D field stored once per medium instead of divided in
-          every pass: 3 values per point more device memory). All kernels give the same bits; this property
+          every pass: 3 values per point more device memory; not with half storage). All kernels give the same bits; this property
           wins over the environment variable LD_STEP_KERNEL, which wins over the cache. The
           output's field data LightDiffusionStepKernel says which kernel ran and how it was
           chosen.

@@ -286,10 +286,8 @@ int TestLightDiffusionBackends(int, char*[])
           // Automatic: whichever kernel the measurement chose (a matter of speed, so of the
           // machine's load too), with the same bits.
           const bool named = shape == ld::OpenCLSolver::KernelShape::Vector ? name == "vector"
-            : fused ? (name == (shape == ld::OpenCLSolver::KernelShape::FusedFaces && c.DField
-                                   ? "faces"
-                                   : "fused") &&
-                        cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
+            // FusedFaces runs fused in half storage (its faces would triple the memory).
+            : fused ? (name == "fused" && cl.GetFusedRows() == 4 && cl.GetFusedPlanes() == 5 &&
                         cl.GetFusedSteps() == steps)
                     : true;
           ldtest::Check(differ == 0 && named,

@@ -14,6 +14,7 @@
 #include "vtkPolyData.h"
 #include "vtkStringArray.h"
 
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -261,6 +262,34 @@ void TestFilter()
 }
 }
 
+// The stored faces are a candidate only where they fit beside the state: under a memory limit
+// with room for one more field but not their three, the measurement leaves them out and the
+// solver holds no more than the limit.
+void TestFacesMemory(const ld::Problem& p, const std::string& path)
+{
+  setenv(ld::StepTuning::CacheVariable, "off", 1);
+  ld::StepTuning::ClearMemory();
+  const std::uint64_t n = static_cast<std::uint64_t>(p.NumberOfPoints());
+  // Single precision: two fluence buffers and D, and each source's index and increment.
+  const std::uint64_t state = 3 * n * sizeof(float) + p.Sources.size() * (8 + sizeof(float));
+  ld::OpenCLSolver tight;
+  tight.SetMemoryLimit(state + n * sizeof(float));
+  std::vector<float> phi;
+  bool faces = false;
+  const bool ran = Run(tight, p, phi);
+  for (const auto& m : tight.GetStepKernelMeasurements())
+  {
+    faces = faces || m.first.compare(0, 5, "faces") == 0;
+  }
+  Expect(ran && tight.GetStepKernelOrigin() == "measured" && !faces &&
+      std::string(tight.GetStepKernelName()) != "faces" &&
+      static_cast<std::uint64_t>(tight.GetStateBytes()) <= state + n * sizeof(float),
+    "no stored faces where they do not fit the memory limit (" + tight.GetStepKernelChoice() +
+      ", " + std::to_string(tight.GetStateBytes()) + " bytes held)");
+  ld::StepTuning::ClearMemory();
+  setenv(ld::StepTuning::CacheVariable, path.c_str(), 1);
+}
+
 int TestLightDiffusionTuning(int, char*[])
 {
   const std::string path = std::string(LD_BINARY_DIR) + "/TestLightDiffusionTuning-cache.txt";
@@ -282,6 +311,7 @@ int TestLightDiffusionTuning(int, char*[])
   const ld::Problem p = SmallProblem();
   TestUnwritable(p, path);
   TestPrecedenceAndBits(p, path);
+  TestFacesMemory(p, path);
   std::remove(path.c_str());
   ld::StepTuning::ClearMemory();
   TestFilter();
