@@ -3,6 +3,8 @@
 
 #include "ldAutoContrast.h"
 #include "ldMedium.h"
+#include "ldProblem.h"
+#include "ldReferenceSolver.h"
 #include "ldSettings.h"
 
 #include <algorithm>
@@ -53,14 +55,7 @@ void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
 {
   const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
   region.assign(static_cast<std::size_t>(stride[2] * dims[2]), 0);
-  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
-  // phi_q >= phi_p * exp(-decay h_a / hmin): a ratio per axis, no logarithm per face.
-  double floor[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    floor[a] = std::exp(-decay * spacing[a] / hmin);
-  }
-  std::vector<std::int64_t> queue;
+  std::vector<std::int64_t> start;
   for (const auto& c : seeds)
   {
     std::int64_t p = 0;
@@ -71,9 +66,33 @@ void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
       inside = inside && i >= 0 && i < dims[a];
       p += inside ? i * stride[a] : 0;
     }
-    if (inside && phi[p] > 0.0f && !region[p])
+    if (inside)
+    {
+      start.push_back(p);
+    }
+  }
+  GrowFrom(phi, dims, spacing, start, decay, region);
+}
+
+void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[3],
+  const std::vector<std::int64_t>& start, double decay, std::vector<unsigned char>& region)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
+  // phi_q >= phi_p * exp(-decay h_a / hmin): a ratio per axis, no logarithm per face.
+  double floor[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    floor[a] = std::exp(-decay * spacing[a] / hmin);
+  }
+  std::vector<std::int64_t> queue;
+  std::vector<unsigned char> queued(region.size(), 0);
+  for (std::int64_t p : start)
+  {
+    if (phi[p] > 0.0f && !queued[p])
     {
       region[p] = 1;
+      queued[p] = 1;
       queue.push_back(p);
     }
   }
@@ -86,19 +105,127 @@ void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
       for (int step = -1; step <= 1; step += 2)
       {
         const std::int64_t j = idx[a] + step;
-        if (j < 0 || j >= dims[a])
-        {
-          continue;
-        }
         const std::int64_t q = p + step * stride[a];
-        if (!region[q] && phi[q] > 0.0f && phi[q] >= phi[p] * floor[a])
+        if (j >= 0 && j < dims[a] && !queued[q] && phi[q] > 0.0f && phi[q] >= phi[p] * floor[a])
         {
           region[q] = 1;
+          queued[q] = 1;
           queue.push_back(q);
         }
       }
     }
   }
+}
+
+namespace
+{
+// The points of `last` (in the region) with a face neighbour outside the region that is dark
+// in the solve `phi` that lit them: where a relay re-injects the light.
+std::vector<std::int64_t> DarkFrontier(const float* phi, const int dims[3],
+  const std::vector<unsigned char>& region, const std::vector<unsigned char>& last)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  const std::int64_t n = stride[2] * dims[2];
+  float peak = 0.0f;
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    peak = std::max(peak, phi[i]);
+  }
+  const double dark = Region::RelayLevel * peak;
+  std::vector<std::int64_t> frontier;
+  for (std::int64_t p = 0; p < n; ++p)
+  {
+    if (!last[p])
+    {
+      continue;
+    }
+    const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+    bool found = false;
+    for (int a = 0; a < 3 && !found; ++a)
+    {
+      for (int step = -1; step <= 1 && !found; step += 2)
+      {
+        const std::int64_t j = idx[a] + step, q = p + step * stride[a];
+        found = j >= 0 && j < dims[a] && !region[q] && phi[q] < dark;
+      }
+    }
+    if (found)
+    {
+      frontier.push_back(p);
+    }
+  }
+  return frontier;
+}
+
+// The steady fluence of `medium` lit by a unit source at each point of `frontier`.
+bool SolveRelay(ReferenceSolver& solver, const Problem& medium,
+  const std::vector<std::int64_t>& frontier, std::vector<float>& phi, std::string& error)
+{
+  Problem p = medium;
+  p.EmissionKind = Emission::Continuous;
+  p.InitialFluence.clear();
+  p.Sources.clear();
+  for (std::int64_t i : frontier)
+  {
+    p.Sources.push_back({ i, 1.0 });
+  }
+  const double dt = p.StabilityLimit();
+  SteadyOptions options;
+  options.Tolerance = 1e-6;
+  SteadyResult result;
+  phi.assign(static_cast<std::size_t>(p.NumberOfPoints()), 0.0f);
+  if (!solver.SetProblem(std::move(p), dt) || !solver.SolveSteady(options, result) ||
+    !solver.GetFluence(phi.data()))
+  {
+    error = solver.GetError();
+    return false;
+  }
+  return true;
+}
+} // namespace
+
+Region::RelayReport Region::Relay(const Problem& medium, const float* phi0, int maxRelays,
+  double decay, const std::vector<unsigned char>& background, std::vector<unsigned char>& region)
+{
+  RelayReport report;
+  ReferenceSolver solver; // kept: its multigrid hierarchy serves every relay (same medium)
+  std::vector<unsigned char> last = region;
+  std::vector<float> lit(phi0, phi0 + medium.NumberOfPoints()), phi;
+  for (int k = 0; k < maxRelays; ++k)
+  {
+    const std::vector<std::int64_t> frontier = DarkFrontier(lit.data(), medium.Dims, region, last);
+    if (frontier.empty() || !SolveRelay(solver, medium, frontier, phi, report.Error))
+    {
+      break;
+    }
+    std::vector<unsigned char> grown(region.size(), 0);
+    GrowFrom(phi.data(), medium.Dims, medium.Spacing, frontier, decay, grown);
+    std::int64_t added = 0, leaked = 0;
+    for (std::size_t i = 0; i < grown.size(); ++i)
+    {
+      grown[i] = grown[i] && !region[i];
+      added += grown[i];
+      leaked += grown[i] && !background.empty() && background[i] ? 1 : 0;
+    }
+    if (added == 0)
+    {
+      break;
+    }
+    if (leaked > RelayLeakLimit * added)
+    {
+      report.Leaked = true;
+      break;
+    }
+    for (std::size_t i = 0; i < grown.size(); ++i)
+    {
+      region[i] = region[i] || grown[i];
+    }
+    report.Added += added;
+    ++report.Relays;
+    last.swap(grown);
+    lit.swap(phi);
+  }
+  return report;
 }
 
 Region::Overlap Region::Compare(const unsigned char* p, const unsigned char* t, std::int64_t n)
@@ -331,17 +458,49 @@ void Region::AddRim(const double* scalars, const int dims[3], double seedValue, 
   }
 }
 
+namespace
+{
+// Points whose value is background: where the automatic absorption is full (beyond 1.5 w)
+// and beyond the walls' partial-volume value.
+std::vector<unsigned char> BackgroundOf(
+  const double* scalars, std::int64_t n, const AutoContrast::Estimate& est)
+{
+  const double background = std::max(1.5 * est.Window, std::abs(est.EdgeValue - est.SeedValue));
+  std::vector<unsigned char> out(static_cast<std::size_t>(n));
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    out[i] = std::abs(scalars[i] - est.SeedValue) > background ? 1 : 0;
+  }
+  return out;
+}
+} // namespace
+
 Region::Analysis Region::Analyze(const float* phi, const int dims[3], const double spacing[3],
   const double* scalars, const SeedIndices& seeds, const Settings& s, double kappa)
+{
+  return Analyze(phi, dims, spacing, scalars, seeds, s, kappa, nullptr);
+}
+
+Region::Analysis Region::Analyze(const float* phi, const int dims[3], const double spacing[3],
+  const double* scalars, const SeedIndices& seeds, const Settings& s, double kappa,
+  const Problem* medium)
 {
   Analysis out;
   const std::int64_t n = static_cast<std::int64_t>(dims[0]) * dims[1] * dims[2];
   AutoContrast::Estimate est;
   const bool estimated = scalars &&
     AutoContrast::Choose(scalars, dims, spacing, seeds, s.AutomaticRadius, s.SourceRadius, est);
+  const std::vector<unsigned char> background =
+    estimated ? BackgroundOf(scalars, n, est) : std::vector<unsigned char>();
   if (s.RegionScale == static_cast<int>(Scale::Local))
   {
     Grow(phi, dims, spacing, seeds, s.RegionDecay, out.Mask);
+    const bool sameGrid = medium && medium->Dims[0] == dims[0] && medium->Dims[1] == dims[1] &&
+      medium->Dims[2] == dims[2];
+    if (sameGrid && s.RegionRelays > 0)
+    {
+      out.Relays = Relay(*medium, phi, s.RegionRelays, s.RegionDecay, background, out.Mask);
+    }
     if (estimated)
     {
       AddRim(scalars, dims, est.SeedValue, std::abs(est.EdgeValue - est.SeedValue), out.Mask);
@@ -385,17 +544,13 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
     }
     out.HasWallGradient = true;
     out.WallGradient = est.WallGradient;
-    // Like the structure: within the absorption's inner window; background: where the
-    // automatic absorption is full (beyond 1.5 w) and beyond the walls' partial-volume value.
-    const double background = std::max(1.5 * est.Window, std::abs(est.EdgeValue - est.SeedValue));
+    // Like the structure: within the absorption's inner window.
     e.Like.resize(static_cast<std::size_t>(n));
-    e.Background.resize(static_cast<std::size_t>(n));
     for (std::int64_t i = 0; i < n; ++i)
     {
-      const double dev = std::abs(scalars[i] - est.SeedValue);
-      e.Like[i] = dev <= est.Window ? 1 : 0;
-      e.Background[i] = dev > background ? 1 : 0;
+      e.Like[i] = std::abs(scalars[i] - est.SeedValue) <= est.Window ? 1 : 0;
     }
+    e.Background = background;
   }
   out.HasDiagnostics = true;
   out.Diagnosis = Diagnose(phi, dims, spacing, out.Mask, e);

@@ -29,6 +29,7 @@
 namespace ld
 {
 
+class Problem;
 class Settings;
 
 class LIGHTDIFFUSIONFILTERS_EXPORT Region
@@ -62,6 +63,41 @@ public:
    */
   static void Grow(const float* phi, const int dims[3], const double spacing[3],
     const SeedIndices& seeds, double decay, std::vector<unsigned char>& region);
+
+  /// Grow from the points `start` (flat indices; those with phi <= 0 are skipped), adding to
+  /// `region` (sized to the grid, kept): the same criterion as Grow.
+  static void GrowFrom(const float* phi, const int dims[3], const double spacing[3],
+    const std::vector<std::int64_t>& start, double decay, std::vector<unsigned char>& region);
+
+  /// A relay re-injects light where the region ends in the dark, below this fraction of the
+  /// peak of the solve that lit it: there the fluence is at the solve's resolution (float, and
+  /// a relative residual of 1e-4 to 1e-6), so the local fall tells nothing.
+  static constexpr double RelayLevel = 1e-5;
+  /// A relay whose additions are over this share background is refused and ends the relays.
+  static constexpr double RelayLeakLimit = 0.1;
+
+  struct RelayReport
+  {
+    int Relays = 0;          ///< relays whose growth was kept
+    bool Leaked = false;     ///< the last relay was refused by the leak guard
+    std::int64_t Added = 0;  ///< points the kept relays added
+    std::string Error;       ///< the relay solve failed (the region is then the one before it)
+  };
+  /**
+   * Relay seeding for a region that ends where the light is too dim to judge: up to
+   * `maxRelays` times, the region's boundary points whose outside neighbour is dark in the
+   * solve that lit them (below RelayLevel x its peak; the first solve is `phi`) become a
+   * distributed unit source, the steady state of the same medium is solved for it (a double
+   * precision C++ reference solve with the multigrid hierarchy kept from relay to relay) and
+   * the region grows from those points by the same local criterion. It stops when no boundary
+   * point is dark, when a relay adds nothing, or when a relay's additions are over
+   * RelayLeakLimit background (`background` non-empty; that relay is undone). It assumes that
+   * where the structure goes on, the light re-injected inside it goes on along it too (the
+   * walls stop the relayed light as they stopped the first), and the medium: D, Ka and the
+   * boundary of `medium`, whose sources are replaced.
+   */
+  static RelayReport Relay(const Problem& medium, const float* phi, int maxRelays, double decay,
+    const std::vector<unsigned char>& background, std::vector<unsigned char>& region);
 
   /**
    * Adds to region the face neighbours of its points whose scalar lies within `wall` of
@@ -152,6 +188,7 @@ public:
     /// gradient).
     bool HasDiagnostics = false;
     Diagnostics Diagnosis;
+    RelayReport Relays;
   };
   /**
    * The region of the fluence `phi` (over `dims` points) by the settings' threshold and scale,
@@ -162,6 +199,11 @@ public:
    */
   static Analysis Analyze(const float* phi, const int dims[3], const double spacing[3],
     const double* scalars, const SeedIndices& seeds, const Settings& settings, double kappa);
+  /// The same, relaying (Settings::RegionRelays, Local scale) on `medium`'s grid, which must
+  /// be phi's (null: no relays).
+  static Analysis Analyze(const float* phi, const int dims[3], const double spacing[3],
+    const double* scalars, const SeedIndices& seeds, const Settings& settings, double kappa,
+    const Problem* medium);
 };
 
 } // namespace ld

@@ -162,6 +162,11 @@ std::string Settings::CheckRegion() const
   {
     os << "RegionDecay is " << Number(this->RegionDecay) << "; it must be finite and > 0.";
   }
+  else if (this->RegionRelays < 0 || this->RegionRelays > MaxRegionRelays)
+  {
+    os << "RegionRelays is " << this->RegionRelays << "; it must lie in [0, " << MaxRegionRelays
+       << "].";
+  }
   else if (!(std::isfinite(this->RegionDecades) && this->RegionDecades > 0.0))
   {
     os << "RegionDecades is " << Number(this->RegionDecades) << "; it must be finite and > 0.";

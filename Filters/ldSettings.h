@@ -126,6 +126,7 @@ public:
   int RegionScale = 2;
   double RegionDecades = 4.0;
   double RegionDecay = 0.5;
+  int RegionRelays = 0;
   bool AutomaticContrast = false;
   bool AutomaticAbsorption = false;
   double AutomaticRadius = 0.0;
@@ -180,6 +181,8 @@ public:
   /// The most time steps the filter advertises: every pipeline information pass copies the
   /// list (2e7 steps took a minute and 3 GB per pass; 2^31 exhausted memory).
   static constexpr long long MaximumTimeSteps = 100000;
+  /// The most relays a local region may take (RegionRelays; each is a steady solve).
+  static constexpr int MaxRegionRelays = 16;
   /// The number of time steps a run on `dims` advertises (0 if untimed), in 64 bits.
   long long NumberOfTimeSteps(const int dims[3]) const;
   /// Refuses more than MaximumTimeSteps time steps, saying what to change; empty when valid.

@@ -1088,10 +1088,23 @@ void vtkLightDiffusion::WriteRegion(Execution& run)
   const int corner[3] = { extent[0], extent[2], extent[4] };
   vtkFloatArray* fluence =
     vtkFloatArray::SafeDownCast(run.Output->GetPointData()->GetArray("Fluence"));
+  // Relays re-solve the medium the solver holds, when it is the output's grid and whole.
+  const ld::Solver* solver = this->Internal->Solvers.GetSolver();
+  const bool relays =
+    solver && !solver->IsDistributed() && this->Internal->Solvers.Factor == 1;
   const ld::Region::Analysis analysis = ld::Region::Analyze(fluence->GetPointer(0), dims,
     run.Input->GetSpacing(), haveScalars ? scalars.data() : nullptr,
     vtkLightDiffusionInputs::ContinuousIndices(run.Input, run.Seeds, corner), s,
-    this->LastGradientContrast);
+    this->LastGradientContrast, relays ? &solver->GetProblem() : nullptr);
+  if (s.RegionScale == static_cast<int>(ld::Region::Scale::Local) && s.RegionRelays > 0)
+  {
+    vtkLightDiffusionOutput::SetValue(fd, "LightDiffusionRegionRelays", analysis.Relays.Relays);
+  }
+  if (!analysis.Relays.Error.empty())
+  {
+    vtkWarningMacro(<< "A region relay failed (the region stops before it): "
+                    << analysis.Relays.Error);
+  }
   vtkLightDiffusionOutput::WriteRegion(analysis, run.Output);
 }
 
@@ -1200,6 +1213,7 @@ void vtkLightDiffusion::PrintSelf(ostream& os, vtkIndent indent)
   os << indent << "RegionScale: " << this->Settings.RegionScale << "\n";
   os << indent << "RegionDecades: " << this->Settings.RegionDecades << "\n";
   os << indent << "RegionDecay: " << this->Settings.RegionDecay << "\n";
+  os << indent << "RegionRelays: " << this->Settings.RegionRelays << "\n";
   os << indent << "AutomaticContrast: " << this->Settings.AutomaticContrast << "\n";
   os << indent << "AutomaticAbsorption: " << this->Settings.AutomaticAbsorption << "\n";
   os << indent << "AutomaticRadius: " << this->Settings.AutomaticRadius << "\n";

@@ -398,6 +398,16 @@ public:
   ///@}
 
   ///@{
+  /// With RegionScale 2 (local): how many times at most the light is relayed where the region
+  /// ends in the dark (see ld::Region::Relay): its dark boundary becomes a source, the steady
+  /// state of the same medium is solved again and the region grows on (0: none; at most
+  /// ld::Settings::MaxRegionRelays). Only the Region output changes, never Fluence. Relays need
+  /// a serial run at ResolutionFactor 1 (otherwise none is made).
+  virtual void SetRegionRelays(int v) { this->Assign(this->Settings.RegionRelays, v); }
+  virtual int GetRegionRelays() { return this->Settings.RegionRelays; }
+  ///@}
+
+  ///@{
   /// Choose kappa (Gradient mode) from the data around the seeds instead of GradientContrast
   /// (off by default; see ld::AutoContrast). The chosen value is in the field data
   /// LightDiffusionGradientContrast and in GetLastGradientContrast().

@@ -493,6 +493,25 @@
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RegionScale" value="2"/>
         </Hints>
       </DoubleVectorProperty>
+      <IntVectorProperty name="RegionRelays" command="SetRegionRelays" number_of_elements="1"
+                         default_values="0" panel_visibility="advanced">
+        <IntRangeDomain name="range" min="0" max="16"/>
+        <Documentation>
+          Local scale: how many times at most the light is relayed where the region ends in the
+          dark (0: never; at most 16). Where the region's boundary meets fluence below 1e-5 of the
+          peak of the solve that lit it, the local fall tells nothing (the fluence is at the
+          solve's resolution): those boundary points become a distributed source, the steady
+          state of the same medium is solved again (C++ reference, double precision) and the
+          region grows on from them by the same Region Decay. Relays stop when no boundary point
+          is dark, when one adds nothing, or when over 10 % of what one adds is background (that
+          relay is undone). It assumes the walls stop relayed light as they stop the first. Only
+          the Region output changes, never Fluence; relays need a serial run at Resolution
+          Factor 1. Each relay costs about one steady solve.
+        </Documentation>
+        <Hints>
+          <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RegionScale" value="2"/>
+        </Hints>
+      </IntVectorProperty>
       <StringVectorProperty name="SeedLabelArray" command="SetSeedLabelArray" number_of_elements="1"
                             default_values="" panel_visibility="advanced">
         <Documentation>
@@ -601,6 +620,7 @@
         <Property name="RegionScale"/>
         <Property name="RegionDecades"/>
         <Property name="RegionDecay"/>
+        <Property name="RegionRelays"/>
         <Property name="SeedLabelArray"/>
       </PropertyGroup>
       <PropertyGroup label="Solver">

@@ -14,6 +14,7 @@ set(lightdiffusion_cxx_tests
   TestLightDiffusionRandomized.cxx
   TestLightDiffusionRegionAdvice.cxx
   TestLightDiffusionRegionGrowth.cxx
+  TestLightDiffusionRegionRelay.cxx
   TestLightDiffusionRegions.cxx
   TestLightDiffusionResolution.cxx
   TestLightDiffusionResume.cxx
@@ -41,6 +42,7 @@ endforeach ()
 set_property(TEST Cxx.TestLightDiffusionRegions APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionRegionGrowth APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionRegionAdvice APPEND PROPERTY LABELS regions)
+set_property(TEST Cxx.TestLightDiffusionRegionRelay APPEND PROPERTY LABELS regions)
 set_property(TEST Cxx.TestLightDiffusionBackends APPEND PROPERTY LABELS opencl)
 set_property(TEST Cxx.TestLightDiffusionTuning APPEND PROPERTY LABELS opencl)
 set_property(TEST Cxx.TestLightDiffusionMultigrid APPEND PROPERTY LABELS opencl)

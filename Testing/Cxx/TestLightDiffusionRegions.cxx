@@ -20,6 +20,7 @@
 #include "vtkPolyData.h"
 #include "vtkUnsignedCharArray.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <functional>
@@ -123,6 +124,7 @@ int TestLightDiffusionRegions(int, char*[])
     filter->SetAutomaticAbsorption(false);
     filter->SetAutomaticRadius(0.0);
     filter->SetSeedLabelArray("");
+    filter->SetRegionRelays(0);
   };
   auto expectError = [&](const char* what, const char* needle, const std::function<void()>& setup) {
     reset();
@@ -149,6 +151,8 @@ int TestLightDiffusionRegions(int, char*[])
     filter->SetRegionDecades(0.0);
   });
   expectError("RegionScale 7", "RegionScale is 7", [&]() { filter->SetRegionScale(7); });
+  expectError("RegionRelays -1", "RegionRelays is -1", [&]() { filter->SetRegionRelays(-1); });
+  expectError("RegionRelays 17", "RegionRelays is 17", [&]() { filter->SetRegionRelays(17); });
   expectError("AutomaticRadius negative", "AutomaticRadius is -2", [&]() { filter->SetAutomaticRadius(-2.0); });
   expectError("seed label array missing", "no point array \"label\"", [&]() {
     filter->SetSeedLabelArray("label");
@@ -205,6 +209,35 @@ int TestLightDiffusionRegions(int, char*[])
       filter->GetLastGradientContrast() != 20.0,
     "field data: chosen kappa (" + std::to_string(filter->GetLastGradientContrast()) +
       "), edge flow and advice", failures);
+
+  // Relays (RegionRelays 8) change the Region only, never Fluence (the same bits), keep the
+  // region without relays, and stop at the slab's walls like the first light.
+  {
+    std::vector<float> before(static_cast<std::size_t>(good->GetNumberOfPoints()));
+    vtkFloatArray* fluence =
+      vtkFloatArray::SafeDownCast(filter->GetOutput()->GetPointData()->GetArray("Fluence"));
+    std::copy(fluence->GetPointer(0), fluence->GetPointer(0) + before.size(), before.begin());
+    std::vector<unsigned char> first(region->GetPointer(0), region->GetPointer(0) + before.size());
+    filter->SetRegionRelays(8);
+    filter->SetBoundaryCondition(vtkLightDiffusion::BOUNDARY_REFLECTIVE);
+    const bool relayed = run();
+    filter->SetBoundaryCondition(vtkLightDiffusion::BOUNDARY_VACUUM);
+    filter->SetRegionRelays(0);
+    fluence = vtkFloatArray::SafeDownCast(filter->GetOutput()->GetPointData()->GetArray("Fluence"));
+    region =
+      vtkUnsignedCharArray::SafeDownCast(filter->GetOutput()->GetPointData()->GetArray("Region"));
+    bool same = relayed && fluence && region;
+    bool keeps = same, walled = same;
+    for (std::size_t i = 0; same && i < before.size(); ++i)
+    {
+      same = same && fluence->GetValue(i) == before[i];
+      keeps = keeps && (!first[i] || region->GetValue(i));
+      const int j = static_cast<int>((i / 16) % 12), k = static_cast<int>(i / (16 * 12));
+      walled = walled && (!region->GetValue(i) || (j >= 4 && j <= 7 && k >= 3 && k <= 6));
+    }
+    ldtest::Check(same && keeps && walled,
+      "relays: Fluence unchanged, the first region kept, the slab's walls hold", failures);
+  }
 
   // --- labels: superposition -------------------------------------------------------------
   for (int solver : { vtkLightDiffusion::SOLVER_TIME_STEPPING, vtkLightDiffusion::SOLVER_STEADY_STATE })

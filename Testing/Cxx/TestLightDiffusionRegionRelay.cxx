@@ -1,0 +1,172 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The relays of a local region (ld::Region::Relay) on a 1D absorbing rod, against the local
+// criterion applied to the rod's exact steady fluence (a long-double tridiagonal solve, not the
+// solver under test): the first fluence, cut where single precision and the solve's tolerance
+// lose it (below 1e-7 of the peak), stops the region short; relays must carry it to the end of
+// the rod, stop at an absorbing plug exactly where the exact criterion stops, keep to their
+// bound, and be undone where what they add is background.
+#include "ldProblem.h"
+#include "ldRegion.h"
+#include "ldTestUtilities.h"
+
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace
+{
+constexpr int N = 400;
+
+// The rod: D = 1, h = 1, reflective ends, Ka per point; a unit source at point 0.
+ld::Problem Rod(const std::vector<float>& ka)
+{
+  ld::Problem p;
+  p.Dims[0] = N;
+  p.BoundaryKind = ld::Boundary::Reflective;
+  p.AbsorptionKind = ld::Absorption::Field;
+  p.KaField = ka;
+  p.Sources.push_back({ 0, 1.0 });
+  return p;
+}
+
+// The exact discrete steady state of Rod(ka) in long double: (2 phi_i - phi_i-1 - phi_i+1)
+// + Ka_i phi_i = q_i with no flux through the ends (Thomas algorithm).
+std::vector<long double> Exact(const std::vector<float>& ka)
+{
+  std::vector<long double> c(N), d(N), x(N);
+  for (int i = 0; i < N; ++i)
+  {
+    const long double lower = i > 0 ? -1.0L : 0.0L, upper = i + 1 < N ? -1.0L : 0.0L;
+    const long double diag = -lower - upper + ka[i];
+    const long double q = i == 0 ? 1.0L : 0.0L;
+    const long double m = diag - (i > 0 ? lower * c[i - 1] : 0.0L);
+    c[i] = upper / m;
+    d[i] = (q - (i > 0 ? lower * d[i - 1] : 0.0L)) / m;
+  }
+  for (int i = N - 1; i >= 0; --i)
+  {
+    x[i] = d[i] - (i + 1 < N ? c[i] * x[i + 1] : 0.0L);
+  }
+  return x;
+}
+
+// The criterion on the exact fluence: the run from 0 while ln phi falls by at most decay.
+int ExactEnd(const std::vector<long double>& phi, double decay)
+{
+  int i = 1;
+  while (i < N && std::log(phi[i - 1] / phi[i]) <= decay)
+  {
+    ++i;
+  }
+  return i; // points [0, i) are in
+}
+
+int Count(const std::vector<unsigned char>& r)
+{
+  int n = 0;
+  for (unsigned char v : r)
+  {
+    n += v;
+  }
+  return n;
+}
+
+// True when the region is exactly the points [0, end).
+bool IsPrefix(const std::vector<unsigned char>& r, int end)
+{
+  for (int i = 0; i < N; ++i)
+  {
+    if ((r[i] != 0) != (i < end))
+    {
+      return false;
+    }
+  }
+  return true;
+}
+
+struct Run
+{
+  std::vector<unsigned char> Region;
+  ld::Region::RelayReport Report;
+  int FirstEnd = 0;
+};
+
+// Grows from the exact fluence cut below 1e-7 of its peak, then relays.
+Run Relayed(const std::vector<float>& ka, int relays, const std::vector<unsigned char>& background)
+{
+  const std::vector<long double> exact = Exact(ka);
+  std::vector<float> phi(N);
+  for (int i = 0; i < N; ++i)
+  {
+    const long double v = exact[i] / exact[0];
+    phi[i] = v >= 1e-7L ? static_cast<float>(v) : 0.0f;
+  }
+  const int dims[3] = { N, 1, 1 };
+  const double h[3] = { 1.0, 1.0, 1.0 };
+  Run run;
+  ld::Region::Grow(phi.data(), dims, h, { { { 0.0, 0.0, 0.0 } } }, 0.5, run.Region);
+  run.FirstEnd = Count(run.Region);
+  run.Report = ld::Region::Relay(Rod(ka), phi.data(), relays, 0.5, background, run.Region);
+  return run;
+}
+} // namespace
+
+int TestLightDiffusionRegionRelay(int, char*[])
+{
+  int failures = 0;
+  // Ka = r + 1/r - 2 with r = exp(-0.45): the exact fluence falls by 0.45 per voxel (180 nats
+  // along the rod), within RegionDecay 0.5 everywhere; a relay's float fluence spans at most
+  // 104 nats (to the smallest denormal), so it takes two relays at least.
+  const float k = static_cast<float>(std::exp(-0.45) + std::exp(0.45) - 2.0);
+  std::vector<float> ka(N, k);
+  const int end = ExactEnd(Exact(ka), 0.5);
+  ldtest::Check(end == N, "the exact criterion covers the rod: " + std::to_string(end), failures);
+  {
+    const Run run = Relayed(ka, 16, {});
+    ldtest::Check(run.FirstEnd < N / 2,
+      "without relays the region stops short: " + std::to_string(run.FirstEnd), failures);
+    ldtest::Check(IsPrefix(run.Region, end) && run.Report.Error.empty(),
+      "relays carry it to the exact end " + std::to_string(end) + ": " +
+        std::to_string(Count(run.Region)) + " " + run.Report.Error,
+      failures);
+    ldtest::Check(run.Report.Relays >= 2 && run.Report.Added == end - run.FirstEnd,
+      "relays counted: " + std::to_string(run.Report.Relays), failures);
+    const Run one = Relayed(ka, 1, {});
+    ldtest::Check(one.Report.Relays == 1 && Count(one.Region) > one.FirstEnd &&
+        Count(one.Region) < end && IsPrefix(one.Region, Count(one.Region)),
+      "one relay goes part of the way: " + std::to_string(Count(one.Region)), failures);
+    const Run none = Relayed(ka, 0, {});
+    ldtest::Check(none.Report.Relays == 0 && Count(none.Region) == none.FirstEnd,
+      "RegionRelays 0 leaves the region", failures);
+  }
+  {
+    // An absorbing plug at 150-152 (Ka 50: about 4 nats per voxel): the relays must stop
+    // where the exact criterion stops, before it.
+    std::vector<float> plugged = ka;
+    for (int i = 150; i < 153; ++i)
+    {
+      plugged[i] = 50.0f;
+    }
+    const int plugEnd = ExactEnd(Exact(plugged), 0.5);
+    const Run run = Relayed(plugged, 16, {});
+    ldtest::Check(plugEnd > 100 && plugEnd <= 151 && IsPrefix(run.Region, plugEnd),
+      "relays stop at the plug like the exact criterion (" + std::to_string(plugEnd) +
+        "): " + std::to_string(Count(run.Region)),
+      failures);
+  }
+  {
+    // Beyond point 100 everything is background: a relay adding mostly background is undone.
+    std::vector<unsigned char> background(N, 0);
+    for (int i = 100; i < N; ++i)
+    {
+      background[i] = 1;
+    }
+    const Run run = Relayed(ka, 16, background);
+    const int in = Count(run.Region);
+    ldtest::Check(run.Report.Leaked && in <= 100 + (in - run.FirstEnd) / 10 + 1 &&
+        IsPrefix(run.Region, in),
+      "the leak guard undoes a relay into background: " + std::to_string(in), failures);
+  }
+  return failures == 0 ? 0 : 1;
+}
