@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 
 namespace ld
 {
@@ -51,7 +52,7 @@ void Region::Threshold(
 }
 
 void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
-  const SeedIndices& seeds, double decay, std::vector<unsigned char>& region)
+  const SeedIndices& seeds, double decay, std::vector<unsigned char>& region, bool spreading)
 {
   const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
   region.assign(static_cast<std::size_t>(stride[2] * dims[2]), 0);
@@ -71,11 +72,34 @@ void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
       start.push_back(p);
     }
   }
-  GrowFrom(phi, dims, spacing, start, decay, region);
+  GrowFrom(phi, dims, spacing, start, decay, region, spreading ? &seeds : nullptr);
 }
 
+namespace
+{
+// The distance from grid point p to the nearest of `centres`, at least hmin.
+double SeedDistance(std::int64_t p, const std::int64_t stride[3], const int dims[3],
+  const double spacing[3], double hmin, const SeedIndices& centres)
+{
+  const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& c : centres)
+  {
+    double d2 = 0.0;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double d = (static_cast<double>(idx[a]) - c[a]) * spacing[a];
+      d2 += d * d;
+    }
+    best = std::min(best, d2);
+  }
+  return std::max(hmin, std::sqrt(best));
+}
+} // namespace
+
 void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[3],
-  const std::vector<std::int64_t>& start, double decay, std::vector<unsigned char>& region)
+  const std::vector<std::int64_t>& start, double decay, std::vector<unsigned char>& region,
+  const SeedIndices* centres)
 {
   const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
   const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
@@ -100,13 +124,22 @@ void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[
   {
     const std::int64_t p = queue[next];
     const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+    const double rp =
+      centres ? SeedDistance(p, stride, dims, spacing, hmin, *centres) : 0.0;
     for (int a = 0; a < 3; ++a)
     {
       for (int step = -1; step <= 1; step += 2)
       {
         const std::int64_t j = idx[a] + step;
         const std::int64_t q = p + step * stride[a];
-        if (j >= 0 && j < dims[a] && !queued[q] && phi[q] > 0.0f && phi[q] >= phi[p] * floor[a])
+        if (j < 0 || j >= dims[a] || queued[q] || !(phi[q] > 0.0f))
+        {
+          continue;
+        }
+        // The spreading allowance: phi_q may be lower by r_p / r_q where q lies further out.
+        const double spread =
+          centres ? std::min(1.0, rp / SeedDistance(q, stride, dims, spacing, hmin, *centres)) : 1.0;
+        if (phi[q] >= phi[p] * floor[a] * spread)
         {
           region[q] = 1;
           queued[q] = 1;
@@ -494,7 +527,7 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
     estimated ? BackgroundOf(scalars, n, est) : std::vector<unsigned char>();
   if (s.RegionScale == static_cast<int>(Scale::Local))
   {
-    Grow(phi, dims, spacing, seeds, s.RegionDecay, out.Mask);
+    Grow(phi, dims, spacing, seeds, s.RegionDecay, out.Mask, true);
     const bool sameGrid = medium && medium->Dims[0] == dims[0] && medium->Dims[1] == dims[1] &&
       medium->Dims[2] == dims[2];
     if (sameGrid && s.RegionRelays > 0)

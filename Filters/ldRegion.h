@@ -61,13 +61,21 @@ public:
    * structure along which the fluence falls by many decades. Seeds outside the grid are
    * skipped.
    */
+  /// With `spreading`, a step from p to q may fall by ln(r_q / r_p) more where that is > 0,
+  /// r being the distance to the nearest seed (at least the smallest spacing): the fall of a
+  /// point source's 1/r spreading, which near a seed smaller than the structure's
+  /// cross-section exceeds any decay (ln 2 from one voxel to two) and would stop the region
+  /// before the light has spread to the structure's width.
   static void Grow(const float* phi, const int dims[3], const double spacing[3],
-    const SeedIndices& seeds, double decay, std::vector<unsigned char>& region);
+    const SeedIndices& seeds, double decay, std::vector<unsigned char>& region,
+    bool spreading = false);
 
   /// Grow from the points `start` (flat indices; those with phi <= 0 are skipped), adding to
-  /// `region` (sized to the grid, kept): the same criterion as Grow.
+  /// `region` (sized to the grid, kept): the same criterion as Grow, with the spreading
+  /// allowance of the seeds `centres` (continuous indices; null: none).
   static void GrowFrom(const float* phi, const int dims[3], const double spacing[3],
-    const std::vector<std::int64_t>& start, double decay, std::vector<unsigned char>& region);
+    const std::vector<std::int64_t>& start, double decay, std::vector<unsigned char>& region,
+    const SeedIndices* centres = nullptr);
 
   /// A relay re-injects light where the region ends in the dark, below this fraction of the
   /// peak of the solve that lit it: there the fluence is at the solve's resolution (float, and

@@ -4,11 +4,15 @@
 // solver under test): the first fluence, cut where single precision and the solve's tolerance
 // lose it (below 1e-7 of the peak), stops the region short; relays must carry it to the end of
 // the rod, stop at an absorbing plug exactly where the exact criterion stops, keep to their
-// bound, and be undone where what they add is background.
+// bound, and be undone where what they add is background. The spreading allowance of
+// ld::Region::Grow against a point source's closed-form fluence exp(-r/L)/r and a brute-force
+// fixed point of its definition.
 #include "ldProblem.h"
 #include "ldRegion.h"
 #include "ldTestUtilities.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -85,6 +89,100 @@ bool IsPrefix(const std::vector<unsigned char>& r, int end)
   return true;
 }
 
+
+// A 21^3 grid (h = 1) with phi = exp(-r/L) / max(r, 1) around the centre.
+std::vector<float> PointSource(double L)
+{
+  std::vector<float> phi(21 * 21 * 21);
+  for (int k = 0; k < 21; ++k)
+    for (int j = 0; j < 21; ++j)
+      for (int i = 0; i < 21; ++i)
+      {
+        const double r = std::sqrt((i - 10.0) * (i - 10.0) + (j - 10.0) * (j - 10.0) + (k - 10.0) * (k - 10.0));
+        phi[i + 21 * (j + 21 * k)] = static_cast<float>(std::exp(-r / L) / std::max(r, 1.0));
+      }
+  return phi;
+}
+
+// The definition with no queue: add q when a face neighbour p in the region has
+// ln(phi_p / phi_q) <= decay + max(0, ln(r_q / r_p)), r = max(1, distance to (cx, cy, cz)).
+std::vector<unsigned char> SpreadFixedPoint(
+  const std::vector<float>& phi, int n, const std::array<int, 3>& c, double decay)
+{
+  auto radius = [&](int i, int j, int k) {
+    return std::max(1.0, std::sqrt(double((i - c[0]) * (i - c[0]) + (j - c[1]) * (j - c[1]) + (k - c[2]) * (k - c[2]))));
+  };
+  std::vector<unsigned char> r(phi.size(), 0);
+  r[c[0] + n * (c[1] + n * c[2])] = 1;
+  for (bool changed = true; changed;)
+  {
+    changed = false;
+    for (int k = 0; k < n; ++k)
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i)
+        {
+          const int q = i + n * (j + n * k);
+          const int idx[3] = { i, j, k };
+          for (int a = 0; a < 3 && !r[q] && phi[q] > 0.0f; ++a)
+            for (int d = -1; d <= 1 && !r[q]; d += 2)
+            {
+              int o[3] = { i, j, k };
+              o[a] += d;
+              if (idx[a] + d < 0 || idx[a] + d >= n)
+              {
+                continue;
+              }
+              const int p = o[0] + n * (o[1] + n * o[2]);
+              const double allowed = decay +
+                std::max(0.0, std::log(radius(i, j, k) / radius(o[0], o[1], o[2])));
+              if (r[p] && std::log(static_cast<double>(phi[p]) / phi[q]) <= allowed + 1e-9)
+              {
+                r[q] = 1;
+                changed = true;
+              }
+            }
+        }
+  }
+  return r;
+}
+
+int Spreading()
+{
+  int failures = 0;
+  const int dims[3] = { 21, 21, 21 };
+  const double h[3] = { 1.0, 1.0, 1.0 };
+  const ld::SeedIndices centre = { { { 10.0, 10.0, 10.0 } } };
+  std::vector<unsigned char> plain, spread;
+  // 1/L = 0.3: the fall beyond the 1/r spreading is 0.3 per voxel at most, within 0.5.
+  const std::vector<float> slow = PointSource(1.0 / 0.3);
+  ld::Region::Grow(slow.data(), dims, h, centre, 0.5, plain, false);
+  ld::Region::Grow(slow.data(), dims, h, centre, 0.5, spread, true);
+  ldtest::Check(Count(plain) < 100 && Count(spread) == 21 * 21 * 21,
+    "a point source: without the allowance the region stops by the seed (" +
+      std::to_string(Count(plain)) + "), with it it covers the grid (" +
+      std::to_string(Count(spread)) + ")",
+    failures);
+  // 1/L = 0.6 > 0.5: the allowance must not let it past the seed's first neighbours.
+  const std::vector<float> fast = PointSource(1.0 / 0.6);
+  ld::Region::Grow(fast.data(), dims, h, centre, 0.5, spread, true);
+  ldtest::Check(spread == SpreadFixedPoint(fast, 21, { { 10, 10, 10 } }, 0.5) && Count(spread) < 100,
+    "a point source falling faster than the decay: the fixed point (" +
+      std::to_string(Count(spread)) + ")",
+    failures);
+  // Random fluence: the queue gives the definition's fixed point.
+  std::vector<float> noisy(slow.size());
+  std::uint32_t state = 777u;
+  for (std::size_t i = 0; i < noisy.size(); ++i)
+  {
+    state = state * 1664525u + 1013904223u;
+    noisy[i] = static_cast<float>(slow[i] * std::exp(1.5 * ((state >> 8) / 16777216.0)));
+  }
+  ld::Region::Grow(noisy.data(), dims, h, centre, 0.5, spread, true);
+  ldtest::Check(spread == SpreadFixedPoint(noisy, 21, { { 10, 10, 10 } }, 0.5),
+    "a noisy point source: the fixed point (" + std::to_string(Count(spread)) + ")", failures);
+  return failures;
+}
+
 struct Run
 {
   std::vector<unsigned char> Region;
@@ -114,7 +212,7 @@ Run Relayed(const std::vector<float>& ka, int relays, const std::vector<unsigned
 
 int TestLightDiffusionRegionRelay(int, char*[])
 {
-  int failures = 0;
+  int failures = Spreading();
   // Ka = r + 1/r - 2 with r = exp(-0.45): the exact fluence falls by 0.45 per voxel (180 nats
   // along the rod), within RegionDecay 0.5 everywhere; a relay's float fluence spans at most
   // 104 nats (to the smallest denormal), so it takes two relays at least.
