@@ -283,7 +283,7 @@ namespace
 struct Census
 {
   double FlowAll = 0.0, FlowEdge = 0.0;
-  std::int64_t Boundary = 0, Open = 0, Dark = 0;
+  std::int64_t Boundary = 0, Open = 0, Dark = 0, AgainstUnlike = 0;
 };
 
 void CountFace(const float* phi, const Region::Evidence& e, const std::vector<unsigned char>& region,
@@ -307,6 +307,7 @@ void CountFace(const float* phi, const Region::Evidence& e, const std::vector<un
   }
   ++c.Boundary;
   const std::int64_t outside = region[p] ? q : p;
+  c.AgainstUnlike += !e.Like.empty() && !e.Like[outside] ? 1 : 0;
   const bool edgeOutside = !e.Edge.empty() ? e.Edge[outside] != 0 : edge;
   if (edgeOutside || !(e.Like.empty() || e.Like[outside] != 0))
   {
@@ -347,7 +348,11 @@ Causes Find(const Region::Evidence& e, bool withRegion, const Region::Diagnostic
   c.Medium = withRegion && local && !c.Dark && d.MediumFall >= 0.7 * e.Decay;
   // D near D0 all through a region that stops short: the contrast sees no noise, so it sees
   // the walls little more; the light leaves through them.
-  c.OpenWalls = d.EdgeFlowFraction > 0.5 ||
+  // A region with no open boundary face and no background point, which ends where the values
+  // stop being like the structure's, did not follow the light across the walls.
+  const bool sealed = withRegion && d.OpenBoundaryFraction < 0.005 &&
+    d.BackgroundFraction < 0.001 && d.UnlikeBoundaryFraction > 0.5;
+  c.OpenWalls = (d.EdgeFlowFraction > 0.5 && !sealed) ||
     (c.Short && !c.Dark && !c.Medium && !e.D.empty() && d.RegionDiffusion > 0.8);
   c.Spread = withRegion && (d.BackgroundFraction > 0.1 || d.VolumeFraction > 0.5);
   // A criterion under 5 times the medium's own fall leaves too little for the spreading near
@@ -449,6 +454,8 @@ Region::Diagnostics Region::Diagnose(const float* phi, const int dims[3], const 
   out.BoundaryFaces = c.Boundary;
   out.OpenBoundaryFraction = c.Boundary > 0 ? static_cast<double>(c.Open) / c.Boundary : 0.0;
   out.DarkFraction = c.Open > 0 ? static_cast<double>(c.Dark) / c.Open : 0.0;
+  out.UnlikeBoundaryFraction =
+    c.Boundary > 0 ? static_cast<double>(c.AgainstUnlike) / c.Boundary : 0.0;
   out.RegionDiffusion = interior > 0 ? std::exp(logD / interior) : 1.0;
   const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
   out.MediumFall = hmin * std::sqrt(std::max(0.0, e.Absorption) / (out.RegionDiffusion * e.D0));

@@ -151,6 +151,9 @@ public:
     double RegionDiffusion = 1.0; ///< geometric mean of D / D0 over the region's non-wall points
     double MediumFall = 0.0; ///< hmin sqrt(Ka / D) with that D: ln phi's fall per voxel
     double BackgroundFraction = 0.0; ///< region points in the background
+    /// region boundary faces whose outside point is unlike the structure (outside the inner
+    /// window): the region ends where the structure does
+    double UnlikeBoundaryFraction = 0.0;
     double VolumeFraction = 0.0;     ///< region points / all points
     std::int64_t BoundaryFaces = 0;
     /// What to change, each "raise P", "lower P" or "use Precision Double".
@@ -163,7 +166,11 @@ public:
    * The region's diagnosis from the solution alone. Its boundary faces are walled (a wall
    * point at either end), open (the outside point is like the structure: the region ends
    * inside it) or neither. Causes, each naming a change:
-   * - over half the light flow crosses walls, or over 4 % of the boundary is open while D
+   * - over half the light flow crosses walls (unless the region is sealed: no boundary face
+   *   open (under 0.5 %), no point of it background (under 0.1 %), and over half its boundary
+   *   faces point unlike the structure beyond it: the light crossed, the region did not), or
+   *   over 4 % of
+   *   the boundary is open while D
    *   stays above 0.8 D0 through the region (the contrast is blind to the walls too): the
    *   light crosses the walls, lower GradientContrast;
    * - over 10 % of the region is background, or it covers over half the volume: lower

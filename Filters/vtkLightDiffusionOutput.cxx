@@ -161,6 +161,8 @@ void vtkLightDiffusionOutput::WriteRegion(
     SetValue(fd, "LightDiffusionRegionDiffusion", analysis.Diagnosis.RegionDiffusion);
     SetValue(fd, "LightDiffusionMediumFall", analysis.Diagnosis.MediumFall);
     SetValue(fd, "LightDiffusionBackgroundFraction", analysis.Diagnosis.BackgroundFraction);
+    SetValue(fd, "LightDiffusionUnlikeBoundaryFraction",
+      analysis.Diagnosis.UnlikeBoundaryFraction);
     SetString(fd, "LightDiffusionRegionAdvice", analysis.Diagnosis.Advice);
   }
 }

@@ -441,7 +441,8 @@
           from the solution alone. It starts with "ok" (the region ends at walls and the light stays
           inside them), "stops short", "overflow" or "overflow and stops short", then says why and,
           after " - ", what to change: "lower GradientContrast" (the light crosses the walls: over
-          half its flow, or D near D0 all through a region that ends inside the structure), "lower
+          half its flow, unless the region stays sealed inside them, or D near D0 all through a
+          region that ends inside the structure), "lower
           RegionDecay" / "raise RegionThreshold" (over 10 % of the region is background, or it covers
           over half the volume), "lower AbsorptionCoefficient" and "use Precision Double" (the region
           ends where the fluence is below 1e-7 of its peak), "raise GradientContrast" (D inside the
@@ -449,7 +450,7 @@
           AbsorptionCoefficient" (the absorption does that), "raise RegionDecay" / "lower
           RegionThreshold" (the criterion is stricter than the light's fall). "no edges (constant D)":
           no walls to judge by. Its evidence: LightDiffusionDarkFraction, LightDiffusionRegionDiffusion,
-          LightDiffusionMediumFall, LightDiffusionBackgroundFraction.
+          LightDiffusionMediumFall, LightDiffusionBackgroundFraction, LightDiffusionUnlikeBoundaryFraction (with relays also LightDiffusionRegionRelays, the relays kept).
         </Documentation>
       </DoubleVectorProperty>
       <IntVectorProperty name="RegionScale" command="SetRegionScale" number_of_elements="1" default_values="2">
@@ -487,18 +488,21 @@
           Local scale: the most ln(phi) may fall per voxel (the smallest spacing; a step of h
           along an axis may fall by Region Decay h / hmin) along a path from the seeds for the
           path to stay in the region (> 0; default 0.5, chosen on the tuning phantoms and CT of
-          Testing/Regions).
+          Testing/Regions). A step away from the nearest seed may fall by ln(r_q / r_p) more (r:
+          the distance to that seed, at least one voxel): the 1/r spreading of the light from a
+          seed smaller than the structure, which the decay is not meant to judge.
         </Documentation>
         <Hints>
           <PropertyWidgetDecorator type="GenericDecorator" mode="visibility" property="RegionScale" value="2"/>
         </Hints>
       </DoubleVectorProperty>
       <IntVectorProperty name="RegionRelays" command="SetRegionRelays" number_of_elements="1"
-                         default_values="0" panel_visibility="advanced">
+                         default_values="4" panel_visibility="advanced">
         <IntRangeDomain name="range" min="0" max="16"/>
         <Documentation>
           Local scale: how many times at most the light is relayed where the region ends in the
-          dark (0: never; at most 16). Where the region's boundary meets fluence below 1e-5 of the
+          dark (0: never; at most 16; default 4: the tuning phantoms of Testing/Regions use up to 3).
+          Where the region's boundary meets fluence below 1e-5 of the
           peak of the solve that lit it, the local fall tells nothing (the fluence is at the
           solve's resolution): those boundary points become a distributed source, the steady
           state of the same medium is solved again (C++ reference, double precision) and the

@@ -160,6 +160,21 @@ int TestLightDiffusionRegionAdvice(int, char*[])
     const auto d = Run(f);
     ldtest::Check(Says(d, "overflow", { "lower GradientContrast" }) && d.EdgeFlowFraction > 0.99,
       "light flow through walls: lower the contrast" + Show(d), failures);
+    // The same where the structure ends at the walls (nothing like it beyond x = 8): the
+    // region holds no background, no boundary face is open and it ends where the structure
+    // does, so the light crossed the walls without harm: ok.
+    Fill<unsigned char>(f.E.Like, [](int i, int, int) { return i < 8 ? 1 : 0; });
+    const auto sealed = Run(f);
+    ldtest::Check(Says(sealed, "ok", {}) && sealed.UnlikeBoundaryFraction == 1.0,
+      "light through walls, region sealed where the structure ends: ok" + Show(sealed), failures);
+    // One region point in the background is the light's doing: overflow again.
+    Fill<unsigned char>(f.E.Background, [](int i, int j, int k) {
+      return i > 12 || (i == 0 && j == 0 && k == 0) ? 1 : 0;
+    });
+    const auto leaked = Run(f);
+    ldtest::Check(Says(leaked, "overflow", { "lower GradientContrast" }),
+      "light through walls, a region point in the background: lower the contrast" + Show(leaked),
+      failures);
   }
   {
     // Background also at j >= 2 beside the structure; the region x < 12 covers it (half its

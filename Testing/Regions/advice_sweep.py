@@ -162,7 +162,7 @@ def write_report(path, report):
          "The cases are the six phantoms of `Testing/Regions/benchmark_regions.py` (the tuning set; the "
          "held-out volumes of `evaluate_heldout.py` are not used here), the setting is the benchmark's "
          "(Steady State, AutomaticContrast, AutomaticAbsorption, SourceRadius 2, RegionScale Local, "
-         "RegionDecay 0.5) with one property made wrong. Each run's `LightDiffusionRegionAdvice` is read, one "
+         "RegionDecay 0.5, RegionRelays 4) with one property made wrong. Each run's `LightDiffusionRegionAdvice` is read, one "
          "step of every change it names is applied (GradientContrast x4 or /4 from the kappa used, "
          "RegionDecay x4 or /4, AbsorptionCoefficient x10 or /10, Precision Double) and the filter runs again. "
          "A pair is right when following the advice raises Dice by more than 0.005, or when the advice says "

@@ -18,7 +18,7 @@ Information each method gets (the same seeds; no method sees the truth):
 - Light Diffusion: the seed points; Steady State, AutomaticContrast, AutomaticAbsorption,
   SourceRadius 2, reflective faces, tolerance 1e-4, the local region (RegionScale Local,
   RegionDecay 0.5: grown from the seed while ln phi falls by at most 0.5 per voxel, plus the
-  partial-volume rim; RegionThreshold 0.2 only turns it on), no irradiance. RegionDecay 0.5,
+  partial-volume rim; RegionThreshold 0.2 only turns it on; RegionRelays 4), no irradiance. RegionDecay 0.5,
   the absorption window's 20 spreads and the test that narrows the window to them
   (ld::AutoContrast::SeparateClass) were chosen on these cases and on evaluate_heldout.py's
   first set (decays 0.5, 1, 1.5; spreads 5, 10, 20, 30, 40); evaluate_heldout.py --set 2 uses
@@ -60,7 +60,7 @@ LUNG_SEED_WORLD = [-9.9, -174.9, -65.0]
 LUNG_SEED_VOXEL = (81, 49, 33)  # x, y, z
 OURS = {"Solver": "Steady State", "AutomaticContrast": 1, "AutomaticAbsorption": 1, "SourceRadius": 2.0,
         "ConvergenceTolerance": 1e-4, "ComputeIrradiance": 0, "BoundaryCondition": "Reflective",
-        "RegionThreshold": 0.2, "RegionScale": "Local", "RegionDecay": 0.5}
+        "RegionThreshold": 0.2, "RegionScale": "Local", "RegionDecay": 0.5, "RegionRelays": 4}
 
 
 def venv_python(build, name="roi-venv"):
@@ -344,7 +344,7 @@ def write_report(path, report):
          "## Method", "",
          "The same seeds for every method; no method sees the truth. Light Diffusion: Steady State, "
          "AutomaticContrast, AutomaticAbsorption, SourceRadius 2 (3 mm on the real CT), reflective faces, "
-         "tolerance 1e-4, the local region (RegionScale Local, RegionDecay 0.5; RegionThreshold 0.2 turns it on). "
+         "tolerance 1e-4, the local region (RegionScale Local, RegionDecay 0.5, RegionRelays 4; RegionThreshold 0.2 turns it on). "
          "ConnectedThreshold and "
          "random_walker also get the intensity window of our automatic estimate (seed value m, wall contrast w); "
          "ConfidenceConnected uses its own statistics. The details (and the airway mask of the real CT) are in "

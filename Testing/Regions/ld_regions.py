@@ -83,7 +83,8 @@ def run_job(job, readers):
            "open_boundary": field(data, "LightDiffusionOpenBoundaryFraction"),
            "advice": field(data, "LightDiffusionRegionAdvice"),
            "evidence": {k: field(data, "LightDiffusion" + k) for k in (
-               "DarkFraction", "RegionDiffusion", "MediumFall", "BackgroundFraction", "RegionPoints")},
+               "DarkFraction", "RegionDiffusion", "MediumFall", "BackgroundFraction",
+               "UnlikeBoundaryFraction", "RegionPoints", "RegionRelays")},
            "iterations": field(data, "LightDiffusionIterations"),
            "device": field(data, "LightDiffusionDevice")}
     name = "DominantSeed" if job.get("labels") is not None else "Region"
