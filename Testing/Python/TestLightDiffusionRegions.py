@@ -7,11 +7,12 @@ independent reference) and checks, with the settings of the benchmark (REGIONS.m
   - Region (the local criterion): Dice >= 0.85 and leak <= 0.05 against the seeded tube
     (tube-vessel, touching-same), advice "ok";
   - DominantSeed with one seed label per tube separates the two touching tubes (Dice >= 0.85 each);
-  - AutomaticContrast avoids both failure modes where a fixed kappa fails: with kappa = 400 the
+  - AutomaticContrast avoids both failure modes where a fixed kappa fails: with kappa = 1000 the
     light crosses the walls of the branching tree (branching) into the absorbing tissue, so it
-    falls steeply along the branches and the local region ends early (Dice at least 0.1 below
+    falls steeply along the branches and the local region ends early (at kappa 400 the region's
+    relays now carry it on far enough to lose only about 0.05) (Dice at least 0.1 below
     the automatic kappa's, advice "overflow", naming "lower GradientContrast"; on the straight
-    tubes, whose absorption window reaches their walls, kappa 400 loses little); on
+    tubes, whose absorption window reaches their walls, kappa 1000 loses little); on
     touching-same kappa = 1 stops short (Dice at least 0.15 below the automatic kappa's, leak <= 0.02, advice
     "stops short", naming "raise GradientContrast").
 """
@@ -81,10 +82,10 @@ def main(plugin, work):
 
     tree = make_phantoms.read_vti(os.path.join(work, "branching.vti"))[0]["Label"] == 1
     auto_tree = overlap(run("branching", SETTINGS)[0], tree)[0]
-    over, out = run("branching", dict(SETTINGS, AutomaticContrast=0, GradientContrast=400.0))
+    over, out = run("branching", dict(SETTINGS, AutomaticContrast=0, GradientContrast=1000.0))
     dice, leak = overlap(over, tree)
     check(dice <= auto_tree - 0.1 and out["advice"].startswith("overflow") and "lower GradientContrast" in out["advice"],
-          "branching, kappa 400 overflows: Dice %.3f <= %.3f (the automatic kappa's - 0.1; leak %.3f), advice \"%s\""
+          "branching, kappa 1000 overflows: Dice %.3f <= %.3f (the automatic kappa's - 0.1; leak %.3f), advice \"%s\""
           % (dice, auto_tree - 0.1, leak, out["advice"]))
     short, out = run(name, dict(SETTINGS, AutomaticContrast=0, GradientContrast=1.0))
     dice, leak = overlap(short, truth == 1)
