@@ -346,12 +346,12 @@ Causes Find(const Region::Evidence& e, bool withRegion, const Region::Diagnostic
   // D this low all through the region: the contrast takes the structure's noise for walls.
   c.LowKappa = withRegion && !e.D.empty() && d.RegionDiffusion < 0.03;
   c.Medium = withRegion && local && !c.Dark && d.MediumFall >= 0.7 * e.Decay;
-  // D near D0 all through a region that stops short: the contrast sees no noise, so it sees
-  // the walls little more; the light leaves through them.
   // A region with no open boundary face and no background point, which ends where the values
   // stop being like the structure's, did not follow the light across the walls.
   const bool sealed = withRegion && d.OpenBoundaryFraction < 0.005 &&
     d.BackgroundFraction < 0.001 && d.UnlikeBoundaryFraction > 0.5;
+  // D near D0 all through a region that stops short: the contrast sees no noise, so it sees
+  // the walls little more; the light leaves through them.
   c.OpenWalls = (d.EdgeFlowFraction > 0.5 && !sealed) ||
     (c.Short && !c.Dark && !c.Medium && !e.D.empty() && d.RegionDiffusion > 0.8);
   c.Spread = withRegion && (d.BackgroundFraction > 0.1 || d.VolumeFraction > 0.5);
@@ -359,6 +359,11 @@ Causes Find(const Region::Evidence& e, bool withRegion, const Region::Diagnostic
   // the source and at bends, even where no boundary is open yet.
   const bool tight = local && e.Decay < 5.0 * d.MediumFall;
   c.Strict = (c.Short || tight) && !c.Dark && !c.Medium && !c.LowKappa && !c.OpenWalls;
+  // A region ending where the structure's values end on over 95 % of its boundary does not end
+  // inside the structure: a low D or a steep medium fall there did no harm.
+  const bool intact = withRegion && d.UnlikeBoundaryFraction > 0.95;
+  c.LowKappa = c.LowKappa && !intact;
+  c.Medium = c.Medium && !intact;
   return c;
 }
 

@@ -181,6 +181,8 @@ public:
    *   walls, raise GradientContrast;
    * - (Local) the medium's own decay hmin sqrt(Ka/D) reaches 0.7 RegionDecay: lower
    *   AbsorptionCoefficient;
+   * - (neither of these two while over 95 % of the boundary faces values unlike the
+   *   structure's: the region does not end inside it, so they did no harm)
    * - over 4 % open, or (Local) RegionDecay under 5 times that decay, and none of the above:
    *   raise RegionDecay (or lower RegionThreshold).
    * The verdict is "overflow" (the first two), "stops short" (the others), both, or "ok";
