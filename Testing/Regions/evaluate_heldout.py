@@ -44,10 +44,12 @@ COMMAND = "/usr/bin/python3 Testing/Regions/evaluate_heldout.py"
 # used for (the first set has been looked at since its evaluation: it is a tuning set now).
 SETS = {"1": ("heldout_cases.py", "heldout", "HELDOUT.md",
               "These cases were held out when the method was first evaluated on them; that report was read, so "
-              "they are tuning cases since (the fresh held-out set is HELDOUT2.md, `--set 2`)."),
+              "they are tuning cases since."),
         "2": ("heldout2_cases.py", "heldout2", "HELDOUT2.md",
-              "None of these cases was used to choose anything: they were built after the method's setting was "
-              "fixed, from volumes, structures, phantom generators and random seeds that no tuning case uses.")}
+              "These cases were held out when the method was first evaluated on them (built after its setting was "
+              "fixed, from volumes, structures, phantom generators and random seeds that no tuning case used); "
+              "that report was read and the region's spreading allowance, relays and advice rules were chosen "
+              "with them in view, so they are tuning cases since.")}
 METHODS = ("Light Diffusion", "ConnectedThreshold", "ConfidenceConnected", "random_walker")
 PYRADIOMICS = "pyradiomics==3.0.1"
 
