@@ -4,7 +4,7 @@
 #include "ldAutoContrast.h"
 #include "ldMedium.h"
 #include "ldProblem.h"
-#include "ldReferenceSolver.h"
+#include "ldSolver.h"
 #include "ldSettings.h"
 
 #include <algorithm>
@@ -191,7 +191,7 @@ std::vector<std::int64_t> DarkFrontier(const float* phi, const int dims[3],
 }
 
 // The steady fluence of `medium` lit by a unit source at each point of `frontier`.
-bool SolveRelay(ReferenceSolver& solver, const Problem& medium,
+bool SolveRelay(Solver& solver, const Problem& medium, double tolerance,
   const std::vector<std::int64_t>& frontier, std::vector<float>& phi, std::string& error)
 {
   Problem p = medium;
@@ -204,7 +204,7 @@ bool SolveRelay(ReferenceSolver& solver, const Problem& medium,
   }
   const double dt = p.StabilityLimit();
   SteadyOptions options;
-  options.Tolerance = 1e-6;
+  options.Tolerance = tolerance;
   SteadyResult result;
   phi.assign(static_cast<std::size_t>(p.NumberOfPoints()), 0.0f);
   if (!solver.SetProblem(std::move(p), dt) || !solver.SolveSteady(options, result) ||
@@ -217,17 +217,17 @@ bool SolveRelay(ReferenceSolver& solver, const Problem& medium,
 }
 } // namespace
 
-Region::RelayReport Region::Relay(const Problem& medium, const float* phi0, int maxRelays,
-  double decay, const std::vector<unsigned char>& background, std::vector<unsigned char>& region)
+Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double tolerance,
+  const float* phi0, int maxRelays, double decay, const std::vector<unsigned char>& background,
+  std::vector<unsigned char>& region)
 {
   RelayReport report;
-  ReferenceSolver solver; // kept: its multigrid hierarchy serves every relay (same medium)
   std::vector<unsigned char> last = region;
   std::vector<float> lit(phi0, phi0 + medium.NumberOfPoints()), phi;
   for (int k = 0; k < maxRelays; ++k)
   {
     const std::vector<std::int64_t> frontier = DarkFrontier(lit.data(), medium.Dims, region, last);
-    if (frontier.empty() || !SolveRelay(solver, medium, frontier, phi, report.Error))
+    if (frontier.empty() || !SolveRelay(solver, medium, tolerance, frontier, phi, report.Error))
     {
       break;
     }
@@ -523,12 +523,12 @@ std::vector<unsigned char> BackgroundOf(
 Region::Analysis Region::Analyze(const float* phi, const int dims[3], const double spacing[3],
   const double* scalars, const SeedIndices& seeds, const Settings& s, double kappa)
 {
-  return Analyze(phi, dims, spacing, scalars, seeds, s, kappa, nullptr);
+  return Analyze(phi, dims, spacing, scalars, seeds, s, kappa, RelayMedium());
 }
 
 Region::Analysis Region::Analyze(const float* phi, const int dims[3], const double spacing[3],
   const double* scalars, const SeedIndices& seeds, const Settings& s, double kappa,
-  const Problem* medium)
+  const RelayMedium& relay)
 {
   Analysis out;
   const std::int64_t n = static_cast<std::int64_t>(dims[0]) * dims[1] * dims[2];
@@ -540,11 +540,13 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
   if (s.RegionScale == static_cast<int>(Scale::Local))
   {
     Grow(phi, dims, spacing, seeds, s.RegionDecay, out.Mask, true);
-    const bool sameGrid = medium && medium->Dims[0] == dims[0] && medium->Dims[1] == dims[1] &&
-      medium->Dims[2] == dims[2];
+    const Problem* medium = relay.Medium;
+    const bool sameGrid = medium && relay.Backend && medium->Dims[0] == dims[0] &&
+      medium->Dims[1] == dims[1] && medium->Dims[2] == dims[2];
     if (sameGrid && s.RegionRelays > 0)
     {
-      out.Relays = Relay(*medium, phi, s.RegionRelays, s.RegionDecay, background, out.Mask);
+      out.Relays = Relay(*medium, *relay.Backend, relay.Tolerance, phi, s.RegionRelays,
+        s.RegionDecay, background, out.Mask);
     }
     if (estimated)
     {

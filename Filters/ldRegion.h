@@ -31,6 +31,7 @@ namespace ld
 
 class Problem;
 class Settings;
+class Solver;
 
 class LIGHTDIFFUSIONFILTERS_EXPORT Region
 {
@@ -95,17 +96,27 @@ public:
    * Relay seeding for a region that ends where the light is too dim to judge: up to
    * `maxRelays` times, the region's boundary points whose outside neighbour is dark in the
    * solve that lit them (below RelayLevel x its peak; the first solve is `phi`) become a
-   * distributed unit source, the steady state of the same medium is solved for it (a double
-   * precision C++ reference solve with the multigrid hierarchy kept from relay to relay) and
-   * the region grows from those points by the same local criterion. It stops when no boundary
+   * distributed unit source, the steady state of the same medium is solved for it by `solver`
+   * (any backend; it keeps its multigrid hierarchy from relay to relay, the medium being the
+   * same) to the relative residual `tolerance`, and the region grows from those points by the same local criterion. It stops when no boundary
    * point is dark, when a relay adds nothing, or when a relay's additions are over
    * RelayLeakLimit background (`background` non-empty; that relay is undone). It assumes that
    * where the structure goes on, the light re-injected inside it goes on along it too (the
    * walls stop the relayed light as they stopped the first), and the medium: D, Ka and the
    * boundary of `medium`, whose sources are replaced.
    */
-  static RelayReport Relay(const Problem& medium, const float* phi, int maxRelays, double decay,
-    const std::vector<unsigned char>& background, std::vector<unsigned char>& region);
+  static RelayReport Relay(const Problem& medium, Solver& solver, double tolerance,
+    const float* phi, int maxRelays, double decay, const std::vector<unsigned char>& background,
+    std::vector<unsigned char>& region);
+
+  /// What relays need: the medium (the grid of the fluence), the solver that re-solves it and
+  /// its tolerance. A null Medium or Backend: no relays.
+  struct RelayMedium
+  {
+    const Problem* Medium = nullptr;
+    Solver* Backend = nullptr;
+    double Tolerance = 1e-6;
+  };
 
   /**
    * Adds to region the face neighbours of its points whose scalar lies within `wall` of
@@ -216,11 +227,11 @@ public:
    */
   static Analysis Analyze(const float* phi, const int dims[3], const double spacing[3],
     const double* scalars, const SeedIndices& seeds, const Settings& settings, double kappa);
-  /// The same, relaying (Settings::RegionRelays, Local scale) on `medium`'s grid, which must
-  /// be phi's (null: no relays).
+  /// The same, relaying (Settings::RegionRelays, Local scale) on `relay`'s medium, whose grid
+  /// must be phi's.
   static Analysis Analyze(const float* phi, const int dims[3], const double spacing[3],
     const double* scalars, const SeedIndices& seeds, const Settings& settings, double kappa,
-    const Problem* medium);
+    const RelayMedium& relay);
 };
 
 } // namespace ld

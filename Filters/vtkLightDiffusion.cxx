@@ -1088,14 +1088,22 @@ void vtkLightDiffusion::WriteRegion(Execution& run)
   const int corner[3] = { extent[0], extent[2], extent[4] };
   vtkFloatArray* fluence =
     vtkFloatArray::SafeDownCast(run.Output->GetPointData()->GetArray("Fluence"));
-  // Relays re-solve the medium the solver holds, when it is the output's grid and whole.
-  const ld::Solver* solver = this->Internal->Solvers.GetSolver();
-  const bool relays =
-    solver && !solver->IsDistributed() && this->Internal->Solvers.Factor == 1;
+  // Relays re-solve the medium the solver holds, when it is the output's grid and whole, on
+  // the run's backend (a host double solve of a CT takes seconds per relay).
+  vtkLightDiffusionSolvers& solvers = this->Internal->Solvers;
+  const ld::Solver* solver = solvers.GetSolver();
+  ld::Region::RelayMedium relay;
+  if (solver && !solver->IsDistributed() && solvers.Factor == 1 &&
+    s.RegionScale == static_cast<int>(ld::Region::Scale::Local) && s.RegionRelays > 0)
+  {
+    relay.Medium = &solver->GetProblem();
+    relay.Backend = solvers.GetRelaySolver(s);
+    relay.Tolerance = vtkLightDiffusionSolvers::RelayTolerance(s);
+  }
   const ld::Region::Analysis analysis = ld::Region::Analyze(fluence->GetPointer(0), dims,
     run.Input->GetSpacing(), haveScalars ? scalars.data() : nullptr,
     vtkLightDiffusionInputs::ContinuousIndices(run.Input, run.Seeds, corner), s,
-    this->LastGradientContrast, relays ? &solver->GetProblem() : nullptr);
+    this->LastGradientContrast, relay);
   if (s.RegionScale == static_cast<int>(ld::Region::Scale::Local) && s.RegionRelays > 0)
   {
     vtkLightDiffusionOutput::SetValue(fd, "LightDiffusionRegionRelays", analysis.Relays.Relays);

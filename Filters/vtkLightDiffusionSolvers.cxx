@@ -158,6 +158,46 @@ bool vtkLightDiffusionSolvers::Choose(
   return true;
 }
 
+ld::Solver* vtkLightDiffusionSolvers::GetRelaySolver(const ld::Settings& s)
+{
+  if (!this->Current)
+  {
+    return nullptr;
+  }
+  if (this->OpenCL && this->Current == this->OpenCL.get())
+  {
+    const auto precision = s.Precision == ld::Settings::PrecisionDouble
+      ? ld::OpenCLSolver::Precision::Double
+      : ld::OpenCLSolver::Precision::Single;
+    if (!this->RelayOpenCL)
+    {
+      this->RelayOpenCL.reset(new ld::OpenCLSolver);
+      // A steady solve runs no time steps: a requested kernel spares the step kernel's timing.
+      this->RelayOpenCL->SetKernelShape(ld::OpenCLSolver::KernelShape::Points);
+    }
+    const bool same =
+      this->RelayDevice == s.Device && this->RelayPrecision == static_cast<int>(precision);
+    if (same || this->RelayOpenCL->Configure(s.Device, precision))
+    {
+      this->RelayDevice = s.Device;
+      this->RelayPrecision = static_cast<int>(precision);
+      this->RelayOpenCL->SetMemoryLimit(static_cast<std::uint64_t>(s.DeviceMemoryBytes()));
+      return this->RelayOpenCL.get();
+    }
+    this->RelayPrecision = -1;
+  }
+  if (!this->RelayReference)
+  {
+    this->RelayReference.reset(new ld::ReferenceSolver);
+  }
+  return this->RelayReference.get();
+}
+
+double vtkLightDiffusionSolvers::RelayTolerance(const ld::Settings& s)
+{
+  return s.Solver == ld::Settings::SolverSteadyState ? s.SteadyTolerance() : 1e-6;
+}
+
 ld::Solver* vtkLightDiffusionSolvers::UseReference(
   vtkLightDiffusionHalo* halo, const ld::Box& sources, double maximum)
 {

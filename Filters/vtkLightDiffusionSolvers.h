@@ -26,6 +26,7 @@
 #include "vtkType.h"
 
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace ld
@@ -67,6 +68,19 @@ public:
 
   /// The solver Choose and SetUp picked.
   ld::Solver* GetSolver() const { return this->Current; }
+
+  /**
+   * The solver of region relays (ld::Region::Relay): of the backend the run's solver is, the
+   * OpenCL one on its device and precision (half storage computes in single: the steady
+   * solver refuses half), else the C++ reference; an instance of its own, so that the run's
+   * state stays to be continued, kept across executions, so that relays on an unchanged
+   * medium keep its multigrid hierarchy. Falls back to the C++ reference when the OpenCL one
+   * cannot be configured. Null before SetUp.
+   */
+  ld::Solver* GetRelaySolver(const ld::Settings& settings);
+  /// The relative residual relays solve to: the run's own when it solved the steady state,
+  /// else 1e-6.
+  static double RelayTolerance(const ld::Settings& settings);
   /// The OpenCL solver's step kernel and how it was chosen ("fused:3:32 (measured)"); empty
   /// when the solver is not the OpenCL one.
   std::string DescribeStepKernel() const;
@@ -117,6 +131,12 @@ private:
   std::unique_ptr<ld::OpenCLSolver> OpenCL;
   std::unique_ptr<ld::ReferenceSolver> Reference;
   ld::Solver* Current = nullptr;
+  // The relays' solvers, and the device and precision the OpenCL one was configured for
+  // (configuring again drops its multigrid hierarchy).
+  std::unique_ptr<ld::OpenCLSolver> RelayOpenCL;
+  std::unique_ptr<ld::ReferenceSolver> RelayReference;
+  std::string RelayDevice;
+  int RelayPrecision = -1;
 };
 
 #endif

@@ -7,7 +7,9 @@
 // bound, and be undone where what they add is background. The spreading allowance of
 // ld::Region::Grow against a point source's closed-form fluence exp(-r/L)/r and a brute-force
 // fixed point of its definition.
+#include "ldOpenCLSolver.h"
 #include "ldProblem.h"
+#include "ldReferenceSolver.h"
 #include "ldRegion.h"
 #include "ldTestUtilities.h"
 
@@ -15,6 +17,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -190,8 +193,10 @@ struct Run
   int FirstEnd = 0;
 };
 
-// Grows from the exact fluence cut below 1e-7 of its peak, then relays.
-Run Relayed(const std::vector<float>& ka, int relays, const std::vector<unsigned char>& background)
+// Grows from the exact fluence cut below 1e-7 of its peak, then relays with `solver` (null:
+// the C++ reference, the test oracle's backend, in double).
+Run Relayed(const std::vector<float>& ka, int relays, const std::vector<unsigned char>& background,
+  ld::Solver* solver = nullptr)
 {
   const std::vector<long double> exact = Exact(ka);
   std::vector<float> phi(N);
@@ -205,7 +210,9 @@ Run Relayed(const std::vector<float>& ka, int relays, const std::vector<unsigned
   Run run;
   ld::Region::Grow(phi.data(), dims, h, { { { 0.0, 0.0, 0.0 } } }, 0.5, run.Region);
   run.FirstEnd = Count(run.Region);
-  run.Report = ld::Region::Relay(Rod(ka), phi.data(), relays, 0.5, background, run.Region);
+  ld::ReferenceSolver reference;
+  run.Report = ld::Region::Relay(Rod(ka), solver ? *solver : reference, 1e-6, phi.data(), relays,
+    0.5, background, run.Region);
   return run;
 }
 } // namespace
@@ -237,6 +244,23 @@ int TestLightDiffusionRegionRelay(int, char*[])
     const Run none = Relayed(ka, 0, {});
     ldtest::Check(none.Report.Relays == 0 && Count(none.Region) == none.FirstEnd,
       "RegionRelays 0 leaves the region", failures);
+    // The filter relays on the run's backend: OpenCL in single precision, where installed, must
+    // carry the region as far (the float fluence's last voxels may differ).
+    ld::OpenCLSolver cl;
+    if (cl.Configure("", ld::OpenCLSolver::Precision::Single))
+    {
+      const Run onCL = Relayed(ka, 16, {}, &cl);
+      const int reached = Count(onCL.Region);
+      ldtest::Check(onCL.Report.Error.empty() && IsPrefix(onCL.Region, reached) &&
+          std::abs(reached - end) <= 2,
+        "OpenCL single relays reach the exact end " + std::to_string(end) + ": " +
+          std::to_string(reached) + " " + onCL.Report.Error,
+        failures);
+    }
+    else
+    {
+      std::cout << "no OpenCL device: the OpenCL relay check is skipped\n";
+    }
   }
   {
     // An absorbing plug at 150-152 (Ka 50: about 4 nats per voxel): the relays must stop
