@@ -3,11 +3,14 @@
 
 #include "ldAutoContrast.h"
 #include "ldMedium.h"
+#include "ldProblem.h"
+#include "ldSolver.h"
 #include "ldSettings.h"
 
 #include <algorithm>
 #include <cmath>
 #include <initializer_list>
+#include <limits>
 
 namespace ld
 {
@@ -49,18 +52,11 @@ void Region::Threshold(
 }
 
 void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
-  const SeedIndices& seeds, double decay, std::vector<unsigned char>& region)
+  const SeedIndices& seeds, double decay, std::vector<unsigned char>& region, bool spreading)
 {
   const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
   region.assign(static_cast<std::size_t>(stride[2] * dims[2]), 0);
-  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
-  // phi_q >= phi_p * exp(-decay h_a / hmin): a ratio per axis, no logarithm per face.
-  double floor[3];
-  for (int a = 0; a < 3; ++a)
-  {
-    floor[a] = std::exp(-decay * spacing[a] / hmin);
-  }
-  std::vector<std::int64_t> queue;
+  std::vector<std::int64_t> start;
   for (const auto& c : seeds)
   {
     std::int64_t p = 0;
@@ -71,9 +67,56 @@ void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
       inside = inside && i >= 0 && i < dims[a];
       p += inside ? i * stride[a] : 0;
     }
-    if (inside && phi[p] > 0.0f && !region[p])
+    if (inside)
+    {
+      start.push_back(p);
+    }
+  }
+  GrowFrom(phi, dims, spacing, start, decay, region, spreading ? &seeds : nullptr);
+}
+
+namespace
+{
+// The distance from grid point p to the nearest of `centres`, at least hmin.
+double SeedDistance(std::int64_t p, const std::int64_t stride[3], const int dims[3],
+  const double spacing[3], double hmin, const SeedIndices& centres)
+{
+  const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& c : centres)
+  {
+    double d2 = 0.0;
+    for (int a = 0; a < 3; ++a)
+    {
+      const double d = (static_cast<double>(idx[a]) - c[a]) * spacing[a];
+      d2 += d * d;
+    }
+    best = std::min(best, d2);
+  }
+  return std::max(hmin, std::sqrt(best));
+}
+} // namespace
+
+void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[3],
+  const std::vector<std::int64_t>& start, double decay, std::vector<unsigned char>& region,
+  const SeedIndices* centres)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
+  // phi_q >= phi_p * exp(-decay h_a / hmin): a ratio per axis, no logarithm per face.
+  double floor[3];
+  for (int a = 0; a < 3; ++a)
+  {
+    floor[a] = std::exp(-decay * spacing[a] / hmin);
+  }
+  std::vector<std::int64_t> queue;
+  std::vector<unsigned char> queued(region.size(), 0);
+  for (std::int64_t p : start)
+  {
+    if (phi[p] > 0.0f && !queued[p])
     {
       region[p] = 1;
+      queued[p] = 1;
       queue.push_back(p);
     }
   }
@@ -81,24 +124,141 @@ void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
   {
     const std::int64_t p = queue[next];
     const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+    const double rp =
+      centres ? SeedDistance(p, stride, dims, spacing, hmin, *centres) : 0.0;
     for (int a = 0; a < 3; ++a)
     {
       for (int step = -1; step <= 1; step += 2)
       {
         const std::int64_t j = idx[a] + step;
-        if (j < 0 || j >= dims[a])
+        const std::int64_t q = p + step * stride[a];
+        if (j < 0 || j >= dims[a] || queued[q] || !(phi[q] > 0.0f))
         {
           continue;
         }
-        const std::int64_t q = p + step * stride[a];
-        if (!region[q] && phi[q] > 0.0f && phi[q] >= phi[p] * floor[a])
+        // The spreading allowance: phi_q may be lower by r_p / r_q where q lies further out.
+        const double spread =
+          centres ? std::min(1.0, rp / SeedDistance(q, stride, dims, spacing, hmin, *centres)) : 1.0;
+        if (phi[q] >= phi[p] * floor[a] * spread)
         {
           region[q] = 1;
+          queued[q] = 1;
           queue.push_back(q);
         }
       }
     }
   }
+}
+
+namespace
+{
+// The points of `last` (in the region) with a face neighbour outside the region that is dark
+// in the solve `phi` that lit them: where a relay re-injects the light.
+std::vector<std::int64_t> DarkFrontier(const float* phi, const int dims[3],
+  const std::vector<unsigned char>& region, const std::vector<unsigned char>& last)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  const std::int64_t n = stride[2] * dims[2];
+  float peak = 0.0f;
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    peak = std::max(peak, phi[i]);
+  }
+  const double dark = Region::RelayLevel * peak;
+  std::vector<std::int64_t> frontier;
+  for (std::int64_t p = 0; p < n; ++p)
+  {
+    if (!last[p])
+    {
+      continue;
+    }
+    const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+    bool found = false;
+    for (int a = 0; a < 3 && !found; ++a)
+    {
+      for (int step = -1; step <= 1 && !found; step += 2)
+      {
+        const std::int64_t j = idx[a] + step, q = p + step * stride[a];
+        found = j >= 0 && j < dims[a] && !region[q] && phi[q] < dark;
+      }
+    }
+    if (found)
+    {
+      frontier.push_back(p);
+    }
+  }
+  return frontier;
+}
+
+// The steady fluence of `medium` lit by a unit source at each point of `frontier`.
+bool SolveRelay(Solver& solver, const Problem& medium, double tolerance,
+  const std::vector<std::int64_t>& frontier, std::vector<float>& phi, std::string& error)
+{
+  Problem p = medium;
+  p.EmissionKind = Emission::Continuous;
+  p.InitialFluence.clear();
+  p.Sources.clear();
+  for (std::int64_t i : frontier)
+  {
+    p.Sources.push_back({ i, 1.0 });
+  }
+  const double dt = p.StabilityLimit();
+  SteadyOptions options;
+  options.Tolerance = tolerance;
+  SteadyResult result;
+  phi.assign(static_cast<std::size_t>(p.NumberOfPoints()), 0.0f);
+  if (!solver.SetProblem(std::move(p), dt) || !solver.SolveSteady(options, result) ||
+    !solver.GetFluence(phi.data()))
+  {
+    error = solver.GetError();
+    return false;
+  }
+  return true;
+}
+} // namespace
+
+Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double tolerance,
+  const float* phi0, int maxRelays, double decay, const std::vector<unsigned char>& background,
+  std::vector<unsigned char>& region)
+{
+  RelayReport report;
+  std::vector<unsigned char> last = region;
+  std::vector<float> lit(phi0, phi0 + medium.NumberOfPoints()), phi;
+  for (int k = 0; k < maxRelays; ++k)
+  {
+    const std::vector<std::int64_t> frontier = DarkFrontier(lit.data(), medium.Dims, region, last);
+    if (frontier.empty() || !SolveRelay(solver, medium, tolerance, frontier, phi, report.Error))
+    {
+      break;
+    }
+    std::vector<unsigned char> grown(region.size(), 0);
+    GrowFrom(phi.data(), medium.Dims, medium.Spacing, frontier, decay, grown);
+    std::int64_t added = 0, leaked = 0;
+    for (std::size_t i = 0; i < grown.size(); ++i)
+    {
+      grown[i] = grown[i] && !region[i];
+      added += grown[i];
+      leaked += grown[i] && !background.empty() && background[i] ? 1 : 0;
+    }
+    if (added == 0)
+    {
+      break;
+    }
+    if (leaked > RelayLeakLimit * added)
+    {
+      report.Leaked = true;
+      break;
+    }
+    for (std::size_t i = 0; i < grown.size(); ++i)
+    {
+      region[i] = region[i] || grown[i];
+    }
+    report.Added += added;
+    ++report.Relays;
+    last.swap(grown);
+    lit.swap(phi);
+  }
+  return report;
 }
 
 Region::Overlap Region::Compare(const unsigned char* p, const unsigned char* t, std::int64_t n)
@@ -123,7 +283,7 @@ namespace
 struct Census
 {
   double FlowAll = 0.0, FlowEdge = 0.0;
-  std::int64_t Boundary = 0, Open = 0, Dark = 0;
+  std::int64_t Boundary = 0, Open = 0, Dark = 0, AgainstUnlike = 0;
 };
 
 void CountFace(const float* phi, const Region::Evidence& e, const std::vector<unsigned char>& region,
@@ -147,6 +307,7 @@ void CountFace(const float* phi, const Region::Evidence& e, const std::vector<un
   }
   ++c.Boundary;
   const std::int64_t outside = region[p] ? q : p;
+  c.AgainstUnlike += !e.Like.empty() && !e.Like[outside] ? 1 : 0;
   const bool edgeOutside = !e.Edge.empty() ? e.Edge[outside] != 0 : edge;
   if (edgeOutside || !(e.Like.empty() || e.Like[outside] != 0))
   {
@@ -185,15 +346,24 @@ Causes Find(const Region::Evidence& e, bool withRegion, const Region::Diagnostic
   // D this low all through the region: the contrast takes the structure's noise for walls.
   c.LowKappa = withRegion && !e.D.empty() && d.RegionDiffusion < 0.03;
   c.Medium = withRegion && local && !c.Dark && d.MediumFall >= 0.7 * e.Decay;
+  // A region with no open boundary face and no background point, which ends where the values
+  // stop being like the structure's, did not follow the light across the walls.
+  const bool sealed = withRegion && d.OpenBoundaryFraction < 0.005 &&
+    d.BackgroundFraction < 0.001 && d.UnlikeBoundaryFraction > 0.5;
   // D near D0 all through a region that stops short: the contrast sees no noise, so it sees
   // the walls little more; the light leaves through them.
-  c.OpenWalls = d.EdgeFlowFraction > 0.5 ||
+  c.OpenWalls = (d.EdgeFlowFraction > 0.5 && !sealed) ||
     (c.Short && !c.Dark && !c.Medium && !e.D.empty() && d.RegionDiffusion > 0.8);
   c.Spread = withRegion && (d.BackgroundFraction > 0.1 || d.VolumeFraction > 0.5);
   // A criterion under 5 times the medium's own fall leaves too little for the spreading near
   // the source and at bends, even where no boundary is open yet.
   const bool tight = local && e.Decay < 5.0 * d.MediumFall;
   c.Strict = (c.Short || tight) && !c.Dark && !c.Medium && !c.LowKappa && !c.OpenWalls;
+  // A region ending where the structure's values end on over 95 % of its boundary does not end
+  // inside the structure: a low D or a steep medium fall there did no harm.
+  const bool intact = withRegion && d.UnlikeBoundaryFraction > 0.95;
+  c.LowKappa = c.LowKappa && !intact;
+  c.Medium = c.Medium && !intact;
   return c;
 }
 
@@ -289,6 +459,8 @@ Region::Diagnostics Region::Diagnose(const float* phi, const int dims[3], const 
   out.BoundaryFaces = c.Boundary;
   out.OpenBoundaryFraction = c.Boundary > 0 ? static_cast<double>(c.Open) / c.Boundary : 0.0;
   out.DarkFraction = c.Open > 0 ? static_cast<double>(c.Dark) / c.Open : 0.0;
+  out.UnlikeBoundaryFraction =
+    c.Boundary > 0 ? static_cast<double>(c.AgainstUnlike) / c.Boundary : 0.0;
   out.RegionDiffusion = interior > 0 ? std::exp(logD / interior) : 1.0;
   const double hmin = std::min({ spacing[0], spacing[1], spacing[2] });
   out.MediumFall = hmin * std::sqrt(std::max(0.0, e.Absorption) / (out.RegionDiffusion * e.D0));
@@ -331,17 +503,51 @@ void Region::AddRim(const double* scalars, const int dims[3], double seedValue, 
   }
 }
 
+namespace
+{
+// Points whose value is background: where the automatic absorption is full (beyond 1.5 w)
+// and beyond the walls' partial-volume value.
+std::vector<unsigned char> BackgroundOf(
+  const double* scalars, std::int64_t n, const AutoContrast::Estimate& est)
+{
+  const double background = std::max(1.5 * est.Window, std::abs(est.EdgeValue - est.SeedValue));
+  std::vector<unsigned char> out(static_cast<std::size_t>(n));
+  for (std::int64_t i = 0; i < n; ++i)
+  {
+    out[i] = std::abs(scalars[i] - est.SeedValue) > background ? 1 : 0;
+  }
+  return out;
+}
+} // namespace
+
 Region::Analysis Region::Analyze(const float* phi, const int dims[3], const double spacing[3],
   const double* scalars, const SeedIndices& seeds, const Settings& s, double kappa)
+{
+  return Analyze(phi, dims, spacing, scalars, seeds, s, kappa, RelayMedium());
+}
+
+Region::Analysis Region::Analyze(const float* phi, const int dims[3], const double spacing[3],
+  const double* scalars, const SeedIndices& seeds, const Settings& s, double kappa,
+  const RelayMedium& relay)
 {
   Analysis out;
   const std::int64_t n = static_cast<std::int64_t>(dims[0]) * dims[1] * dims[2];
   AutoContrast::Estimate est;
   const bool estimated = scalars &&
     AutoContrast::Choose(scalars, dims, spacing, seeds, s.AutomaticRadius, s.SourceRadius, est);
+  const std::vector<unsigned char> background =
+    estimated ? BackgroundOf(scalars, n, est) : std::vector<unsigned char>();
   if (s.RegionScale == static_cast<int>(Scale::Local))
   {
-    Grow(phi, dims, spacing, seeds, s.RegionDecay, out.Mask);
+    Grow(phi, dims, spacing, seeds, s.RegionDecay, out.Mask, true);
+    const Problem* medium = relay.Medium;
+    const bool sameGrid = medium && relay.Backend && medium->Dims[0] == dims[0] &&
+      medium->Dims[1] == dims[1] && medium->Dims[2] == dims[2];
+    if (sameGrid && s.RegionRelays > 0)
+    {
+      out.Relays = Relay(*medium, *relay.Backend, relay.Tolerance, phi, s.RegionRelays,
+        s.RegionDecay, background, out.Mask);
+    }
     if (estimated)
     {
       AddRim(scalars, dims, est.SeedValue, std::abs(est.EdgeValue - est.SeedValue), out.Mask);
@@ -385,17 +591,13 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
     }
     out.HasWallGradient = true;
     out.WallGradient = est.WallGradient;
-    // Like the structure: within the absorption's inner window; background: where the
-    // automatic absorption is full (beyond 1.5 w) and beyond the walls' partial-volume value.
-    const double background = std::max(1.5 * est.Window, std::abs(est.EdgeValue - est.SeedValue));
+    // Like the structure: within the absorption's inner window.
     e.Like.resize(static_cast<std::size_t>(n));
-    e.Background.resize(static_cast<std::size_t>(n));
     for (std::int64_t i = 0; i < n; ++i)
     {
-      const double dev = std::abs(scalars[i] - est.SeedValue);
-      e.Like[i] = dev <= est.Window ? 1 : 0;
-      e.Background[i] = dev > background ? 1 : 0;
+      e.Like[i] = std::abs(scalars[i] - est.SeedValue) <= est.Window ? 1 : 0;
     }
+    e.Background = background;
   }
   out.HasDiagnostics = true;
   out.Diagnosis = Diagnose(phi, dims, spacing, out.Mask, e);

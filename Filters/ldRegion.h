@@ -29,7 +29,9 @@
 namespace ld
 {
 
+class Problem;
 class Settings;
+class Solver;
 
 class LIGHTDIFFUSIONFILTERS_EXPORT Region
 {
@@ -60,8 +62,61 @@ public:
    * structure along which the fluence falls by many decades. Seeds outside the grid are
    * skipped.
    */
+  /// With `spreading`, a step from p to q may fall by ln(r_q / r_p) more where that is > 0,
+  /// r being the distance to the nearest seed (at least the smallest spacing): the fall of a
+  /// point source's 1/r spreading, which near a seed smaller than the structure's
+  /// cross-section exceeds any decay (ln 2 from one voxel to two) and would stop the region
+  /// before the light has spread to the structure's width.
   static void Grow(const float* phi, const int dims[3], const double spacing[3],
-    const SeedIndices& seeds, double decay, std::vector<unsigned char>& region);
+    const SeedIndices& seeds, double decay, std::vector<unsigned char>& region,
+    bool spreading = false);
+
+  /// Grow from the points `start` (flat indices; those with phi <= 0 are skipped), adding to
+  /// `region` (sized to the grid, kept): the same criterion as Grow, with the spreading
+  /// allowance of the seeds `centres` (continuous indices; null: none).
+  static void GrowFrom(const float* phi, const int dims[3], const double spacing[3],
+    const std::vector<std::int64_t>& start, double decay, std::vector<unsigned char>& region,
+    const SeedIndices* centres = nullptr);
+
+  /// A relay re-injects light where the region ends in the dark, below this fraction of the
+  /// peak of the solve that lit it: there the fluence is at the solve's resolution (float, and
+  /// a relative residual of 1e-4 to 1e-6), so the local fall tells nothing.
+  static constexpr double RelayLevel = 1e-5;
+  /// A relay whose additions are over this share background is refused and ends the relays.
+  static constexpr double RelayLeakLimit = 0.1;
+
+  struct RelayReport
+  {
+    int Relays = 0;          ///< relays whose growth was kept
+    bool Leaked = false;     ///< the last relay was refused by the leak guard
+    std::int64_t Added = 0;  ///< points the kept relays added
+    std::string Error;       ///< the relay solve failed (the region is then the one before it)
+  };
+  /**
+   * Relay seeding for a region that ends where the light is too dim to judge: up to
+   * `maxRelays` times, the region's boundary points whose outside neighbour is dark in the
+   * solve that lit them (below RelayLevel x its peak; the first solve is `phi`) become a
+   * distributed unit source, the steady state of the same medium is solved for it by `solver`
+   * (any backend; it keeps its multigrid hierarchy from relay to relay, the medium being the
+   * same) to the relative residual `tolerance`, and the region grows from those points by the same local criterion. It stops when no boundary
+   * point is dark, when a relay adds nothing, or when a relay's additions are over
+   * RelayLeakLimit background (`background` non-empty; that relay is undone). It assumes that
+   * where the structure goes on, the light re-injected inside it goes on along it too (the
+   * walls stop the relayed light as they stopped the first), and the medium: D, Ka and the
+   * boundary of `medium`, whose sources are replaced.
+   */
+  static RelayReport Relay(const Problem& medium, Solver& solver, double tolerance,
+    const float* phi, int maxRelays, double decay, const std::vector<unsigned char>& background,
+    std::vector<unsigned char>& region);
+
+  /// What relays need: the medium (the grid of the fluence), the solver that re-solves it and
+  /// its tolerance. A null Medium or Backend: no relays.
+  struct RelayMedium
+  {
+    const Problem* Medium = nullptr;
+    Solver* Backend = nullptr;
+    double Tolerance = 1e-6;
+  };
 
   /**
    * Adds to region the face neighbours of its points whose scalar lies within `wall` of
@@ -107,6 +162,9 @@ public:
     double RegionDiffusion = 1.0; ///< geometric mean of D / D0 over the region's non-wall points
     double MediumFall = 0.0; ///< hmin sqrt(Ka / D) with that D: ln phi's fall per voxel
     double BackgroundFraction = 0.0; ///< region points in the background
+    /// region boundary faces whose outside point is unlike the structure (outside the inner
+    /// window): the region ends where the structure does
+    double UnlikeBoundaryFraction = 0.0;
     double VolumeFraction = 0.0;     ///< region points / all points
     std::int64_t BoundaryFaces = 0;
     /// What to change, each "raise P", "lower P" or "use Precision Double".
@@ -119,7 +177,11 @@ public:
    * The region's diagnosis from the solution alone. Its boundary faces are walled (a wall
    * point at either end), open (the outside point is like the structure: the region ends
    * inside it) or neither. Causes, each naming a change:
-   * - over half the light flow crosses walls, or over 4 % of the boundary is open while D
+   * - over half the light flow crosses walls (unless the region is sealed: no boundary face
+   *   open (under 0.5 %), no point of it background (under 0.1 %), and over half its boundary
+   *   faces point unlike the structure beyond it: the light crossed, the region did not), or
+   *   over 4 % of
+   *   the boundary is open while D
    *   stays above 0.8 D0 through the region (the contrast is blind to the walls too): the
    *   light crosses the walls, lower GradientContrast;
    * - over 10 % of the region is background, or it covers over half the volume: lower
@@ -130,6 +192,8 @@ public:
    *   walls, raise GradientContrast;
    * - (Local) the medium's own decay hmin sqrt(Ka/D) reaches 0.7 RegionDecay: lower
    *   AbsorptionCoefficient;
+   * - (neither of these two while over 95 % of the boundary faces values unlike the
+   *   structure's: the region does not end inside it, so they did no harm)
    * - over 4 % open, or (Local) RegionDecay under 5 times that decay, and none of the above:
    *   raise RegionDecay (or lower RegionThreshold).
    * The verdict is "overflow" (the first two), "stops short" (the others), both, or "ok";
@@ -152,6 +216,7 @@ public:
     /// gradient).
     bool HasDiagnostics = false;
     Diagnostics Diagnosis;
+    RelayReport Relays;
   };
   /**
    * The region of the fluence `phi` (over `dims` points) by the settings' threshold and scale,
@@ -162,6 +227,11 @@ public:
    */
   static Analysis Analyze(const float* phi, const int dims[3], const double spacing[3],
     const double* scalars, const SeedIndices& seeds, const Settings& settings, double kappa);
+  /// The same, relaying (Settings::RegionRelays, Local scale) on `relay`'s medium, whose grid
+  /// must be phi's.
+  static Analysis Analyze(const float* phi, const int dims[3], const double spacing[3],
+    const double* scalars, const SeedIndices& seeds, const Settings& settings, double kappa,
+    const RelayMedium& relay);
 };
 
 } // namespace ld

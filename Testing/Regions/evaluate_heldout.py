@@ -51,8 +51,10 @@ SETS = {"1": ("heldout_cases.py", "heldout", "HELDOUT.md",
               "These cases were held out when the method was first evaluated on them; that report was read, so "
               "they are tuning cases since (the fresh held-out set is HELDOUT3.md, `--set 3`)."),
         "2": ("heldout2_cases.py", "heldout2", "HELDOUT2.md",
-              "These cases were held out when the method was first evaluated on them; that report was read, so "
-              "they are tuning cases since (the fresh held-out set is HELDOUT3.md, `--set 3`)."),
+              "These cases were held out when the method was first evaluated on them (built after its setting was "
+              "fixed, from volumes, structures, phantom generators and random seeds that no tuning case used); "
+              "that report was read and the region's spreading allowance, relays and advice rules were chosen "
+              "with them in view, so they are tuning cases since (the fresh held-out set is HELDOUT3.md, `--set 3`)."),
         "3": ("heldout3_cases.py", "heldout3", "HELDOUT3.md",
               "None of these cases was used to choose anything: they were built after the method's setting was "
               "fixed, from volumes, structures, phantom generators and random seeds that no tuning case (sets 1 "
