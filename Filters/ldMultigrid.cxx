@@ -510,7 +510,7 @@ void Multigrid::Smooth(MultigridLevel& L, const double* b, double* x, bool fromZ
   }
 }
 
-void Multigrid::Cycle(int l, const double* b, double* x)
+void Multigrid::Cycle(int l, const double* b, double* x, bool fromZero)
 {
   MultigridLevel& L = this->Levels[l];
   if (l + 1 == static_cast<int>(this->Levels.size()))
@@ -518,7 +518,12 @@ void Multigrid::Cycle(int l, const double* b, double* x)
     this->SolveCoarsest(b, x);
     return;
   }
-  this->Smooth(L, b, x, true);
+  if (!fromZero && this->Sweeps % 2)
+  {
+    // An odd count's first step reads T (see Smooth).
+    std::copy(x, x + L.Size(), L.T.begin());
+  }
+  this->Smooth(L, b, x, fromZero);
   L.Residual(b, x, L.R.data());
   MultigridLevel& C = this->Levels[l + 1];
   const int* r = L.Ratio;
@@ -526,7 +531,15 @@ void Multigrid::Cycle(int l, const double* b, double* x)
   ForEach(L.Dims, [&](int i, int j, int k, std::int64_t q) {
     C.B[Index(C.Dims, i / r[0], j / r[1], k / r[2])] += L.R[q];
   });
-  this->Cycle(l + 1, C.B.data(), C.X.data());
+  // A W-cycle visits a coarse level that is not the coarsest twice: the second visit continues
+  // from the first's correction (one more stationary step, x + B (b - A x) with the same
+  // symmetric B), so the correction stays a symmetric positive definite operator.
+  const bool twice = this->CycleIndex > 1 && l + 2 < static_cast<int>(this->Levels.size());
+  this->Cycle(l + 1, C.B.data(), C.X.data(), true);
+  if (twice)
+  {
+    this->Cycle(l + 1, C.B.data(), C.X.data(), false);
+  }
   double* start = this->Sweeps % 2 ? L.T.data() : x;
   ForEach(L.Dims, [&](int i, int j, int k, std::int64_t q) {
     start[q] = x[q] + (L.Diag[q] > 0.0 ? C.X[Index(C.Dims, i / r[0], j / r[1], k / r[2])] : 0.0);
@@ -537,7 +550,7 @@ void Multigrid::Cycle(int l, const double* b, double* x)
 
 void Multigrid::Precondition(const double* r, double* z)
 {
-  this->Cycle(0, r, z);
+  this->Cycle(0, r, z, true);
 }
 
 } // namespace ld

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   ld::Multigrid
- * @brief   A multigrid V-cycle for the steady operator A (see ld::Solver::SolveSteady): the
+ * @brief   A multigrid cycle for the steady operator A (see ld::Solver::SolveSteady): the
  *          preconditioner z = M^-1 r that ld::ConjugateGradient uses in place of Jacobi's.
  *
  * The operator is a 7-point stencil on every level, (A x)_i = diag_i x_i - sum_faces W_f x_nb,
@@ -23,12 +23,18 @@
  *   [SpectrumTop / SpectrumRange, SpectrumTop] (diag^-1 A has its spectrum in (0, 2]: A is
  *   diagonally dominant), the same steps before and after the coarse correction. Every point
  *   of a step updates independently (one contiguous pass, which vectorises, where red-black
- *   Gauss-Seidel needs two strided ones), and the factors commute: the V-cycle is a symmetric
+ *   Gauss-Seidel needs two strided ones), and the factors commute: the cycle is a symmetric
  *   positive definite operator, as CG requires.
  * - The coarsest grid (at most CoarsestPoints points) is solved exactly by dense Cholesky.
+ * - The cycle: a W-cycle (the default; SetCycleIndex(2)): each coarse level but the coarsest
+ *   is visited twice per visit of the level above, the second visit continuing from the
+ *   first's correction, so the cycle stays symmetric positive definite. It makes up for what
+ *   piecewise-constant interpolation loses on the coarse levels, where the V-cycle's
+ *   (SetCycleIndex(1)) iterations grow with the grid on the anisotropic CT: there it halves
+ *   them (ldAnchorBenchmark --host-cycles). The OpenCL cycle is the same.
  *
  * Points that no source reaches (walls of D = 0, regions enclosed by them, infinite Ka) have
- * diag = 0 on the finest level: the V-cycle gives them z = 0 and never interpolates into them,
+ * diag = 0 on the finest level: the cycle gives them z = 0 and never interpolates into them,
  * so the solution stays exactly 0 there, as it does with Jacobi.
  *
  * The hierarchy is kept while the finest operator is unchanged: moving a seed within the same
@@ -46,7 +52,7 @@
 namespace ld
 {
 
-/// One grid of the hierarchy: a 7-point stencil and the work vectors of the V-cycle.
+/// One grid of the hierarchy: a 7-point stencil and the work vectors of the cycle.
 struct LIGHTDIFFUSIONFILTERS_EXPORT MultigridLevel
 {
   int Dims[3] = { 1, 1, 1 };
@@ -103,7 +109,7 @@ public:
   /// it lit): the finest level depends on the sources only through which regions they reach.
   /// Returns whether it rebuilt.
   bool Prepare(const Problem& p);
-  /// z = one V-cycle applied to r, from z = 0 (vectors of the finest level's size).
+  /// z = one cycle applied to r, from z = 0 (vectors of the finest level's size).
   void Precondition(const double* r, double* z);
 
   int GetNumberOfLevels() const { return static_cast<int>(this->Levels.size()); }
@@ -118,6 +124,10 @@ public:
   /// Smoothing steps (the Chebyshev polynomial's degree) before and after the coarse correction.
   void SetSweeps(int s);
   int GetSweeps() const { return this->Sweeps; }
+  /// Visits of each coarse level (but the coarsest, solved exactly) per visit of the level
+  /// above: 1 a V-cycle, 2 a W-cycle (the default).
+  void SetCycleIndex(int c) { this->CycleIndex = c < 2 ? 1 : 2; }
+  int GetCycleIndex() const { return this->CycleIndex; }
   /// omega_k of the smoothing steps, in their order.
   const std::vector<double>& GetWeights() const { return this->Weights; }
   /// x = the coarsest level's exact solution for b (0 where it is held at 0).
@@ -134,7 +144,8 @@ private:
   static std::uint64_t Digest(const MultigridLevel& fine);
   /// Factorises the coarsest level's matrix (dense Cholesky; identity rows where diag = 0).
   void FactorCoarsest();
-  void Cycle(int l, const double* b, double* x);
+  /// One cycle on level l for b, from x = 0 when fromZero, else continuing from x.
+  void Cycle(int l, const double* b, double* x, bool fromZero);
   /// The smoothing steps on x (from x = 0 when fromZero), through L.T; the last writes x.
   void Smooth(MultigridLevel& L, const double* b, double* x, bool fromZero) const;
 
@@ -156,6 +167,7 @@ private:
   std::vector<double> Factor;
   std::uint64_t FineDigest = 0;
   int Sweeps = 2;
+  int CycleIndex = 2;
   std::vector<double> Weights;
 };
 

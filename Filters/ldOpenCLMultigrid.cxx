@@ -73,6 +73,7 @@ cl_mem OpenCLMultigrid::Buffer(std::size_t count)
 bool OpenCLMultigrid::Upload(const Multigrid& mg, bool rebuilt)
 {
   this->Weights = mg.GetWeights();
+  this->CycleIndex = mg.GetCycleIndex();
   if (!rebuilt && !this->Levels.empty())
   {
     return true;
@@ -151,12 +152,13 @@ cl_mem OpenCLMultigrid::Output(int s, cl_mem into, cl_mem spare) const
   return (static_cast<int>(this->Weights.size()) - 1 - s) % 2 == 0 ? into : spare;
 }
 
-bool OpenCLMultigrid::Smooth(const Level& L, cl_mem b, cl_mem into, cl_mem spare, int from)
+bool OpenCLMultigrid::Smooth(
+  const Level& L, cl_mem b, cl_mem into, cl_mem spare, int from, cl_mem start)
 {
   const int steps = static_cast<int>(this->Weights.size());
   bool ok = true;
   int s = from;
-  if (from == 0 && steps >= 2)
+  if (from == 0 && steps >= 2 && !start)
   {
     // The first two steps in one pass, written where the second would write.
     ok = this->Step(L, b, nullptr, this->Output(1, into, spare), this->Weights[1], this->Weights[0]);
@@ -164,7 +166,7 @@ bool OpenCLMultigrid::Smooth(const Level& L, cl_mem b, cl_mem into, cl_mem spare
   }
   for (; s < steps && ok; ++s)
   {
-    cl_mem in = s == 0 ? nullptr : this->Output(s - 1, into, spare);
+    cl_mem in = s == 0 ? start : this->Output(s - 1, into, spare);
     ok = this->Step(L, b, in, this->Output(s, into, spare), this->Weights[static_cast<std::size_t>(s)]);
   }
   return ok;
@@ -210,7 +212,7 @@ bool OpenCLMultigrid::Coarsest(const Level& L, cl_mem b, cl_mem x)
   return this->Res.Launch(KernelId::MGCoarsest, args, 1, &one, nullptr);
 }
 
-bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x)
+bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x, bool fromZero)
 {
   const Level& L = this->Levels[l];
   if (l + 1 == this->Levels.size())
@@ -219,17 +221,21 @@ bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x)
   }
   const Level& C = this->Levels[l + 1];
   // After the correction, step 0 reads the smoothed iterate and writes Output(0, x, T), so
-  // the smoothing before it ends in the other buffer.
+  // the smoothing before it ends in the other buffer. Continuing from x, step 0 reads x and
+  // writes Output(0, pre, post0), which is never x.
   cl_mem post0 = this->Output(0, x, L.T), pre = post0 == x ? L.T : x;
-  return this->Smooth(L, b, pre, post0, 0) && this->RestrictResidual(L, C, b, pre) &&
-    this->Cycle(l + 1, C.B, C.X) && this->Correct(L, C, b, pre, post0) &&
+  // The W-cycle's second visit of a coarse level (not the coarsest) continues from the first's.
+  const bool twice = this->CycleIndex > 1 && l + 2 < this->Levels.size();
+  return this->Smooth(L, b, pre, post0, 0, fromZero ? nullptr : x) &&
+    this->RestrictResidual(L, C, b, pre) && this->Cycle(l + 1, C.B, C.X, true) &&
+    (!twice || this->Cycle(l + 1, C.B, C.X, false)) && this->Correct(L, C, b, pre, post0) &&
     // The same polynomial after the correction: the cycle is symmetric.
     this->Smooth(L, b, x, L.T, 1);
 }
 
 bool OpenCLMultigrid::Precondition(cl_mem r, cl_mem z)
 {
-  return !this->Levels.empty() && this->Cycle(0, r, z);
+  return !this->Levels.empty() && this->Cycle(0, r, z, true);
 }
 
 bool OpenCLMultigrid::Apply(cl_mem x, cl_mem y, cl_mem partial, double unit)

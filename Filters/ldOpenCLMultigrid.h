@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 /**
  * @class   ld::OpenCLMultigrid
- * @brief   ld::Multigrid's V-cycle on the OpenCL device: the preconditioner of OpenCLSteady.
+ * @brief   ld::Multigrid's cycle (V or W) on the OpenCL device: the preconditioner of
+ *          OpenCLSteady.
  *
  * The hierarchy is built on the host in double (ld::Multigrid::Prepare) and uploaded in the
  * arithmetic type, scaled by one power of two so that the finest diagonal is O(1) (the
@@ -37,7 +38,7 @@ public:
 
   /// Uploads the hierarchy of mg (all of it when `rebuilt` or when nothing is on the device).
   bool Upload(const Multigrid& mg, bool rebuilt);
-  /// z = one V-cycle applied to r (device vectors of the finest level's size).
+  /// z = one cycle applied to r (device vectors of the finest level's size).
   bool Precondition(cl_mem r, cl_mem z);
   /// y = unit A x with the finest level's stencil (A: the host's operator, unit a power of two)
   /// and the rows' x.y into partial (pairs, for ld_reduce_pairs over Rows() rows): the solver's
@@ -59,13 +60,16 @@ private:
   };
   cl_mem Buffer(const std::vector<double>& values, double scale);
   cl_mem Buffer(std::size_t count);
-  bool Cycle(std::size_t l, cl_mem b, cl_mem x);
+  /// One cycle of ld::Multigrid's (V or W) on level l, from x = 0 when fromZero, else from x.
+  bool Cycle(std::size_t l, cl_mem b, cl_mem x, bool fromZero);
   /// One smoothing step y = x + omega diag^-1 (b - A x) (x = nullptr: from x = 0; then
   /// omega0 > 0: the steps omega0 and omega, in one pass).
   bool Step(const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega, double omega0 = 0.0);
-  /// ld::Multigrid::Smooth's steps `from` to the last (from 0: from x = 0; else step from - 1
-  /// wrote its output already), into and spare in turn, the last writing into.
-  bool Smooth(const Level& L, cl_mem b, cl_mem into, cl_mem spare, int from);
+  /// ld::Multigrid::Smooth's steps `from` to the last (from 0: from x = 0, or from start where
+  /// given, which must be neither of step 0's output; else step from - 1 wrote its output
+  /// already), into and spare in turn, the last writing into.
+  bool Smooth(const Level& L, cl_mem b, cl_mem into, cl_mem spare, int from,
+    cl_mem start = nullptr);
   /// The arguments of kernel k with L's stencil, b and x set (its first six).
   KernelArgs StencilArgs(KernelId k, const Level& L, cl_mem b, cl_mem x);
   /// Where smoothing step s of the level's steps writes, the last writing into.
@@ -83,6 +87,8 @@ private:
   /// The device operator is Scale times the host's.
   double Scale = 1.0;
   std::vector<double> Weights;
+  /// ld::Multigrid's: 1 a V-cycle, 2 a W-cycle.
+  int CycleIndex = 1;
   /// The coarsest grid's Cholesky factor of Scale A.
   cl_mem Factor = nullptr;
   bool Failed = false;

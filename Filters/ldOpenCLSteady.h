@@ -10,7 +10,7 @@
  * Serial, dot products are summed per row and then in one work-group on the device;
  * distributed, the rows of the owned points are summed in double on the host.
  *
- * With the multigrid preconditioner, z = M^-1 r is one V-cycle on the device (ld::OpenCLMultigrid,
+ * With the multigrid preconditioner, z = M^-1 r is one cycle on the device (ld::OpenCLMultigrid,
  * its hierarchy built by ld::Multigrid on the host and kept while the operator is); in fp64
  * q = A p is then the finest level's stored stencil with p.q's row sums in the same pass
  * (forming the faces from D costs more than reading them; see StencilApply), r.z and r.r are

@@ -213,7 +213,7 @@ void ReferenceSolver::Apply(
 
 /**
  * The reference's conjugate-gradient primitives: its arithmetic is the textbook one in double
- * precision, z = r / diag(A) (Jacobi) or z = one V-cycle of ld::Multigrid stored and r.z summed
+ * precision, z = r / diag(A) (Jacobi) or z = one cycle of ld::Multigrid stored and r.z summed
  * as r z, point by point in index order; the slots are host doubles, so the residual is read
  * every iteration for nothing. The multigrid hierarchy outlives a solve: a re-solve with the
  * same operator (only the seeds moved) keeps it.

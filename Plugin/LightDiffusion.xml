@@ -231,7 +231,7 @@
         </EnumerationDomain>
         <Documentation>
           Steady State only: what preconditions the conjugate gradients. Multigrid (default):
-          one V-cycle per iteration over coarse grids built from the medium's face coefficients
+          one W-cycle per iteration over coarse grids built from the medium's face coefficients
           (D jumps and D = 0 walls are respected, anisotropic voxels are coarsened along their
           strongly coupled axes first); far fewer iterations than Jacobi, nearly independent of
           the grid size, and the coarse grids are kept while only the seeds move. Jacobi:

@@ -8,6 +8,7 @@
 //   ldAnchorBenchmark [--cases hard:64,hard:128,ct:1] [--ct Data/lung-airway.vti]
 //                     [--tolerance 1e-4] [--repeats 3] [--reference-repeats 1]
 //                     [--pfmg RAP,RELAX,PRE,POST,SKIP] [--export DIR] [--check] [--pfmg-sweep]
+//                     [--host-cycles]
 //
 // Cases: hard:N, the medium of ldSteadyBenchmark --preconditioners on N^3 (a slab 1e3 times
 // less diffusive, a D = 0 wall with a window, diffusion length N/6, vacuum faces, the seed at
@@ -28,6 +29,10 @@
 // Jacobi or Gauss-Seidel, 1 or 2 sweeps, skip or not) on hard:128 and ct:1. hypre and this program's host code run on one core; the OpenCL device (PoCL) uses
 // them all.
 //
+// --host-cycles: also ld::Multigrid's V-cycle and W-cycle on the host, each preconditioning a
+// plain CG on the assembled system, one core, double, --reference-repeats times: setup =
+// Prepare, solve = the CG.
+//
 // --check: the assertions of ctest Benchmarks.AnchorAgreement (exit 1 when one fails): the
 // exported matrix is the operator the solvers use (its residual equals one FTCS step's of the
 // C++ reference backend, for the answers and for an arbitrary vector), it gives our solvers'
@@ -39,6 +44,7 @@
 
 #include "ldMediumBuilder.h"
 #include "ldOpenCLSolver.h"
+#include "ldMultigrid.h"
 #include "ldReferenceSolver.h"
 #include "ldSettings.h"
 #include "ldSources.h"
@@ -92,6 +98,7 @@ struct Options
   std::string Export;
   bool Check = false;
   bool Sweep = false;
+  bool HostCycles = false;
 };
 
 std::vector<std::string> Split(const char* text)
@@ -120,9 +127,9 @@ Options Parse(int argc, char* argv[])
   {
     const std::string key = argv[a];
     const char* value = a + 1 < argc ? argv[a + 1] : "";
-    if (key == "--check" || key == "--pfmg-sweep")
+    if (key == "--check" || key == "--pfmg-sweep" || key == "--host-cycles")
     {
-      (key == "--check" ? o.Check : o.Sweep) = true;
+      (key == "--check" ? o.Check : key == "--host-cycles" ? o.HostCycles : o.Sweep) = true;
       continue;
     }
     ++a;
@@ -540,6 +547,74 @@ void Sweep(const anchor::System& sys, const Case& c, double tolerance)
         }
 }
 
+// --host-cycles: ld::Multigrid's V-cycle (the backends' cycle, the baseline) and W-cycle as
+// preconditioners of the same plain CG on the assembled system, on one core in double.
+int HostCG(const anchor::System& sys, ld::Multigrid& mg, double tolerance, std::vector<double>& x)
+{
+  const std::size_t n = sys.Size();
+  std::vector<double> r(sys.B), z(n), p(n), q(n);
+  x.assign(n, 0.0);
+  auto dot = [n](const std::vector<double>& u, const std::vector<double>& v) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      sum += u[i] * v[i];
+    return sum;
+  };
+  const double bb = dot(sys.B, sys.B);
+  mg.Precondition(r.data(), z.data());
+  p = z;
+  double rz = dot(r, z);
+  for (int it = 1; it <= 1000; ++it)
+  {
+    anchor::Multiply(sys, p, q);
+    const double alpha = rz / dot(p, q);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      x[i] += alpha * p[i];
+      r[i] -= alpha * q[i];
+    }
+    if (dot(r, r) <= tolerance * tolerance * bb)
+      return it;
+    mg.Precondition(r.data(), z.data());
+    const double next = dot(r, z);
+    const double beta = next / rz;
+    rz = next;
+    for (std::size_t i = 0; i < n; ++i)
+      p[i] = z[i] + beta * p[i];
+  }
+  return -1;
+}
+
+void HostCycles(const Case& c, const anchor::System& sys, const Answer& tight, const Options& o)
+{
+  const struct
+  {
+    int Cycle;
+    const char* Name;
+  } variants[] = { { 1, "host CG V-cycle" }, { 2, "host CG W-cycle" } };
+  for (const auto& v : variants)
+  {
+    Answer a;
+    a.Name = v.Name;
+    std::vector<double> setups, solves;
+    for (int rep = 0; rep < o.ReferenceRepeats; ++rep)
+    {
+      ld::Multigrid mg;
+      mg.SetCycleIndex(v.Cycle);
+      auto t0 = std::chrono::steady_clock::now();
+      mg.Prepare(c.Problem);
+      setups.push_back(Since(t0));
+      t0 = std::chrono::steady_clock::now();
+      a.Iterations = HostCG(sys, mg, o.Tolerance, a.X);
+      solves.push_back(Since(t0));
+    }
+    a.Setup = Median(setups);
+    a.Solve = Median(solves);
+    a.Reported = anchor::RelativeResidual(sys, a.X);
+    Report(c, sys, a, tight);
+  }
+}
+
 bool RunCase(const std::string& spec, const Options& o, ld::OpenCLSolver& cl)
 {
   Case c;
@@ -565,6 +640,8 @@ bool RunCase(const std::string& spec, const Options& o, ld::OpenCLSolver& cl)
     return false;
   for (const Answer& a : answers)
     Report(c, sys, a, tight);
+  if (o.HostCycles)
+    HostCycles(c, sys, tight, o);
   if (!o.Export.empty())
   {
     const std::string dir = o.Export + "/" + c.Name.substr(0, c.Name.find(':')) + "-" +

@@ -2,7 +2,7 @@
 // The multigrid preconditioner of the steady state (ld::Multigrid) against independent
 // references, on hard media: a direct dense solve of the same operator written out here (small
 // grids), Jacobi-preconditioned CG in double to 1e-12 (larger ones), exact zeros where a D = 0
-// wall shuts light out, symmetry and positivity of the V-cycle (CG needs both), the hierarchy
+// wall shuts light out, symmetry and positivity of the V- and W-cycles (CG needs both), the hierarchy
 // kept when only a seed moves, fewer iterations than Jacobi, and the OpenCL backend's fp32
 // multigrid solve against the reference's.
 #include "ldMultigrid.h"
@@ -245,15 +245,115 @@ void CheckAgainstJacobi(int& failures)
   }
 }
 
+// The V-cycle and the W-cycle (the default): each must be a symmetric positive definite
+// preconditioner that gives the direct solve's answer.
+struct Variant
+{
+  int Cycle;
+  const char* Name;
+};
+const Variant Variants[] = { { 1, "V-cycle" }, { 2, "W-cycle" } };
+
+// CG on the finest level's operator of mg, preconditioned by mg's cycle, from x = 0 to
+// ||b - A x|| <= tolerance ||b||: the same CG for both cycles.
+int HostCG(ld::Multigrid& mg, const std::vector<double>& b, double tolerance,
+  std::vector<double>& x)
+{
+  const ld::MultigridLevel& L = mg.GetLevel(0);
+  const std::size_t n = b.size();
+  std::vector<double> r(b), z(n), p(n), q(n);
+  x.assign(n, 0.0);
+  auto dot = [n](const std::vector<double>& u, const std::vector<double>& v) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      s += u[i] * v[i];
+    return s;
+  };
+  const double bb = dot(b, b);
+  mg.Precondition(r.data(), z.data());
+  p = z;
+  double rz = dot(r, z);
+  for (int it = 1; it <= 500; ++it)
+  {
+    L.Apply(p.data(), q.data());
+    const double alpha = rz / dot(p, q);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      x[i] += alpha * p[i];
+      r[i] -= alpha * q[i];
+    }
+    if (dot(r, r) <= tolerance * tolerance * bb)
+      return it;
+    mg.Precondition(r.data(), z.data());
+    const double next = dot(r, z), beta = next / rz;
+    rz = next;
+    for (std::size_t i = 0; i < n; ++i)
+      p[i] = z[i] + beta * p[i];
+  }
+  return -1;
+}
+
+std::vector<double> Rates(const ld::Problem& p)
+{
+  std::vector<double> b(static_cast<std::size_t>(p.NumberOfPoints()), 0.0);
+  for (const ld::SourceVoxel& s : p.Sources)
+    b[s.Index] += s.Rate;
+  return b;
+}
+
+void CheckVariants(int& failures)
+{
+  for (const Medium& big : Media)
+    for (const Variant& v : Variants)
+    {
+      Medium m = big;
+      m.N[0] = 14;
+      m.N[1] = 12;
+      m.N[2] = std::min(big.N[2], 10);
+      const ld::Problem small = MakeProblem(m);
+      const std::vector<double> direct = DirectSolve(small);
+      ld::Multigrid mg;
+      mg.SetCycleIndex(v.Cycle);
+      mg.Prepare(small);
+      std::vector<double> phi;
+      const int iterations = HostCG(mg, Rates(small), 1e-12, phi);
+      const double error = ldtest::RelativeL2(phi, direct);
+      // The full-size medium: iterations to 1e-6, against the default cycle's.
+      const ld::Problem p = MakeProblem(big);
+      ld::Multigrid full, plain;
+      full.SetCycleIndex(v.Cycle);
+      plain.SetCycleIndex(1);
+      full.Prepare(p);
+      plain.Prepare(p);
+      std::vector<double> x, y;
+      const int its = HostCG(full, Rates(p), 1e-6, x), base = HostCG(plain, Rates(p), 1e-6, y);
+      std::ostringstream msg;
+      msg << m.Name << ", " << v.Name << ": vs direct solve " << error << " after " << iterations
+          << " iterations; full size " << its << " iterations to 1e-6 (V-cycle: " << base
+          << "), difference " << ldtest::RelativeL2(x, y);
+      std::printf("%s\n", msg.str().c_str());
+      // Contrast 1e8 stops at double's rounding floor: its residual cannot reach 1e-12.
+      const bool floor = ErrorBound(m) > 1e-9;
+      // The W-cycle's coarse levels are solved better: never more iterations than the V-cycle.
+      ldtest::Check((iterations > 0 || floor) && error < ErrorBound(m) && its > 0 &&
+          its <= base && ldtest::RelativeL2(x, y) < 1e-4,
+        msg.str(), failures);
+      ldtest::Check(NonZeroEnclosed(m, phi) == 0 && NonZeroEnclosed(big, x) == 0,
+        msg.str() + ": walled-off box exactly 0", failures);
+    }
+}
+
 void CheckSymmetry(int& failures)
 {
   // <u, M v> = <v, M u> and <u, M u> > 0 for random u, v: CG's requirements of M (an odd and
   // an even number of smoothing steps take different paths through the work vectors).
   for (const Medium& m : Media)
     for (int sweeps : { 1, 2, 3 })
+      for (const Variant& variant : Variants)
   {
     ld::Multigrid mg;
     mg.SetSweeps(sweeps);
+    mg.SetCycleIndex(variant.Cycle);
     mg.Prepare(ld::Multigrid::FineLevel(MakeProblem(m)));
     const std::size_t n = static_cast<std::size_t>(m.N[0]) * m.N[1] * m.N[2];
     std::mt19937 rng(7);
@@ -277,7 +377,7 @@ void CheckSymmetry(int& failures)
       scale += std::fabs(u[i] * mv[i]);
     }
     std::ostringstream msg;
-    msg << m.Name << ", " << sweeps << " smoothing steps: " << mg.GetNumberOfLevels() << " levels, <u,Mv> = " << umv
+    msg << m.Name << ", " << variant.Name << ", " << sweeps << " smoothing steps: " << mg.GetNumberOfLevels() << " levels, <u,Mv> = " << umv
         << ", <v,Mu> = " << vmu << ", <u,Mu> = " << umu;
     ldtest::Check(mg.GetNumberOfLevels() >= 3, msg.str() + " (at least 3 levels)", failures);
     ldtest::Check(std::fabs(umv - vmu) <= 1e-11 * scale && umu > 0.0, msg.str(), failures);
@@ -427,6 +527,7 @@ int TestLightDiffusionMultigrid(int, char*[])
   CheckAgainstDirect(failures);
   CheckAgainstJacobi(failures);
   CheckSymmetry(failures);
+  CheckVariants(failures);
   CheckReuse(failures);
   CheckSmoother(failures);
   CheckOpenCL(false, failures);
