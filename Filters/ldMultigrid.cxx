@@ -534,9 +534,8 @@ void Multigrid::Cycle(int l, const double* b, double* x, bool fromZero)
   // A W-cycle visits a coarse level that is not the coarsest twice: the second visit continues
   // from the first's correction (one more stationary step, x + B (b - A x) with the same
   // symmetric B), so the correction stays a symmetric positive definite operator.
-  const bool twice = this->CycleIndex > 1 && l + 2 < static_cast<int>(this->Levels.size());
   this->Cycle(l + 1, C.B.data(), C.X.data(), true);
-  if (twice)
+  if (this->VisitsTwice(l))
   {
     this->Cycle(l + 1, C.B.data(), C.X.data(), false);
   }

@@ -73,7 +73,11 @@ cl_mem OpenCLMultigrid::Buffer(std::size_t count)
 bool OpenCLMultigrid::Upload(const Multigrid& mg, bool rebuilt)
 {
   this->Weights = mg.GetWeights();
-  this->CycleIndex = mg.GetCycleIndex();
+  this->Twice.clear();
+  for (int l = 0; l < mg.GetNumberOfLevels(); ++l)
+  {
+    this->Twice.push_back(mg.VisitsTwice(l));
+  }
   if (!rebuilt && !this->Levels.empty())
   {
     return true;
@@ -225,7 +229,7 @@ bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x, bool fromZero)
   // writes Output(0, pre, post0), which is never x.
   cl_mem post0 = this->Output(0, x, L.T), pre = post0 == x ? L.T : x;
   // The W-cycle's second visit of a coarse level (not the coarsest) continues from the first's.
-  const bool twice = this->CycleIndex > 1 && l + 2 < this->Levels.size();
+  const bool twice = this->Twice[l];
   return this->Smooth(L, b, pre, post0, 0, fromZero ? nullptr : x) &&
     this->RestrictResidual(L, C, b, pre) && this->Cycle(l + 1, C.B, C.X, true) &&
     (!twice || this->Cycle(l + 1, C.B, C.X, false)) && this->Correct(L, C, b, pre, post0) &&

@@ -87,8 +87,8 @@ private:
   /// The device operator is Scale times the host's.
   double Scale = 1.0;
   std::vector<double> Weights;
-  /// ld::Multigrid's: 1 a V-cycle, 2 a W-cycle.
-  int CycleIndex = 1;
+  /// ld::Multigrid::VisitsTwice of each level.
+  std::vector<bool> Twice;
   /// The coarsest grid's Cholesky factor of Scale A.
   cl_mem Factor = nullptr;
   bool Failed = false;

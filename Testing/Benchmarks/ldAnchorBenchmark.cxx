@@ -8,7 +8,7 @@
 //   ldAnchorBenchmark [--cases hard:64,hard:128,ct:1] [--ct Data/lung-airway.vti]
 //                     [--tolerance 1e-4] [--repeats 3] [--reference-repeats 1]
 //                     [--pfmg RAP,RELAX,PRE,POST,SKIP] [--export DIR] [--check] [--pfmg-sweep]
-//                     [--host-cycles]
+//                     [--host-cycles] [--twice-points N,N...]
 //
 // Cases: hard:N, the medium of ldSteadyBenchmark --preconditioners on N^3 (a slab 1e3 times
 // less diffusive, a D = 0 wall with a window, diffusion length N/6, vacuum faces, the seed at
@@ -31,7 +31,8 @@
 //
 // --host-cycles: also ld::Multigrid's V-cycle and W-cycle on the host, each preconditioning a
 // plain CG on the assembled system, one core, double, --reference-repeats times: setup =
-// Prepare, solve = the CG.
+// Prepare, solve = the CG. --twice-points adds, for each N, the W-cycle that visits a coarse
+// level twice only while it has more than N points (ld::Multigrid::SetTwicePoints).
 //
 // --check: the assertions of ctest Benchmarks.AnchorAgreement (exit 1 when one fails): the
 // exported matrix is the operator the solvers use (its residual equals one FTCS step's of the
@@ -99,6 +100,7 @@ struct Options
   bool Check = false;
   bool Sweep = false;
   bool HostCycles = false;
+  std::vector<std::string> TwicePoints;
 };
 
 std::vector<std::string> Split(const char* text)
@@ -145,6 +147,8 @@ Options Parse(int argc, char* argv[])
       o.ReferenceRepeats = std::max(1, std::atoi(value));
     else if (key == "--export")
       o.Export = value;
+    else if (key == "--twice-points")
+      o.TwicePoints = Split(value);
     else if (key == "--pfmg")
     {
       const std::vector<std::string> v = Split(value);
@@ -587,12 +591,16 @@ int HostCG(const anchor::System& sys, ld::Multigrid& mg, double tolerance, std::
 
 void HostCycles(const Case& c, const anchor::System& sys, const Answer& tight, const Options& o)
 {
-  const struct
+  struct Variant
   {
     int Cycle;
-    const char* Name;
-  } variants[] = { { 1, "host CG V-cycle" }, { 2, "host CG W-cycle" } };
-  for (const auto& v : variants)
+    std::int64_t TwicePoints;
+    std::string Name;
+  };
+  std::vector<Variant> variants = { { 1, 0, "host CG V-cycle" }, { 2, 0, "host CG W-cycle" } };
+  for (const std::string& n : o.TwicePoints)
+    variants.push_back({ 2, std::atoll(n.c_str()), "host CG W>" + n });
+  for (const Variant& v : variants)
   {
     Answer a;
     a.Name = v.Name;
@@ -601,12 +609,21 @@ void HostCycles(const Case& c, const anchor::System& sys, const Answer& tight, c
     {
       ld::Multigrid mg;
       mg.SetCycleIndex(v.Cycle);
+      mg.SetTwicePoints(v.TwicePoints);
       auto t0 = std::chrono::steady_clock::now();
       mg.Prepare(c.Problem);
       setups.push_back(Since(t0));
       t0 = std::chrono::steady_clock::now();
       a.Iterations = HostCG(sys, mg, o.Tolerance, a.X);
       solves.push_back(Since(t0));
+      if (&v == &variants[0] && rep == 0)
+      {
+        // The level sizes, to read --twice-points against.
+        std::printf("%-9s levels' points:", c.Name.c_str());
+        for (int l = 0; l < mg.GetNumberOfLevels(); ++l)
+          std::printf(" %lld", static_cast<long long>(mg.GetLevel(l).Size()));
+        std::printf("\n");
+      }
     }
     a.Setup = Median(setups);
     a.Solve = Median(solves);

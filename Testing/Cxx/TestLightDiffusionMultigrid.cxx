@@ -250,9 +250,12 @@ void CheckAgainstJacobi(int& failures)
 struct Variant
 {
   int Cycle;
+  std::int64_t TwicePoints;
   const char* Name;
 };
-const Variant Variants[] = { { 1, "V-cycle" }, { 2, "W-cycle" } };
+// The hybrid visits the test media's two largest coarse levels twice and the rest once.
+const Variant Variants[] = { { 1, 0, "V-cycle" }, { 2, 0, "W-cycle" },
+  { 2, 500, "W-cycle above 500 points, V below" } };
 
 // CG on the finest level's operator of mg, preconditioned by mg's cycle, from x = 0 to
 // ||b - A x|| <= tolerance ||b||: the same CG for both cycles.
@@ -314,6 +317,7 @@ void CheckVariants(int& failures)
       const std::vector<double> direct = DirectSolve(small);
       ld::Multigrid mg;
       mg.SetCycleIndex(v.Cycle);
+      mg.SetTwicePoints(v.TwicePoints);
       mg.Prepare(small);
       std::vector<double> phi;
       const int iterations = HostCG(mg, Rates(small), 1e-12, phi);
@@ -322,6 +326,7 @@ void CheckVariants(int& failures)
       const ld::Problem p = MakeProblem(big);
       ld::Multigrid full, plain;
       full.SetCycleIndex(v.Cycle);
+      full.SetTwicePoints(v.TwicePoints);
       plain.SetCycleIndex(1);
       full.Prepare(p);
       plain.Prepare(p);
@@ -334,7 +339,7 @@ void CheckVariants(int& failures)
       std::printf("%s\n", msg.str().c_str());
       // Contrast 1e8 stops at double's rounding floor: its residual cannot reach 1e-12.
       const bool floor = ErrorBound(m) > 1e-9;
-      // The W-cycle's coarse levels are solved better: never more iterations than the V-cycle.
+      // Visiting coarse levels twice solves them better: never more iterations than the V-cycle.
       ldtest::Check((iterations > 0 || floor) && error < ErrorBound(m) && its > 0 &&
           its <= base && ldtest::RelativeL2(x, y) < 1e-4,
         msg.str(), failures);
@@ -354,6 +359,7 @@ void CheckSymmetry(int& failures)
     ld::Multigrid mg;
     mg.SetSweeps(sweeps);
     mg.SetCycleIndex(variant.Cycle);
+    mg.SetTwicePoints(variant.TwicePoints);
     mg.Prepare(ld::Multigrid::FineLevel(MakeProblem(m)));
     const std::size_t n = static_cast<std::size_t>(m.N[0]) * m.N[1] * m.N[2];
     std::mt19937 rng(7);
@@ -378,9 +384,13 @@ void CheckSymmetry(int& failures)
     }
     std::ostringstream msg;
     msg << m.Name << ", " << variant.Name << ", " << sweeps << " smoothing steps: " << mg.GetNumberOfLevels() << " levels, <u,Mv> = " << umv
-        << ", <v,Mu> = " << vmu << ", <u,Mu> = " << umu;
+        << ", <v,Mu> = " << vmu << ", <u,Mu> = " << umu << ", asymmetry " << std::fabs(umv - vmu) / scale;
     ldtest::Check(mg.GetNumberOfLevels() >= 3, msg.str() + " (at least 3 levels)", failures);
-    ldtest::Check(std::fabs(umv - vmu) <= 1e-11 * scale && umu > 0.0, msg.str(), failures);
+    // A second visit's residual b - A x cancels on the coarse levels, its rounding growing
+    // with the contrast (1e-11 of the scale at 1e8; the V-cycle stays at 1e-16).
+    const double contrast = std::max(m.Contrast, 1.0 / m.Contrast);
+    ldtest::Check(std::fabs(umv - vmu) <= (1e-11 + 1e-18 * contrast) * scale && umu > 0.0,
+      msg.str(), failures);
   }
 }
 
