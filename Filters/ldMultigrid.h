@@ -27,9 +27,8 @@
  *   positive definite operator, as CG requires.
  * - The coarsest grid (at most CoarsestPoints points) is solved exactly by dense Cholesky.
  * - The cycle: a W-cycle (the default; SetCycleIndex(2)): each coarse level but the coarsest
- *   is visited twice per visit of the level above while it has more than SetTwicePoints
- *   points (a V-cycle below), the second visit continuing from the first's correction, so
- *   the cycle stays symmetric positive definite. It makes up for what
+ *   is visited twice per visit of the level above, the second visit continuing from the
+ *   first's correction, so the cycle stays symmetric positive definite. It makes up for what
  *   piecewise-constant interpolation loses on the coarse levels, where the V-cycle's
  *   (SetCycleIndex(1)) iterations grow with the grid on the anisotropic CT: there it halves
  *   them (ldAnchorBenchmark --host-cycles). The OpenCL cycle is the same.
@@ -129,14 +128,14 @@ public:
   /// above: 1 a V-cycle, 2 a W-cycle (the default).
   void SetCycleIndex(int c) { this->CycleIndex = c < 2 ? 1 : 2; }
   int GetCycleIndex() const { return this->CycleIndex; }
-  /// The W-cycle visits a coarse level twice only while it has more than this many points (the
-  /// default 16384), and goes on as a V-cycle below: a visit costs the device four or five
-  /// kernel launches whatever the level's size, and the W-cycle's visits double per level, so
-  /// the small levels' second visits cost most of its launches for no fewer iterations. Keep
-  /// the V-cycled tail short (few levels above the coarsest): a second visit repeats the whole
-  /// cycle below it, and with a deep V-cycle below (hard:128 visiting only its 262144-point
-  /// level twice) CG took more iterations than with the V-cycle (ldAnchorBenchmark
-  /// --host-cycles --twice-points). 0: a W-cycle on every level.
+  /// The W-cycle visits a coarse level twice only while it has more than this many points, and
+  /// goes on as a V-cycle below: a visit costs the device four or five kernel launches whatever
+  /// the level's size, and the W-cycle's visits double per level. Off by default (0: a W-cycle
+  /// on every level): a second visit repeats the whole cycle below it, x + B (b - A x), which
+  /// is positive definite only while that V-cycle converges as a stationary iteration, and
+  /// over a V-cycle of several levels it need not: hard:128 at 65536 takes more iterations than
+  /// the V-cycle (ldAnchorBenchmark --host-cycles --twice-points 65536), and on the multigrid
+  /// test's first slab at 72 x 64 x 60, 16384 takes hundreds.
   void SetTwicePoints(std::int64_t n) { this->TwicePoints = n < 0 ? 0 : n; }
   std::int64_t GetTwicePoints() const { return this->TwicePoints; }
   /// Whether a visit of level l visits level l + 1 twice (never the coarsest, solved exactly).
@@ -185,7 +184,7 @@ private:
   std::uint64_t FineDigest = 0;
   int Sweeps = 2;
   int CycleIndex = 2;
-  std::int64_t TwicePoints = 16384;
+  std::int64_t TwicePoints = 0;
   std::vector<double> Weights;
 };
 
