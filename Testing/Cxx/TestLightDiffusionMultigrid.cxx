@@ -491,7 +491,20 @@ void CheckOpenCL(bool fp64, int& failures)
     std::printf("No OpenCL device (%s): OpenCL multigrid not checked\n", cl.GetError().c_str());
     return;
   }
-  for (const Medium& m : Media)
+  std::vector<Medium> media(std::begin(Media), std::end(Media));
+  if (fp64)
+  {
+    // A deeper hierarchy (six levels): where a cycle that is not positive definite (a W-cycle
+    // only on the 34560-point level, SetTwicePoints(16384)) stalls CG for hundreds of
+    // iterations, the W-cycle takes a dozen.
+    Medium big = Media[0];
+    big.Name = "slab 1e3 + D = 0 wall, vacuum, 72 x 64 x 60";
+    big.N[0] = 72;
+    big.N[1] = 64;
+    big.N[2] = 60;
+    media.push_back(big);
+  }
+  for (const Medium& m : media)
   {
     // fp32's rounding floor of the residual is above 1e-5 past a contrast of ~1e5, whatever the
     // preconditioner (Jacobi's too): those media are checked in fp64.
@@ -526,6 +539,12 @@ void CheckOpenCL(bool fp64, int& failures)
       std::ostringstream it;
       it << m.Name << ": OpenCL fp64 " << rc.Iterations << " iterations, reference " << rs.Iterations;
       ldtest::Check(again && std::abs(rc.Iterations - rs.Iterations) <= 1, it.str(), failures);
+      // The deep hierarchy's W-cycle: a dozen iterations; a cycle that is not positive
+      // definite takes hundreds.
+      if (&m == &media.back())
+      {
+        ldtest::Check(rc.Iterations <= 50, it.str() + " (at most 50)", failures);
+      }
     }
   }
 }
