@@ -555,38 +555,11 @@ void Sweep(const anchor::System& sys, const Case& c, double tolerance)
 // preconditioners of the same plain CG on the assembled system, on one core in double.
 int HostCG(const anchor::System& sys, ld::Multigrid& mg, double tolerance, std::vector<double>& x)
 {
-  const std::size_t n = sys.Size();
-  std::vector<double> r(sys.B), z(n), p(n), q(n);
-  x.assign(n, 0.0);
-  auto dot = [n](const std::vector<double>& u, const std::vector<double>& v) {
-    double sum = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      sum += u[i] * v[i];
-    return sum;
-  };
-  const double bb = dot(sys.B, sys.B);
-  mg.Precondition(r.data(), z.data());
-  p = z;
-  double rz = dot(r, z);
-  for (int it = 1; it <= 1000; ++it)
-  {
-    anchor::Multiply(sys, p, q);
-    const double alpha = rz / dot(p, q);
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      x[i] += alpha * p[i];
-      r[i] -= alpha * q[i];
-    }
-    if (dot(r, r) <= tolerance * tolerance * bb)
-      return it;
-    mg.Precondition(r.data(), z.data());
-    const double next = dot(r, z);
-    const double beta = next / rz;
-    rz = next;
-    for (std::size_t i = 0; i < n; ++i)
-      p[i] = z[i] + beta * p[i];
-  }
-  return -1;
+  using Vector = std::vector<double>;
+  return ldtest::PreconditionedCG(
+    [&sys](const Vector& p, Vector& q) { anchor::Multiply(sys, p, q); },
+    [&mg](const Vector& r, Vector& z) { mg.Precondition(r.data(), z.data()); }, sys.B,
+    tolerance, 1000, x);
 }
 
 void HostCycles(const Case& c, const anchor::System& sys, const Answer& tight, const Options& o)

@@ -263,37 +263,11 @@ int HostCG(ld::Multigrid& mg, const std::vector<double>& b, double tolerance,
   std::vector<double>& x)
 {
   const ld::MultigridLevel& L = mg.GetLevel(0);
-  const std::size_t n = b.size();
-  std::vector<double> r(b), z(n), p(n), q(n);
-  x.assign(n, 0.0);
-  auto dot = [n](const std::vector<double>& u, const std::vector<double>& v) {
-    double s = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      s += u[i] * v[i];
-    return s;
-  };
-  const double bb = dot(b, b);
-  mg.Precondition(r.data(), z.data());
-  p = z;
-  double rz = dot(r, z);
-  for (int it = 1; it <= 500; ++it)
-  {
-    L.Apply(p.data(), q.data());
-    const double alpha = rz / dot(p, q);
-    for (std::size_t i = 0; i < n; ++i)
-    {
-      x[i] += alpha * p[i];
-      r[i] -= alpha * q[i];
-    }
-    if (dot(r, r) <= tolerance * tolerance * bb)
-      return it;
-    mg.Precondition(r.data(), z.data());
-    const double next = dot(r, z), beta = next / rz;
-    rz = next;
-    for (std::size_t i = 0; i < n; ++i)
-      p[i] = z[i] + beta * p[i];
-  }
-  return -1;
+  using Vector = std::vector<double>;
+  return ldtest::PreconditionedCG(
+    [&L](const Vector& p, Vector& q) { L.Apply(p.data(), q.data()); },
+    [&mg](const Vector& r, Vector& z) { mg.Precondition(r.data(), z.data()); }, b, tolerance,
+    500, x);
 }
 
 std::vector<double> Rates(const ld::Problem& p)

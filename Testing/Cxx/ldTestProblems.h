@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 namespace ldtest
 {
@@ -89,6 +90,46 @@ inline ld::Problem BackendProblem(
   p.Sources.push_back({ 10 + 12 * sy + 8 * sz, 2.0 });
   p.Sources.push_back({ 11 + 12 * sy + 8 * sz, 1.0 });
   return p;
+}
+
+/// Plain preconditioned CG in double, from x = 0 to ||b - A x|| <= tolerance ||b||:
+/// apply(p, q) sets q = A p and precondition(r, z) sets z = M^-1 r (vectors of b's size).
+/// Returns the iterations, or -1 when maxIterations pass without reaching the tolerance.
+template <typename Apply, typename Precondition>
+int PreconditionedCG(Apply apply, Precondition precondition, const std::vector<double>& b,
+  double tolerance, int maxIterations, std::vector<double>& x)
+{
+  const std::size_t n = b.size();
+  std::vector<double> r(b), z(n), p(n), q(n);
+  x.assign(n, 0.0);
+  auto dot = [n](const std::vector<double>& u, const std::vector<double>& v) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < n; ++i)
+      s += u[i] * v[i];
+    return s;
+  };
+  const double bb = dot(b, b);
+  precondition(r, z);
+  p = z;
+  double rz = dot(r, z);
+  for (int it = 1; it <= maxIterations; ++it)
+  {
+    apply(p, q);
+    const double alpha = rz / dot(p, q);
+    for (std::size_t i = 0; i < n; ++i)
+    {
+      x[i] += alpha * p[i];
+      r[i] -= alpha * q[i];
+    }
+    if (dot(r, r) <= tolerance * tolerance * bb)
+      return it;
+    precondition(r, z);
+    const double next = dot(r, z), beta = next / rz;
+    rz = next;
+    for (std::size_t i = 0; i < n; ++i)
+      p[i] = z[i] + beta * p[i];
+  }
+  return -1;
 }
 
 } // namespace ldtest
