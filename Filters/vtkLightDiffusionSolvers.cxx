@@ -24,6 +24,14 @@
 
 namespace
 {
+// The run's Precision as the OpenCL backend names it (one mapping for the run and its relays).
+ld::OpenCLSolver::Precision OpenCLPrecision(const ld::Settings& s)
+{
+  return s.Precision == ld::Settings::PrecisionDouble ? ld::OpenCLSolver::Precision::Double
+    : s.Precision == ld::Settings::PrecisionHalf      ? ld::OpenCLSolver::Precision::Half
+                                                      : ld::OpenCLSolver::Precision::Single;
+}
+
 // Progress of a solve, and whether the user asked to stop it.
 std::function<bool(int)> ProgressOf(vtkAlgorithm* filter, int total)
 {
@@ -105,11 +113,7 @@ bool vtkLightDiffusionSolvers::Choose(
       {
         this->OpenCL.reset(new ld::OpenCLSolver);
       }
-      const auto precision = s.Precision == ld::Settings::PrecisionDouble
-        ? ld::OpenCLSolver::Precision::Double
-        : s.Precision == ld::Settings::PrecisionHalf ? ld::OpenCLSolver::Precision::Half
-                                                     : ld::OpenCLSolver::Precision::Single;
-      const bool configured = this->OpenCL->Configure(s.Device, precision);
+      const bool configured = this->OpenCL->Configure(s.Device, OpenCLPrecision(s));
       if (!configured)
       {
         vtkErrorWithObjectMacro(filter, "OpenCL: " << this->OpenCL->GetError());
@@ -166,9 +170,10 @@ ld::Solver* vtkLightDiffusionSolvers::GetRelaySolver(const ld::Settings& s)
   }
   if (this->OpenCL && this->Current == this->OpenCL.get())
   {
-    const auto precision = s.Precision == ld::Settings::PrecisionDouble
-      ? ld::OpenCLSolver::Precision::Double
-      : ld::OpenCLSolver::Precision::Single;
+    // The steady solver refuses half storage: half-precision runs relay in single.
+    const auto precision = s.Precision == ld::Settings::PrecisionHalf
+      ? ld::OpenCLSolver::Precision::Single
+      : OpenCLPrecision(s);
     if (!this->RelayOpenCL)
     {
       this->RelayOpenCL.reset(new ld::OpenCLSolver);
