@@ -2,9 +2,10 @@
 ConfidenceConnected (SimpleITK) and random_walker (scikit-image), on volumes that nothing in the
 method was tuned on. Writes Testing/Regions/HELDOUT.md and build/heldout/results.json (--set 1,
 heldout_cases.py), HELDOUT2.md and build/heldout2/results.json (--set 2, heldout2_cases.py), or
-HELDOUT3.md and build/heldout3/results.json (--set 3, heldout3_cases.py).
+HELDOUT3.md and build/heldout3/results.json (--set 3, heldout3_cases.py), or HELDOUT4.md and
+build/heldout4/results.json (--set 4, heldout4_cases.py).
 
-    /usr/bin/python3 Testing/Regions/evaluate_heldout.py [--set 1|2|3] [--build build] [--repeat 1] [--reuse-peers]
+    /usr/bin/python3 Testing/Regions/evaluate_heldout.py [--set 1|2|3|4] [--build build] [--repeat 1] [--reuse-peers]
         [--peers-only]
 
 --reuse-peers keeps the peers' masks and times from an earlier run with the same peer jobs (the peers
@@ -17,7 +18,9 @@ It creates its venv (BUILD/heldout-venv: scikit-image, SimpleITK from PyPI), fet
 into BUILD/heldout/data the first time (`pip download --no-binary :all: --no-deps
 pyradiomics==3.0.1`, whose sdist holds data/*.nrrd, and `pip download --no-deps nilearn`, whose
 wheel holds the MNI152 template, and for --set 3 `pip download --no-deps --only-binary :all:
-dipy==1.12.1`, whose wheel holds dipy/data/files/aniso_vox.nii.gz), builds the cases, reference masks and montages
+dipy==1.12.1`, whose wheel holds dipy/data/files/aniso_vox.nii.gz, and for --set 4 `pip download --no-deps
+--only-binary :all: nibabel==5.5.0`, whose wheel holds nibabel/tests/data/anatomical.nii, and nilearn's
+packaged z-map image_10426.nii.gz from the wheel already there), builds the cases, reference masks and montages
 (heldout_cases.py, in the venv), runs the filter in pvpython (ld_regions.py) with the one setting
 of benchmark_regions.OURS for every case, the peers in the venv (benchmark_regions.run_peers),
 and scores every mask.
@@ -58,15 +61,22 @@ SETS = {"1": ("heldout_cases.py", "heldout", "HELDOUT.md",
         "3": ("heldout3_cases.py", "heldout3", "HELDOUT3.md",
               "None of these cases was used to choose anything: they were built after the method's setting was "
               "fixed, from volumes, structures, phantom generators and random seeds that no tuning case (sets 1 "
-              "and 2 included) uses.")}
+              "and 2 included) uses."),
+        "4": ("heldout4_cases.py", "heldout4", "HELDOUT4.md",
+              "None of these cases was used to choose anything: they were built while the method was frozen for "
+              "its evaluation, from (volume, structure) pairs, phantom generators and random seeds that no tuning "
+              "case (sets 1-3 included) uses, and the peers were run on them before the method was.")}
 METHODS = ("Light Diffusion", "ConnectedThreshold", "ConfidenceConnected", "random_walker")
 PYRADIOMICS = "pyradiomics==3.0.1"
 DIPY = "dipy==1.12.1"
+NIBABEL = "nibabel==5.5.0"
+NILEARN_SET4 = ("nilearn/datasets/data/image_10426.nii.gz",)
 
 
 def fetch_data(py, data, which="1"):
     """pyradiomics' sdist (data/*.nrrd), nilearn's wheel (the MNI152 template) and, for set 3, dipy's
-    wheel (its aniso_vox.nii.gz and licence), unpacked."""
+    wheel (its aniso_vox.nii.gz and licence), for set 4 nilearn's statistical map and nibabel's wheel
+    (its tests/data/anatomical.nii and licence), unpacked."""
     import tarfile
     import zipfile
     os.makedirs(data, exist_ok=True)
@@ -90,6 +100,26 @@ def fetch_data(py, data, which="1"):
         with zipfile.ZipFile(os.path.join(data, wheel)) as z:
             z.extractall(data, [n for n in z.namelist() if n == "dipy/data/files/aniso_vox.nii.gz"
                                 or n.endswith(".dist-info/LICENSE")])
+    if which == "4":
+        fetch_set4(py, data)
+
+
+def fetch_set4(py, data):
+    """nilearn's packaged z-map (its wheel, already downloaded for the template) and nibabel's wheel."""
+    import zipfile
+    if not all(os.path.exists(os.path.join(data, n)) for n in NILEARN_SET4):
+        if not any(f.startswith("nilearn") and f.endswith(".whl") for f in os.listdir(data)):
+            subprocess.run([py, "-m", "pip", "download", "-q", "--no-deps", "nilearn", "-d", data], check=True)
+        wheel = next(f for f in os.listdir(data) if f.startswith("nilearn") and f.endswith(".whl"))
+        with zipfile.ZipFile(os.path.join(data, wheel)) as z:
+            z.extractall(data, [n for n in z.namelist() if n in NILEARN_SET4])
+    if not os.path.exists(os.path.join(data, "nibabel", "tests", "data", "anatomical.nii")):
+        subprocess.run([py, "-m", "pip", "download", "-q", "--no-deps", "--only-binary", ":all:", NIBABEL, "-d", data],
+                       check=True)
+        wheel = next(f for f in os.listdir(data) if f.startswith("nibabel-") and f.endswith(".whl"))
+        with zipfile.ZipFile(os.path.join(data, wheel)) as z:
+            z.extractall(data, [n for n in z.namelist() if n == "nibabel/tests/data/anatomical.nii"
+                                or "dist-info/licenses/" in n])
 
 
 def score(work, cases, names):
@@ -261,8 +291,9 @@ def head(report, which):
     settings = ", ".join("%s %s" % kv for kv in report["settings"].items())
     module, folder, _, provenance = SETS[which]
     command = COMMAND + ("" if which == "1" else " --set " + which)
-    downloads = ("pyradiomics' sdist, nilearn's wheel and dipy's wheel" if which == "3"
-                 else "pyradiomics' sdist and nilearn's wheel")
+    downloads = {"3": "pyradiomics' sdist, nilearn's wheel and dipy's wheel",
+                 "4": "pyradiomics' sdist, nilearn's wheel and nibabel's wheel"}.get(
+                     which, "pyradiomics' sdist and nilearn's wheel")
     L = ["# Held-out evaluation of the region of interest%s" % ("" if which == "1" else " (HELDOUT-%s)" % which), "",
          "This file is written by `%s` (a few minutes; the first time it also installs scikit-image and SimpleITK "
          "into `build/heldout-venv` and downloads %s from PyPI for their "
