@@ -116,7 +116,8 @@ public:
   /// The key of the choice in the cache (device, driver, threads, program, problem class).
   std::string GetStepKernelKey() const;
   /// The candidates that the last measurement timed, with their ms per step (empty when the
-  /// choice was not measured).
+  /// choice was not measured; negative: dropped after the warm-up's few planes, see
+  /// OpenCLStepper::GetMeasurements).
   std::vector<std::pair<std::string, double>> GetStepKernelMeasurements() const;
   /// Wall-clock ms of that measurement (0 when none ran).
   double GetStepKernelMeasurementMs() const;

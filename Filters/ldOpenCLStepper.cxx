@@ -152,12 +152,21 @@ std::string OpenCLStepper::MakeTuningKey(const Problem& p) const
   const OpenCLDeviceInfo& dev = this->Res.GetDevice();
   const double plane = static_cast<double>(p.Dims[0]) * p.Dims[1];
   const int log2Plane = static_cast<int>(std::lround(std::log2(std::max(plane, 1.0))));
-  const std::uint64_t fields =
-    static_cast<std::uint64_t>(p.NumberOfPoints()) * StepBytes(p, this->Res.StoreSize());
-  const bool fits = dev.CacheBytes > 0 && fields <= dev.CacheBytes;
+  // Whether the fields fit, and (where they are a candidate) the fields with the stored faces:
+  // the slab that the measurement times meets the cache as the grid does (SlabPoints), so
+  // grids that differ in either are measured apart.
+  const std::uint64_t points = static_cast<std::uint64_t>(p.NumberOfPoints());
+  const std::uint64_t fields = points * StepBytes(p, this->Res.StoreSize());
+  const std::uint64_t faces = this->FacesPossible(p) ? 3 * points * this->Res.RealSize() : 0;
+  auto fits = [&](std::uint64_t bytes) { return dev.CacheBytes > 0 && bytes <= dev.CacheBytes; };
   std::ostringstream key;
   key << dev.DeviceName << " | " << dev.DriverVersion << " | units " << dev.ComputeUnits << " | "
-      << this->Res.GetOptions() << " | plane 2^" << log2Plane << (fits ? " | cache" : " | memory");
+      << this->Res.GetOptions() << " | plane 2^" << log2Plane
+      << (fits(fields) ? " | cache" : " | memory");
+  if (faces > 0)
+  {
+    key << (fits(fields + faces) ? ", faces cache" : ", faces memory");
+  }
   return key.str();
 }
 
@@ -201,6 +210,9 @@ std::vector<StepChoice> OpenCLStepper::Candidates(const Problem& p)
   // With a D field, each fused candidate also with its faces stored (they are stored here
   // for the timing and kept only if it wins).
   const bool faces = this->FacesPossible(p);
+  const std::uint64_t cache = this->Res.GetDevice().CacheBytes;
+  const bool fits = cache > 0 &&
+    static_cast<std::uint64_t>(p.NumberOfPoints()) * StepBytes(p, this->Res.StoreSize()) <= cache;
   if (!gpu && p.Dims[0] >= this->VectorWidth())
   {
     for (int steps : { 3, 2, 4 })
@@ -213,10 +225,13 @@ std::vector<StepChoice> OpenCLStepper::Candidates(const Problem& p)
           continue;
         }
         // Its ring holds no faces, so its rule's tile is larger; only that one is timed, so
-        // that the measurement stays well under a second at 256^3.
+        // that the measurement stays well under a second at 256^3. Half the rows only where
+        // the fields fit the cache: else a tile's halo rows come from memory a second time,
+        // and half the rows always lost (EPYC, 256^3: 1.2-1.5x slower at 2, 3 and 4 steps).
         this->ChooseFusedTile(p.Dims, p.HasDField() && !stored, steps, 0);
-        const int half =
-          !stored && this->UseFused && this->FusedRows >= 8 ? this->FusedRows / 2 : -1;
+        const int half = !stored && fits && this->UseFused && this->FusedRows >= 8
+          ? this->FusedRows / 2
+          : -1;
         candidates.push_back({ static_cast<int>(shape), steps, 0 });
         if (half > 0)
         {
@@ -235,88 +250,107 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
 {
   const std::vector<StepChoice> candidates = this->Candidates(p);
   const bool faces = this->FacesPossible(p);
-  // A slab of the grid's first planes, with the grid's x-y plane: about 2^20 points (on a
-  // device with a small cache, enough planes to overflow it, so that the slab meets the memory
-  // system that the grid will, up to that size).
-  const std::uint64_t planePoints = static_cast<std::uint64_t>(p.Dims[0]) * p.Dims[1];
-  const std::uint64_t planeBytes = planePoints * StepBytes(p, this->Res.StoreSize());
-  const std::uint64_t cache = this->Res.GetDevice().CacheBytes;
-  const bool fits = cache > 0 && planeBytes * static_cast<std::uint64_t>(p.Dims[2]) <= cache;
-  std::uint64_t planes = ((1u << 20) + planePoints - 1) / planePoints;
-  if (!fits && cache > 0)
-  {
-    planes = std::max<std::uint64_t>(planes, (cache + cache / 8) / planeBytes + 1);
-  }
-  // At most 2^20 points (and 4 planes), so that the measurement stays under a second on a
-  // 2-core CPU at 512^3.
-  planes = std::min<std::uint64_t>(planes, std::max<std::uint64_t>(4, (1u << 20) / planePoints));
-  const int slab[3] = { p.Dims[0], p.Dims[1],
-    static_cast<int>(std::min<std::uint64_t>(std::max<std::uint64_t>(planes, 4), p.Dims[2])) };
+  const int slab[3] = { p.Dims[0], p.Dims[1], this->SlabPlanes(p) };
+  // The warm-up slab: PoCL builds a kernel's work-group function at its first launch, which
+  // must not count in any candidate's time (a few planes are enough).
+  const int warm[3] = { p.Dims[0], p.Dims[1], std::min(slab[2], 8) };
   // No sources in the timing (the fused kernel's are added in its sweep; few points anyway).
   this->Res.Release(BufferId::PlaneStart);
   if (faces && !this->StoreFaces(p, true))
   {
     return false;
   }
-  // Round robin: every candidate once (after a warm-up launch, and only a probe launch where
-  // that is over twice the best so far), then up to four more rounds of those within 2x of the
-  // best (the second round) and then 1.3x, keeping each one's best round, so that a burst of
-  // other work on the machine falls on one round of one candidate rather than on all of one
-  // candidate's rounds, and one slow first round (a preempted thread) does not drop the
-  // candidate that would win. A round lasts about 4 ms (at least 2 launches), well above the
-  // timer and the launch overhead; the rounds after the third stop once the measurement has
+  // Round robin: every candidate once (after two launches on a few planes: a warm-up and a
+  // time that drops those over twice the best there), then up to four more rounds of those
+  // within 2x of the best (the second round) and then 1.3x, keeping each one's best round, so
+  // that a burst of other work on the machine falls on one round of one candidate rather than
+  // on all of one candidate's rounds, and one slow first round (a preempted thread) does not
+  // drop the candidate that would win. A round lasts about 4 ms or one launch, well above the
+  // timer and the launch overhead; the rounds after the second stop once the measurement has
   // taken MeasureBudgetMs.
   std::vector<double> ms(candidates.size(), 0.0);
-  double bestMs = 0.0;
+  double bestMs = 0.0, bestWarm = 0.0;
   const auto start = std::chrono::steady_clock::now();
   for (int pass = 0; pass < 5; ++pass)
   {
     const double spent =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    if (pass >= 3 && spent > MeasureBudgetMs)
+    if (pass >= 2 && spent > MeasureBudgetMs)
     {
       break;
     }
     const double keep = pass == 1 ? 2.0 : 1.3;
     for (std::size_t i = 0; i < candidates.size(); ++i)
     {
-      const StepChoice& c = candidates[i];
-      if (pass > 0 && (ms[i] == 0.0 || ms[i] > keep * bestMs))
+      if (pass > 0 && (ms[i] <= 0.0 || ms[i] > keep * bestMs))
       {
         continue;
       }
-      this->Apply(c, p, slab);
-      const bool fusedShape = c.Shape == static_cast<int>(KernelShape::Fused) ||
-        c.Shape == static_cast<int>(KernelShape::FusedFaces);
-      if ((fusedShape && !this->UseFused) ||
-        (c.Shape == static_cast<int>(KernelShape::Split) && !this->UseSplit))
+      double t = ms[i];
+      if (pass == 0)
       {
-        continue; // it would run another candidate's kernel
+        double w = 0.0;
+        if (!this->Warm(candidates[i], p, timeStep, warm, w))
+        {
+          return false;
+        }
+        // An unfused kernel over twice the best on the few planes is not timed on the slab
+        // (the vector and point kernels on CPUs, 2.5-10x slower than fused). The fused ones
+        // always are: on few planes their z halo weighs more the more steps they fuse, which
+        // only makes the test more lenient for the others.
+        const bool fused = candidates[i].Shape == static_cast<int>(KernelShape::Fused) ||
+          candidates[i].Shape == static_cast<int>(KernelShape::FusedFaces);
+        const bool far = !fused && w > 0.0 && bestWarm > 0.0 && w > 2.0 * bestWarm;
+        bestWarm = w > 0.0 && (bestWarm == 0.0 || w < bestWarm) ? w : bestWarm;
+        if (w == 0.0 || far)
+        {
+          ms[i] = far ? -w : 0.0;
+          continue;
+        }
       }
-      double t = pass == 0 ? 0.0 : ms[i];
-      if (!this->SetCommonArgs(p, timeStep, slab) ||
-        (pass == 0 && (!this->TimeShape(slab, 1, t) || !this->TimeShape(slab, 1, t))))
+      if (!this->Runs(candidates[i], p, slab))
+      {
+        continue;
+      }
+      if (!this->SetCommonArgs(p, timeStep, slab))
       {
         return false;
       }
+      // A round lasts about 4 ms or one launch (two where a launch is shorter than 2 ms, then
+      // more up to 32); the first round starts with a probe launch, which is the round where a
+      // launch takes 2 ms or more, and none more where it is over twice the best so far.
       const int perLaunch = this->UseFused ? this->FusedSteps : 1;
-      const int launches = std::max(2, std::min(32, static_cast<int>(4.0 / (t * perLaunch)) + 1));
-      if (!(pass == 0 && bestMs > 0.0 && t > 2.0 * bestMs) &&
-        !this->TimeShape(slab, launches, t))
+      int launches = 1;
+      if (pass == 0)
+      {
+        if (!this->TimeShape(slab, 1, t))
+        {
+          return false;
+        }
+        launches = (t * perLaunch >= 2.0 || (bestMs > 0.0 && t > 2.0 * bestMs)) ? 0 : 2;
+      }
+      const double launchMs = t * perLaunch;
+      if (launches > 0 && launchMs < 2.0)
+      {
+        launches = std::max(2, std::min(32, static_cast<int>(4.0 / launchMs) + 1));
+      }
+      double round = t;
+      if (launches > 0 && !this->TimeShape(slab, launches, round))
       {
         return false;
       }
-      ms[i] = ms[i] == 0.0 ? t : std::min(ms[i], t);
+      ms[i] = ms[i] == 0.0 ? std::min(t, round) : std::min(ms[i], round);
       if (bestMs == 0.0 || ms[i] < bestMs)
       {
         bestMs = ms[i];
-        best = c;
+        best = candidates[i];
       }
     }
   }
+  // Those not timed on the slab with their time on the few planes, negative.
   for (std::size_t i = 0; i < candidates.size(); ++i)
   {
-    if (ms[i] > 0.0)
+    if (ms[i] != 0.0)
     {
       this->Measured.emplace_back(candidates[i].ToString(), ms[i]);
     }
@@ -325,6 +359,46 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   const std::size_t bytes =
     static_cast<std::size_t>(p.NumberOfPoints()) * this->Res.StoreSize();
   return this->Res.Zero(this->Res.Previous(), this->Res.StoreSize(), bytes) && this->Res.Finish();
+}
+
+int OpenCLStepper::SlabPlanes(const Problem& p) const
+{
+  // The measurement must see the memory system that the run will: a slab whose fields fit
+  // the device's global-memory cache while the grid's do not picks a kernel that wins only
+  // in cache (measured on the EPYC: at 256^3 a 2^20-point slab, 12 MiB of fields, chose a tile
+  // 1.5x slower on the grid). So the slab is the whole grid up to a quarter more points than
+  // the cache holds with the smallest working set (StepBytes per point), and beyond that that
+  // many points (at least 2^20): every candidate's working set (the stored faces add 3 reals
+  // per point) then fits the cache on the slab exactly where it fits on the grid, and overflows
+  // it where that does, without timing a grid that is larger still.
+  const std::uint64_t planePoints = static_cast<std::uint64_t>(p.Dims[0]) * p.Dims[1];
+  const std::uint64_t cache = this->Res.GetDevice().CacheBytes;
+  const std::uint64_t bytes = StepBytes(p, this->Res.StoreSize());
+  const std::uint64_t points = std::max<std::uint64_t>(1u << 20, (cache + cache / 4) / bytes);
+  const std::uint64_t planes = std::max<std::uint64_t>(4, (points + planePoints - 1) / planePoints);
+  return static_cast<int>(std::min<std::uint64_t>(planes, static_cast<std::uint64_t>(p.Dims[2])));
+}
+
+bool OpenCLStepper::Warm(
+  const StepChoice& c, const Problem& p, double timeStep, const int n[3], double& ms)
+{
+  // The first launch builds the work-group function (PoCL); the second is the time.
+  ms = 0.0;
+  if (!this->Runs(c, p, n))
+  {
+    return true; // it would run another candidate's kernel
+  }
+  return this->SetCommonArgs(p, timeStep, n) && this->TimeShape(n, 1, ms) &&
+    this->TimeShape(n, 1, ms);
+}
+
+bool OpenCLStepper::Runs(const StepChoice& c, const Problem& p, const int n[3])
+{
+  this->Apply(c, p, n);
+  const bool fusedShape = c.Shape == static_cast<int>(KernelShape::Fused) ||
+    c.Shape == static_cast<int>(KernelShape::FusedFaces);
+  return !((fusedShape && !this->UseFused) ||
+    (c.Shape == static_cast<int>(KernelShape::Split) && !this->UseSplit));
 }
 
 bool OpenCLStepper::TimeShape(const int n[3], int launches, double& ms)

@@ -83,7 +83,9 @@ public:
   std::string GetChoice() const { return this->Chosen.ToString(); }
   const std::string& GetChoiceOrigin() const { return this->ChoiceOrigin; }
   const std::string& GetTuningKey() const { return this->TuningKey; }
-  /// Each candidate of the last measurement and its time per step in ms (empty when none ran).
+  /// Each candidate of the last measurement and its time per step in ms on the slab (empty
+  /// when none ran; negative: over twice the best on the warm-up's few planes, its time there,
+  /// not timed on the slab).
   const std::vector<std::pair<std::string, double>>& GetMeasurements() const
   {
     return this->Measured;
@@ -105,9 +107,17 @@ private:
   std::string MakeTuningKey(const Problem& p) const;
   /// The candidates that Measure times for p (it sets the fused tile as it goes).
   std::vector<StepChoice> Candidates(const Problem& p);
-  /// Times the candidates on the first planes of the grid (from the state, into Previous)
-  /// and returns the fastest.
+  /// Times the candidates on the first planes of the grid (SlabPlanes; from the state, into
+  /// Previous) and returns the fastest.
   bool Measure(const Problem& p, double timeStep, StepChoice& best);
+  /// The z-planes of the slab that Measure times (see there: its working set meets the cache
+  /// as the grid's does).
+  int SlabPlanes(const Problem& p) const;
+  /// Two launches of c on an n grid (a warm-up and one timed: ms per step; 0 where c would run
+  /// another candidate's kernel).
+  bool Warm(const StepChoice& c, const Problem& p, double timeStep, const int n[3], double& ms);
+  /// Applies c on an n grid; false where that would run another candidate's kernel.
+  bool Runs(const StepChoice& c, const Problem& p, const int n[3]);
   /// The time per step (ms) of `launches` launches of the current shape on an n grid.
   bool TimeShape(const int n[3], int launches, double& ms);
   /// Sets the flags and the fused tile for choice c on an n grid.
