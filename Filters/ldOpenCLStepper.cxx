@@ -84,7 +84,7 @@ bool OpenCLStepper::Prepare(const Problem& p, double timeStep)
   this->Measured.clear();
   this->MeasurementMs = 0.0;
   // The faces are those of the medium just uploaded.
-  this->FacesStored = false;
+  this->FacesPlanes = 0;
   this->TuningKey = this->MakeTuningKey(p);
   if (this->Requested.Shape == KernelShape::Automatic)
   {
@@ -101,7 +101,7 @@ bool OpenCLStepper::Prepare(const Problem& p, double timeStep)
     this->ChoiceOrigin = "requested";
   }
   this->Apply(this->Chosen, p, p.Dims);
-  return this->StoreFaces(p, this->UseFaces) && this->UploadPlaneStarts(p) &&
+  return this->StoreFaces(p, this->UseFaces, p.Dims[2]) && this->UploadPlaneStarts(p) &&
     this->SetCommonArgs(p, timeStep, p.Dims);
 }
 
@@ -114,20 +114,20 @@ bool OpenCLStepper::FacesPossible(const Problem& p) const
     bytes <= this->Requested.SpareBytes && bytes <= this->Res.GetDevice().MaxAllocation;
 }
 
-bool OpenCLStepper::StoreFaces(const Problem& p, bool keep)
+bool OpenCLStepper::StoreFaces(const Problem& p, bool keep, int planes)
 {
   if (!keep)
   {
     this->Res.Release(BufferId::Faces);
-    this->FacesStored = false;
+    this->FacesPlanes = 0;
     return true;
   }
-  if (this->FacesStored)
+  if (this->FacesPlanes == planes)
   {
     return true;
   }
-  const std::size_t bytes =
-    3 * static_cast<std::size_t>(p.NumberOfPoints()) * this->Res.RealSize();
+  const int n[3] = { p.Dims[0], p.Dims[1], planes };
+  const std::size_t bytes = 3 * static_cast<std::size_t>(n[0]) * n[1] * n[2] * this->Res.RealSize();
   if (!this->Res.Ensure(BufferId::Faces, bytes))
   {
     return false;
@@ -135,11 +135,11 @@ bool OpenCLStepper::StoreFaces(const Problem& p, bool keep)
   KernelArgs args = this->Res.Args(KernelId::Faces);
   args.Mem(FacesArgs::DField, this->Res.Mem(BufferId::DField))
     .Mem(FacesArgs::Faces, this->Res.Mem(BufferId::Faces))
-    .Int3(FacesArgs::Nx, p.Dims);
+    .Int3(FacesArgs::Nx, n);
   std::size_t global[3], local[3];
-  PointRange(p.Dims, global, local);
-  this->FacesStored = this->Res.Launch(KernelId::Faces, args, 3, global, local);
-  return this->FacesStored;
+  PointRange(n, global, local);
+  this->FacesPlanes = this->Res.Launch(KernelId::Faces, args, 3, global, local) ? planes : 0;
+  return this->FacesPlanes == planes;
 }
 
 std::string OpenCLStepper::MakeTuningKey(const Problem& p) const
@@ -256,7 +256,10 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   const int warm[3] = { p.Dims[0], p.Dims[1], std::min(slab[2], 8) };
   // No sources in the timing (the fused kernel's are added in its sweep; few points anyway).
   this->Res.Release(BufferId::PlaneStart);
-  if (faces && !this->StoreFaces(p, true))
+  // The faces of the slab's planes only (the faces of its first planes are the grid's, and its
+  // last plane's z+ neighbour is missing, as it is for the grid's last), in arrays of the
+  // slab's points: the slab's working set, and the grid's faces are stored only if they win.
+  if (faces && !this->StoreFaces(p, true, slab[2]))
   {
     return false;
   }
@@ -577,9 +580,9 @@ bool OpenCLStepper::SetCommonArgs(const Problem& p, double dt, const int n[3])
         .Local(FusedArgs::Ring, this->FusedRingBytes);
       if (k == KernelId::StepFusedFaces)
       {
-        // The faces are those of the whole grid (the measurement's slab is its first planes).
+        // The faces stored for the n grid: the whole grid, or the measurement's slab.
         args.Mem(FusedFacesArgs::Faces, this->Res.Mem(BufferId::Faces))
-          .Long(FusedFacesArgs::FacePoints, p.NumberOfPoints());
+          .Long(FusedFacesArgs::FacePoints, static_cast<std::int64_t>(n[0]) * n[1] * n[2]);
       }
     }
     if (!this->Res.Check(args.Error(), "clSetKernelArg(ld_step)"))

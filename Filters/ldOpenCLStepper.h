@@ -126,9 +126,10 @@ private:
   /// device (the fused kernel's), single or double precision (not half storage, which saves
   /// memory) and room for its faces.
   bool FacesPossible(const Problem& p) const;
-  /// Stores the faces of p's medium (ld_faces) unless they are stored; with `keep` false
-  /// releases them instead.
-  bool StoreFaces(const Problem& p, bool keep);
+  /// Stores the faces of the first `planes` planes of p's medium (ld_faces: all of them for
+  /// the run, the slab's for Measure, in arrays of that many planes' points) unless they are
+  /// stored; with `keep` false releases them instead.
+  bool StoreFaces(const Problem& p, bool keep, int planes);
   /// Chooses the tile and sets UseFused (false where the kernel cannot run); `dfield`: the
   /// ring also holds the faces (ld_step_fused with a D field, not ld_step_fused_faces).
   void ChooseFusedTile(const int n[3], bool dfield, int steps, int rows);
@@ -157,8 +158,9 @@ private:
   /// x FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
   bool UseFused = false;
   /// The fused kernel's variant ld_step_fused_faces, reading the faces that StoreFaces stored
-  /// (FacesStored) instead of dividing.
-  bool UseFaces = false, FacesStored = false;
+  /// (for FacesPlanes planes; 0: none) instead of dividing.
+  bool UseFaces = false;
+  int FacesPlanes = 0;
   int FusedRows = 0, FusedPlanes = 0, FusedYTiles = 0, FusedTiles = 0, FusedSteps = 0;
   std::size_t FusedRingBytes = 0;
 };
