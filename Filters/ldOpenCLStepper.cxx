@@ -202,8 +202,8 @@ bool OpenCLStepper::ChooseAutomatic(const Problem& p, double timeStep)
 
 std::vector<StepChoice> OpenCLStepper::Candidates(const Problem& p)
 {
-  // The candidates: on CPUs every layout and the fused kernel at 2 to 4 steps per pass, at
-  // the rule's tile and at half its rows; on GPUs the work-item-per-point kernels (one
+  // The candidates: on CPUs every layout and the fused kernel at 2 to 4 steps per pass (with
+  // stored faces 3 to 5), at the rule's tile and at half its rows; on GPUs the work-item-per-point kernels (one
   // float16 and a z-march per work-item is a CPU layout).
   std::vector<StepChoice> candidates;
   const bool gpu = this->Res.GetDevice().IsGPU;
@@ -215,12 +215,16 @@ std::vector<StepChoice> OpenCLStepper::Candidates(const Problem& p)
     static_cast<std::uint64_t>(p.NumberOfPoints()) * StepBytes(p, this->Res.StoreSize()) <= cache;
   if (!gpu && p.Dims[0] >= this->VectorWidth())
   {
-    for (int steps : { 3, 2, 4 })
+    for (int steps : { 3, 2, 4, 5 })
     {
       for (KernelShape shape : { KernelShape::Fused, KernelShape::FusedFaces })
       {
+        // Fused at 2 to 4 steps per pass, faces at 3 to 5: its ring of the fluence only
+        // (3 (K - 1) planes, against 6K - 2) keeps 64-row tiles at 5 steps on 128^3, where it
+        // ran 0.91x the CPU time of 4 steps (ldFusedTiles --cpu-time, 1 thread), and at 2
+        // steps it never won.
         const bool stored = shape == KernelShape::FusedFaces;
-        if (stored && !faces)
+        if ((stored && (!faces || steps == 2)) || (!stored && steps == 5))
         {
           continue;
         }
@@ -289,7 +293,6 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
       {
         continue;
       }
-      double t = ms[i];
       if (pass == 0)
       {
         double w = 0.0;
@@ -311,39 +314,11 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
           continue;
         }
       }
-      if (!this->Runs(candidates[i], p, slab))
-      {
-        continue;
-      }
-      if (!this->SetCommonArgs(p, timeStep, slab))
+      if (!this->TimeRound(candidates[i], p, timeStep, slab, bestMs, ms[i]))
       {
         return false;
       }
-      // A round lasts about 4 ms or one launch (two where a launch is shorter than 2 ms, then
-      // more up to 32); the first round starts with a probe launch, which is the round where a
-      // launch takes 2 ms or more, and none more where it is over twice the best so far.
-      const int perLaunch = this->UseFused ? this->FusedSteps : 1;
-      int launches = 1;
-      if (pass == 0)
-      {
-        if (!this->TimeShape(slab, 1, t))
-        {
-          return false;
-        }
-        launches = (t * perLaunch >= 2.0 || (bestMs > 0.0 && t > 2.0 * bestMs)) ? 0 : 2;
-      }
-      const double launchMs = t * perLaunch;
-      if (launches > 0 && launchMs < 2.0)
-      {
-        launches = std::max(2, std::min(32, static_cast<int>(4.0 / launchMs) + 1));
-      }
-      double round = t;
-      if (launches > 0 && !this->TimeShape(slab, launches, round))
-      {
-        return false;
-      }
-      ms[i] = ms[i] == 0.0 ? std::min(t, round) : std::min(ms[i], round);
-      if (bestMs == 0.0 || ms[i] < bestMs)
+      if (ms[i] > 0.0 && (bestMs == 0.0 || ms[i] < bestMs))
       {
         bestMs = ms[i];
         best = candidates[i];
@@ -362,6 +337,45 @@ bool OpenCLStepper::Measure(const Problem& p, double timeStep, StepChoice& best)
   const std::size_t bytes =
     static_cast<std::size_t>(p.NumberOfPoints()) * this->Res.StoreSize();
   return this->Res.Zero(this->Res.Previous(), this->Res.StoreSize(), bytes) && this->Res.Finish();
+}
+
+bool OpenCLStepper::TimeRound(const StepChoice& c, const Problem& p, double timeStep,
+  const int slab[3], double bestMs, double& ms)
+{
+  if (!this->Runs(c, p, slab))
+  {
+    return true;
+  }
+  if (!this->SetCommonArgs(p, timeStep, slab))
+  {
+    return false;
+  }
+  // A round lasts about 4 ms or one launch (two where a launch is shorter than 2 ms, then
+  // more up to 32); the first round (ms 0) starts with a probe launch, which is the round
+  // where a launch takes 2 ms or more, and none more where it is over twice the best so far.
+  const int perLaunch = this->UseFused ? this->FusedSteps : 1;
+  double t = ms;
+  int launches = 1;
+  if (ms == 0.0)
+  {
+    if (!this->TimeShape(slab, 1, t))
+    {
+      return false;
+    }
+    launches = (t * perLaunch >= 2.0 || (bestMs > 0.0 && t > 2.0 * bestMs)) ? 0 : 2;
+  }
+  const double launchMs = t * perLaunch;
+  if (launches > 0 && launchMs < 2.0)
+  {
+    launches = std::max(2, std::min(32, static_cast<int>(4.0 / launchMs) + 1));
+  }
+  double round = t;
+  if (launches > 0 && !this->TimeShape(slab, launches, round))
+  {
+    return false;
+  }
+  ms = ms == 0.0 ? std::min(t, round) : std::min(ms, round);
+  return true;
 }
 
 int OpenCLStepper::SlabPlanes(const Problem& p) const

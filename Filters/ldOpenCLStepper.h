@@ -116,6 +116,10 @@ private:
   /// Two launches of c on an n grid (a warm-up and one timed: ms per step; 0 where c would run
   /// another candidate's kernel).
   bool Warm(const StepChoice& c, const Problem& p, double timeStep, const int n[3], double& ms);
+  /// One round of c on the slab: ms, its best round so far (0: none), becomes the best with
+  /// this one (unchanged where c would run another candidate's kernel).
+  bool TimeRound(const StepChoice& c, const Problem& p, double timeStep, const int slab[3],
+    double bestMs, double& ms);
   /// Applies c on an n grid; false where that would run another candidate's kernel.
   bool Runs(const StepChoice& c, const Problem& p, const int n[3]);
   /// The time per step (ms) of `launches` launches of the current shape on an n grid.

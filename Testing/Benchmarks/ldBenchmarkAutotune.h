@@ -102,8 +102,10 @@ inline int RunAutotune(const std::vector<int>& sizes, const std::string& device,
       }
       const double ms = Median(theirs), own = Median(mine);
       char item[96];
-      std::snprintf(item, sizeof(item), "%s%s=%.3f (slab %.3f)", list.empty() ? "" : "; ",
-        cl.GetStepKernelChoice().c_str(), ms, m.second);
+      // A negative measurement: dropped after the warm-up's few planes, its time there.
+      std::snprintf(item, sizeof(item), "%s%s=%.3f (%s %.3f)", list.empty() ? "" : "; ",
+        cl.GetStepKernelChoice().c_str(), ms, m.second < 0.0 ? "8 planes" : "slab",
+        m.second < 0.0 ? -m.second : m.second);
       list += item;
       if (own / ms > ratio)
       {
@@ -117,7 +119,7 @@ inline int RunAutotune(const std::vector<int>& sizes, const std::string& device,
     const unsigned int units = chosen.GetContext().GetDevice().ComputeUnits;
     std::printf("%6d %7u  %-14s %9.3f  %-14s %9.3f %6.3f %9.1f\n", n, units, choice.c_str(),
       choiceMs, best.c_str(), bestMs, ratio, chosen.GetStepKernelMeasurementMs());
-    std::printf("        candidates (whole grid, and the slab the choice measured, ms/step): %s\n",
+    std::printf("        candidates (whole grid, and what the choice measured, ms/step): %s\n",
       list.c_str());
     std::fflush(stdout);
     if (out)

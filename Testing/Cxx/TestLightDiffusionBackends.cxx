@@ -24,10 +24,11 @@ ld::Problem MakeProblem(bool dfield, ld::Absorption absorption, ld::Boundary bou
 
 // Sets the step kernel. Fused gets tiles of 4 rows and 5 planes (8 x 5 of them, the last ones
 // partial), so that tile edges, sweep starts and the sources between the steps are all
-// exercised, with 2 and then 4 steps per pass, alternately (37 steps per check: shorter passes
-// at the end), at 8 and then 16 points per vector (both widths stay tested whatever the
-// device's rule picks for the others); Automatic keeps the solver's own tile and steps. Returns
-// the steps asked (0: none). FusedFaces (fused with the faces stored once) the same.
+// exercised, with 2, 4, 5 and 4 steps per pass in turn (the shapes come in pairs: fused at 2
+// and 4, FusedFaces, fused with the faces stored once, at 5 and 4, the steps that the
+// measurement tries for each; 37 steps per check: shorter passes at the end), at 8 and then 16
+// points per vector (both widths stay tested whatever the device's rule picks for the others);
+// Automatic keeps the solver's own tile and steps. Returns the steps asked (0: none).
 int SetShape(ld::OpenCLSolver& cl, ld::OpenCLSolver::KernelShape shape, int& fusedRuns)
 {
   cl.SetKernelShape(shape);
@@ -36,8 +37,10 @@ int SetShape(ld::OpenCLSolver& cl, ld::OpenCLSolver::KernelShape shape, int& fus
   {
     return 0;
   }
-  const bool first = fusedRuns++ % 2 == 0;
-  const int steps = first ? 2 : 4;
+  static const int stepsOfRun[4] = { 2, 4, 5, 4 };
+  const int run = fusedRuns++ % 4;
+  const bool first = run % 2 == 0;
+  const int steps = stepsOfRun[run];
   cl.SetFusedTile(4, 5, steps);
   cl.SetVectorWidth(first ? 8 : 16);
   return steps;
