@@ -153,7 +153,7 @@ std::string OpenCLStepper::MakeTuningKey(const Problem& p) const
   const double plane = static_cast<double>(p.Dims[0]) * p.Dims[1];
   const int log2Plane = static_cast<int>(std::lround(std::log2(std::max(plane, 1.0))));
   // Whether the fields fit, and (where they are a candidate) the fields with the stored faces:
-  // the slab that the measurement times meets the cache as the grid does (SlabPoints), so
+  // the slab that the measurement times meets the cache as the grid does (SlabPlanes), so
   // grids that differ in either are measured apart.
   const std::uint64_t points = static_cast<std::uint64_t>(p.NumberOfPoints());
   const std::uint64_t fields = points * StepBytes(p, this->Res.StoreSize());
@@ -203,8 +203,8 @@ bool OpenCLStepper::ChooseAutomatic(const Problem& p, double timeStep)
 std::vector<StepChoice> OpenCLStepper::Candidates(const Problem& p)
 {
   // The candidates: on CPUs every layout and the fused kernel at 2 to 4 steps per pass (with
-  // stored faces 3 to 5), at the rule's tile and at half its rows; on GPUs the work-item-per-point kernels (one
-  // float16 and a z-march per work-item is a CPU layout).
+  // stored faces 3 to 5), at the rule's tile and at half its rows; on GPUs the
+  // work-item-per-point kernels (one float16 and a z-march per work-item is a CPU layout).
   std::vector<StepChoice> candidates;
   const bool gpu = this->Res.GetDevice().IsGPU;
   // With a D field, each fused candidate also with its faces stored (they are stored here
