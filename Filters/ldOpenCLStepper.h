@@ -83,7 +83,9 @@ public:
   std::string GetChoice() const { return this->Chosen.ToString(); }
   const std::string& GetChoiceOrigin() const { return this->ChoiceOrigin; }
   const std::string& GetTuningKey() const { return this->TuningKey; }
-  /// Each candidate of the last measurement and its time per step in ms (empty when none ran).
+  /// Each candidate of the last measurement and its time per step in ms on the slab (empty
+  /// when none ran; negative: over twice the best on the warm-up's few planes, its time there,
+  /// not timed on the slab).
   const std::vector<std::pair<std::string, double>>& GetMeasurements() const
   {
     return this->Measured;
@@ -105,9 +107,21 @@ private:
   std::string MakeTuningKey(const Problem& p) const;
   /// The candidates that Measure times for p (it sets the fused tile as it goes).
   std::vector<StepChoice> Candidates(const Problem& p);
-  /// Times the candidates on the first planes of the grid (from the state, into Previous)
-  /// and returns the fastest.
+  /// Times the candidates on the first planes of the grid (SlabPlanes; from the state, into
+  /// Previous) and returns the fastest.
   bool Measure(const Problem& p, double timeStep, StepChoice& best);
+  /// The z-planes of the slab that Measure times (see there: its working set meets the cache
+  /// as the grid's does).
+  int SlabPlanes(const Problem& p) const;
+  /// Two launches of c on an n grid (a warm-up and one timed: ms per step; 0 where c would run
+  /// another candidate's kernel).
+  bool Warm(const StepChoice& c, const Problem& p, double timeStep, const int n[3], double& ms);
+  /// One round of c on the slab: ms, its best round so far (0: none), becomes the best with
+  /// this one (unchanged where c would run another candidate's kernel).
+  bool TimeRound(const StepChoice& c, const Problem& p, double timeStep, const int slab[3],
+    double bestMs, double& ms);
+  /// Applies c on an n grid; false where that would run another candidate's kernel.
+  bool Runs(const StepChoice& c, const Problem& p, const int n[3]);
   /// The time per step (ms) of `launches` launches of the current shape on an n grid.
   bool TimeShape(const int n[3], int launches, double& ms);
   /// Sets the flags and the fused tile for choice c on an n grid.
@@ -116,9 +130,10 @@ private:
   /// device (the fused kernel's), single or double precision (not half storage, which saves
   /// memory) and room for its faces.
   bool FacesPossible(const Problem& p) const;
-  /// Stores the faces of p's medium (ld_faces) unless they are stored; with `keep` false
-  /// releases them instead.
-  bool StoreFaces(const Problem& p, bool keep);
+  /// Stores the faces of the first `planes` planes of p's medium (ld_faces: all of them for
+  /// the run, the slab's for Measure, in arrays of that many planes' points) unless they are
+  /// stored; with `keep` false releases them instead.
+  bool StoreFaces(const Problem& p, bool keep, int planes);
   /// Chooses the tile and sets UseFused (false where the kernel cannot run); `dfield`: the
   /// ring also holds the faces (ld_step_fused with a D field, not ld_step_fused_faces).
   void ChooseFusedTile(const int n[3], bool dfield, int steps, int rows);
@@ -147,8 +162,9 @@ private:
   /// x FusedPlanes (y x z) per work-item, with a ring of FusedRingBytes of local memory each.
   bool UseFused = false;
   /// The fused kernel's variant ld_step_fused_faces, reading the faces that StoreFaces stored
-  /// (FacesStored) instead of dividing.
-  bool UseFaces = false, FacesStored = false;
+  /// (for FacesPlanes planes; 0: none) instead of dividing.
+  bool UseFaces = false;
+  int FacesPlanes = 0;
   int FusedRows = 0, FusedPlanes = 0, FusedYTiles = 0, FusedTiles = 0, FusedSteps = 0;
   std::size_t FusedRingBytes = 0;
 };
