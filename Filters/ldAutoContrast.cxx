@@ -53,6 +53,20 @@ double Median27(const double* s, const int dims[3], int i, int j, int k)
   return window[13];
 }
 
+// The 3x3x3 medians at the flat indices `points`.
+std::vector<double> Medians27(const double* s, const int dims[3], const std::vector<std::int64_t>& points)
+{
+  const std::int64_t sy = dims[0], sz = static_cast<std::int64_t>(dims[0]) * dims[1];
+  std::vector<double> out;
+  out.reserve(points.size());
+  for (std::int64_t p : points)
+  {
+    out.push_back(Median27(s, dims, static_cast<int>(p % sy),
+      static_cast<int>((p / sy) % dims[1]), static_cast<int>(p / sz)));
+  }
+  return out;
+}
+
 // Every voxel within `radius` of any seed inside the grid (ball), and within `seedRadius`
 // (core), each once and in index order.
 void Neighbourhood(const int dims[3], const double spacing[3],
@@ -167,15 +181,15 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
       values.push_back(s[ball[n]]);
     }
   }
-  const double edgeValue = values.empty() ? seedValue : Median(values);
+  const double wallMedian = values.empty() ? seedValue : Median(values);
+  // The two classes of the ball as the absorption reads it (3x3x3 medians): the split guards
+  // the walls' median where that lands in the seed's own class.
+  std::vector<double> smoothed = Medians27(s, dims, ball);
+  const double split = Otsu(smoothed);
+  const double edgeValue = GuardEdge(seedValue, wallMedian, split);
   // The structure's own spread: the robust deviation (1.4826 MAD) of the values the absorption
   // reads (3x3x3 medians) over the seed's core.
-  values.clear();
-  for (std::int64_t p : core)
-  {
-    values.push_back(Median27(s, dims, static_cast<int>(p % sy),
-      static_cast<int>((p / sy) % dims[1]), static_cast<int>(p / sz)));
-  }
+  values = Medians27(s, dims, core);
   const double centre = Median(values);
   for (double& v : values)
   {
@@ -189,12 +203,58 @@ bool AutoContrast::Choose(const double* s, const int dims[3], const double spaci
   est.WallGradient = wall;
   est.SeedValue = seedValue;
   est.EdgeValue = edgeValue;
+  est.SplitValue = split;
+  est.EdgeFromSplit = edgeValue != wallMedian;
   est.SeedSpread = spread;
   const double narrow = Window(seedValue, edgeValue, spread);
   const double walls = std::abs(edgeValue - seedValue);
   est.Window = narrow < walls && !SeparateClass(s, dims, seedValue, edgeValue, narrow) ? walls : narrow;
   est.Samples = static_cast<std::int64_t>(ball.size());
   return true;
+}
+
+double AutoContrast::Otsu(std::vector<double>& v)
+{
+  if (v.size() < 2)
+  {
+    return v.empty() ? 0.0 : v[0];
+  }
+  std::sort(v.begin(), v.end());
+  // Values relative to the lowest: the prefix sums keep their precision on offset data (CT's
+  // -1000 HU beside spreads of a few HU).
+  const double base = v.front();
+  double total = 0.0;
+  for (double x : v)
+  {
+    total += x - base;
+  }
+  const double n = static_cast<double>(v.size());
+  double below = 0.0, best = -1.0;
+  std::size_t at = 0;
+  for (std::size_t k = 1; k < v.size(); ++k)
+  {
+    below += v[k - 1] - base;
+    if (v[k] == v[k - 1])
+    {
+      continue; // not a split: equal values stay in one class
+    }
+    const double n0 = static_cast<double>(k), n1 = n - n0;
+    const double m0 = below / n0, m1 = (total - below) / n1;
+    const double between = n0 * n1 * (m1 - m0) * (m1 - m0);
+    if (between > best)
+    {
+      best = between;
+      at = k;
+    }
+  }
+  return at == 0 ? v.front() : 0.5 * (v[at - 1] + v[at]);
+}
+
+double AutoContrast::GuardEdge(double seedValue, double edge, double split)
+{
+  // Only ever wider: a ball all inside one material splits its noise, whose threshold lies
+  // nearer the seed's value than any wall, and keeps the walls' median.
+  return std::abs(edge - seedValue) < 0.5 * std::abs(split - seedValue) ? split : edge;
 }
 
 double AutoContrast::AutomaticRadius(const double spacing[3])

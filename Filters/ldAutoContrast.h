@@ -47,7 +47,13 @@ public:
     double EdgeGradient = 0.0;  ///< median |grad s| of the top decile around the seeds
     double WallGradient = 0.0;  ///< sqrt(NoiseGradient EdgeGradient): voxels above are walls
     double SeedValue = 0.0;     ///< median s within SeedRadius of the seeds
-    double EdgeValue = 0.0;     ///< median s over the wall voxels (|grad s| >= WallGradient)
+    /// The walls' value: the median s over the wall voxels (|grad s| >= WallGradient), or
+    /// SplitValue where that lands on the seed's own class (see GuardEdge).
+    double EdgeValue = 0.0;
+    /// Otsu's threshold of the 3x3x3 medians in the ball: the value between the seed's class
+    /// and the other one.
+    double SplitValue = 0.0;
+    bool EdgeFromSplit = false; ///< EdgeValue is SplitValue (the walls' median collapsed)
     double SeedSpread = 0.0;    ///< robust spread of the 3x3x3 medians within SeedRadius
     /// The absorption window's half-width: Window() where SeparateClass() finds a class of
     /// values between it and the walls, else |EdgeValue - SeedValue|.
@@ -73,6 +79,25 @@ public:
    * to see a wall across the slices.
    */
   static double AutomaticRadius(const double spacing[3]);
+
+  /**
+   * Otsu's two-class threshold of `values` (reordered): the split of the sorted values that
+   * maximises the between-class variance n0 n1 (mean1 - mean0)^2, exact (no histogram: the
+   * ball holds a few thousand values), returned as the midpoint of the two values either side
+   * of it. The lowest value when all are equal or there are fewer than two.
+   */
+  static double Otsu(std::vector<double>& values);
+
+  /**
+   * The walls' value from the walls' median `edge` and Otsu's split `split` of the ball:
+   * `edge`, unless it lies less than half as far from the seed's value as the split (on
+   * either side), i.e. well within the seed's own class. There the
+   * wall voxels are mostly the structure's own (a structure whose noise or texture makes most
+   * of the ball's steep gradients, or whose walls are a minority of the ball), and a window
+   * from that value would exclude the structure next to the seed: the split, the value
+   * between the seed's class and the other, replaces it.
+   */
+  static double GuardEdge(double seedValue, double edge, double split);
 
   /// The absorption window's half-width: min(|edgeValue - seedValue|, 20 spread), the walls'
   /// partial-volume value unless the structure's own values are much tighter than that.

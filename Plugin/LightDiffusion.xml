@@ -409,7 +409,10 @@
           Source Radius of the seeds, read through 3x3x3 medians) within a window w of that value,
           and 10 D0/h^2 (light absorbed within a fraction of a voxel) beyond 1.5 w, linear in
           between. w is the distance to the value of its walls (the median value of the
-          high-gradient voxels near the seeds), so that the structure's thin and partial-volume
+          high-gradient voxels near the seeds; where that lies less than half-way from the
+          structure's value to Otsu's two-class threshold of the 3x3x3 medians near the seeds,
+          as when the structure's own noise or texture makes most of the steep gradients, the
+          threshold instead), so that the structure's thin and partial-volume
           parts keep their light; it narrows to 20 times the spread of the structure's own
           values (1.4826 times their median absolute deviation) only where the values between
           that and the walls' form a class of their own (more homogeneous points in that band

@@ -3,14 +3,19 @@
 // exponential profiles whose per-voxel fall is known in closed form; the partial-volume rim
 // (ld::Region::AddRim) and the absorption window (ld::AutoContrast::Window) against hand counts;
 // the automatic neighbourhood of ld::AutoContrast::Choose against a brute-force count of the
-// voxels within the documented radius, and against a wall it must reach across thick slices.
+// voxels within the documented radius, and against a wall it must reach across thick slices;
+// Otsu's split (ld::AutoContrast::Otsu) against a brute-force minimum of the within-class sum of
+// squares, and the window it guards (GuardEdge, Choose) on a structure whose texture makes
+// most of the ball's steep gradients.
 #include "ldAutoContrast.h"
 #include "ldRegion.h"
 #include "ldTestUtilities.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -104,6 +109,256 @@ bool ChooseOnSlab(const int dims[3], const double h[3], int halfSlices, double r
   return ld::AutoContrast::Choose(s.data(), dims, h, seeds, radius, 0.0, est);
 }
 
+// Otsu by its definition: the split of the sorted values (between two different ones) with the
+// least within-class sum of squares, each class's sum computed from scratch; the midpoint.
+double BruteOtsu(std::vector<double> v)
+{
+  std::sort(v.begin(), v.end());
+  double best = std::numeric_limits<double>::infinity(), at = v.front();
+  for (std::size_t k = 1; k < v.size(); ++k)
+  {
+    if (v[k] == v[k - 1])
+    {
+      continue;
+    }
+    double within = 0.0;
+    for (int c = 0; c < 2; ++c)
+    {
+      const std::size_t lo = c ? k : 0, hi = c ? v.size() : k;
+      double mean = 0.0;
+      for (std::size_t i = lo; i < hi; ++i)
+      {
+        mean += v[i] / static_cast<double>(hi - lo);
+      }
+      for (std::size_t i = lo; i < hi; ++i)
+      {
+        within += (v[i] - mean) * (v[i] - mean);
+      }
+    }
+    if (within < best)
+    {
+      best = within;
+      at = 0.5 * (v[k - 1] + v[k]);
+    }
+  }
+  return at;
+}
+
+// A deterministic value in [-1, 1) per point (an LCG hash), the same on every platform.
+double Texture(std::uint32_t p)
+{
+  std::uint32_t x = p * 2654435761u + 12345u;
+  x ^= x >> 13;
+  x *= 1103515245u;
+  x ^= x >> 16;
+  return (x % 20001u) / 10000.0 - 1.0;
+}
+
+// The median of the 3x3x3 block, clamped at the faces, by a full sort.
+double BlockMedian(const std::vector<double>& s, const int dims[3], int i, int j, int k)
+{
+  std::vector<double> b;
+  for (int dk = -1; dk <= 1; ++dk)
+  {
+    for (int dj = -1; dj <= 1; ++dj)
+    {
+      for (int di = -1; di <= 1; ++di)
+      {
+        const int ii = std::min(dims[0] - 1, std::max(0, i + di));
+        const int jj = std::min(dims[1] - 1, std::max(0, j + dj));
+        const int kk = std::min(dims[2] - 1, std::max(0, k + dk));
+        b.push_back(s[ii + dims[0] * (jj + dims[1] * kk)]);
+      }
+    }
+  }
+  std::sort(b.begin(), b.end());
+  return b[13];
+}
+
+int SplitWindow()
+{
+  int failures = 0;
+  {
+    // Two offset modes (CT-like values, spreads of a few units) and ties.
+    std::vector<double> v;
+    for (std::uint32_t i = 0; i < 300; ++i)
+    {
+      v.push_back((i % 3 == 0 ? -1000.0 : -850.0) + 7.0 * Texture(i));
+    }
+    v.push_back(-850.0);
+    v.push_back(-850.0);
+    std::vector<double> w = v;
+    const double otsu = ld::AutoContrast::Otsu(w), brute = BruteOtsu(v);
+    ldtest::Check(otsu == brute && otsu > -993.0 && otsu < -857.0,
+      "Otsu: the brute-force split of two modes (" + std::to_string(otsu) + " vs " +
+        std::to_string(brute) + ")",
+      failures);
+    std::vector<double> flat(10, 5.0), two = { 3.0, 1.0 };
+    ldtest::Check(ld::AutoContrast::Otsu(flat) == 5.0 && ld::AutoContrast::Otsu(two) == 2.0,
+      "Otsu: equal values give that value, two values their midpoint", failures);
+  }
+  ldtest::Check(ld::AutoContrast::GuardEdge(0.0, 10.0, 100.0) == 100.0 &&
+      ld::AutoContrast::GuardEdge(0.0, 60.0, 100.0) == 60.0 &&
+      ld::AutoContrast::GuardEdge(0.0, -10.0, 100.0) == 100.0 &&
+      ld::AutoContrast::GuardEdge(0.0, -60.0, 100.0) == -60.0 &&
+      ld::AutoContrast::GuardEdge(0.0, 5.0, 0.0) == 5.0,
+    "GuardEdge: the split replaces an edge value less than half-way to it, never a wider one",
+    failures);
+  // A bright textured structure (800 +- 400, x <= 20) beside a flat background (300) in a 31^3
+  // grid, seed at the centre, radius 12: most of the ball's steep gradients are the texture's,
+  // so the walls' median lands in the structure; its 3x3x3 medians stay near 800. The window
+  // must hold the structure's medians and leave the background out.
+  const int dims[3] = { 31, 31, 31 };
+  const double h[3] = { 1.0, 1.0, 1.0 };
+  std::vector<double> s(31 * 31 * 31);
+  for (int p = 0; p < 31 * 31 * 31; ++p)
+  {
+    s[p] = p % 31 <= 20 ? 800.0 + 400.0 * Texture(static_cast<std::uint32_t>(p)) : 300.0;
+  }
+  ld::AutoContrast::Estimate est;
+  const bool found =
+    ld::AutoContrast::Choose(s.data(), dims, h, { { 15.0, 15.0, 15.0 } }, 12.0, 0.0, est);
+  std::vector<double> ball;
+  std::int64_t inside = 0, held = 0;
+  for (int k = 0; k < 31; ++k)
+  {
+    for (int j = 0; j < 31; ++j)
+    {
+      for (int i = 0; i < 31; ++i)
+      {
+        const double r2 = (i - 15.0) * (i - 15.0) + (j - 15.0) * (j - 15.0) + (k - 15.0) * (k - 15.0);
+        if (r2 > 144.0)
+        {
+          continue;
+        }
+        const double m = BlockMedian(s, dims, i, j, k);
+        ball.push_back(m);
+        if (i <= 19)
+        {
+          ++inside;
+          held += std::abs(m - est.SeedValue) <= est.Window ? 1 : 0;
+        }
+      }
+    }
+  }
+  ldtest::Check(found && est.SplitValue == BruteOtsu(ball) && est.EdgeFromSplit &&
+      est.EdgeValue == est.SplitValue,
+    "Choose: the split is Otsu's of the ball's 3x3x3 medians (" + std::to_string(est.SplitValue) +
+      " vs " + std::to_string(BruteOtsu(ball)) + ") and replaces the collapsed edge value",
+    failures);
+  ldtest::Check(found && held >= 0.99 * inside && std::abs(300.0 - est.SeedValue) > 1.5 * est.Window,
+    "Choose: the window (" + std::to_string(est.SeedValue) + " +- " + std::to_string(est.Window) +
+      ") holds " + std::to_string(held) + " of the structure's " + std::to_string(inside) +
+      " medians and leaves the background out",
+    failures);
+  return failures;
+}
+
+// The least set holding `start` and closed under "q joins from a face neighbour p in it when
+// phi_q >= phi_p exp(-decay h_a / hmin) min(1, r_p / r_q)", r the distance to the nearest
+// centre (a loop over all of them), at least hmin: GrowFrom's definition, by repeated sweeps.
+std::vector<unsigned char> SpreadingFixedPoint(const std::vector<float>& phi, const int dims[3],
+  const double h[3], const std::vector<std::int64_t>& start, double decay,
+  const std::vector<std::array<double, 3>>& centres)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  const double hmin = std::min({ h[0], h[1], h[2] });
+  auto r = [&](const int idx[3]) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& c : centres)
+    {
+      double d2 = 0.0;
+      for (int a = 0; a < 3; ++a)
+      {
+        const double d = (static_cast<double>(idx[a]) - c[a]) * h[a];
+        d2 += d * d;
+      }
+      best = std::min(best, d2);
+    }
+    return std::max(hmin, std::sqrt(best));
+  };
+  std::vector<unsigned char> in(phi.size(), 0);
+  for (std::int64_t p : start)
+  {
+    in[p] = phi[p] > 0.0f ? 1 : 0;
+  }
+  for (bool changed = true; changed;)
+  {
+    changed = false;
+    for (std::int64_t q = 0; q < static_cast<std::int64_t>(phi.size()); ++q)
+    {
+      const int idx[3] = { static_cast<int>(q % dims[0]), static_cast<int>((q / dims[0]) % dims[1]),
+        static_cast<int>(q / stride[2]) };
+      for (int a = 0; a < 3 && !in[q] && phi[q] > 0.0f; ++a)
+      {
+        for (int d = -1; d <= 1 && !in[q]; d += 2)
+        {
+          int from[3] = { idx[0], idx[1], idx[2] };
+          from[a] += d;
+          if (from[a] < 0 || from[a] >= dims[a] || !in[q + d * stride[a]])
+          {
+            continue;
+          }
+          const double spread = std::min(1.0, r(from) / r(idx));
+          if (phi[q] >= phi[q + d * stride[a]] * std::exp(-decay * h[a] / hmin) * spread)
+          {
+            in[q] = 1;
+            changed = true;
+          }
+        }
+      }
+    }
+  }
+  return in;
+}
+
+int SpreadingFromManyCentres()
+{
+  int failures = 0;
+  // Random fluence (log-uniform over 4 decades) on an anisotropic grid; the allowance of 3
+  // centres (a loop over all) and of 150 (the bucketed search a relay's frontier takes),
+  // some off the grid points and half a point outside it.
+  const int dims[3] = { 23, 19, 17 };
+  const double h[3] = { 1.0, 1.5, 2.0 };
+  const std::int64_t n = 23 * 19 * 17;
+  std::vector<float> phi(n);
+  for (std::int64_t p = 0; p < n; ++p)
+  {
+    phi[p] = static_cast<float>(std::pow(10.0, 2.0 * Texture(static_cast<std::uint32_t>(p + 7))));
+  }
+  std::vector<std::array<double, 3>> centres;
+  for (std::uint32_t c = 0; c < 150; ++c)
+  {
+    std::array<double, 3> x;
+    for (int a = 0; a < 3; ++a)
+    {
+      x[a] = -0.5 + (dims[a] - 1e-9) * 0.5 * (1.0 + Texture(1000u + 3u * c + a));
+    }
+    centres.push_back(x);
+  }
+  const std::vector<std::int64_t> start = { 0, 4000, 7000, n - 1, 3 + 23 * 5 + 23 * 19 * 9 };
+  for (std::size_t count : { std::size_t(3), std::size_t(150) })
+  {
+    const std::vector<std::array<double, 3>> some(centres.begin(), centres.begin() + count);
+    for (double decay : { 0.8, 2.0 })
+    {
+      std::vector<unsigned char> grown(n, 0);
+      ld::Region::GrowFrom(phi.data(), dims, h, start, decay, grown, &some);
+      const std::vector<unsigned char> reference = SpreadingFixedPoint(phi, dims, h, start, decay, some);
+      std::int64_t inside = 0;
+      for (unsigned char v : grown)
+      {
+        inside += v;
+      }
+      ldtest::Check(grown == reference && inside > 20,
+        "GrowFrom with the spreading of " + std::to_string(count) + " centres equals its fixed point at decay " +
+          std::to_string(decay) + " (" + std::to_string(inside) + " points)",
+        failures);
+    }
+  }
+  return failures;
+}
+
 int AutomaticRadius()
 {
   int failures = 0;
@@ -152,7 +407,7 @@ int AutomaticRadius()
 
 int TestLightDiffusionRegionGrowth(int, char*[])
 {
-  int failures = AutomaticRadius();
+  int failures = AutomaticRadius() + SplitWindow() + SpreadingFromManyCentres();
   {
     // Random fluence (log-uniform over 6 decades, a few zeros and negatives) on an anisotropic
     // grid; Grow from two seeds must give exactly the fixed point, for several decays.
