@@ -307,20 +307,6 @@ std::vector<std::int64_t> DarkFrontier(const float* phi, const int dims[3],
   return frontier;
 }
 
-// The grid points `points` as continuous indices.
-SeedIndices Centres(const std::vector<std::int64_t>& points, const int dims[3])
-{
-  const std::int64_t sy = dims[0], sz = static_cast<std::int64_t>(dims[0]) * dims[1];
-  SeedIndices out;
-  out.reserve(points.size());
-  for (std::int64_t p : points)
-  {
-    out.push_back({ static_cast<double>(p % sy), static_cast<double>((p / sy) % dims[1]),
-      static_cast<double>(p / sz) });
-  }
-  return out;
-}
-
 // The steady fluence of `medium` lit by a unit source at each point of `frontier`.
 bool SolveRelay(Solver& solver, const Problem& medium, double tolerance,
   const std::vector<std::int64_t>& frontier, std::vector<float>& phi, std::string& error)
@@ -363,11 +349,7 @@ Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double 
       break;
     }
     std::vector<unsigned char> grown(region.size(), 0);
-    // Each relay point is a source like a seed: near it the light's spreading falls faster
-    // than any decay (ln 2 from one voxel to two), and the frontier of a thin branch is a
-    // few points, not a surface.
-    const SeedIndices centres = Centres(frontier, medium.Dims);
-    GrowFrom(phi.data(), medium.Dims, medium.Spacing, frontier, decay, grown, &centres);
+    GrowFrom(phi.data(), medium.Dims, medium.Spacing, frontier, decay, grown);
     std::int64_t added = 0, leaked = 0;
     for (std::size_t i = 0; i < grown.size(); ++i)
     {

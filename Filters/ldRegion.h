@@ -98,8 +98,7 @@ public:
    * solve that lit them (below RelayLevel x its peak; the first solve is `phi`) become a
    * distributed unit source, the steady state of the same medium is solved for it by `solver`
    * (any backend; it keeps its multigrid hierarchy from relay to relay, the medium being the
-   * same) to the relative residual `tolerance`, and the region grows from those points by the
-   * same local criterion, with their spreading allowance (each is a one-voxel source). It stops when no boundary
+   * same) to the relative residual `tolerance`, and the region grows from those points by the same local criterion. It stops when no boundary
    * point is dark, when a relay adds nothing, or when a relay's additions are over
    * RelayLeakLimit background (`background` non-empty; that relay is undone). It assumes that
    * where the structure goes on, the light re-injected inside it goes on along it too (the
