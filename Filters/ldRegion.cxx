@@ -8,7 +8,6 @@
 #include "ldSettings.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -78,127 +77,24 @@ void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
 
 namespace
 {
-// The distance from a grid point to the nearest of `centres` (continuous indices), at least
-// hmin: the centres bucketed in cubes of Cell points, searched ring by ring outward from the
-// point's cube until no farther ring can hold a nearer centre. The squared distance to each
-// centre is the same expression as a loop over all centres, so the minimum is the same
-// number; the cost is that of the centres nearby, not all of them (a relay's frontier has
-// thousands).
-class NearestCentre
+// The distance from grid point p to the nearest of `centres`, at least hmin.
+double SeedDistance(std::int64_t p, const std::int64_t stride[3], const int dims[3],
+  const double spacing[3], double hmin, const SeedIndices& centres)
 {
-public:
-  NearestCentre(const int dims[3], const double spacing[3], double hmin, const SeedIndices& centres)
-    : Spacing(spacing), Hmin(hmin), Centres(centres)
-  {
-    for (int a = 0; a < 3; ++a)
-    {
-      this->Cells[a] = (dims[a] + Cell - 1) / Cell;
-    }
-    this->Buckets.resize(static_cast<std::size_t>(this->Cells[0]) * this->Cells[1] * this->Cells[2]);
-    for (std::size_t n = 0; n < centres.size(); ++n)
-    {
-      int c[3];
-      for (int a = 0; a < 3; ++a)
-      {
-        c[a] = this->CellOf(centres[n][a], a);
-      }
-      this->Buckets[this->Flat(c)].push_back(n);
-    }
-  }
-
-  double operator()(const std::int64_t idx[3]) const
-  {
-    if (this->Centres.size() <= Few)
-    {
-      double best = std::numeric_limits<double>::infinity();
-      for (const auto& c : this->Centres)
-      {
-        best = std::min(best, this->Squared(idx, c));
-      }
-      return std::max(this->Hmin, std::sqrt(best));
-    }
-    int home[3];
-    for (int a = 0; a < 3; ++a)
-    {
-      home[a] = this->CellOf(static_cast<double>(idx[a]), a);
-    }
-    const int rings = std::max({ this->Cells[0], this->Cells[1], this->Cells[2] });
-    double best = std::numeric_limits<double>::infinity();
-    for (int k = 0; k <= rings; ++k)
-    {
-      this->Ring(idx, home, k, best);
-      // A centre in ring k + 1 or beyond lies more than k Cell - 1 points away along some
-      // axis (the -1: centres up to half a point outside the grid share the border cubes).
-      const double reach = std::max(0.0, (k * Cell - 1.0) * this->Hmin);
-      if (best <= reach * reach)
-      {
-        break;
-      }
-    }
-    return std::max(this->Hmin, std::sqrt(best));
-  }
-
-private:
-  static constexpr int Cell = 4;
-  // Up to this many centres (the seeds, as a rule) a loop over all is cheaper than the rings.
-  static constexpr std::size_t Few = 64;
-
-  int CellOf(double x, int a) const
-  {
-    const int c = static_cast<int>(std::floor(x / Cell));
-    return std::min(this->Cells[a] - 1, std::max(0, c));
-  }
-  std::size_t Flat(const int c[3]) const
-  {
-    return static_cast<std::size_t>(c[0]) +
-      static_cast<std::size_t>(this->Cells[0]) * (c[1] + static_cast<std::size_t>(this->Cells[1]) * c[2]);
-  }
-  // The centres in the cubes whose Chebyshev distance from `home` is exactly k.
-  void Ring(const std::int64_t idx[3], const int home[3], int k, double& best) const
-  {
-    int c[3];
-    for (c[2] = home[2] - k; c[2] <= home[2] + k; ++c[2])
-    {
-      for (c[1] = home[1] - k; c[1] <= home[1] + k; ++c[1])
-      {
-        // Off the ring's faces along the other two axes, only its two ends along this one.
-        const bool face = std::abs(c[1] - home[1]) == k || std::abs(c[2] - home[2]) == k;
-        const int step = face || k == 0 ? 1 : 2 * k;
-        for (c[0] = home[0] - k; c[0] <= home[0] + k; c[0] += step)
-        {
-          bool inside = true;
-          for (int a = 0; a < 3; ++a)
-          {
-            inside = inside && c[a] >= 0 && c[a] < this->Cells[a];
-          }
-          if (inside)
-          {
-            for (std::size_t n : this->Buckets[this->Flat(c)])
-            {
-              best = std::min(best, this->Squared(idx, this->Centres[n]));
-            }
-          }
-        }
-      }
-    }
-  }
-  double Squared(const std::int64_t idx[3], const std::array<double, 3>& c) const
+  const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& c : centres)
   {
     double d2 = 0.0;
     for (int a = 0; a < 3; ++a)
     {
-      const double d = (static_cast<double>(idx[a]) - c[a]) * this->Spacing[a];
+      const double d = (static_cast<double>(idx[a]) - c[a]) * spacing[a];
       d2 += d * d;
     }
-    return d2;
+    best = std::min(best, d2);
   }
-
-  const double* Spacing;
-  double Hmin;
-  const SeedIndices& Centres;
-  int Cells[3];
-  std::vector<std::vector<std::size_t>> Buckets;
-};
+  return std::max(hmin, std::sqrt(best));
+}
 } // namespace
 
 void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[3],
@@ -216,14 +112,11 @@ void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[
   // Each point's distance to the nearest seed, computed once when first needed: a point is
   // read as p once and as q by up to six neighbours, each a loop over all seeds.
   std::vector<double> distance(centres ? region.size() : 0, -1.0);
-  const SeedIndices none;
-  const NearestCentre nearestCentre(dims, spacing, hmin, centres ? *centres : none);
   auto seedDistance = [&](std::int64_t p) {
     double& d = distance[static_cast<std::size_t>(p)];
     if (d < 0.0)
     {
-      const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
-      d = nearestCentre(idx);
+      d = SeedDistance(p, stride, dims, spacing, hmin, *centres);
     }
     return d;
   };

@@ -316,8 +316,8 @@ int SpreadingFromManyCentres()
 {
   int failures = 0;
   // Random fluence (log-uniform over 4 decades) on an anisotropic grid; the allowance of 3
-  // centres (a loop over all) and of 150 (the bucketed search a relay's frontier takes),
-  // some off the grid points and half a point outside it.
+  // and of 150 centres (each point's distance kept once computed), some off the grid points
+  // and up to half a point outside the grid.
   const int dims[3] = { 23, 19, 17 };
   const double h[3] = { 1.0, 1.5, 2.0 };
   const std::int64_t n = 23 * 19 * 17;
