@@ -109,6 +109,17 @@ void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[
   {
     floor[a] = std::exp(-decay * spacing[a] / hmin);
   }
+  // Each point's distance to the nearest seed, computed once when first needed: a point is
+  // read as p once and as q by up to six neighbours, each a loop over all seeds.
+  std::vector<double> distance(centres ? region.size() : 0, -1.0);
+  auto seedDistance = [&](std::int64_t p) {
+    double& d = distance[static_cast<std::size_t>(p)];
+    if (d < 0.0)
+    {
+      d = SeedDistance(p, stride, dims, spacing, hmin, *centres);
+    }
+    return d;
+  };
   std::vector<std::int64_t> queue;
   std::vector<unsigned char> queued(region.size(), 0);
   for (std::int64_t p : start)
@@ -124,8 +135,7 @@ void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[
   {
     const std::int64_t p = queue[next];
     const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
-    const double rp =
-      centres ? SeedDistance(p, stride, dims, spacing, hmin, *centres) : 0.0;
+    const double rp = centres ? seedDistance(p) : 0.0;
     for (int a = 0; a < 3; ++a)
     {
       for (int step = -1; step <= 1; step += 2)
@@ -138,7 +148,7 @@ void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[
         }
         // The spreading allowance: phi_q may be lower by r_p / r_q where q lies further out.
         const double spread =
-          centres ? std::min(1.0, rp / SeedDistance(q, stride, dims, spacing, hmin, *centres)) : 1.0;
+          centres ? std::min(1.0, rp / seedDistance(q)) : 1.0;
         if (phi[q] >= phi[p] * floor[a] * spread)
         {
           region[q] = 1;
