@@ -531,20 +531,25 @@ void Multigrid::Cycle(int l, const double* b, double* x, bool fromZero)
   ForEach(L.Dims, [&](int i, int j, int k, std::int64_t q) {
     C.B[Index(C.Dims, i / r[0], j / r[1], k / r[2])] += L.R[q];
   });
-  // A W-cycle visits a coarse level that is not the coarsest twice: the second visit continues
-  // from the first's correction (one more stationary step, x + B (b - A x) with the same
-  // symmetric B), so the correction stays a symmetric positive definite operator.
-  this->Cycle(l + 1, C.B.data(), C.X.data(), true);
-  if (this->VisitsTwice(l))
-  {
-    this->Cycle(l + 1, C.B.data(), C.X.data(), false);
-  }
+  this->Visit(l + 1, C.B.data(), C.X.data());
   double* start = this->Sweeps % 2 ? L.T.data() : x;
   ForEach(L.Dims, [&](int i, int j, int k, std::int64_t q) {
     start[q] = x[q] + (L.Diag[q] > 0.0 ? C.X[Index(C.Dims, i / r[0], j / r[1], k / r[2])] : 0.0);
   });
   // The same polynomial after the correction: its factors commute, so the cycle is symmetric.
   this->Smooth(L, b, x, false);
+}
+
+void Multigrid::Visit(int l, const double* b, double* x)
+{
+  // A W-cycle visits a coarse level that is not the coarsest twice: the second visit continues
+  // from the first's correction (one more stationary step, x + B (b - A x) with the same
+  // symmetric B), so the correction stays a symmetric positive definite operator.
+  this->Cycle(l, b, x, true);
+  if (this->VisitsTwice(l - 1))
+  {
+    this->Cycle(l, b, x, false);
+  }
 }
 
 void Multigrid::Precondition(const double* r, double* z)

@@ -111,6 +111,11 @@ public:
   bool Prepare(const Problem& p);
   /// z = one cycle applied to r, from z = 0 (vectors of the finest level's size).
   void Precondition(const double* r, double* z);
+  /// x = what one visit of level l - 1 takes from level l (0 < l) for the coarse right-hand side
+  /// b: a cycle from x = 0, and under the W-cycle a second one continuing from it. The device
+  /// cycle hands its small levels to this (OpenCLMultigrid::SetHostPoints). b and x have level
+  /// l's size (the level's own B and X will do).
+  void Visit(int l, const double* b, double* x);
 
   int GetNumberOfLevels() const { return static_cast<int>(this->Levels.size()); }
   const MultigridLevel& GetLevel(int l) const { return this->Levels[l]; }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace ld
 {
@@ -70,26 +71,49 @@ cl_mem OpenCLMultigrid::Buffer(std::size_t count)
   return err == CL_SUCCESS ? m : nullptr;
 }
 
-bool OpenCLMultigrid::Upload(const Multigrid& mg, bool rebuilt)
+std::int64_t OpenCLMultigrid::DefaultHostPoints(bool gpu)
 {
+  const char* v = std::getenv(HostPointsVariable);
+  char* end = nullptr;
+  const long long n = v && v[0] ? std::strtoll(v, &end, 10) : -1;
+  if (n >= 0 && end && *end == '\0')
+  {
+    return n;
+  }
+  return gpu ? 0 : CpuHostPoints;
+}
+
+bool OpenCLMultigrid::Upload(Multigrid& mg, bool rebuilt)
+{
+  this->Host = &mg;
   this->Weights = mg.GetWeights();
   this->Twice.clear();
-  for (int l = 0; l < mg.GetNumberOfLevels(); ++l)
+  const int levels = mg.GetNumberOfLevels();
+  for (int l = 0; l < levels; ++l)
   {
     this->Twice.push_back(mg.VisitsTwice(l));
   }
-  if (!rebuilt && !this->Levels.empty())
+  // The first coarse level small enough for the host (level sizes fall with depth).
+  std::size_t hostLevel = 1;
+  while (hostLevel < static_cast<std::size_t>(levels) &&
+    (this->HostPoints == 0 || mg.GetLevel(static_cast<int>(hostLevel)).Size() > this->HostPoints))
+  {
+    ++hostLevel;
+  }
+  hostLevel = std::min(hostLevel, static_cast<std::size_t>(levels));
+  if (!rebuilt && !this->Levels.empty() && hostLevel == this->HostLevel)
   {
     return true;
   }
   this->Release();
   this->Failed = false;
+  this->HostLevel = hostLevel;
   // One power of two for all levels: the finest diagonal's maximum becomes O(1).
   const std::vector<double>& fineDiag = mg.GetLevel(0).Diag;
   const double top = fineDiag.empty() ? 1.0 : *std::max_element(fineDiag.begin(), fineDiag.end());
   this->Scale = top > 0.0 ? 1.0 / Problem::PowerOfTwo(top) : 1.0;
-  const int levels = mg.GetNumberOfLevels();
-  for (int l = 0; l < levels && !this->Failed; ++l)
+  const int deviceLevels = static_cast<int>(std::min(hostLevel + 1, static_cast<std::size_t>(levels)));
+  for (int l = 0; l < deviceLevels && !this->Failed; ++l)
   {
     const MultigridLevel& H = mg.GetLevel(l);
     Level L;
@@ -98,19 +122,29 @@ bool OpenCLMultigrid::Upload(const Multigrid& mg, bool rebuilt)
     const std::size_t n = static_cast<std::size_t>(H.Size());
     this->Levels.push_back(L);
     Level& D = this->Levels.back();
+    D.B = l > 0 ? this->Buffer(n) : nullptr;
+    D.X = l > 0 ? this->Buffer(n) : nullptr;
+    if (static_cast<std::size_t>(l) == hostLevel)
+    {
+      // The host runs it: the device holds only what crosses over.
+      this->HostB.assign(n, 0.0);
+      this->HostX.assign(n, 0.0);
+      this->HostFloat.assign(this->Res.IsDouble() ? 0 : n, 0.0f);
+      break;
+    }
     for (int a = 0; a < 3; ++a)
     {
       D.W[a] = this->Buffer(H.W[a], this->Scale);
     }
     D.Diag = this->Buffer(H.Diag, this->Scale);
-    // The finest level's b and x are the caller's r and z; the coarsest needs no smoothing (the
-    // residual is never stored).
-    D.B = l > 0 ? this->Buffer(n) : nullptr;
-    D.X = l > 0 ? this->Buffer(n) : nullptr;
+    // The finest level's b and x (above) are the caller's r and z; the coarsest needs no
+    // smoothing (the residual is never stored).
     D.T = l + 1 < levels ? this->Buffer(n) : nullptr;
   }
-  // L L^T = A_c, so sqrt(Scale) L is the factor of Scale A_c.
-  this->Factor = this->Failed ? nullptr : this->Buffer(mg.GetCoarsestFactor(), std::sqrt(this->Scale));
+  // L L^T = A_c, so sqrt(Scale) L is the factor of Scale A_c (when the device solves it).
+  this->Factor = this->Failed || hostLevel < static_cast<std::size_t>(levels)
+    ? nullptr
+    : this->Buffer(mg.GetCoarsestFactor(), std::sqrt(this->Scale));
   return !this->Failed;
 }
 
@@ -228,13 +262,57 @@ bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x, bool fromZero)
   // the smoothing before it ends in the other buffer. Continuing from x, step 0 reads x and
   // writes Output(0, pre, post0), which is never x.
   cl_mem post0 = this->Output(0, x, L.T), pre = post0 == x ? L.T : x;
-  // The W-cycle's second visit of a coarse level (not the coarsest) continues from the first's.
-  const bool twice = this->Twice[l];
   return this->Smooth(L, b, pre, post0, 0, fromZero ? nullptr : x) &&
-    this->RestrictResidual(L, C, b, pre) && this->Cycle(l + 1, C.B, C.X, true) &&
-    (!twice || this->Cycle(l + 1, C.B, C.X, false)) && this->Correct(L, C, b, pre, post0) &&
+    this->RestrictResidual(L, C, b, pre) && this->Visit(l + 1) && this->Correct(L, C, b, pre, post0) &&
     // The same polynomial after the correction: the cycle is symmetric.
     this->Smooth(L, b, x, L.T, 1);
+}
+
+bool OpenCLMultigrid::Visit(std::size_t l)
+{
+  const Level& C = this->Levels[l];
+  if (l == this->HostLevel)
+  {
+    return this->HostVisit(C, l);
+  }
+  // The W-cycle's second visit of a coarse level (not the coarsest) continues from the first's.
+  return this->Cycle(l, C.B, C.X, true) && (!this->Twice[l - 1] || this->Cycle(l, C.B, C.X, false));
+}
+
+bool OpenCLMultigrid::HostVisit(const Level& C, std::size_t l)
+{
+  const std::size_t n = C.Size();
+  cl_command_queue q = this->Res.GetQueue();
+  const bool dbl = this->Res.IsDouble();
+  void* staging = dbl ? static_cast<void*>(this->HostB.data()) : this->HostFloat.data();
+  const std::size_t bytes = n * this->Res.RealSize();
+  if (!this->Res.Check(clEnqueueReadBuffer(q, C.B, CL_TRUE, 0, bytes, staging, 0, nullptr, nullptr),
+        "clEnqueueReadBuffer(multigrid coarse right-hand side)"))
+  {
+    return false;
+  }
+  if (!dbl)
+  {
+    std::copy(this->HostFloat.begin(), this->HostFloat.end(), this->HostB.begin());
+  }
+  this->Host->Visit(static_cast<int>(l), this->HostB.data(), this->HostX.data());
+  // The device's operator is Scale times the host's, so its correction is the host's / Scale
+  // (a power of two: exact).
+  const double unit = 1.0 / this->Scale;
+  if (dbl)
+  {
+    for (double& v : this->HostX)
+      v *= unit;
+  }
+  else
+  {
+    std::transform(this->HostX.begin(), this->HostX.end(), this->HostFloat.begin(),
+      [unit](double v) { return static_cast<float>(unit * v); });
+  }
+  staging = dbl ? static_cast<void*>(this->HostX.data()) : this->HostFloat.data();
+  // Blocking: the staging vectors are reused by the next visit.
+  return this->Res.Check(clEnqueueWriteBuffer(q, C.X, CL_TRUE, 0, bytes, staging, 0, nullptr, nullptr),
+    "clEnqueueWriteBuffer(multigrid coarse correction)");
 }
 
 bool OpenCLMultigrid::Precondition(cl_mem r, cl_mem z)

@@ -11,8 +11,10 @@
  * pass, the first after the coarse correction in one pass with the prolongation) and the
  * residual in one pass with its restriction (never stored), and the coarsest grid's exact solve
  * with its Cholesky factor (at most
- * Multigrid::CoarsestPoints points, one work-item): nothing waits for the host within a cycle.
- * The buffers are kept while the hierarchy is.
+ * Multigrid::CoarsestPoints points, one work-item). The levels of at most HostPoints points are
+ * the host's (ld::Multigrid::Visit on the same hierarchy, in double): a visit of the level above
+ * them reads the coarse right-hand side back and writes the correction, and nothing else waits
+ * for the host within a cycle. The buffers are kept while the hierarchy is.
  */
 #ifndef ldOpenCLMultigrid_h
 #define ldOpenCLMultigrid_h
@@ -20,6 +22,7 @@
 #include "ldMultigrid.h"
 #include "ldOpenCLResources.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace ld
@@ -36,8 +39,24 @@ public:
   OpenCLMultigrid(const OpenCLMultigrid&) = delete;
   OpenCLMultigrid& operator=(const OpenCLMultigrid&) = delete;
 
-  /// Uploads the hierarchy of mg (all of it when `rebuilt` or when nothing is on the device).
-  bool Upload(const Multigrid& mg, bool rebuilt);
+  /// Uploads the hierarchy of mg (all of it when `rebuilt`, when nothing is on the device or
+  /// when HostPoints moved the device's last level). mg must outlive the uploaded hierarchy: it
+  /// runs the levels left to the host.
+  bool Upload(Multigrid& mg, bool rebuilt);
+  /// The coarse levels of at most this many points run on the host (ld::Multigrid::Visit, in
+  /// double) instead of the device: a visit of a level costs the device four or five kernel
+  /// launches whatever its size, the W-cycle's visits double per level, and below a few
+  /// thousand points a PoCL launch costs more than its work. A visit of the first host level
+  /// reads its right-hand side back and writes its correction: one round trip per visit of the
+  /// level above. 0: every level on the device. Takes effect at the next Upload.
+  void SetHostPoints(std::int64_t n) { this->HostPoints = n < 0 ? 0 : n; }
+  std::int64_t GetHostPoints() const { return this->HostPoints; }
+  /// HostPoints's default for a device: CpuHostPoints on a CPU device, where the host is the
+  /// device, 0 on a GPU (whose launches are cheap and its round trips not), unless the
+  /// environment variable HostPointsVariable holds a count.
+  static std::int64_t DefaultHostPoints(bool gpu);
+  static constexpr std::int64_t CpuHostPoints = 2500;
+  static constexpr const char* HostPointsVariable = "LD_MULTIGRID_HOST_POINTS";
   /// z = one cycle applied to r (device vectors of the finest level's size).
   bool Precondition(cl_mem r, cl_mem z);
   /// y = unit A x with the finest level's stencil (A: the host's operator, unit a power of two)
@@ -54,6 +73,7 @@ private:
   {
     int Dims[3] = { 1, 1, 1 };
     int Ratio[3] = { 1, 1, 1 };
+    std::size_t Size() const { return static_cast<std::size_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2]; }
     cl_mem W[3] = { nullptr, nullptr, nullptr };
     cl_mem Diag = nullptr;
     cl_mem B = nullptr, X = nullptr, T = nullptr;
@@ -62,6 +82,9 @@ private:
   cl_mem Buffer(std::size_t count);
   /// One cycle of ld::Multigrid's (V or W) on level l, from x = 0 when fromZero, else from x.
   bool Cycle(std::size_t l, cl_mem b, cl_mem x, bool fromZero);
+  /// Level l's visit(s) from level l - 1 for its B into its X: on the device, or on the host.
+  bool Visit(std::size_t l);
+  bool HostVisit(const Level& C, std::size_t l);
   /// One smoothing step y = x + omega diag^-1 (b - A x) (x = nullptr: from x = 0; then
   /// omega0 > 0: the steps omega0 and omega, in one pass).
   bool Step(const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega, double omega0 = 0.0);
@@ -83,7 +106,16 @@ private:
   static void Range(const int n[3], std::size_t global[2], std::size_t local[2]);
 
   OpenCLResources& Res;
+  /// The device's levels, the last of them the first host level (only its B and X) when
+  /// HostLevel < the hierarchy's depth.
   std::vector<Level> Levels;
+  Multigrid* Host = nullptr;
+  std::int64_t HostPoints = 0;
+  /// The first level the host runs (the hierarchy's depth: none).
+  std::size_t HostLevel = 0;
+  /// The first host level's right-hand side and correction, in double and in the device's type.
+  std::vector<double> HostB, HostX;
+  std::vector<float> HostFloat;
   /// The device operator is Scale times the host's.
   double Scale = 1.0;
   std::vector<double> Weights;

@@ -29,7 +29,13 @@
 // of CPU time (steadier than the wall time where other work shares the machine).
 //
 //   ldSteadyBenchmark --ct Data/lung-airway.vti [--scales 0.5,1,2] [--backend opencl|reference]
-//                     [--only jacobi|multigrid]
+//                     [--only jacobi|multigrid] [--host-points 0,20000]
+//
+// --host-points: after the multigrid row, the re-solve with the device cycle's levels of at most
+// N points on the host (ld::OpenCLMultigrid::SetHostPoints through LD_MULTIGRID_HOST_POINTS; 0:
+// every level on the device) for each N, the values interleaved and each the median of five
+// re-solves (the hierarchy kept), so that the values compare within one run.
+#include "ldOpenCLMultigrid.h"
 #include "ldOpenCLSolver.h"
 #include "ldReferenceSolver.h"
 #include "ldSteadyCases.h"
@@ -396,13 +402,57 @@ double Run(vtkLightDiffusion* light)
 }
 }
 
+// The re-solves of `light` (a multigrid steady solve whose hierarchy is built) for each value of
+// LD_MULTIGRID_HOST_POINTS, interleaved, the seed moving between seeds[0] and seeds[1].
+void HostPointsRows(vtkLightDiffusion* light, vtkPoints* points, const double seeds[2][3],
+  const std::vector<double>& values, double step, double cpuStep, const char* grid)
+{
+  const std::size_t nv = values.size();
+  std::vector<std::vector<double>> wall(nv), cpu(nv);
+  std::vector<int> iterations(nv, 0);
+  int at = 1;
+  for (int rep = 0; rep < 5; ++rep)
+  {
+    for (std::size_t v = 0; v < nv; ++v)
+    {
+      const std::string text = std::to_string(static_cast<long long>(values[v]));
+      setenv(ld::OpenCLMultigrid::HostPointsVariable, text.c_str(), 1);
+      // The first solve after a change uploads the device's levels again: not timed.
+      for (int run = 0; run < 2; ++run)
+      {
+        at = 1 - at;
+        points->SetPoint(0, seeds[at]);
+        points->Modified();
+        const double t = Run(light);
+        if (run == 1)
+        {
+          wall[v].push_back(t);
+          cpu[v].push_back(LastCpu);
+          iterations[v] = light->GetLastIterations();
+        }
+      }
+    }
+  }
+  unsetenv(ld::OpenCLMultigrid::HostPointsVariable);
+  for (std::size_t v = 0; v < nv; ++v)
+  {
+    std::sort(wall[v].begin(), wall[v].end());
+    std::sort(cpu[v].begin(), cpu[v].end());
+    std::printf("%-16s host<=%-9.0f %5d %9.3f %8.0f %9.0f   (re-solve, median of 5)\n", grid,
+      values[v], iterations[v], wall[v][2], wall[v][2] / step, cpu[v][2] / cpuStep);
+  }
+  std::fflush(stdout);
+}
+
 int CT(int argc, char* argv[])
 {
   std::string file, backend = "opencl", only;
-  std::vector<double> scales = { 0.5, 1.0, 2.0 };
+  std::vector<double> scales = { 0.5, 1.0, 2.0 }, hostPoints;
   for (int a = 1; a + 1 < argc; ++a)
   {
-    if (!std::strcmp(argv[a], "--ct"))
+    if (!std::strcmp(argv[a], "--host-points"))
+      hostPoints = ParseList(argv[a + 1]);
+    else if (!std::strcmp(argv[a], "--ct"))
       file = argv[a + 1];
     else if (!std::strcmp(argv[a], "--scales"))
       scales = ParseList(argv[a + 1]);
@@ -494,6 +544,12 @@ int CT(int argc, char* argv[])
         first, first / step, light->GetLastIterations(), moved, moved / step, 1e3 * step,
         fixed[1], firstCpu / cpuStep, LastCpu / cpuStep);
       std::fflush(stdout);
+      if (!jacobi && !hostPoints.empty())
+      {
+        std::printf("%-16s %-15s %5s %9s %8s %9s\n", "grid", "device cycle", "iters", "moved s",
+          "steps", "cpu moved");
+        HostPointsRows(light, points, seeds, hostPoints, step, cpuStep, grid);
+      }
     }
   }
   return 0;

@@ -6,12 +6,14 @@
 // kept when only a seed moves, fewer iterations than Jacobi, and the OpenCL backend's fp32
 // multigrid solve against the reference's.
 #include "ldMultigrid.h"
+#include "ldOpenCLMultigrid.h"
 #include "ldOpenCLSolver.h"
 #include "ldReferenceSolver.h"
 #include "ldTestUtilities.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <random>
 #include <sstream>
 
@@ -149,12 +151,12 @@ std::vector<double> DirectSolve(const ld::Problem& p)
 }
 
 bool Solve(ld::Solver& s, const ld::Problem& p, ld::Preconditioner kind, double tolerance,
-  std::vector<double>& phi, ld::SteadyResult& r)
+  std::vector<double>& phi, ld::SteadyResult& r, int maxIterations = 5000)
 {
   ld::SteadyOptions o;
   o.Preconditioning = kind;
   o.Tolerance = tolerance;
-  o.MaxIterations = 5000;
+  o.MaxIterations = maxIterations;
   phi.assign(static_cast<std::size_t>(p.NumberOfPoints()), 0.0);
   return s.SetProblem(p, 0.9 * p.StabilityLimit()) && s.SolveSteady(o, r) &&
     s.GetFluence(phi.data());
@@ -457,8 +459,17 @@ void CheckSmoother(int& failures)
   }
 }
 
-void CheckOpenCL(bool fp64, int& failures)
+// hostPoints: LD_MULTIGRID_HOST_POINTS for the device cycle (empty: the device's default).
+void CheckOpenCL(bool fp64, const std::string& hostPoints, int& failures)
 {
+  if (hostPoints.empty())
+  {
+    unsetenv(ld::OpenCLMultigrid::HostPointsVariable);
+  }
+  else
+  {
+    setenv(ld::OpenCLMultigrid::HostPointsVariable, hostPoints.c_str(), 1);
+  }
   ld::OpenCLSolver cl;
   if (!cl.Configure("", fp64 ? ld::OpenCLSolver::Precision::Double : ld::OpenCLSolver::Precision::Single))
   {
@@ -494,7 +505,8 @@ void CheckOpenCL(bool fp64, int& failures)
       Solve(cl, p, ld::Preconditioner::Multigrid, fp64 ? 1e-10 : 1e-5, phi, rc);
     const double error = ldtest::RelativeL2(phi, expected);
     std::ostringstream msg;
-    msg << m.Name << ": OpenCL " << (fp64 ? "fp64" : "fp32") << " multigrid, " << rc.Iterations << " iterations, residual "
+    msg << m.Name << ": OpenCL " << (fp64 ? "fp64" : "fp32") << " multigrid (host levels <= "
+        << (hostPoints.empty() ? "default" : hostPoints) << " points), " << rc.Iterations << " iterations, residual "
         << rc.RelativeResidual << ", error " << error << " (" << cl.GetError() << ")";
     std::printf("%s\n", msg.str().c_str());
     // fp32's rounding floor on these contrasts is near 1e-5: a 1e-4 error bound.
@@ -511,8 +523,21 @@ void CheckOpenCL(bool fp64, int& failures)
       ld::SteadyResult rs;
       const bool again = Solve(ref, p, ld::Preconditioner::Multigrid, 1e-10, same, rs);
       std::ostringstream it;
-      it << m.Name << ": OpenCL fp64 " << rc.Iterations << " iterations, reference " << rs.Iterations;
+      it << m.Name << ": OpenCL fp64 (host levels <= " << (hostPoints.empty() ? "default" : hostPoints)
+         << ") " << rc.Iterations << " iterations, reference " << rs.Iterations;
       ldtest::Check(again && std::abs(rc.Iterations - rs.Iterations) <= 1, it.str(), failures);
+      // Closer: the iterate after two iterations, far from converged (where a different
+      // preconditioner, e.g. a coarse level visited once instead of twice, lands elsewhere),
+      // is the reference's to rounding (which grows with the contrast: 1e-7 at 1e8).
+      std::vector<double> early, earlyRef;
+      ld::SteadyResult re, rf;
+      const bool two = Solve(cl, p, ld::Preconditioner::Multigrid, 1e-30, early, re, 2) &&
+        Solve(ref, p, ld::Preconditioner::Multigrid, 1e-30, earlyRef, rf, 2);
+      const double gap = ldtest::RelativeL2(early, earlyRef);
+      std::ostringstream e;
+      e << m.Name << ": OpenCL fp64 (host levels <= " << (hostPoints.empty() ? "default" : hostPoints)
+        << ") iterate after 2 iterations vs the reference's: " << gap << " (residual " << re.RelativeResidual << ")";
+      ldtest::Check(two && gap < 1e-10 + 1e-14 * std::max(m.Contrast, 1.0), e.str(), failures);
       // The deep hierarchy's W-cycle: a dozen iterations; a cycle that is not positive
       // definite takes hundreds.
       if (&m == &media.back())
@@ -533,7 +558,13 @@ int TestLightDiffusionMultigrid(int, char*[])
   CheckVariants(failures);
   CheckReuse(failures);
   CheckSmoother(failures);
-  CheckOpenCL(false, failures);
-  CheckOpenCL(true, failures);
+  // The device cycle with every level on the device, with its default split, and with every
+  // coarse level on the host (ld::Multigrid::Visit): the same preconditioner each time.
+  for (const char* hostPoints : { "0", "", "100000000" })
+  {
+    CheckOpenCL(false, hostPoints, failures);
+    CheckOpenCL(true, hostPoints, failures);
+  }
+  unsetenv(ld::OpenCLMultigrid::HostPointsVariable);
   return failures ? 1 : 0;
 }
