@@ -112,7 +112,8 @@ bool OpenCLMultigrid::Upload(Multigrid& mg, bool rebuilt)
   const std::vector<double>& fineDiag = mg.GetLevel(0).Diag;
   const double top = fineDiag.empty() ? 1.0 : *std::max_element(fineDiag.begin(), fineDiag.end());
   this->Scale = top > 0.0 ? 1.0 / Problem::PowerOfTwo(top) : 1.0;
-  const int deviceLevels = static_cast<int>(std::min(hostLevel + 1, static_cast<std::size_t>(levels)));
+  const int deviceLevels =
+    static_cast<int>(std::min(hostLevel + 1, static_cast<std::size_t>(levels)));
   for (int l = 0; l < deviceLevels && !this->Failed; ++l)
   {
     const MultigridLevel& H = mg.GetLevel(l);
@@ -263,7 +264,8 @@ bool OpenCLMultigrid::Cycle(std::size_t l, cl_mem b, cl_mem x, bool fromZero)
   // writes Output(0, pre, post0), which is never x.
   cl_mem post0 = this->Output(0, x, L.T), pre = post0 == x ? L.T : x;
   return this->Smooth(L, b, pre, post0, 0, fromZero ? nullptr : x) &&
-    this->RestrictResidual(L, C, b, pre) && this->Visit(l + 1) && this->Correct(L, C, b, pre, post0) &&
+    this->RestrictResidual(L, C, b, pre) && this->Visit(l + 1) &&
+    this->Correct(L, C, b, pre, post0) &&
     // The same polynomial after the correction: the cycle is symmetric.
     this->Smooth(L, b, x, L.T, 1);
 }
@@ -276,7 +278,8 @@ bool OpenCLMultigrid::Visit(std::size_t l)
     return this->HostVisit(C, l);
   }
   // The W-cycle's second visit of a coarse level (not the coarsest) continues from the first's.
-  return this->Cycle(l, C.B, C.X, true) && (!this->Twice[l - 1] || this->Cycle(l, C.B, C.X, false));
+  return this->Cycle(l, C.B, C.X, true) &&
+    (!this->Twice[l - 1] || this->Cycle(l, C.B, C.X, false));
 }
 
 bool OpenCLMultigrid::HostVisit(const Level& C, std::size_t l)
@@ -286,7 +289,8 @@ bool OpenCLMultigrid::HostVisit(const Level& C, std::size_t l)
   const bool dbl = this->Res.IsDouble();
   void* staging = dbl ? static_cast<void*>(this->HostB.data()) : this->HostFloat.data();
   const std::size_t bytes = n * this->Res.RealSize();
-  if (!this->Res.Check(clEnqueueReadBuffer(q, C.B, CL_TRUE, 0, bytes, staging, 0, nullptr, nullptr),
+  if (!this->Res.Check(
+        clEnqueueReadBuffer(q, C.B, CL_TRUE, 0, bytes, staging, 0, nullptr, nullptr),
         "clEnqueueReadBuffer(multigrid coarse right-hand side)"))
   {
     return false;
@@ -311,7 +315,8 @@ bool OpenCLMultigrid::HostVisit(const Level& C, std::size_t l)
   }
   staging = dbl ? static_cast<void*>(this->HostX.data()) : this->HostFloat.data();
   // Blocking: the staging vectors are reused by the next visit.
-  return this->Res.Check(clEnqueueWriteBuffer(q, C.X, CL_TRUE, 0, bytes, staging, 0, nullptr, nullptr),
+  return this->Res.Check(
+    clEnqueueWriteBuffer(q, C.X, CL_TRUE, 0, bytes, staging, 0, nullptr, nullptr),
     "clEnqueueWriteBuffer(multigrid coarse correction)");
 }
 

@@ -73,7 +73,10 @@ private:
   {
     int Dims[3] = { 1, 1, 1 };
     int Ratio[3] = { 1, 1, 1 };
-    std::size_t Size() const { return static_cast<std::size_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2]; }
+    std::size_t Size() const
+    {
+      return static_cast<std::size_t>(this->Dims[0]) * this->Dims[1] * this->Dims[2];
+    }
     cl_mem W[3] = { nullptr, nullptr, nullptr };
     cl_mem Diag = nullptr;
     cl_mem B = nullptr, X = nullptr, T = nullptr;

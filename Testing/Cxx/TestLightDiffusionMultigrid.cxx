@@ -470,6 +470,7 @@ void CheckOpenCL(bool fp64, const std::string& hostPoints, int& failures)
   {
     setenv(ld::OpenCLMultigrid::HostPointsVariable, hostPoints.c_str(), 1);
   }
+  const std::string split = hostPoints.empty() ? "default" : hostPoints;
   ld::OpenCLSolver cl;
   if (!cl.Configure("", fp64 ? ld::OpenCLSolver::Precision::Double : ld::OpenCLSolver::Precision::Single))
   {
@@ -506,7 +507,7 @@ void CheckOpenCL(bool fp64, const std::string& hostPoints, int& failures)
     const double error = ldtest::RelativeL2(phi, expected);
     std::ostringstream msg;
     msg << m.Name << ": OpenCL " << (fp64 ? "fp64" : "fp32") << " multigrid (host levels <= "
-        << (hostPoints.empty() ? "default" : hostPoints) << " points), " << rc.Iterations << " iterations, residual "
+        << split << " points), " << rc.Iterations << " iterations, residual "
         << rc.RelativeResidual << ", error " << error << " (" << cl.GetError() << ")";
     std::printf("%s\n", msg.str().c_str());
     // fp32's rounding floor on these contrasts is near 1e-5: a 1e-4 error bound.
@@ -523,8 +524,8 @@ void CheckOpenCL(bool fp64, const std::string& hostPoints, int& failures)
       ld::SteadyResult rs;
       const bool again = Solve(ref, p, ld::Preconditioner::Multigrid, 1e-10, same, rs);
       std::ostringstream it;
-      it << m.Name << ": OpenCL fp64 (host levels <= " << (hostPoints.empty() ? "default" : hostPoints)
-         << ") " << rc.Iterations << " iterations, reference " << rs.Iterations;
+      it << m.Name << ": OpenCL fp64 (host levels <= " << split << ") " << rc.Iterations
+         << " iterations, reference " << rs.Iterations;
       ldtest::Check(again && std::abs(rc.Iterations - rs.Iterations) <= 1, it.str(), failures);
       // Closer: the iterate after two iterations, far from converged (where a different
       // preconditioner, e.g. a coarse level visited once instead of twice, lands elsewhere),
@@ -535,8 +536,9 @@ void CheckOpenCL(bool fp64, const std::string& hostPoints, int& failures)
         Solve(ref, p, ld::Preconditioner::Multigrid, 1e-30, earlyRef, rf, 2);
       const double gap = ldtest::RelativeL2(early, earlyRef);
       std::ostringstream e;
-      e << m.Name << ": OpenCL fp64 (host levels <= " << (hostPoints.empty() ? "default" : hostPoints)
-        << ") iterate after 2 iterations vs the reference's: " << gap << " (residual " << re.RelativeResidual << ")";
+      e << m.Name << ": OpenCL fp64 (host levels <= " << split
+        << ") iterate after 2 iterations vs the reference's: " << gap << " (residual "
+        << re.RelativeResidual << ")";
       ldtest::Check(two && gap < 1e-10 + 1e-14 * std::max(m.Contrast, 1.0), e.str(), failures);
       // The deep hierarchy's W-cycle: a dozen iterations; a cycle that is not positive
       // definite takes hundreds.
