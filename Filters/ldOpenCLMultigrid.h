@@ -45,10 +45,12 @@ public:
   bool Upload(Multigrid& mg, bool rebuilt);
   /// The coarse levels of at most this many points run on the host (ld::Multigrid::Visit, in
   /// double) instead of the device: a visit of a level costs the device four or five kernel
-  /// launches whatever its size, the W-cycle's visits double per level, and below a few
-  /// thousand points a PoCL launch costs more than its work. A visit of the first host level
-  /// reads its right-hand side back and writes its correction: one round trip per visit of the
-  /// level above. 0: every level on the device. Takes effect at the next Upload.
+  /// launches whatever its size and the W-cycle's visits double per level (on the CT 248 of the
+  /// 315 launches per application are on its three levels below 2,500 points). A visit of the
+  /// first host level reads its right-hand side back and writes its correction: one round trip
+  /// per visit of the level above. 0: every level on the device. Takes effect at the next
+  /// Upload. The same preconditioner either way; what it saves on PoCL is small
+  /// (ldSteadyBenchmark --ct Data/lung-airway.vti --host-points 0,2500).
   void SetHostPoints(std::int64_t n) { this->HostPoints = n < 0 ? 0 : n; }
   std::int64_t GetHostPoints() const { return this->HostPoints; }
   /// HostPoints's default for a device: CpuHostPoints on a CPU device, where the host is the
