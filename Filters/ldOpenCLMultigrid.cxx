@@ -71,7 +71,7 @@ cl_mem OpenCLMultigrid::Buffer(std::size_t count)
   return err == CL_SUCCESS ? m : nullptr;
 }
 
-std::int64_t OpenCLMultigrid::DefaultHostPoints(bool gpu)
+std::int64_t OpenCLMultigrid::DefaultHostPoints()
 {
   const char* v = std::getenv(HostPointsVariable);
   char* end = nullptr;
@@ -80,7 +80,7 @@ std::int64_t OpenCLMultigrid::DefaultHostPoints(bool gpu)
   {
     return n;
   }
-  return gpu ? 0 : CpuHostPoints;
+  return 0;
 }
 
 bool OpenCLMultigrid::Upload(Multigrid& mg, bool rebuilt)

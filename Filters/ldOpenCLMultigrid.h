@@ -49,15 +49,13 @@ public:
   /// 315 launches per application are on its three levels below 2,500 points). A visit of the
   /// first host level reads its right-hand side back and writes its correction: one round trip
   /// per visit of the level above. 0: every level on the device. Takes effect at the next
-  /// Upload. The same preconditioner either way; what it saves on PoCL is small
-  /// (ldSteadyBenchmark --ct Data/lung-airway.vti --host-points 0,2500).
+  /// Upload. The same preconditioner either way; on PoCL it does not make the re-solve faster
+  /// (ldSteadyBenchmark --ct Data/lung-airway.vti --host-points 0,2500), hence the default 0.
   void SetHostPoints(std::int64_t n) { this->HostPoints = n < 0 ? 0 : n; }
   std::int64_t GetHostPoints() const { return this->HostPoints; }
-  /// HostPoints's default for a device: CpuHostPoints on a CPU device, where the host is the
-  /// device, 0 on a GPU (whose launches are cheap and its round trips not), unless the
-  /// environment variable HostPointsVariable holds a count.
-  static std::int64_t DefaultHostPoints(bool gpu);
-  static constexpr std::int64_t CpuHostPoints = 2500;
+  /// HostPoints's default: 0, every level on the device, unless the environment variable
+  /// HostPointsVariable holds a count.
+  static std::int64_t DefaultHostPoints();
   static constexpr const char* HostPointsVariable = "LD_MULTIGRID_HOST_POINTS";
   /// z = one cycle applied to r (device vectors of the finest level's size).
   bool Precondition(cl_mem r, cl_mem z);

@@ -66,7 +66,7 @@ bool OpenCLSteady::PrepareMultigrid()
   // The device operator is the time unit times the host one: the same preconditioner.
   const std::size_t n = static_cast<std::size_t>(this->P->NumberOfPoints());
   const bool rebuilt = this->MG.Prepare(*this->P);
-  this->DeviceMG.SetHostPoints(OpenCLMultigrid::DefaultHostPoints(this->Res.GetDevice().IsGPU));
+  this->DeviceMG.SetHostPoints(OpenCLMultigrid::DefaultHostPoints());
   return this->DeviceMG.Upload(this->MG, rebuilt) &&
     this->Res.Ensure(BufferId::CGZ, n * this->Res.RealSize());
 }

@@ -560,9 +560,10 @@ int TestLightDiffusionMultigrid(int, char*[])
   CheckVariants(failures);
   CheckReuse(failures);
   CheckSmoother(failures);
-  // The device cycle with every level on the device, with its default split, and with every
-  // coarse level on the host (ld::Multigrid::Visit): the same preconditioner each time.
-  for (const char* hostPoints : { "0", "", "100000000" })
+  // The device cycle with every level on the device, with its default split, with the levels of
+  // at most 2500 points on the host (ld::Multigrid::Visit) and with every coarse level there:
+  // the same preconditioner each time.
+  for (const char* hostPoints : { "0", "", "2500", "100000000" })
   {
     CheckOpenCL(false, hostPoints, failures);
     CheckOpenCL(true, hostPoints, failures);
