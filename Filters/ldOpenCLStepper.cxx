@@ -44,6 +44,18 @@ std::uint64_t StepBytes(const Problem& p, std::size_t store)
   return store * (2 + (p.HasDField() ? 1 : 0) + (p.AbsorptionKind == Absorption::Field ? 1 : 0));
 }
 
+// The bytes of those fields over the whole grid.
+std::uint64_t FieldBytes(const Problem& p, std::size_t store)
+{
+  return static_cast<std::uint64_t>(p.NumberOfPoints()) * StepBytes(p, store);
+}
+
+// Whether `bytes` fit the device's global-memory cache (a device that reports none: never).
+bool FitsCache(const OpenCLDeviceInfo& dev, std::uint64_t bytes)
+{
+  return dev.CacheBytes > 0 && bytes <= dev.CacheBytes;
+}
+
 // ld_step_fused takes the step kernels' leading arguments, so that one loop sets them for all.
 constexpr bool SameArgs(unsigned int fused, unsigned int step)
 {
@@ -155,10 +167,11 @@ std::string OpenCLStepper::MakeTuningKey(const Problem& p) const
   // Whether the fields fit, and (where they are a candidate) the fields with the stored faces:
   // the slab that the measurement times meets the cache as the grid does (SlabPlanes), so
   // grids that differ in either are measured apart.
-  const std::uint64_t points = static_cast<std::uint64_t>(p.NumberOfPoints());
-  const std::uint64_t fields = points * StepBytes(p, this->Res.StoreSize());
-  const std::uint64_t faces = this->FacesPossible(p) ? 3 * points * this->Res.RealSize() : 0;
-  auto fits = [&](std::uint64_t bytes) { return dev.CacheBytes > 0 && bytes <= dev.CacheBytes; };
+  const std::uint64_t fields = FieldBytes(p, this->Res.StoreSize());
+  const std::uint64_t faces = this->FacesPossible(p)
+    ? 3 * static_cast<std::uint64_t>(p.NumberOfPoints()) * this->Res.RealSize()
+    : 0;
+  auto fits = [&](std::uint64_t bytes) { return FitsCache(dev, bytes); };
   std::ostringstream key;
   key << dev.DeviceName << " | " << dev.DriverVersion << " | units " << dev.ComputeUnits << " | "
       << this->Res.GetOptions() << " | plane 2^" << log2Plane
@@ -210,9 +223,7 @@ std::vector<StepChoice> OpenCLStepper::Candidates(const Problem& p)
   // With a D field, each fused candidate also with its faces stored (they are stored here
   // for the timing and kept only if it wins).
   const bool faces = this->FacesPossible(p);
-  const std::uint64_t cache = this->Res.GetDevice().CacheBytes;
-  const bool fits = cache > 0 &&
-    static_cast<std::uint64_t>(p.NumberOfPoints()) * StepBytes(p, this->Res.StoreSize()) <= cache;
+  const bool fits = FitsCache(this->Res.GetDevice(), FieldBytes(p, this->Res.StoreSize()));
   if (!gpu && p.Dims[0] >= this->VectorWidth())
   {
     for (int steps : { 3, 2, 4, 5 })
