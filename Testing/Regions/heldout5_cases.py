@@ -17,10 +17,11 @@ its lumen and fat with a bowel loop against it, an oblique tube on 0.5 x 0.5 x 3
 a low-count Poisson image whose intensity drifts along its length, a closed vessel ring with three
 vessels), random seeds 501-506.
 
-Licences of the packaged data (each file keeps its package's): nilearn (BSD-3-Clause; the MNI152
-2009a template and its tissue maps are distributed under their own permissive copyright notice,
-reproduced in nilearn's documentation), dipy (BSD-3-Clause), nibabel (MIT), pyradiomics
-(BSD-3-Clause). The phantoms are made here.
+Licences of the data (read, not redistributed: they are downloaded into the build folder): nibabel's
+test volume is covered by nibabel's MIT licence (its COPYING lists no other licence for it);
+pyradiomics' sdist (data included) is BSD-3-Clause; nilearn's wheel is BSD-3-Clause, and the MNI152
+2009a template and tissue maps it ships are the ones the earlier sets use (nilearn's own description,
+datasets/description/icbm152_2009.rst, gives their licence as "unknown"). The phantoms are made here.
 """
 import os
 import sys
@@ -44,8 +45,11 @@ DIPY = ("dipy", "data", "files")
 def phantom_stenosis_aneurysm(_):
     """A CT-angiography-like vessel tree: a trunk that splits in two, one branch narrowing to r 1.0
     (a stenosis) and widening again, the other carrying a saccular aneurysm (a ball of r 5 on a neck
-    at its side); a vein (+260 HU) runs 2 voxels from the trunk without touching it."""
+    at its side); a vein (+260 HU) runs 2 voxels from the trunk without touching it. The trunk lies in
+    soft tissue (+40 HU), the branches leave it into fat (-100 HU below z 48), as vessels leaving an
+    organ into the mesentery."""
     v = make_phantoms.Volume((72, 72, 96), 501, 20.0)
+    v.value[v.p[..., 2] < 48] = -100.0
     v.tube([(36, 36, 94), (36, 36, 56)], [3.5, 3.2], 320.0, 1)
     v.tube([(36, 36, 56), (22, 30, 36), (14, 26, 26), (8, 22, 4)], [3.0, 2.8, 1.0, 2.6], 320.0, 1)
     v.tube([(36, 36, 56), (50, 42, 34), (58, 48, 4)], [3.0, 2.8, 2.4], 320.0, 1)
@@ -54,7 +58,8 @@ def phantom_stenosis_aneurysm(_):
     img, lab = v.finish()
     seed = (90, 36, 36)
     return img, hc.component(lab == 1, seed), seed, (1.0, 1.0, 1.0), (
-        "phantom: a +320 HU vessel tree (trunk r 3.5, two branches r 3 -> 2.4) in +40 HU tissue, noise 20 HU; "
+        "phantom: a +320 HU vessel tree (trunk r 3.5, two branches r 3 -> 2.4), the trunk in +40 HU tissue, the "
+        "branches leaving it into -100 HU fat (below z 48), noise 20 HU; "
         "one branch narrows to r 1.0 (a stenosis) and widens to r 2.6 beyond it, the other carries a saccular "
         "aneurysm (ball r 5 on its side); a +260 HU vein (r 2.8) runs 2 voxels from the trunk, not touching it",
         "the painted label of the tree and the aneurysm (points within the tubes' radius), the seed's "
