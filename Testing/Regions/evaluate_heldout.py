@@ -3,9 +3,10 @@ ConfidenceConnected (SimpleITK) and random_walker (scikit-image), on volumes tha
 method was tuned on. Writes Testing/Regions/HELDOUT.md and build/heldout/results.json (--set 1,
 heldout_cases.py), HELDOUT2.md and build/heldout2/results.json (--set 2, heldout2_cases.py), or
 HELDOUT3.md and build/heldout3/results.json (--set 3, heldout3_cases.py), or HELDOUT4.md and
-build/heldout4/results.json (--set 4, heldout4_cases.py).
+build/heldout4/results.json (--set 4, heldout4_cases.py), or HELDOUT5.md and build/heldout5/results.json
+(--set 5, heldout5_cases.py).
 
-    /usr/bin/python3 Testing/Regions/evaluate_heldout.py [--set 1|2|3|4] [--build build] [--repeat 1] [--reuse-peers]
+    /usr/bin/python3 Testing/Regions/evaluate_heldout.py [--set 1|2|3|4|5] [--build build] [--repeat 1] [--reuse-peers]
         [--peers-only]
 
 --reuse-peers keeps the peers' masks and times from an earlier run with the same peer jobs (the peers
@@ -20,7 +21,8 @@ pyradiomics==3.0.1`, whose sdist holds data/*.nrrd, and `pip download --no-deps 
 wheel holds the MNI152 template, and for --set 3 `pip download --no-deps --only-binary :all:
 dipy==1.12.1`, whose wheel holds dipy/data/files/aniso_vox.nii.gz, and for --set 4 `pip download --no-deps
 --only-binary :all: nibabel==5.5.0`, whose wheel holds nibabel/tests/data/anatomical.nii, and nilearn's
-packaged z-map image_10426.nii.gz from the wheel already there), builds the cases, reference masks and montages
+packaged z-map image_10426.nii.gz from the wheel already there, and for --set 5 the same nibabel wheel's
+tests/data/example4d.nii.gz), builds the cases, reference masks and montages
 (heldout_cases.py, in the venv), runs the filter in pvpython (ld_regions.py) with the one setting
 of benchmark_regions.OURS for every case, the peers in the venv (benchmark_regions.run_peers),
 and scores every mask.
@@ -66,12 +68,21 @@ SETS = {"1": ("heldout_cases.py", "heldout", "HELDOUT.md",
         "4": ("heldout4_cases.py", "heldout4", "HELDOUT4.md",
               "None of these cases was used to choose anything: they were built while the method was frozen for "
               "its evaluation, from (volume, structure) pairs, phantom generators and random seeds that no tuning "
-              "case (sets 1-3 included) uses, and the peers were run on them before the method was.")}
+              "case (sets 1-3 included) uses, and the peers were run on them before the method was."),
+        "5": ("heldout5_cases.py", "heldout5", "HELDOUT5.md",
+              "None of these cases was used to choose anything: they were built while the method was being changed "
+              "on the tuning sets (REGIONS.md, HELDOUT.md to HELDOUT4.md), from (volume, structure) pairs, phantom "
+              "generators and random seeds that none of those cases uses, and the peers were run on them before "
+              "the method was; the method is evaluated on them once, frozen. Data licences: nibabel's test volume "
+              "MIT (nibabel's), pyradiomics' data BSD-3-Clause, nilearn's wheel BSD-3-Clause (its description of "
+              "the MNI152 2009a template it ships gives the template's licence as unknown); nothing is "
+              "redistributed, the files are downloaded into the build folder.")}
 METHODS = ("Light Diffusion", "ConnectedThreshold", "ConfidenceConnected", "random_walker")
 PYRADIOMICS = "pyradiomics==3.0.1"
 DIPY = "dipy==1.12.1"
 NIBABEL = "nibabel==5.5.0"
 NILEARN_SET4 = ("nilearn/datasets/data/image_10426.nii.gz",)
+NIBABEL_SET5 = "nibabel/tests/data/example4d.nii.gz"
 
 
 def fetch_data(py, data, which="1"):
@@ -103,6 +114,21 @@ def fetch_data(py, data, which="1"):
                                 or n.endswith(".dist-info/LICENSE")])
     if which == "4":
         fetch_set4(py, data)
+    if which == "5":
+        fetch_nibabel(py, data, NIBABEL_SET5)
+
+
+def fetch_nibabel(py, data, member):
+    """One test file of nibabel's wheel (and its licence), unpacked."""
+    import zipfile
+    if os.path.exists(os.path.join(data, member)):
+        return
+    if not any(f.startswith("nibabel-") and f.endswith(".whl") for f in os.listdir(data)):
+        subprocess.run([py, "-m", "pip", "download", "-q", "--no-deps", "--only-binary", ":all:", NIBABEL, "-d", data],
+                       check=True)
+    wheel = next(f for f in os.listdir(data) if f.startswith("nibabel-") and f.endswith(".whl"))
+    with zipfile.ZipFile(os.path.join(data, wheel)) as z:
+        z.extractall(data, [n for n in z.namelist() if n == member or "dist-info/licenses/" in n])
 
 
 def fetch_set4(py, data):
@@ -114,13 +140,7 @@ def fetch_set4(py, data):
         wheel = next(f for f in os.listdir(data) if f.startswith("nilearn") and f.endswith(".whl"))
         with zipfile.ZipFile(os.path.join(data, wheel)) as z:
             z.extractall(data, [n for n in z.namelist() if n in NILEARN_SET4])
-    if not os.path.exists(os.path.join(data, "nibabel", "tests", "data", "anatomical.nii")):
-        subprocess.run([py, "-m", "pip", "download", "-q", "--no-deps", "--only-binary", ":all:", NIBABEL, "-d", data],
-                       check=True)
-        wheel = next(f for f in os.listdir(data) if f.startswith("nibabel-") and f.endswith(".whl"))
-        with zipfile.ZipFile(os.path.join(data, wheel)) as z:
-            z.extractall(data, [n for n in z.namelist() if n == "nibabel/tests/data/anatomical.nii"
-                                or "dist-info/licenses/" in n])
+    fetch_nibabel(py, data, "nibabel/tests/data/anatomical.nii")
 
 
 def score(work, cases, names):
@@ -293,7 +313,8 @@ def head(report, which):
     module, folder, _, provenance = SETS[which]
     command = COMMAND + ("" if which == "1" else " --set " + which)
     downloads = {"3": "pyradiomics' sdist, nilearn's wheel and dipy's wheel",
-                 "4": "pyradiomics' sdist, nilearn's wheel and nibabel's wheel"}.get(
+                 "4": "pyradiomics' sdist, nilearn's wheel and nibabel's wheel",
+                 "5": "pyradiomics' sdist, nilearn's wheel and nibabel's wheel"}.get(
                      which, "pyradiomics' sdist and nilearn's wheel")
     L = ["# Held-out evaluation of the region of interest%s" % ("" if which == "1" else " (HELDOUT-%s)" % which), "",
          "This file is written by `%s` (a few minutes; the first time it also installs scikit-image and SimpleITK "
