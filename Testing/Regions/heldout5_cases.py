@@ -15,7 +15,8 @@ saccular aneurysm beside a vein (set 3 had a single vessel with one or the other
 tubes of slightly different intensity (set 2 had touching spheres), a hollow organ's wall between
 its lumen and fat with a bowel loop against it, an oblique tube on 0.5 x 0.5 x 3 mm voxels, a tube in
 a low-count Poisson image whose intensity drifts along its length, a closed vessel ring with three
-vessels), random seeds 501-506.
+vessels, an airway's lumen parted from lung parenchyma of nearly its value by a thin wall), random
+seeds 501-507.
 
 Licences of the data (read, not redistributed: they are downloaded into the build folder): nibabel's
 test volume is covered by nibabel's MIT licence (its COPYING lists no other licence for it);
@@ -178,6 +179,32 @@ def phantom_ring(_):
         "the painted label of the ring and its three vessels (the ball is not in it)")
 
 
+def phantom_walled_airway(_):
+    """An airway in lung: an air lumen (-1000 HU) inside a thin wall (+50 HU, 1.2 voxels) in lung
+    parenchyma of -850 HU, noise 40 HU: lumen and parenchyma differ by less than 4 sigma and only the
+    partial-volumed wall parts them. A Y: a bent trunk (lumen r 3) and two branches (r 2.2 -> 1.8)."""
+    paths = [([(32, 30, 94), (30, 34, 60), (32, 32, 46)], [3.0, 3.0, 2.8]),
+             ([(32, 32, 46), (18, 26, 22), (12, 22, 3)], [2.2, 2.0, 1.8]),
+             ([(32, 32, 46), (46, 40, 24), (52, 44, 3)], [2.2, 2.0, 1.8])]
+    v = make_phantoms.Volume((64, 64, 96), 507, 40.0)
+    v.value[:] = -850.0
+    for points, radii in paths:
+        v.tube(points, [r + 1.2 for r in radii], 50.0, 2)
+    for points, radii in paths:
+        v.tube(points, radii, -1000.0, 2)
+    img, _ = v.finish()
+    # The lumen's own points, painted alone (the wall, painted first, holds the label above).
+    alone = make_phantoms.Volume(v.shape, 0, 0.0)
+    for points, radii in paths:
+        alone.tube(points, radii, -1000.0, 1)
+    seed = (90, 30, 32)
+    return img, hc.component(alone.label == 1, seed), seed, (1.0, 1.0, 1.0), (
+        "phantom: an airway in lung, a Y of air lumens (-1000 HU; trunk r 3, branches r 2.2 -> 1.8) each inside "
+        "a wall 1.2 voxels thick (+50 HU), in -850 HU parenchyma, noise 40 HU: lumen and parenchyma differ "
+        "by 150 HU, parted only by the partial-volumed wall", "the lumens' points (within their radius), "
+        "painted alone, the seed's 6-connected component")
+
+
 # ---------------------------------------------------------------- real volumes
 def block_mean(a, n):
     """The mean over n x n x n blocks (the array cut to a multiple of n along each axis)."""
@@ -260,11 +287,12 @@ LUNG1_BOX = (slice(0, 48), slice(120, 504), slice(40, 256))
 CASES = [("epi-ventricles", epi_ventricles), ("mni-brain", mni_brain), ("lung1-right-lung", lung1_right_lung),
          ("stenosis-aneurysm", phantom_stenosis_aneurysm), ("touching-tubes", phantom_touching_tubes),
          ("hollow-wall", phantom_hollow_wall), ("aniso-3x05", phantom_aniso), ("poisson-drift", phantom_poisson_drift),
-         ("vessel-ring", phantom_ring)]
+         ("vessel-ring", phantom_ring), ("walled-airway", phantom_walled_airway)]
 SOURCES = {"epi-ventricles": "nibabel example4d (fMRI EPI)", "mni-brain": "nilearn MNI152 (MR T1) + its GM/WM maps",
            "lung1-right-lung": "pyradiomics lung1 (CT)", "stenosis-aneurysm": "new phantom",
            "touching-tubes": "new phantom", "hollow-wall": "new phantom", "aniso-3x05": "new phantom",
-           "poisson-drift": "new phantom", "vessel-ring": "new phantom"}
+           "poisson-drift": "new phantom", "vessel-ring": "new phantom",
+           "walled-airway": "new phantom"}
 
 
 if __name__ == "__main__":
