@@ -39,7 +39,6 @@ import make_phantoms  # noqa: E402
 RADIOMICS = ("pyradiomics-3.0.1", "data")
 MNI = ("nilearn", "datasets", "data")
 NIBABEL = ("nibabel", "tests", "data")
-DIPY = ("dipy", "data", "files")
 
 
 # ---------------------------------------------------------------- new phantoms
