@@ -10,7 +10,9 @@ namespace ld
 
 namespace
 {
-constexpr std::size_t RowGroup = 8;
+// Chunks per work-group along x: one shape on every level (PoCL compiles a kernel once per
+// work-group shape, and a shape of its own choosing would differ from level to level).
+constexpr std::size_t ChunkGroup = 8;
 }
 
 OpenCLMultigrid::~OpenCLMultigrid()
@@ -149,21 +151,31 @@ bool OpenCLMultigrid::Upload(Multigrid& mg, bool rebuilt)
   return !this->Failed;
 }
 
-void OpenCLMultigrid::Range(const int n[3], std::size_t global[2], std::size_t local[2])
+void OpenCLMultigrid::Range(const int n[3], std::size_t global[3], std::size_t local[3]) const
 {
-  // One work-item per x-row, in work-groups of one fixed shape: PoCL compiles a kernel once per
-  // work-group shape, and a shape of its own choosing would differ from level to level.
-  local[0] = RowGroup;
-  local[1] = 1;
-  global[0] = RoundUp(static_cast<std::size_t>(n[1]), RowGroup);
-  global[1] = static_cast<std::size_t>(n[2]);
+  const std::size_t w = static_cast<std::size_t>(this->Width);
+  local[0] = ChunkGroup;
+  local[1] = local[2] = 1;
+  global[0] = RoundUp((static_cast<std::size_t>(n[0]) + w - 1) / w, ChunkGroup);
+  global[1] = static_cast<std::size_t>(n[1]);
+  global[2] = static_cast<std::size_t>(n[2]);
+}
+
+int OpenCLMultigrid::Rows() const
+{
+  if (this->Levels.empty())
+  {
+    return 0;
+  }
+  const int* n = this->Levels[0].Dims;
+  return (n[0] + this->Width - 1) / this->Width * n[1] * n[2];
 }
 
 bool OpenCLMultigrid::Step(
   const Level& L, cl_mem b, cl_mem x, cl_mem y, double omega, double omega0)
 {
-  std::size_t global[2], local[2];
-  Range(L.Dims, global, local);
+  std::size_t global[3], local[3];
+  this->Range(L.Dims, global, local);
   // From x = 0 the kernel reads no x: y stands in for it.
   KernelArgs args = this->StencilArgs(KernelId::MGSmooth, L, b, x ? x : y);
   args.Mem(MGSmoothArgs::Y, y)
@@ -171,7 +183,7 @@ bool OpenCLMultigrid::Step(
     .Real(MGSmoothArgs::Omega0, omega0)
     .Real(MGSmoothArgs::Omega, omega)
     .Int(MGSmoothArgs::FromZero, x ? 0 : (omega0 > 0.0 ? 2 : 1));
-  return this->Res.Launch(KernelId::MGSmooth, args, 2, global, local);
+  return this->Res.Launch(KernelId::MGSmooth, args, 3, global, local);
 }
 
 KernelArgs OpenCLMultigrid::StencilArgs(KernelId k, const Level& L, cl_mem b, cl_mem x)
@@ -213,20 +225,22 @@ bool OpenCLMultigrid::Smooth(
 
 bool OpenCLMultigrid::RestrictResidual(const Level& L, const Level& C, cl_mem b, cl_mem x)
 {
-  std::size_t global[2], local[2];
-  Range(C.Dims, global, local);
+  // Chunks of the fine rows' x range, for the coarse rows in y and z.
+  const int chunks[3] = { L.Dims[0], C.Dims[1], C.Dims[2] };
+  std::size_t global[3], local[3];
+  this->Range(chunks, global, local);
   KernelArgs args = this->StencilArgs(KernelId::MGRestrictResidual, L, b, x);
   args.Mem(MGRestrictResidualArgs::BC, C.B)
     .Int3(MGRestrictResidualArgs::Nx, L.Dims)
     .Int3(MGRestrictResidualArgs::Rx, L.Ratio)
     .Int3(MGRestrictResidualArgs::Cx, C.Dims);
-  return this->Res.Launch(KernelId::MGRestrictResidual, args, 2, global, local);
+  return this->Res.Launch(KernelId::MGRestrictResidual, args, 3, global, local);
 }
 
 bool OpenCLMultigrid::Correct(const Level& L, const Level& C, cl_mem b, cl_mem x, cl_mem y)
 {
-  std::size_t global[2], local[2];
-  Range(L.Dims, global, local);
+  std::size_t global[3], local[3];
+  this->Range(L.Dims, global, local);
   KernelArgs args = this->StencilArgs(KernelId::MGCorrect, L, b, x);
   args.Mem(MGCorrectArgs::XC, C.X)
     .Mem(MGCorrectArgs::Y, y)
@@ -235,7 +249,7 @@ bool OpenCLMultigrid::Correct(const Level& L, const Level& C, cl_mem b, cl_mem x
     .Int(MGCorrectArgs::Cx, C.Dims[0])
     .Int(MGCorrectArgs::Cy, C.Dims[1])
     .Real(MGCorrectArgs::Omega, this->Weights[0]);
-  return this->Res.Launch(KernelId::MGCorrect, args, 2, global, local);
+  return this->Res.Launch(KernelId::MGCorrect, args, 3, global, local);
 }
 
 bool OpenCLMultigrid::Coarsest(const Level& L, cl_mem b, cl_mem x)
@@ -332,8 +346,8 @@ bool OpenCLMultigrid::Apply(cl_mem x, cl_mem y, cl_mem partial, double unit)
     return false;
   }
   const Level& L = this->Levels[0];
-  std::size_t global[2], local[2];
-  Range(L.Dims, global, local);
+  std::size_t global[3], local[3];
+  this->Range(L.Dims, global, local);
   KernelArgs args = this->Res.Args(KernelId::MGApplyRows);
   // The device stencil is Scale A: unit / Scale, a power of two, is exact.
   args.Mem(MGApplyRowsArgs::W0, L.W[0])
@@ -345,7 +359,7 @@ bool OpenCLMultigrid::Apply(cl_mem x, cl_mem y, cl_mem partial, double unit)
     .Mem(MGApplyRowsArgs::Partial, partial)
     .Int3(MGApplyRowsArgs::Nx, L.Dims)
     .Real(MGApplyRowsArgs::Unit, unit / this->Scale);
-  return this->Res.Launch(KernelId::MGApplyRows, args, 2, global, local);
+  return this->Res.Launch(KernelId::MGApplyRows, args, 3, global, local);
 }
 
 } // namespace ld

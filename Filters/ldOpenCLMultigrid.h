@@ -63,8 +63,11 @@ public:
   /// and the rows' x.y into partial (pairs, for ld_reduce_pairs over Rows() rows): the solver's
   /// q = A p and p.q in one pass, cheaper than forming A's faces from D again.
   bool Apply(cl_mem x, cl_mem y, cl_mem partial, double unit);
-  /// The finest level's rows (ny nz).
-  int Rows() const { return this->Levels.empty() ? 0 : this->Levels[0].Dims[1] * this->Levels[0].Dims[2]; }
+  /// The pairs Apply leaves in partial: one per chunk of Width points of the finest level's
+  /// x-rows.
+  int Rows() const;
+  /// The points per work-item along x (the kernels' LD_VW, OpenCLStepper::VectorWidth).
+  void SetWidth(int points) { this->Width = points > 0 ? points : 1; }
   /// Releases the device buffers (before the context goes).
   void Release();
 
@@ -105,8 +108,8 @@ private:
   /// y = the first smoothing step after the correction, from x + P C.X.
   bool Correct(const Level& L, const Level& C, cl_mem b, cl_mem x, cl_mem y);
   bool Coarsest(const Level& L, cl_mem b, cl_mem x);
-  /// The NDRange over a level's x-rows.
-  static void Range(const int n[3], std::size_t global[2], std::size_t local[2]);
+  /// The NDRange over chunks of Width points of n[0] along x, n[1] rows in y and n[2] in z.
+  void Range(const int n[3], std::size_t global[3], std::size_t local[3]) const;
 
   OpenCLResources& Res;
   /// The device's levels, the last of them the first host level (only its B and X) when
@@ -114,6 +117,7 @@ private:
   std::vector<Level> Levels;
   Multigrid* Host = nullptr;
   std::int64_t HostPoints = 0;
+  int Width = 8;
   /// The first level the host runs (the hierarchy's depth: none).
   std::size_t HostLevel = 0;
   /// The first host level's right-hand side and correction, in double and in the device's type.

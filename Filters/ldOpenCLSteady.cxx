@@ -38,11 +38,16 @@ bool OpenCLSteady::Prepare()
   const std::size_t rs = this->Res.RealSize();
   const std::size_t bytes = static_cast<std::size_t>(p.NumberOfPoints()) * rs;
   const std::size_t rows = static_cast<std::size_t>(p.Dims[1]) * p.Dims[2];
+  // The partial sums: a pair per row (ld_dot_rows), or per chunk of a row where the stencil's
+  // apply leaves p.q's (ld_mg_apply_rows).
+  const std::size_t width = static_cast<std::size_t>(this->Stepper.VectorWidth());
+  const std::size_t pairs =
+    this->StencilApply() ? (static_cast<std::size_t>(p.Dims[0]) + width - 1) / width * rows : rows;
   const std::size_t slots = 8 * rs;
   if (!this->Res.Ensure(BufferId::CGR, bytes) || !this->Res.Ensure(BufferId::CGP, bytes) ||
     !this->Res.Ensure(BufferId::CGQ, bytes) || !this->Res.Ensure(BufferId::CGInvDiag, bytes) ||
     !this->Res.Ensure(BufferId::CGScalars, slots) ||
-    !this->Res.Ensure(BufferId::CGPartial, 2 * rows * rs) ||
+    !this->Res.Ensure(BufferId::CGPartial, 2 * pairs * rs) ||
     !this->Res.Zero(this->Res.State(), rs, bytes) ||
     !this->Res.Zero(this->Res.Mem(BufferId::CGScalars), rs, slots) || !this->RightHandSide())
   {
@@ -51,7 +56,7 @@ bool OpenCLSteady::Prepare()
   // Distributed, the owned rows' partial sums (ld_dot_box) share the buffer.
   const std::size_t owned = static_cast<std::size_t>(this->OwnedSize[1]) * this->OwnedSize[2];
   if (this->Distributed &&
-    !this->Res.Ensure(BufferId::CGPartial, std::max(2 * rows, 2 * owned + 2) * rs))
+    !this->Res.Ensure(BufferId::CGPartial, std::max(2 * pairs, 2 * owned + 2) * rs))
   {
     return false;
   }
@@ -67,6 +72,7 @@ bool OpenCLSteady::PrepareMultigrid()
   const std::size_t n = static_cast<std::size_t>(this->P->NumberOfPoints());
   const bool rebuilt = this->MG.Prepare(*this->P);
   this->DeviceMG.SetHostPoints(OpenCLMultigrid::DefaultHostPoints());
+  this->DeviceMG.SetWidth(this->Stepper.VectorWidth());
   return this->DeviceMG.Upload(this->MG, rebuilt) &&
     this->Res.Ensure(BufferId::CGZ, n * this->Res.RealSize());
 }
