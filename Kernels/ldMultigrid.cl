@@ -3,9 +3,9 @@
 // every level is a 7-point stencil held as its face coefficients w0, w1, w2 (w_a[p] couples p to
 // its +a neighbour; 0 on the last plane) and its diagonal; diag = 0 marks a point held at 0.
 //
-// The finest levels' passes are one work-item per chunk of LD_VW points of an x-row (below, at
-// LD_MG_CHUNK), on every level: the expressions per point are written out once, for the chunks'
-// tails, and per chunk in vectors.
+// Every level's passes are one work-item per chunk of LD_VW points of an x-row (LD_MG_CHUNK
+// below): the expressions per point are written out once for the rows' tails, and per chunk in
+// vectors, in the same order.
 
 // The row (j, k): its start, its strides, which y and z neighbours it has.
 #define LD_MG_ROW_AT(j, k)                                                                       \
