@@ -8,6 +8,7 @@
 #include "ldSettings.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -77,24 +78,127 @@ void Region::Grow(const float* phi, const int dims[3], const double spacing[3],
 
 namespace
 {
-// The distance from grid point p to the nearest of `centres`, at least hmin.
-double SeedDistance(std::int64_t p, const std::int64_t stride[3], const int dims[3],
-  const double spacing[3], double hmin, const SeedIndices& centres)
+// The distance from a grid point to the nearest of `centres` (continuous indices), at least
+// hmin: the centres bucketed in cubes of Cell points, searched ring by ring outward from the
+// point's cube until no farther ring can hold a nearer centre. The squared distance to each
+// centre is the same expression as a loop over all centres, so the minimum is the same
+// number; the cost is that of the centres nearby, not all of them (a relay's frontier has
+// thousands).
+class NearestCentre
 {
-  const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& c : centres)
+public:
+  NearestCentre(const int dims[3], const double spacing[3], double hmin, const SeedIndices& centres)
+    : Spacing(spacing), Hmin(hmin), Centres(centres)
+  {
+    for (int a = 0; a < 3; ++a)
+    {
+      this->Cells[a] = (dims[a] + Cell - 1) / Cell;
+    }
+    this->Buckets.resize(static_cast<std::size_t>(this->Cells[0]) * this->Cells[1] * this->Cells[2]);
+    for (std::size_t n = 0; n < centres.size(); ++n)
+    {
+      int c[3];
+      for (int a = 0; a < 3; ++a)
+      {
+        c[a] = this->CellOf(centres[n][a], a);
+      }
+      this->Buckets[this->Flat(c)].push_back(n);
+    }
+  }
+
+  double operator()(const std::int64_t idx[3]) const
+  {
+    if (this->Centres.size() <= Few)
+    {
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& c : this->Centres)
+      {
+        best = std::min(best, this->Squared(idx, c));
+      }
+      return std::max(this->Hmin, std::sqrt(best));
+    }
+    int home[3];
+    for (int a = 0; a < 3; ++a)
+    {
+      home[a] = this->CellOf(static_cast<double>(idx[a]), a);
+    }
+    const int rings = std::max({ this->Cells[0], this->Cells[1], this->Cells[2] });
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= rings; ++k)
+    {
+      this->Ring(idx, home, k, best);
+      // A centre in ring k + 1 or beyond lies more than k Cell - 1 points away along some
+      // axis (the -1: centres up to half a point outside the grid share the border cubes).
+      const double reach = std::max(0.0, (k * Cell - 1.0) * this->Hmin);
+      if (best <= reach * reach)
+      {
+        break;
+      }
+    }
+    return std::max(this->Hmin, std::sqrt(best));
+  }
+
+private:
+  static constexpr int Cell = 4;
+  // Up to this many centres (the seeds, as a rule) a loop over all is cheaper than the rings.
+  static constexpr std::size_t Few = 64;
+
+  int CellOf(double x, int a) const
+  {
+    const int c = static_cast<int>(std::floor(x / Cell));
+    return std::min(this->Cells[a] - 1, std::max(0, c));
+  }
+  std::size_t Flat(const int c[3]) const
+  {
+    return static_cast<std::size_t>(c[0]) +
+      static_cast<std::size_t>(this->Cells[0]) * (c[1] + static_cast<std::size_t>(this->Cells[1]) * c[2]);
+  }
+  // The centres in the cubes whose Chebyshev distance from `home` is exactly k.
+  void Ring(const std::int64_t idx[3], const int home[3], int k, double& best) const
+  {
+    int c[3];
+    for (c[2] = home[2] - k; c[2] <= home[2] + k; ++c[2])
+    {
+      for (c[1] = home[1] - k; c[1] <= home[1] + k; ++c[1])
+      {
+        // Off the ring's faces along the other two axes, only its two ends along this one.
+        const bool face = std::abs(c[1] - home[1]) == k || std::abs(c[2] - home[2]) == k;
+        const int step = face || k == 0 ? 1 : 2 * k;
+        for (c[0] = home[0] - k; c[0] <= home[0] + k; c[0] += step)
+        {
+          bool inside = true;
+          for (int a = 0; a < 3; ++a)
+          {
+            inside = inside && c[a] >= 0 && c[a] < this->Cells[a];
+          }
+          if (inside)
+          {
+            for (std::size_t n : this->Buckets[this->Flat(c)])
+            {
+              best = std::min(best, this->Squared(idx, this->Centres[n]));
+            }
+          }
+        }
+      }
+    }
+  }
+  double Squared(const std::int64_t idx[3], const std::array<double, 3>& c) const
   {
     double d2 = 0.0;
     for (int a = 0; a < 3; ++a)
     {
-      const double d = (static_cast<double>(idx[a]) - c[a]) * spacing[a];
+      const double d = (static_cast<double>(idx[a]) - c[a]) * this->Spacing[a];
       d2 += d * d;
     }
-    best = std::min(best, d2);
+    return d2;
   }
-  return std::max(hmin, std::sqrt(best));
-}
+
+  const double* Spacing;
+  double Hmin;
+  const SeedIndices& Centres;
+  int Cells[3];
+  std::vector<std::vector<std::size_t>> Buckets;
+};
 } // namespace
 
 void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[3],
@@ -112,11 +216,14 @@ void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[
   // Each point's distance to the nearest seed, computed once when first needed: a point is
   // read as p once and as q by up to six neighbours, each a loop over all seeds.
   std::vector<double> distance(centres ? region.size() : 0, -1.0);
+  const SeedIndices none;
+  const NearestCentre nearestCentre(dims, spacing, hmin, centres ? *centres : none);
   auto seedDistance = [&](std::int64_t p) {
     double& d = distance[static_cast<std::size_t>(p)];
     if (d < 0.0)
     {
-      d = SeedDistance(p, stride, dims, spacing, hmin, *centres);
+      const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+      d = nearestCentre(idx);
     }
     return d;
   };
@@ -200,6 +307,20 @@ std::vector<std::int64_t> DarkFrontier(const float* phi, const int dims[3],
   return frontier;
 }
 
+// The grid points `points` as continuous indices.
+SeedIndices Centres(const std::vector<std::int64_t>& points, const int dims[3])
+{
+  const std::int64_t sy = dims[0], sz = static_cast<std::int64_t>(dims[0]) * dims[1];
+  SeedIndices out;
+  out.reserve(points.size());
+  for (std::int64_t p : points)
+  {
+    out.push_back({ static_cast<double>(p % sy), static_cast<double>((p / sy) % dims[1]),
+      static_cast<double>(p / sz) });
+  }
+  return out;
+}
+
 // The steady fluence of `medium` lit by a unit source at each point of `frontier`.
 bool SolveRelay(Solver& solver, const Problem& medium, double tolerance,
   const std::vector<std::int64_t>& frontier, std::vector<float>& phi, std::string& error)
@@ -227,6 +348,61 @@ bool SolveRelay(Solver& solver, const Problem& medium, double tolerance,
 }
 } // namespace
 
+int Region::WidthCut(const int dims[3], const std::vector<std::int64_t>& sources,
+  const std::vector<unsigned char>& grown, const std::vector<unsigned char>& before,
+  double limit, std::vector<int>& depth)
+{
+  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
+  depth.assign(grown.size(), -1);
+  std::vector<std::int64_t> queue;
+  for (std::int64_t p : sources)
+  {
+    if (depth[p] < 0)
+    {
+      depth[p] = 0;
+      queue.push_back(p);
+    }
+  }
+  // Layer widths, the old points' (the structure's width near its dark end) apart from the new.
+  std::vector<std::int64_t> oldWidth(1, 0), newWidth(1, 0);
+  for (std::size_t next = 0; next < queue.size(); ++next)
+  {
+    const std::int64_t p = queue[next];
+    const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
+    for (int a = 0; a < 3; ++a)
+    {
+      for (int step = -1; step <= 1; step += 2)
+      {
+        const std::int64_t j = idx[a] + step, q = p + step * stride[a];
+        if (j < 0 || j >= dims[a] || depth[q] >= 0 || !(grown[q] || before[q]))
+        {
+          continue;
+        }
+        const int k = depth[p] + 1;
+        depth[q] = k;
+        queue.push_back(q);
+        if (static_cast<std::size_t>(k) >= newWidth.size())
+        {
+          oldWidth.push_back(0);
+          newWidth.push_back(0);
+        }
+        ++(before[q] ? oldWidth : newWidth)[static_cast<std::size_t>(k)];
+      }
+    }
+  }
+  const double reference = static_cast<double>(std::max<std::int64_t>(
+    static_cast<std::int64_t>(sources.size()),
+    *std::max_element(oldWidth.begin(), oldWidth.end())));
+  for (std::size_t k = 1; k < newWidth.size(); ++k)
+  {
+    if (newWidth[k] > limit * reference)
+    {
+      return static_cast<int>(k);
+    }
+  }
+  return 0;
+}
+
 Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double tolerance,
   const float* phi0, int maxRelays, double decay, const std::vector<unsigned char>& background,
   std::vector<unsigned char>& region)
@@ -242,16 +418,22 @@ Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double 
       break;
     }
     std::vector<unsigned char> grown(region.size(), 0);
-    GrowFrom(phi.data(), medium.Dims, medium.Spacing, frontier, decay, grown);
+    // Each relay point is a source like a seed: near it the light's spreading falls faster
+    // than any decay (ln 2 from one voxel to two).
+    const SeedIndices centres = Centres(frontier, medium.Dims);
+    GrowFrom(phi.data(), medium.Dims, medium.Spacing, frontier, decay, grown, &centres);
+    std::vector<int> depth;
+    const int cut = WidthCut(medium.Dims, frontier, grown, region, RelayWidthLimit, depth);
     std::int64_t added = 0, leaked = 0;
     for (std::size_t i = 0; i < grown.size(); ++i)
     {
-      grown[i] = grown[i] && !region[i];
+      grown[i] = grown[i] && !region[i] && (cut == 0 || depth[i] < cut);
       added += grown[i];
       leaked += grown[i] && !background.empty() && background[i] ? 1 : 0;
     }
     if (added == 0)
     {
+      report.Widened = cut > 0;
       break;
     }
     if (leaked > RelayLeakLimit * added)
@@ -265,6 +447,12 @@ Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double 
     }
     report.Added += added;
     ++report.Relays;
+    if (cut > 0)
+    {
+      // Past the neck the structure's own light cannot be told from the tissue's.
+      report.Widened = true;
+      break;
+    }
     last.swap(grown);
     lit.swap(phi);
   }
