@@ -272,7 +272,8 @@ namespace
 // The points of `last` (in the region) with a face neighbour outside the region that is dark
 // in the solve `phi` that lit them: where a relay re-injects the light.
 std::vector<std::int64_t> DarkFrontier(const float* phi, const int dims[3],
-  const std::vector<unsigned char>& region, const std::vector<unsigned char>& last)
+  const std::vector<unsigned char>& region, const std::vector<unsigned char>& last,
+  const std::vector<unsigned char>& onward)
 {
   const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
   const std::int64_t n = stride[2] * dims[2];
@@ -296,7 +297,8 @@ std::vector<std::int64_t> DarkFrontier(const float* phi, const int dims[3],
       for (int step = -1; step <= 1 && !found; step += 2)
       {
         const std::int64_t j = idx[a] + step, q = p + step * stride[a];
-        found = j >= 0 && j < dims[a] && !region[q] && phi[q] < dark;
+        found = j >= 0 && j < dims[a] && !region[q] && phi[q] < dark &&
+          (onward.empty() || onward[q]);
       }
     }
     if (found)
@@ -405,14 +407,14 @@ int Region::WidthCut(const int dims[3], const std::vector<std::int64_t>& sources
 
 Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double tolerance,
   const float* phi0, int maxRelays, double decay, const std::vector<unsigned char>& background,
-  std::vector<unsigned char>& region)
+  std::vector<unsigned char>& region, const std::vector<unsigned char>& onward)
 {
   RelayReport report;
   std::vector<unsigned char> last = region;
   std::vector<float> lit(phi0, phi0 + medium.NumberOfPoints()), phi;
   for (int k = 0; k < maxRelays; ++k)
   {
-    const std::vector<std::int64_t> frontier = DarkFrontier(lit.data(), medium.Dims, region, last);
+    const std::vector<std::int64_t> frontier = DarkFrontier(lit.data(), medium.Dims, region, last, onward);
     if (frontier.empty() || !SolveRelay(solver, medium, tolerance, frontier, phi, report.Error))
     {
       break;
@@ -705,6 +707,21 @@ namespace
 {
 // Points whose value is background: where the automatic absorption is full (beyond 1.5 w)
 // and beyond the walls' partial-volume value.
+// Where a relay may go on: like the structure (within the inner window) and no wall (the
+// gradient below the walls').
+std::vector<unsigned char> Onward(const double* scalars, const int dims[3],
+  const double spacing[3], const AutoContrast::Estimate& est)
+{
+  std::vector<float> unit;
+  Medium::EdgeStopping(scalars, dims, spacing, 1.0, est.WallGradient, unit);
+  std::vector<unsigned char> out(unit.size());
+  for (std::size_t i = 0; i < unit.size(); ++i)
+  {
+    out[i] = unit[i] > 0.5f && std::abs(scalars[i] - est.SeedValue) <= est.Window ? 1 : 0;
+  }
+  return out;
+}
+
 std::vector<unsigned char> BackgroundOf(
   const double* scalars, std::int64_t n, const AutoContrast::Estimate& est)
 {
@@ -744,7 +761,8 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
     if (sameGrid && s.RegionRelays > 0)
     {
       out.Relays = Relay(*medium, *relay.Backend, relay.Tolerance, phi, s.RegionRelays,
-        s.RegionDecay, background, out.Mask);
+        s.RegionDecay, background, out.Mask,
+        estimated ? Onward(scalars, dims, spacing, est) : std::vector<unsigned char>());
     }
     if (estimated)
     {

@@ -103,7 +103,8 @@ public:
   /**
    * Relay seeding for a region that ends where the light is too dim to judge: up to
    * `maxRelays` times, the region's boundary points whose outside neighbour is dark in the
-   * solve that lit them (below RelayLevel x its peak; the first solve is `phi`) become a
+   * solve that lit them (below RelayLevel x its peak; the first solve is `phi`) and a way on
+   * (`onward`, 1 where the structure may go on: like it and no wall; empty: everywhere) become a
    * distributed unit source, the steady state of the same medium is solved for it by `solver`
    * (any backend; it keeps its multigrid hierarchy from relay to relay, the medium being the
    * same) to the relative residual `tolerance`, and the region grows from those points by the
@@ -112,14 +113,17 @@ public:
    * point is dark, when a relay adds nothing, when a relay's additions are over
    * RelayLeakLimit background (`background` non-empty; that relay is undone), or when a
    * relay's growth widens past RelayWidthLimit (the neck guard, see WidthCut: the growth is
-   * kept up to the neck, for similar tissue whose values the window cannot tell). It assumes that
+   * kept up to the neck, for similar tissue whose values the window cannot tell). A dark
+   * point beyond a wall or unlike the structure is where the structure ended, not where its
+   * light did: re-injecting there let the spreading allowance, large next to each one-voxel
+   * source, step across the wall into similar tissue. It assumes that
    * where the structure goes on, the light re-injected inside it goes on along it too (the
    * walls stop the relayed light as they stopped the first), and the medium: D, Ka and the
    * boundary of `medium`, whose sources are replaced.
    */
   static RelayReport Relay(const Problem& medium, Solver& solver, double tolerance,
     const float* phi, int maxRelays, double decay, const std::vector<unsigned char>& background,
-    std::vector<unsigned char>& region);
+    std::vector<unsigned char>& region, const std::vector<unsigned char>& onward);
 
   /**
    * The neck guard's cut: the number of face steps from `sources` (in `grown`) at which the

@@ -507,11 +507,18 @@
           dark (0: never; at most 16; default 4: the tuning phantoms of Testing/Regions use up to 3).
           Where the region's boundary meets fluence below 1e-5 of the
           peak of the solve that lit it, the local fall tells nothing (the fluence is at the
-          solve's resolution): those boundary points become a distributed source, the steady
-          state of the same medium is solved again (C++ reference, double precision) and the
-          region grows on from them by the same Region Decay. Relays stop when no boundary point
-          is dark, when one adds nothing, or when over 10 % of what one adds is background (that
-          relay is undone). It assumes the walls stop relayed light as they stop the first. Only
+          solve's resolution): those boundary points whose dark neighbour is a way on (its value
+          within the automatic absorption's inner window and its gradient below the walls')
+          become a distributed source, the steady state of the same medium is solved again (on
+          the run's backend) and the region grows on from them by the same Region Decay, with
+          each source's spreading allowance. A dark neighbour beyond a wall or unlike the
+          structure is where the structure ends, so no light is relayed there: that keeps relays
+          out of similar tissue next to the structure. Relays stop when no boundary point is
+          dark and a way on, when one adds nothing, when over 10 % of what one adds is background
+          (that relay is undone), or when a relay's growth widens, layer by layer from its
+          sources, past 4 times the structure's width near its dark end (light through a neck
+          into wider tissue; the growth is kept up to the neck). It assumes the walls stop
+          relayed light as they stop the first. Only
           the Region output changes, never Fluence; relays need a serial run at Resolution
           Factor 1. Each relay costs about one steady solve.
         </Documentation>

@@ -330,7 +330,7 @@ struct Run
 // Grows from the exact fluence cut below 1e-7 of its peak, then relays with `solver` (null:
 // the C++ reference, the test oracle's backend, in double).
 Run Relayed(const std::vector<float>& ka, int relays, const std::vector<unsigned char>& background,
-  ld::Solver* solver = nullptr)
+  ld::Solver* solver = nullptr, const std::vector<unsigned char>& onward = {})
 {
   const std::vector<long double> exact = Exact(ka);
   std::vector<float> phi(N);
@@ -346,7 +346,7 @@ Run Relayed(const std::vector<float>& ka, int relays, const std::vector<unsigned
   run.FirstEnd = Count(run.Region);
   ld::ReferenceSolver reference;
   run.Report = ld::Region::Relay(Rod(ka), solver ? *solver : reference, 1e-6, phi.data(), relays,
-    0.5, background, run.Region);
+    0.5, background, run.Region, onward);
   return run;
 }
 } // namespace
@@ -423,6 +423,28 @@ int TestLightDiffusionRegionRelay(int, char*[])
     ldtest::Check(run.Report.Leaked && in <= 100 + (in - run.FirstEnd) / 10 + 1 &&
         IsPrefix(run.Region, in),
       "the leak guard undoes a relay into background: " + std::to_string(in), failures);
+  }
+  {
+    // Beyond point 100 the rod is not a way on (a wall or values unlike the structure's): a
+    // relay re-injects light only where the dark point beyond the region's end is one, so the
+    // relays end with the first whose region passes 100, which is the region of that many
+    // relays without the rule.
+    std::vector<unsigned char> onward(N, 1);
+    std::fill(onward.begin() + 100, onward.end(), 0);
+    const Run run = Relayed(ka, 16, {}, nullptr, onward);
+    int m = 0;
+    Run free;
+    do
+    {
+      free = Relayed(ka, ++m, {});
+    } while (Count(free.Region) <= 100 && m < 16);
+    ldtest::Check(Count(run.Region) > 100 && run.Region == free.Region &&
+        run.Report.Relays == m && Count(run.Region) < N,
+      "relays stop where the dark point beyond is no way on: " +
+        std::to_string(Count(run.Region)) + " after " + std::to_string(run.Report.Relays) +
+        " relays, without the rule " + std::to_string(Count(free.Region)) + " after " +
+        std::to_string(m),
+      failures);
   }
   return failures == 0 ? 0 : 1;
 }
