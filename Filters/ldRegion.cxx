@@ -350,61 +350,6 @@ bool SolveRelay(Solver& solver, const Problem& medium, double tolerance,
 }
 } // namespace
 
-int Region::WidthCut(const int dims[3], const std::vector<std::int64_t>& sources,
-  const std::vector<unsigned char>& grown, const std::vector<unsigned char>& before,
-  double limit, std::vector<int>& depth)
-{
-  const std::int64_t stride[3] = { 1, dims[0], static_cast<std::int64_t>(dims[0]) * dims[1] };
-  depth.assign(grown.size(), -1);
-  std::vector<std::int64_t> queue;
-  for (std::int64_t p : sources)
-  {
-    if (depth[p] < 0)
-    {
-      depth[p] = 0;
-      queue.push_back(p);
-    }
-  }
-  // Layer widths, the old points' (the structure's width near its dark end) apart from the new.
-  std::vector<std::int64_t> oldWidth(1, 0), newWidth(1, 0);
-  for (std::size_t next = 0; next < queue.size(); ++next)
-  {
-    const std::int64_t p = queue[next];
-    const std::int64_t idx[3] = { p % stride[1], (p / stride[1]) % dims[1], p / stride[2] };
-    for (int a = 0; a < 3; ++a)
-    {
-      for (int step = -1; step <= 1; step += 2)
-      {
-        const std::int64_t j = idx[a] + step, q = p + step * stride[a];
-        if (j < 0 || j >= dims[a] || depth[q] >= 0 || !(grown[q] || before[q]))
-        {
-          continue;
-        }
-        const int k = depth[p] + 1;
-        depth[q] = k;
-        queue.push_back(q);
-        if (static_cast<std::size_t>(k) >= newWidth.size())
-        {
-          oldWidth.push_back(0);
-          newWidth.push_back(0);
-        }
-        ++(before[q] ? oldWidth : newWidth)[static_cast<std::size_t>(k)];
-      }
-    }
-  }
-  const double reference = static_cast<double>(std::max<std::int64_t>(
-    static_cast<std::int64_t>(sources.size()),
-    *std::max_element(oldWidth.begin(), oldWidth.end())));
-  for (std::size_t k = 1; k < newWidth.size(); ++k)
-  {
-    if (newWidth[k] > limit * reference)
-    {
-      return static_cast<int>(k);
-    }
-  }
-  return 0;
-}
-
 Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double tolerance,
   const float* phi0, int maxRelays, double decay, const std::vector<unsigned char>& background,
   std::vector<unsigned char>& region, const std::vector<unsigned char>& onward)
@@ -424,18 +369,15 @@ Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double 
     // than any decay (ln 2 from one voxel to two).
     const SeedIndices centres = Centres(frontier, medium.Dims);
     GrowFrom(phi.data(), medium.Dims, medium.Spacing, frontier, decay, grown, &centres);
-    std::vector<int> depth;
-    const int cut = WidthCut(medium.Dims, frontier, grown, region, RelayWidthLimit, depth);
     std::int64_t added = 0, leaked = 0;
     for (std::size_t i = 0; i < grown.size(); ++i)
     {
-      grown[i] = grown[i] && !region[i] && (cut == 0 || depth[i] < cut);
+      grown[i] = grown[i] && !region[i];
       added += grown[i];
       leaked += grown[i] && !background.empty() && background[i] ? 1 : 0;
     }
     if (added == 0)
     {
-      report.Widened = cut > 0;
       break;
     }
     if (leaked > RelayLeakLimit * added)
@@ -449,12 +391,6 @@ Region::RelayReport Region::Relay(const Problem& medium, Solver& solver, double 
     }
     report.Added += added;
     ++report.Relays;
-    if (cut > 0)
-    {
-      // Past the neck the structure's own light cannot be told from the tissue's.
-      report.Widened = true;
-      break;
-    }
     last.swap(grown);
     lit.swap(phi);
   }

@@ -84,19 +84,10 @@ public:
   static constexpr double RelayLevel = 1e-5;
   /// A relay whose additions are over this share background is refused and ends the relays.
   static constexpr double RelayLeakLimit = 0.1;
-  /// The neck guard: a relay's growth is cut before the first layer (the points a given number
-  /// of face steps from the relay's sources) wider than this many times the sources: a tube
-  /// or a tree keeps its layers about as wide as its cross-section where the light went dark
-  /// (a bifurcation splits it, Murray's law widens the sum by 2^(1/3) a generation), a sheet
-  /// widens them linearly, light that passes a neck into a wider tissue widens them as the
-  /// square of the depth.
-  static constexpr double RelayWidthLimit = 4.0;
-
   struct RelayReport
   {
     int Relays = 0;          ///< relays whose growth was kept
     bool Leaked = false;     ///< the last relay was refused by the leak guard
-    bool Widened = false;    ///< the last relay was cut by the neck guard (and ended the relays)
     std::int64_t Added = 0;  ///< points the kept relays added
     std::string Error;       ///< the relay solve failed (the region is then the one before it)
   };
@@ -110,10 +101,8 @@ public:
    * same) to the relative residual `tolerance`, and the region grows from those points by the
    * same local criterion with their spreading allowance (each is a one-voxel source, and a
    * thin branch's frontier is a few of them, not a surface). It stops when no boundary
-   * point is dark, when a relay adds nothing, when a relay's additions are over
-   * RelayLeakLimit background (`background` non-empty; that relay is undone), or when a
-   * relay's growth widens past RelayWidthLimit (the neck guard, see WidthCut: the growth is
-   * kept up to the neck, for similar tissue whose values the window cannot tell). A dark
+   * point is dark and a way on, when a relay adds nothing, or when a relay's additions are
+   * over RelayLeakLimit background (`background` non-empty; that relay is undone). A dark
    * point beyond a wall or unlike the structure is where the structure ended, not where its
    * light did: re-injecting there let the spreading allowance, large next to each one-voxel
    * source, step across the wall into similar tissue. It assumes that
@@ -124,15 +113,6 @@ public:
   static RelayReport Relay(const Problem& medium, Solver& solver, double tolerance,
     const float* phi, int maxRelays, double decay, const std::vector<unsigned char>& background,
     std::vector<unsigned char>& region, const std::vector<unsigned char>& onward);
-
-  /**
-   * The neck guard's cut: the number of face steps from `sources` (in `grown`) at which the
-   * points of `grown` not in `before` first number more than `limit` x sources.size() (a
-   * breadth-first search within `grown`); 0 when no layer does. `grown` holds the sources.
-   */
-  static int WidthCut(const int dims[3], const std::vector<std::int64_t>& sources,
-    const std::vector<unsigned char>& grown, const std::vector<unsigned char>& before,
-    double limit, std::vector<int>& depth);
 
   /// What relays need: the medium (the grid of the fluence), the solver that re-solves it and
   /// its tolerance. A null Medium or Backend: no relays.

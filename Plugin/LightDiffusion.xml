@@ -514,11 +514,9 @@
           each source's spreading allowance. A dark neighbour beyond a wall or unlike the
           structure is where the structure ends, so no light is relayed there: that keeps relays
           out of similar tissue next to the structure. Relays stop when no boundary point is
-          dark and a way on, when one adds nothing, when over 10 % of what one adds is background
-          (that relay is undone), or when a relay's growth widens, layer by layer from its
-          sources, past 4 times the structure's width near its dark end (light through a neck
-          into wider tissue; the growth is kept up to the neck). It assumes the walls stop
-          relayed light as they stop the first. Only
+          dark and a way on, when one adds nothing, or when over 10 % of what one adds is
+          background (that relay is undone). It assumes the walls stop relayed light as they
+          stop the first. Only
           the Region output changes, never Fluence; relays need a serial run at Resolution
           Factor 1. Each relay costs about one steady solve.
         </Documentation>

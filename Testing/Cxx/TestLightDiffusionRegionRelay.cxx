@@ -6,8 +6,7 @@
 // the rod, stop at an absorbing plug exactly where the exact criterion stops, keep to their
 // bound, and be undone where what they add is background. The spreading allowance of
 // ld::Region::Grow against a point source's closed-form fluence exp(-r/L)/r and a brute-force
-// fixed point of its definition. The neck guard (ld::Region::WidthCut) against a brute force
-// of its definition on a tube going on, into a ball and into a sheet.
+// fixed point of its definition. Relays end with the first past the end of the way on.
 #include "ldOpenCLSolver.h"
 #include "ldProblem.h"
 #include "ldReferenceSolver.h"
@@ -187,139 +186,6 @@ int Spreading()
   return failures;
 }
 
-// The neck guard (ld::Region::WidthCut) against a brute force of its definition: face-step
-// distances from the sources by relaxation to a fixed point (no queue), the layers' widths
-// counted from them, and the first new layer wider than the limit x the reference.
-constexpr int WX = 48, WY = 21, WZ = 21;
-
-int Flat(int i, int j, int k)
-{
-  return i + WX * (j + WY * k);
-}
-
-int BruteCut(const std::vector<int>& sources, const std::vector<unsigned char>& grown,
-  const std::vector<unsigned char>& before, double limit, std::vector<int>& depth)
-{
-  const int n = WX * WY * WZ;
-  depth.assign(n, -1);
-  for (int p : sources)
-  {
-    depth[p] = 0;
-  }
-  for (bool changed = true; changed;)
-  {
-    changed = false;
-    for (int k = 0; k < WZ; ++k)
-      for (int j = 0; j < WY; ++j)
-        for (int i = 0; i < WX; ++i)
-        {
-          const int q = Flat(i, j, k);
-          if (!(grown[q] || before[q]))
-          {
-            continue;
-          }
-          const int nb[6][3] = { { i - 1, j, k }, { i + 1, j, k }, { i, j - 1, k },
-            { i, j + 1, k }, { i, j, k - 1 }, { i, j, k + 1 } };
-          for (const auto& o : nb)
-          {
-            if (o[0] < 0 || o[0] >= WX || o[1] < 0 || o[1] >= WY || o[2] < 0 || o[2] >= WZ)
-            {
-              continue;
-            }
-            const int d = depth[Flat(o[0], o[1], o[2])];
-            if (d >= 0 && (depth[q] < 0 || d + 1 < depth[q]))
-            {
-              depth[q] = d + 1;
-              changed = true;
-            }
-          }
-        }
-  }
-  std::vector<int> oldW(n + 1, 0), newW(n + 1, 0);
-  for (int q = 0; q < n; ++q)
-  {
-    if (depth[q] > 0)
-    {
-      ++(before[q] ? oldW : newW)[depth[q]];
-    }
-  }
-  const double reference =
-    std::max<double>(sources.size(), *std::max_element(oldW.begin(), oldW.end()));
-  for (int k = 1; k <= n; ++k)
-  {
-    if (newW[k] > limit * reference)
-    {
-      return k;
-    }
-  }
-  return 0;
-}
-
-// A square tube (3 x 3 points, along x, y and z in [9, 11]) as `before` up to x = 9, the
-// continuation as `grown`: the tube on to x = `tubeEnd`, then optionally a ball of radius 8
-// (similar tissue past a neck) or a sheet z = 10 as wide as the grid.
-struct Shape
-{
-  std::vector<unsigned char> Before, Grown;
-  std::vector<int> Sources;
-};
-
-Shape TubeInto(int tubeEnd, char beyond)
-{
-  Shape s;
-  s.Before.assign(WX * WY * WZ, 0);
-  s.Grown = s.Before;
-  for (int k = 0; k < WZ; ++k)
-    for (int j = 0; j < WY; ++j)
-      for (int i = 0; i < WX; ++i)
-      {
-        const bool tube = std::abs(j - 10) <= 1 && std::abs(k - 10) <= 1;
-        const double r2 = (i - tubeEnd - 8.0) * (i - tubeEnd - 8.0) + (j - 10.0) * (j - 10.0) +
-          (k - 10.0) * (k - 10.0);
-        const bool ball = beyond == 'b' && i > tubeEnd && r2 <= 64.0;
-        const bool sheet = beyond == 's' && i > tubeEnd && k == 10;
-        s.Before[Flat(i, j, k)] = tube && i < 10;
-        s.Grown[Flat(i, j, k)] = (tube && i >= 9 && i <= tubeEnd) || ball || sheet;
-        if (tube && i == 9)
-        {
-          s.Sources.push_back(Flat(i, j, k));
-        }
-      }
-  return s;
-}
-
-int WidthGuard()
-{
-  int failures = 0;
-  const int dims[3] = { WX, WY, WZ };
-  const double limit = ld::Region::RelayWidthLimit;
-  for (const char beyond : { 't', 'b', 's' })
-  {
-    for (const int tubeEnd : { 14, 24 })
-    {
-      const Shape s = TubeInto(tubeEnd, beyond);
-      std::vector<int> depth, brute;
-      const std::vector<std::int64_t> sources(s.Sources.begin(), s.Sources.end());
-      const int cut = ld::Region::WidthCut(dims, sources, s.Grown, s.Before, limit, depth);
-      const int expected = BruteCut(s.Sources, s.Grown, s.Before, limit, brute);
-      const std::string name = std::string(1, beyond) + std::to_string(tubeEnd);
-      ldtest::Check(cut == expected && depth == brute,
-        name + ": the cut and the depths are the brute force's (" + std::to_string(cut) +
-          ", " + std::to_string(expected) + ")",
-        failures);
-      // The tube alone never widens and a sheet's layer is at most the sheet's width (one
-      // point per column: 21 < 4 x 9): neither is cut. Past the neck the ball's layers widen
-      // as the square of the depth: cut, past the tube's last point.
-      const int neck = tubeEnd - 9; // the steps from the cap to the tube's last point
-      const bool ok = beyond == 'b' ? cut > neck : cut == 0;
-      ldtest::Check(ok, name + ": the tube and a sheet are kept whole, a ball is cut past the neck (" +
-          std::to_string(cut) + " > " + std::to_string(neck) + ")",
-        failures);
-    }
-  }
-  return failures;
-}
-
 struct Run
 {
   std::vector<unsigned char> Region;
@@ -353,7 +219,7 @@ Run Relayed(const std::vector<float>& ka, int relays, const std::vector<unsigned
 
 int TestLightDiffusionRegionRelay(int, char*[])
 {
-  int failures = Spreading() + WidthGuard();
+  int failures = Spreading();
   // Ka = r + 1/r - 2 with r = exp(-0.45): the exact fluence falls by 0.45 per voxel (180 nats
   // along the rod), within RegionDecay 0.5 everywhere; a relay's float fluence spans at most
   // 104 nats (to the smallest denormal), so it takes two relays at least.
