@@ -214,7 +214,7 @@ void Region::GrowFrom(const float* phi, const int dims[3], const double spacing[
     floor[a] = std::exp(-decay * spacing[a] / hmin);
   }
   // Each point's distance to the nearest seed, computed once when first needed: a point is
-  // read as p once and as q by up to six neighbours, each a loop over all seeds.
+  // read as p once and as q by up to six neighbours, each a nearest-centre search.
   std::vector<double> distance(centres ? region.size() : 0, -1.0);
   const SeedIndices none;
   const NearestCentre nearestCentre(dims, spacing, hmin, centres ? *centres : none);
