@@ -84,7 +84,6 @@ public:
   static constexpr double RelayLevel = 1e-5;
   /// A relay whose additions are over this share background is refused and ends the relays.
   static constexpr double RelayLeakLimit = 0.1;
-
   struct RelayReport
   {
     int Relays = 0;          ///< relays whose growth was kept
@@ -95,19 +94,25 @@ public:
   /**
    * Relay seeding for a region that ends where the light is too dim to judge: up to
    * `maxRelays` times, the region's boundary points whose outside neighbour is dark in the
-   * solve that lit them (below RelayLevel x its peak; the first solve is `phi`) become a
+   * solve that lit them (below RelayLevel x its peak; the first solve is `phi`) and a way on
+   * (`onward`, 1 where the structure may go on: like it and no wall; empty: everywhere) become a
    * distributed unit source, the steady state of the same medium is solved for it by `solver`
    * (any backend; it keeps its multigrid hierarchy from relay to relay, the medium being the
-   * same) to the relative residual `tolerance`, and the region grows from those points by the same local criterion. It stops when no boundary
-   * point is dark, when a relay adds nothing, or when a relay's additions are over
-   * RelayLeakLimit background (`background` non-empty; that relay is undone). It assumes that
+   * same) to the relative residual `tolerance`, and the region grows from those points by the
+   * same local criterion with their spreading allowance (each is a one-voxel source, and a
+   * thin branch's frontier is a few of them, not a surface). It stops when no boundary
+   * point is dark and a way on, when a relay adds nothing, or when a relay's additions are
+   * over RelayLeakLimit background (`background` non-empty; that relay is undone). A dark
+   * point beyond a wall or unlike the structure is where the structure ended, not where its
+   * light did: re-injecting there let the spreading allowance, large next to each one-voxel
+   * source, step across the wall into similar tissue. It assumes that
    * where the structure goes on, the light re-injected inside it goes on along it too (the
    * walls stop the relayed light as they stopped the first), and the medium: D, Ka and the
    * boundary of `medium`, whose sources are replaced.
    */
   static RelayReport Relay(const Problem& medium, Solver& solver, double tolerance,
     const float* phi, int maxRelays, double decay, const std::vector<unsigned char>& background,
-    std::vector<unsigned char>& region);
+    std::vector<unsigned char>& region, const std::vector<unsigned char>& onward);
 
   /// What relays need: the medium (the grid of the fluence), the solver that re-solves it and
   /// its tolerance. A null Medium or Backend: no relays.
