@@ -641,8 +641,6 @@ void Region::AddRim(const double* scalars, const int dims[3], double seedValue, 
 
 namespace
 {
-// Points whose value is background: where the automatic absorption is full (beyond 1.5 w)
-// and beyond the walls' partial-volume value.
 // Where a relay may go on: like the structure (within the inner window) and no wall (the
 // gradient below the walls').
 std::vector<unsigned char> Onward(const double* scalars, const int dims[3],
@@ -658,6 +656,8 @@ std::vector<unsigned char> Onward(const double* scalars, const int dims[3],
   return out;
 }
 
+// Points whose value is background: where the automatic absorption is full (beyond 1.5 w)
+// and beyond the walls' partial-volume value.
 std::vector<unsigned char> BackgroundOf(
   const double* scalars, std::int64_t n, const AutoContrast::Estimate& est)
 {

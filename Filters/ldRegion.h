@@ -84,6 +84,7 @@ public:
   static constexpr double RelayLevel = 1e-5;
   /// A relay whose additions are over this share background is refused and ends the relays.
   static constexpr double RelayLeakLimit = 0.1;
+
   struct RelayReport
   {
     int Relays = 0;          ///< relays whose growth was kept
