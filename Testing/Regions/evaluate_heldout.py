@@ -51,24 +51,26 @@ import benchmark_regions as bench  # noqa: E402
 
 COMMAND = "/usr/bin/python3 Testing/Regions/evaluate_heldout.py"
 # Per set: the cases' module, the work folder under BUILD, the report, and what the cases were
-# used for (sets 1-3 have been looked at since their evaluation: they are tuning sets now).
+# used for (sets 1-4 have been looked at since their evaluation: they are tuning sets now).
 SETS = {"1": ("heldout_cases.py", "heldout", "HELDOUT.md",
               "These cases were held out when the method was first evaluated on them; that report was read, so "
-              "they are tuning cases since (the fresh held-out set is HELDOUT4.md, `--set 4`)."),
+              "they are tuning cases since (the fresh held-out set is HELDOUT5.md, `--set 5`)."),
         "2": ("heldout2_cases.py", "heldout2", "HELDOUT2.md",
               "These cases were held out when the method was first evaluated on them (built after its setting was "
               "fixed, from volumes, structures, phantom generators and random seeds that no tuning case used); "
               "that report was read and the region's spreading allowance, relays and advice rules were chosen "
-              "with them in view, so they are tuning cases since (the fresh held-out set is HELDOUT4.md, `--set 4`)."),
+              "with them in view, so they are tuning cases since (the fresh held-out set is HELDOUT5.md, `--set 5`)."),
         "3": ("heldout3_cases.py", "heldout3", "HELDOUT3.md",
               "These cases were held out when the method was first evaluated on them (built after its setting was "
               "fixed, from volumes, structures, phantom generators and random seeds that no tuning case used); "
               "that report was read and the relays' spreading allowance and the window's Otsu guard were tried "
-              "with them in view, so they are tuning cases since (the fresh held-out set is HELDOUT4.md, `--set 4`)."),
+              "with them in view, so they are tuning cases since (the fresh held-out set is HELDOUT5.md, `--set 5`)."),
         "4": ("heldout4_cases.py", "heldout4", "HELDOUT4.md",
-              "None of these cases was used to choose anything: they were built while the method was frozen for "
-              "its evaluation, from (volume, structure) pairs, phantom generators and random seeds that no tuning "
-              "case (sets 1-3 included) uses, and the peers were run on them before the method was."),
+              "These cases were held out when the method was first evaluated on them (built while the method was "
+              "frozen, from (volume, structure) pairs, phantom generators and random seeds that no earlier case "
+              "used, the peers run on them before the method was); that report was read and the relays' way-on "
+              "rule was chosen with them in view, so they are tuning cases since (the fresh held-out set is "
+              "HELDOUT5.md, `--set 5`)."),
         "5": ("heldout5_cases.py", "heldout5", "HELDOUT5.md",
               "None of these cases was used to choose anything: they were built while the method was being changed "
               "on the tuning sets (REGIONS.md, HELDOUT.md to HELDOUT4.md), from (volume, structure) pairs, phantom "
