@@ -161,14 +161,14 @@ void OpenCLMultigrid::Range(const int n[3], std::size_t global[3], std::size_t l
   global[2] = static_cast<std::size_t>(n[2]);
 }
 
+int OpenCLMultigrid::Pairs(const int dims[3], int width)
+{
+  return (dims[0] + width - 1) / width * dims[1] * dims[2];
+}
+
 int OpenCLMultigrid::Rows() const
 {
-  if (this->Levels.empty())
-  {
-    return 0;
-  }
-  const int* n = this->Levels[0].Dims;
-  return (n[0] + this->Width - 1) / this->Width * n[1] * n[2];
+  return this->Levels.empty() ? 0 : Pairs(this->Levels[0].Dims, this->Width);
 }
 
 bool OpenCLMultigrid::Step(

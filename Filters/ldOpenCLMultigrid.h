@@ -66,6 +66,8 @@ public:
   /// The pairs Apply leaves in partial: one per chunk of Width points of the finest level's
   /// x-rows.
   int Rows() const;
+  /// The pairs Apply leaves for a finest level of `dims` at `width` points per work-item.
+  static int Pairs(const int dims[3], int width);
   /// The points per work-item along x (the kernels' LD_VW, OpenCLStepper::VectorWidth).
   void SetWidth(int points) { this->Width = points > 0 ? points : 1; }
   /// Releases the device buffers (before the context goes).

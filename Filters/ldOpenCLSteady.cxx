@@ -40,9 +40,9 @@ bool OpenCLSteady::Prepare()
   const std::size_t rows = static_cast<std::size_t>(p.Dims[1]) * p.Dims[2];
   // The partial sums: a pair per row (ld_dot_rows), or per chunk of a row where the stencil's
   // apply leaves p.q's (ld_mg_apply_rows).
-  const std::size_t width = static_cast<std::size_t>(this->Stepper.VectorWidth());
-  const std::size_t pairs =
-    this->StencilApply() ? (static_cast<std::size_t>(p.Dims[0]) + width - 1) / width * rows : rows;
+  const std::size_t pairs = this->StencilApply()
+    ? static_cast<std::size_t>(OpenCLMultigrid::Pairs(p.Dims, this->Stepper.VectorWidth()))
+    : rows;
   const std::size_t slots = 8 * rs;
   if (!this->Res.Ensure(BufferId::CGR, bytes) || !this->Res.Ensure(BufferId::CGP, bytes) ||
     !this->Res.Ensure(BufferId::CGQ, bytes) || !this->Res.Ensure(BufferId::CGInvDiag, bytes) ||

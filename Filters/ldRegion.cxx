@@ -12,6 +12,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <utility>
 
 namespace ld
 {
@@ -641,17 +642,32 @@ void Region::AddRim(const double* scalars, const int dims[3], double seedValue, 
 
 namespace
 {
-// Where a relay may go on: like the structure (within the inner window) and no wall (the
-// gradient below the walls').
-std::vector<unsigned char> Onward(const double* scalars, const int dims[3],
-  const double spacing[3], const AutoContrast::Estimate& est)
+// Where the walls are (the edge-stopping D = 1/(1 + (g/wall)^2) at most 1/2, i.e. g >= wall)
+// and which points are like the structure (within the absorption's inner window): the relays'
+// way on and the diagnostics' evidence, computed once for both.
+void WallsAndLike(const double* scalars, const int dims[3], const double spacing[3],
+  const AutoContrast::Estimate& est, std::vector<unsigned char>& edge,
+  std::vector<unsigned char>& like)
 {
   std::vector<float> unit;
   Medium::EdgeStopping(scalars, dims, spacing, 1.0, est.WallGradient, unit);
-  std::vector<unsigned char> out(unit.size());
+  edge.resize(unit.size());
+  like.resize(unit.size());
   for (std::size_t i = 0; i < unit.size(); ++i)
   {
-    out[i] = unit[i] > 0.5f && std::abs(scalars[i] - est.SeedValue) <= est.Window ? 1 : 0;
+    edge[i] = unit[i] <= 0.5f ? 1 : 0;
+    like[i] = std::abs(scalars[i] - est.SeedValue) <= est.Window ? 1 : 0;
+  }
+}
+
+// Where a relay may go on: like the structure and no wall (empty where neither is known).
+std::vector<unsigned char> Onward(
+  const std::vector<unsigned char>& edge, const std::vector<unsigned char>& like)
+{
+  std::vector<unsigned char> out(edge.size());
+  for (std::size_t i = 0; i < edge.size(); ++i)
+  {
+    out[i] = !edge[i] && like[i] ? 1 : 0;
   }
   return out;
 }
@@ -688,17 +704,24 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
     AutoContrast::Choose(scalars, dims, spacing, seeds, s.AutomaticRadius, s.SourceRadius, est);
   const std::vector<unsigned char> background =
     estimated ? BackgroundOf(scalars, n, est) : std::vector<unsigned char>();
-  if (s.RegionScale == static_cast<int>(Scale::Local))
+  const bool local = s.RegionScale == static_cast<int>(Scale::Local);
+  const Problem* medium = relay.Medium;
+  const bool relays = local && s.RegionRelays > 0 && medium && relay.Backend &&
+    medium->Dims[0] == dims[0] && medium->Dims[1] == dims[1] && medium->Dims[2] == dims[2];
+  const bool gradient = s.DiffusionMode == Settings::DiffusionGradient;
+  const bool diagnose = gradient || s.DiffusionMode == Settings::DiffusionConstant;
+  std::vector<unsigned char> edge, like;
+  if (estimated && (relays || diagnose))
+  {
+    WallsAndLike(scalars, dims, spacing, est, edge, like);
+  }
+  if (local)
   {
     Grow(phi, dims, spacing, seeds, s.RegionDecay, out.Mask, true);
-    const Problem* medium = relay.Medium;
-    const bool sameGrid = medium && relay.Backend && medium->Dims[0] == dims[0] &&
-      medium->Dims[1] == dims[1] && medium->Dims[2] == dims[2];
-    if (sameGrid && s.RegionRelays > 0)
+    if (relays)
     {
       out.Relays = Relay(*medium, *relay.Backend, relay.Tolerance, phi, s.RegionRelays,
-        s.RegionDecay, background, out.Mask,
-        estimated ? Onward(scalars, dims, spacing, est) : std::vector<unsigned char>());
+        s.RegionDecay, background, out.Mask, Onward(edge, like));
     }
     if (estimated)
     {
@@ -716,8 +739,7 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
   {
     out.Inside += m;
   }
-  const bool gradient = s.DiffusionMode == Settings::DiffusionGradient;
-  if (!gradient && s.DiffusionMode != Settings::DiffusionConstant)
+  if (!diagnose)
   {
     return out;
   }
@@ -733,22 +755,10 @@ Region::Analysis Region::Analyze(const float* phi, const int dims[3], const doub
   }
   if (estimated)
   {
-    // D = 1/(1 + (g/wall)^2) <= 1/2 exactly where g >= wall.
-    std::vector<float> unit;
-    Medium::EdgeStopping(scalars, dims, spacing, 1.0, est.WallGradient, unit);
-    e.Edge.resize(unit.size());
-    for (std::size_t i = 0; i < unit.size(); ++i)
-    {
-      e.Edge[i] = unit[i] <= 0.5f ? 1 : 0;
-    }
+    e.Edge = std::move(edge);
+    e.Like = std::move(like);
     out.HasWallGradient = true;
     out.WallGradient = est.WallGradient;
-    // Like the structure: within the absorption's inner window.
-    e.Like.resize(static_cast<std::size_t>(n));
-    for (std::int64_t i = 0; i < n; ++i)
-    {
-      e.Like[i] = std::abs(scalars[i] - est.SeedValue) <= est.Window ? 1 : 0;
-    }
     e.Background = background;
   }
   out.HasDiagnostics = true;
